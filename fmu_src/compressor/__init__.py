@@ -1,0 +1,1 @@
+"""compressor: dynamics of a hermetic reciprocating compressor (see README)."""

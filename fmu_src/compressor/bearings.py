@@ -1,0 +1,402 @@
+"""Fluid-film forces of a plain journal bearing from the Reynolds equation (paper section 2.3).
+
+Frame and signs
+---------------
+Fixed bearing axes X, Y. The journal turns at ``omega`` > 0 from X toward Y. The journal centre
+``(x, y)`` (m) and its velocity ``(vx, vy)`` (m/s) are taken relative to the bearing centre. The
+line of centres points along the displacement, at the absolute angle ``attitude`` = atan2(y, x).
+The film angle ``phi`` is measured from the point of maximum film thickness in the direction of
+rotation, so that (paper, section 2.3)
+
+    h = c (1 + eps cos phi),   eps = e / c,
+
+and the minimum film lies at phi = pi, in the direction of the displacement.
+
+Reynolds equation (paper eq. 12) for a journal whose centre moves: it depends on the motion only
+through the effective squeeze velocity W = v - (omega / 2) z x r,
+
+    (1/R^2) d/dphi (h^3 dp/dphi) + d/dz (h^3 dp/dz) = 12 mu (W_r cos phi + W_t sin phi),
+    W_r = c deps/dt,   W_t = c eps (dphi_att/dt - omega / 2),
+
+W_r, W_t being the components of W along and across the line of centres.
+
+* ``"short"`` (Ocvirk): the circumferential term is dropped,
+  p = 6 mu (L^2/4 - z^2) (-(W_r cos phi + W_t sin phi)) / h^3.
+* ``"long"`` (Sommerfeld): the axial term is dropped; the periodic (full-Sommerfeld) solution,
+  referenced to ambient pressure at the maximum film (phi = 0), is
+  p = (12 mu R^2 / c^3) [W_r A_s - W_t (A_c + 3 eps A_1 / (2 + eps^2))],
+  A_f(phi) = integral_0^phi f(phi') / (1 + eps cos phi')^3 dphi'.
+
+Half-Sommerfeld conditions: the force is the integral of the pressure over the positive region.
+
+* ``"fixed"``: the paper's choice, the converging half 0 <= phi <= pi from the maximum film.
+* ``"dynamic"``: the arc where the pressure of wedge plus squeeze is actually positive, which
+  is what clipping negative pressure means; it equals the fixed half for a steady load.
+
+All film integrals are closed-form (Sommerfeld substitution), so forces are exact for both
+theories and regions. Eccentricity reaching 1 raises `MetalContactError`.
+"""
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from .errors import InputError, MetalContactError, ParameterError
+
+BEARING_MODELS = ("short", "long")
+FILM_REGIONS = ("dynamic", "fixed")
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class FilmState:
+    """Fluid-film result for one journal position and velocity.
+
+    fx, fy : film force on the journal in the bearing frame (N).
+    eccentricity : e / c (1).
+    attitude : absolute angle of the line of centres, from X toward Y (rad).
+    h_min : minimum film thickness (m), at the absolute angle ``angle_h_min`` (rad).
+    p_max : maximum film pressure (Pa), at the absolute angle ``angle_p_max`` (rad).
+    """
+
+    fx: float
+    fy: float
+    eccentricity: float
+    attitude: float
+    h_min: float
+    p_max: float
+    angle_p_max: float
+    angle_h_min: float
+
+
+def _sommerfeld_angle(eps, phi):
+    """Continuous Sommerfeld variable gamma(phi): tan(gamma/2) = sqrt((1-eps)/(1+eps)) tan(phi/2)."""
+    k = math.sqrt((1.0 - eps) / (1.0 + eps))
+    half = 0.5 * phi
+    return 2.0 * (math.atan2(k * math.sin(half), math.cos(half)) + TWO_PI * round(half / TWO_PI))
+
+
+def _antiderivatives(eps, phi):
+    """Antiderivatives at phi of f(phi) / (1 + eps cos phi)^3 for f = 1, cos, cos^2, sin, sin cos.
+
+    Cosine terms use the Sommerfeld substitution, sine terms u = cos phi; none divides by eps,
+    so they hold down to eps = 0.
+    """
+    s2 = 1.0 - eps * eps
+    s = math.sqrt(s2)
+    c, sn = math.cos(phi), math.sin(phi)
+    d = 1.0 + eps * c
+    g = _sommerfeld_angle(eps, phi)
+    sg, cg = s * sn / d, (eps + c) / d
+    s2g = 2.0 * sg * cg
+    inv_s5 = 1.0 / (s2 * s2 * s)
+    one = inv_s5 * (g - 2.0 * eps * sg + eps * eps * (0.5 * g + 0.25 * s2g))
+    cos1 = inv_s5 * ((1.0 + eps * eps) * sg - eps * (0.5 * g + 0.25 * s2g) - eps * g)
+    cos2 = inv_s5 * (0.5 * g + 0.25 * s2g - 2.0 * eps * sg + eps * eps * g)
+    sin1 = -(c + 0.5 * eps * c * c) / (d * d)
+    sincos = -(c * c) / (2.0 * d * d)
+    return one, cos1, cos2, sin1, sincos
+
+
+def film_integrals(eps, a, b):
+    """Integrals over a <= phi <= b of f / (1 + eps cos phi)^3, f in (1, cos, cos^2, sin, sin cos, sin^2)."""
+    fa = _antiderivatives(eps, a)
+    fb = _antiderivatives(eps, b)
+    one, cos1, cos2, sin1, sincos = (vb - va for va, vb in zip(fa, fb))
+    return one, cos1, cos2, sin1, sincos, one - cos2
+
+
+class JournalBearing:
+    """A plain journal bearing with an analytical Reynolds solution.
+
+    Parameters
+    ----------
+    radius : journal radius R (m).
+    length : bearing width L (m).
+    clearance : radial clearance c (m).
+    viscosity : dynamic viscosity of the oil mu (Pa.s).
+    model : ``"short"`` (Ocvirk) or ``"long"`` (Sommerfeld).
+    region : half-Sommerfeld variant, ``"dynamic"`` (default) or ``"fixed"`` (the paper's).
+    name : used in error messages.
+    """
+
+    def __init__(self, radius, length, clearance, viscosity, model="short", region="dynamic", name="bearing"):
+        problems = []
+        for key, value in (("radius", radius), ("length", length), ("clearance", clearance), ("viscosity", viscosity)):
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
+                problems.append(f"{name}.{key} must be a finite number > 0, got {value!r}")
+        if model not in BEARING_MODELS:
+            problems.append(f"{name}.model must be one of {BEARING_MODELS}, got {model!r}")
+        if region not in FILM_REGIONS:
+            problems.append(f"{name}.region must be one of {FILM_REGIONS}, got {region!r}")
+        if problems:
+            raise ParameterError(problems, source=name)
+        self.radius = float(radius)
+        self.length = float(length)
+        self.clearance = float(clearance)
+        self.viscosity = float(viscosity)
+        self.model = model
+        self.region = region
+        self.name = name
+
+    # ------------------------------------------------------------------ geometry of the state
+    def _polar(self, x, y, vx, vy, omega):
+        """Eccentricity, attitude, unit vectors and the (W_r, W_t) components of W (m/s)."""
+        for label, value in (("x", x), ("y", y), ("vx", vx), ("vy", vy), ("omega", omega)):
+            if not math.isfinite(value):
+                raise InputError(f"{self.name}: journal {label} is not finite ({value!r})")
+        e = math.hypot(x, y)
+        eps = e / self.clearance
+        if eps >= 1.0:
+            raise MetalContactError(eps, self.name)
+        att = math.atan2(y, x)
+        cr, sr = math.cos(att), math.sin(att)
+        wx = vx + 0.5 * omega * y
+        wy = vy - 0.5 * omega * x
+        return eps, att, cr, sr, wx * cr + wy * sr, -wx * sr + wy * cr
+
+    # ------------------------------------------------------------------ long-bearing pressure
+    def _long_constant(self):
+        return 12.0 * self.viscosity * self.radius ** 2 / self.clearance ** 3
+
+    def _long_pressure(self, eps, wr, wt, phi):
+        """Full-Sommerfeld long-bearing pressure at film angle phi (Pa), p(0) = 0."""
+        one, cos1, _, sin1, _, _ = film_integrals(eps, 0.0, phi)
+        kappa = 3.0 * eps / (2.0 + eps * eps)
+        return self._long_constant() * (wr * sin1 - wt * (cos1 + kappa * one))
+
+    def _long_extrema(self, eps, wr, wt):
+        """Film angles in [0, 2 pi) where dp/dphi = 0 for the long bearing (0 or 2 of them)."""
+        kappa = 3.0 * eps / (2.0 + eps * eps)
+        # dp/dphi ~ W_r sin phi - W_t cos phi - kappa W_t = amp sin(phi - delta) - kappa W_t
+        amp = math.hypot(wr, wt)
+        if amp == 0.0 or abs(kappa * wt) >= amp:
+            return []
+        delta = math.atan2(wt, wr)
+        base = math.asin(kappa * wt / amp)
+        return [(delta + base) % TWO_PI, (delta + math.pi - base) % TWO_PI]
+
+    # ------------------------------------------------------------------ region of positive pressure
+    def _region(self, eps, wr, wt):
+        """Film-angle interval (a, b) over which the pressure is integrated."""
+        if self.region == "fixed":
+            return 0.0, math.pi
+        if self.model == "short":
+            # p ~ -(W_r cos phi + W_t sin phi) > 0 on a half circle centred opposite to W.
+            a = math.atan2(wt, wr) + 0.5 * math.pi
+            return a, a + math.pi
+        return self._long_positive_arc(eps, wr, wt)
+
+    def _long_positive_arc(self, eps, wr, wt):
+        """Arc where the long-bearing full-Sommerfeld pressure is positive; p(0) = 0 bounds it."""
+        ext = sorted(self._long_extrema(eps, wr, wt))
+        if len(ext) < 2:
+            # p is monotone-free: no second zero; p >= 0 or p <= 0 everywhere.
+            if self._long_pressure(eps, wr, wt, math.pi) > 0.0:
+                return 0.0, TWO_PI
+            return 0.0, 0.0
+        lo, hi = ext
+        # The arc (lo, hi) does not contain 0; p is monotone there and its zero is the second root.
+        p_lo = self._long_pressure(eps, wr, wt, lo)
+        p_hi = self._long_pressure(eps, wr, wt, hi)
+        if p_lo * p_hi > 0.0:
+            return (0.0, TWO_PI) if p_lo > 0.0 else (0.0, 0.0)
+        root = self._bisect_long_zero(eps, wr, wt, lo, hi, p_lo)
+        if p_lo > 0.0:  # positive from 0 up to the root
+            return 0.0, root
+        return root, TWO_PI
+
+    def _bisect_long_zero(self, eps, wr, wt, lo, hi, p_lo):
+        """Zero of the monotone long-bearing pressure on (lo, hi) by safeguarded regula falsi."""
+        kconst = self._long_constant()
+        kappa = 3.0 * eps / (2.0 + eps * eps)
+        a, b, fa = lo, hi, p_lo
+        x = 0.5 * (a + b)
+        for _ in range(60):
+            fx = self._long_pressure(eps, wr, wt, x)
+            if fx == 0.0:
+                return x
+            if (fx > 0.0) == (fa > 0.0):
+                a, fa = x, fx
+            else:
+                b = x
+            # Newton step from x with dp/dphi known in closed form, kept inside (a, b)
+            d = 1.0 + eps * math.cos(x)
+            dp = kconst * (wr * math.sin(x) - wt * math.cos(x) - kappa * wt) / d ** 3
+            nx = x - fx / dp if dp != 0.0 else 0.5 * (a + b)
+            if not (a < nx < b):
+                nx = 0.5 * (a + b)
+            if abs(nx - x) < 1e-13:
+                return nx
+            x = nx
+        return x
+
+    # ------------------------------------------------------------------ forces
+    def _force_matrix(self, eps, wr, wt):
+        """2x2 matrix B with (F_r, F_t) = B (W_r, W_t) on the region for this W (N s/m)."""
+        a, b = self._region(eps, wr, wt)
+        one, cos1, cos2, sin1, sincos, sin2 = film_integrals(eps, a, b)
+        if self.model == "short":
+            k = -self.viscosity * self.radius * self.length ** 3 / self.clearance ** 3
+            return (k * cos2, k * sincos, k * sincos, k * sin2)
+        # long: integrate by parts, F_r = R L ([p sin] - int p' sin), F_t = R L ([-p cos] + int p' cos)
+        kk = self._long_constant()
+        kappa = 3.0 * eps / (2.0 + eps * eps)
+        rl = self.radius * self.length
+
+        def boundary(phi):
+            if phi == 0.0:
+                return 0.0, 0.0
+            o, c1, _, s1, _, _ = film_integrals(eps, 0.0, phi)
+            return kk * s1, -kk * (c1 + kappa * o)  # dp/dW_r, dp/dW_t at phi
+
+        pa_r, pa_t = boundary(a)
+        pb_r, pb_t = boundary(b)
+        sa, ca, sb, cb = math.sin(a), math.cos(a), math.sin(b), math.cos(b)
+        # p' = kk (W_r sin - W_t cos - kappa W_t) / D^3
+        brr = rl * ((pb_r * sb - pa_r * sa) - kk * sin2)
+        brt = rl * ((pb_t * sb - pa_t * sa) - kk * (-sincos - kappa * sin1))
+        btr = rl * (-(pb_r * cb - pa_r * ca) + kk * sincos)
+        btt = rl * (-(pb_t * cb - pa_t * ca) + kk * (-cos2 - kappa * cos1))
+        return (brr, brt, btr, btt)
+
+    def force(self, x, y, vx, vy, omega):
+        """Film force on the journal (fx, fy) in N."""
+        eps, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
+        brr, brt, btr, btt = self._force_matrix(eps, wr, wt)
+        fr = brr * wr + brt * wt
+        ft = btr * wr + btt * wt
+        return fr * cr - ft * sr, fr * sr + ft * cr
+
+    def jacobian(self, x, y, vx, vy, omega):
+        """Stiffness K = -dF/dr and damping C = -dF/dv of the film (N/m, N s/m), 2x2 arrays.
+
+        F = B(r) W with W = v - (omega/2) z x r, so dF/dv = B exactly (the region boundary carries
+        zero pressure, or is fixed); dF/dr by central differences of F.
+        """
+        eps, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
+        brr, brt, btr, btt = self._force_matrix(eps, wr, wt)
+        rot = np.array([[cr, -sr], [sr, cr]])
+        damping = -rot @ np.array([[brr, brt], [btr, btt]]) @ rot.T
+        step = 1e-6 * self.clearance
+        stiffness = np.empty((2, 2))
+        for j, (dx, dy) in enumerate(((step, 0.0), (0.0, step))):
+            fp = self.force(x + dx, y + dy, vx, vy, omega)
+            fm = self.force(x - dx, y - dy, vx, vy, omega)
+            stiffness[0, j] = -(fp[0] - fm[0]) / (2.0 * step)
+            stiffness[1, j] = -(fp[1] - fm[1]) / (2.0 * step)
+        return stiffness, damping
+
+    # ------------------------------------------------------------------ pressure and film results
+    def _pressure_profile(self, eps, wr, wt, phi):
+        """Mid-plane pressure (Pa) at film angles phi (array), zero outside the region."""
+        a, b = self._region(eps, wr, wt)
+        phi = np.asarray(phi, dtype=float)
+        inside = ((phi - a) % TWO_PI <= (b - a) + 1e-12) if b - a < TWO_PI else np.ones(phi.shape, bool)
+        if b - a <= 0.0:
+            inside = np.zeros(phi.shape, bool)
+        d3 = (1.0 + eps * np.cos(phi)) ** 3
+        if self.model == "short":
+            p = (1.5 * self.viscosity * self.length ** 2 / self.clearance ** 3) * (
+                -(wr * np.cos(phi) + wt * np.sin(phi))) / d3
+        else:
+            p = np.array([self._long_pressure(eps, wr, wt, float(f)) for f in phi.ravel()]).reshape(phi.shape)
+        p = np.where(inside, p, 0.0)
+        if self.region == "dynamic":
+            p = np.maximum(p, 0.0)
+        return p
+
+    def _p_max(self, eps, wr, wt):
+        """Maximum pressure (Pa) and its film angle."""
+        a, b = self._region(eps, wr, wt)
+        if b - a <= 0.0:
+            return 0.0, 0.0
+        if self.model == "long":
+            cands = [a, b] + [f for f in self._long_extrema(eps, wr, wt)
+                              if (f - a) % TWO_PI <= (b - a)]
+            vals = [self._long_pressure(eps, wr, wt, f) if f not in (0.0,) else 0.0 for f in cands]
+            i = int(np.argmax(vals))
+            return max(vals[i], 0.0), cands[i] % TWO_PI
+        # short: grid, then two zooms around the best point
+        scale = 1.5 * self.viscosity * self.length ** 2 / self.clearance ** 3
+        lo, hi = a, b
+        for n in (49, 25, 25):
+            phi = np.linspace(lo, hi, n)
+            p = scale * (-(wr * np.cos(phi) + wt * np.sin(phi))) / (1.0 + eps * np.cos(phi)) ** 3
+            i = int(np.argmax(p))
+            width = phi[1] - phi[0]
+            lo, hi = max(a, phi[i] - width), min(b, phi[i] + width)
+        # parabolic vertex through the last three points
+        if 0 < i < len(phi) - 1:
+            y0, y1, y2 = p[i - 1], p[i], p[i + 1]
+            denom = y0 - 2.0 * y1 + y2
+            shift = 0.5 * (y0 - y2) / denom if denom != 0.0 else 0.0
+            return max(float(y1 - 0.25 * (y0 - y2) * shift), 0.0), float(phi[i] + shift * width) % TWO_PI
+        return max(float(p[i]), 0.0), float(phi[i]) % TWO_PI
+
+    def film(self, x, y, vx, vy, omega):
+        """Forces, eccentricity, attitude, minimum film and maximum pressure: a `FilmState`."""
+        eps, att, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
+        brr, brt, btr, btt = self._force_matrix(eps, wr, wt)
+        fr = brr * wr + brt * wt
+        ft = btr * wr + btt * wt
+        p_max, phi_p = self._p_max(eps, wr, wt)
+        return FilmState(
+            fx=fr * cr - ft * sr,
+            fy=fr * sr + ft * cr,
+            eccentricity=eps,
+            attitude=att,
+            h_min=self.clearance * (1.0 - eps),
+            p_max=p_max,
+            angle_p_max=(att + math.pi + phi_p) % TWO_PI,
+            angle_h_min=att % TWO_PI,
+        )
+
+    def pressure(self, x, y, vx, vy, omega, n_circ=181, n_axial=21):
+        """Pressure field on a grid for plots.
+
+        Returns (angle, z, p): absolute angles (rad, from X toward Y, shape n_circ), axial
+        positions (m, shape n_axial) and the pressure (Pa, shape n_axial x n_circ).
+        """
+        eps, att, _, _, wr, wt = self._polar(x, y, vx, vy, omega)
+        phi = np.linspace(0.0, TWO_PI, n_circ)
+        z = np.linspace(-0.5 * self.length, 0.5 * self.length, n_axial)
+        mid = self._pressure_profile(eps, wr, wt, phi)
+        if self.model == "short":
+            shape = 1.0 - (2.0 * z / self.length) ** 2  # parabolic in z, 1 at mid-plane
+        else:
+            shape = np.ones_like(z)
+        return (att + math.pi + phi) % TWO_PI, z, shape[:, None] * mid[None, :]
+
+    # ------------------------------------------------------------------ static equilibrium
+    def static_load(self, eps, omega):
+        """Magnitude of the steady film force (N) at eccentricity eps and speed omega (rad/s)."""
+        x = eps * self.clearance
+        fx, fy = self.force(x, 0.0, 0.0, 0.0, omega)
+        return math.hypot(fx, fy)
+
+    def equilibrium(self, load_x, load_y, omega):
+        """Static journal position (x, y) in m where the film carries the load (load_x, load_y) in N."""
+        load = math.hypot(load_x, load_y)
+        if not (math.isfinite(load) and math.isfinite(omega)):
+            raise InputError(f"{self.name}: load and speed must be finite")
+        if load == 0.0:
+            return 0.0, 0.0
+        if omega <= 0.0:
+            raise InputError(f"{self.name}: a steady load needs omega > 0 (got {omega!r} rad/s)")
+        lo, hi = 0.0, 1.0 - 1e-12
+        if self.static_load(hi, omega) < load:
+            raise MetalContactError(1.0, self.name)
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            if self.static_load(mid, omega) < load:
+                lo = mid
+            else:
+                hi = mid
+            if hi - lo < 1e-15:
+                break
+        eps = 0.5 * (lo + hi)
+        fx, fy = self.force(eps * self.clearance, 0.0, 0.0, 0.0, omega)
+        # the film force must point against the load: rotate the displacement accordingly
+        turn = math.atan2(-load_y, -load_x) - math.atan2(fy, fx)
+        return eps * self.clearance * math.cos(turn), eps * self.clearance * math.sin(turn)
