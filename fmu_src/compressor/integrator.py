@@ -1,0 +1,178 @@
+"""Implicit Newmark integration with a predictor-corrector iteration and step control (paper eqs. 14-16).
+
+The problem is a matrix system A(X, V) z = rhs(X, V) (paper eq. 13): z holds the accelerations
+of the Newmark DOFs X (at indices `accel_index`) and algebraic unknowns (pin forces). Over a step
+h, with gamma, beta the Newmark parameters (eqs. 15, 16),
+
+    X_{n+1} = Xp + beta h^2 a,  V_{n+1} = Vp + gamma h a,
+    Xp = X_n + h V_n + h^2 (1/2 - beta) a_n,  Vp = V_n + h (1 - gamma) a_n.
+
+Predictor: ``"taylor"`` (default) takes a_{n+1} = a_n, i.e. the Taylor expansion of X and V;
+``"heun"`` is the paper's: an explicit Euler stage to t_{n+1} gives the acceleration there as the
+first estimate. On this stiff film the explicit stage is far outside its stability limit
+(h C_b / m >> 2), so its estimate lands far from the solution, the tangent evaluated there is
+poor and the corrector cycles (measured: a 3-cycle at h = 20 us where "taylor" converges to
+1e-8 in 2 iterations); it is kept for comparison with the paper. Corrector: the system is solved again and
+again at the current estimate until two consecutive iterates of X agree within `tolerance`
+(scaled per DOF by `problem.scale`). Each corrector solve carries the tangent stiffness and damping
+of the right-hand side (bearings and shaft) in its matrix, A + beta h^2 Kt + gamma h Ct, evaluated
+once per step: a chord-Newton iteration. Its fixed point is exactly the Newmark equation, but it
+converges at steps where the paper's plain substitution of bearing forces diverges (that needs
+gamma h C_b / m < 1, i.e. h < ~1e-5 s for these films).
+
+The crank angle and speed are Newmark DOFs like the shaft's, integrated with the same second-order
+implicit rule rather than the paper's explicit Euler: first-order Euler drifts by O(h) per
+revolution in the angle, and the torque balance couples theta'' to the stiff film anyway.
+
+A step whose iteration does not converge in `max_iterations` (or meets metal contact or a
+non-finite value) is rejected and retried with half the step (the paper's flowchart); after a step
+that converged in at most 3 iterations the step grows by 1.25x back up to `max_step`.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import CompressorError, ConvergenceError, MetalContactError
+
+
+@dataclass
+class NewmarkState:
+    """Integrator state: time (s), Newmark DOFs X, V, a, the last solution z and the step size (s)."""
+
+    t: float
+    x: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    z: np.ndarray
+    h: float
+    steps: int = 0
+    rejected: int = 0
+    iterations: int = 0
+
+    def copy(self):
+        return NewmarkState(self.t, self.x.copy(), self.v.copy(), self.a.copy(), self.z.copy(),
+                            self.h, self.steps, self.rejected, self.iterations)
+
+    def to_dict(self):
+        return {"t": self.t, "x": self.x.tolist(), "v": self.v.tolist(), "a": self.a.tolist(),
+                "z": self.z.tolist(), "h": self.h, "steps": self.steps, "rejected": self.rejected,
+                "iterations": self.iterations}
+
+    @classmethod
+    def from_dict(cls, d):
+        return cls(float(d["t"]), np.array(d["x"], float), np.array(d["v"], float),
+                   np.array(d["a"], float), np.array(d["z"], float), float(d["h"]),
+                   int(d["steps"]), int(d["rejected"]), int(d["iterations"]))
+
+
+@dataclass
+class StepControl:
+    """Newmark parameters and step limits (s); tolerance on scaled iterate changes (1)."""
+
+    gamma: float = 0.5
+    beta: float = 0.25
+    initial_step: float = 2e-5
+    min_step: float = 1e-8
+    max_step: float = 5e-5
+    tolerance: float = 1e-6
+    max_iterations: int = 8
+    predictor: str = "taylor"
+    growth: float = field(default=1.25)
+
+    @classmethod
+    def from_parameters(cls, params):
+        g = params.integrator
+        return cls(g.newmark_gamma, g.newmark_beta, g.initial_step, g.min_step, g.max_step,
+                   g.tolerance, g.max_iterations, g.predictor)
+
+
+class NewmarkIntegrator:
+    """Drives a problem with `equations(t, x, v) -> (A, rhs)`, `tangents(t, x, v) -> (Kt, Ct)`,
+    index arrays `accel_index` (z -> a) and `equation_rows` (rows of the X-DOF equations) and the
+    per-DOF iterate scale `scale`."""
+
+    def __init__(self, problem, control):
+        self.problem = problem
+        self.control = control
+        self.last_failure = None
+
+    def initial_state(self, t0, x0, v0):
+        """State at t0 with consistent initial accelerations from the system (paper: M^-1 Q at t0)."""
+        z = self._solve(t0, x0, v0)
+        return NewmarkState(t0, np.array(x0, float), np.array(v0, float),
+                            z[self.problem.accel_index].copy(), z, self.control.initial_step)
+
+    def _solve(self, t, x, v):
+        a, rhs = self.problem.equations(t, x, v)
+        z = np.linalg.solve(a, rhs)
+        if not np.all(np.isfinite(z)):
+            raise FloatingPointError("non-finite solution of the system")
+        return z
+
+    def try_step(self, s, h):
+        """One Newmark step of size h from state s; returns the new state or None (not converged)."""
+        c = self.control
+        p = self.problem
+        t1 = s.t + h
+        xp = s.x + h * s.v + h * h * (0.5 - c.beta) * s.a
+        vp = s.v + h * (1.0 - c.gamma) * s.a
+        try:
+            if c.predictor == "heun":
+                a_k = self._solve(t1, s.x + h * s.v, s.v + h * s.a)[p.accel_index]
+            else:
+                a_k = s.a.copy()
+            bh2, gh = c.beta * h * h, c.gamma * h
+            kt, ct = p.tangents(t1, xp + bh2 * a_k, vp + gh * a_k)
+            chord = bh2 * kt + gh * ct
+            rows, cols = np.ix_(p.equation_rows, p.accel_index)
+            x_k = xp + bh2 * a_k
+            for it in range(1, c.max_iterations + 1):
+                v_k = vp + gh * a_k
+                a_mat, rhs = p.equations(t1, x_k, v_k)
+                a_mat[rows, cols] += chord
+                rhs[p.equation_rows] += chord @ a_k
+                z = np.linalg.solve(a_mat, rhs)
+                if not np.all(np.isfinite(z)):
+                    raise FloatingPointError("non-finite solution of the system")
+                a_new = z[p.accel_index]
+                x_new = xp + bh2 * a_new
+                change = np.max(np.abs(x_new - x_k) / p.scale)
+                a_k, x_k = a_new, x_new
+                if change <= c.tolerance:
+                    return NewmarkState(t1, x_k, vp + gh * a_k, a_k, z, s.h, s.steps + 1,
+                                        s.rejected, it)
+            self.last_failure = f"corrector did not converge in {c.max_iterations} iterations " \
+                                f"(last change {change:.3g} x scale) at t = {t1:.6g} s, h = {h:.3g} s"
+        except MetalContactError as exc:
+            self.last_failure = exc
+        except (FloatingPointError, ValueError, np.linalg.LinAlgError) as exc:
+            self.last_failure = f"{exc} at t = {t1:.6g} s, h = {h:.3g} s"
+        return None
+
+    def advance(self, s, t_end, on_step=None):
+        """Integrate from state s to t_end (s) with step rejection and growth; returns the new state.
+
+        on_step(state) is called after every accepted step. Raises MetalContactError or
+        ConvergenceError when no step >= min_step converges.
+        """
+        c = self.control
+        state = s
+        while state.t < t_end - 1e-15 * max(1.0, abs(t_end)):
+            h = min(state.h, t_end - state.t)
+            new = self.try_step(state, h)
+            if new is None:
+                state = state.copy()
+                state.h = 0.5 * h
+                state.rejected += 1
+                if state.h < c.min_step:
+                    if isinstance(self.last_failure, CompressorError):
+                        raise self.last_failure
+                    raise ConvergenceError(f"step rejected down to {state.h:.3g} s < min_step "
+                                           f"{c.min_step:.3g} s: {self.last_failure}")
+                continue
+            if new.iterations <= 3 and h >= state.h * 0.999:
+                new.h = min(state.h * c.growth, c.max_step)
+            state = new
+            if on_step is not None:
+                on_step(state)
+        return state

@@ -1,0 +1,89 @@
+"""External loads of the compressor: motor torque-speed curve and the ideal gas cycle in the cylinder.
+
+Motor: a 2-pole induction motor by Kloss' formula, T = 2 T_b / (s / s_b + s_b / s) with slip
+s = 1 - omega / omega_sync; positive torque drives the shaft in the +theta direction.
+
+Gas: an ideal cycle of a household refrigeration compressor as a function of crank angle theta
+(theta = 0 at top dead centre), on the nominal slider-crank kinematics: polytropic compression
+p V^n = const from suction pressure at bottom dead centre until the discharge pressure is reached
+(discharge valve opens), discharge at constant pressure until top dead centre, polytropic
+re-expansion of the clearance volume down to the suction pressure, then suction at constant
+pressure. The net gas force on the piston is -(p - p_shell) A_p along X (toward the crank).
+"""
+import math
+
+
+class InductionMotor:
+    """Kloss torque-speed curve: synchronous speed (rad/s), breakdown torque (N m), breakdown slip (1)."""
+
+    def __init__(self, synchronous_speed, breakdown_torque, breakdown_slip):
+        self.synchronous_speed = synchronous_speed
+        self.breakdown_torque = breakdown_torque
+        self.breakdown_slip = breakdown_slip
+
+    @classmethod
+    def from_parameters(cls, params):
+        m = params.motor
+        return cls(m.synchronous_speed, m.breakdown_torque, m.breakdown_slip)
+
+    def torque(self, speed):
+        """Motor torque (N m) at shaft speed `speed` (rad/s)."""
+        slip = 1.0 - speed / self.synchronous_speed
+        if slip == 0.0:
+            return 0.0
+        return 2.0 * self.breakdown_torque / (slip / self.breakdown_slip + self.breakdown_slip / slip)
+
+
+class GasCycle:
+    """Ideal cylinder pressure p(theta) of a reciprocating compressor (Pa).
+
+    crank_radius, rod_length (m); piston_area (m^2); suction, discharge and shell pressures (Pa);
+    polytropic exponent n (1); clearance volume as a fraction of the swept volume (1).
+    """
+
+    def __init__(self, crank_radius, rod_length, piston_area, suction_pressure, discharge_pressure,
+                 shell_pressure, polytropic_exponent, clearance_volume_ratio):
+        self.rc = crank_radius
+        self.l = rod_length
+        self.area = piston_area
+        self.ps = suction_pressure
+        self.pd = discharge_pressure
+        self.p_shell = shell_pressure
+        self.n = polytropic_exponent
+        self.swept = 2.0 * crank_radius * piston_area
+        self.v_clear = clearance_volume_ratio * self.swept
+        self.v_max = self.v_clear + self.swept
+
+    @classmethod
+    def from_parameters(cls, params):
+        m, g = params.mechanism, params.gas
+        return cls(m.crank_radius, m.rod_length, math.pi * m.piston_diameter ** 2 / 4.0,
+                   g.suction_pressure, g.discharge_pressure, g.shell_pressure,
+                   g.polytropic_exponent, g.clearance_volume_ratio)
+
+    def volume(self, theta):
+        """Cylinder volume (m^3) at crank angle theta (rad) on the nominal kinematics."""
+        s = math.sin(theta)
+        xb = self.rc * math.cos(theta) + math.sqrt(self.l ** 2 - (self.rc * s) ** 2)
+        return self.v_clear + self.area * (self.rc + self.l - xb)
+
+    def pressure(self, theta):
+        """Cylinder pressure (Pa) at crank angle theta (rad)."""
+        phase = theta % (2.0 * math.pi)
+        v = self.volume(phase)
+        if phase >= math.pi:  # compression stroke, bottom to top dead centre
+            return min(self.ps * (self.v_max / v) ** self.n, self.pd)
+        return max(self.pd * (self.v_clear / v) ** self.n, self.ps)  # re-expansion, then suction
+
+    def force(self, pressure):
+        """Net gas force on the piston along X (N) for cylinder pressure `pressure` (Pa)."""
+        return -(pressure - self.p_shell) * self.area
+
+    def indicated_work(self, samples=3600):
+        """Work done on the gas per revolution (J), the closed integral of p dV."""
+        work = 0.0
+        step = 2.0 * math.pi / samples
+        for i in range(samples):
+            t0, t1 = i * step, (i + 1) * step
+            work -= 0.5 * (self.pressure(t0) + self.pressure(t1)) * (self.volume(t1) - self.volume(t0))
+        return work

@@ -1,0 +1,222 @@
+"""Piston - connecting rod - crank: kinematics (paper eqs. 1-4) and Newton-Euler rows (eqs. 5-10).
+
+Frame and signs (paper, Fig. 2): inertial X, Y, Z with Z along the shaft. The crank centre C is
+the crank node of the shaft, displaced by (xC, yC) and tilted by beta about X, then Gamma about
+Y1; theta turns the crank about Z2 from X toward Y. The crank pin sits at
+R = T_beta^T T_Gamma^T T_theta^T (rc, 0, -hp) from C. The piston slides on the X axis; top dead
+centre is theta = 0, where xB = rc + l is largest. The constraint (eq. 1) is
+xB = Rx + xC + l cos(alpha), l sin(alpha) = Ry + yC.
+
+Forces: FA acts from the crank on the rod at the crank pin, FB from the rod on the piston at the
+wrist pin, N from the cylinder wall on the piston (y, z), fcz is the axial (thrust) reaction on
+the crank, the gas force acts on the piston along X (negative: toward the crank). The wrist pin
+floats axially (fBz = 0) and the rod follows the crank pin axially.
+
+Unknowns of the mechanism, in this order (paper eq. 13):
+    fBx, fBy, fBz, Ny, Nz, fAx, fAy, fAz, fcz, theta'', xB'', alpha''
+and the crank-node accelerations xC'', yC'', beta'', Gamma'' shared with the rotor.
+"""
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+N_UNKNOWNS = 12
+UNKNOWN_NAMES = ("fBx", "fBy", "fBz", "Ny", "Nz", "fAx", "fAy", "fAz", "fcz",
+                 "theta_dd", "xB_dd", "alpha_dd")
+I_FB, I_N, I_FA, I_FCZ, I_THETA, I_XB, I_ALPHA = 0, 3, 5, 8, 9, 10, 11
+
+
+def _rot_x(b):
+    c, s = math.cos(b), math.sin(b)
+    return (np.array([[1, 0, 0], [0, c, -s], [0, s, c]]),
+            np.array([[0, 0, 0], [0, -s, -c], [0, c, -s]]),
+            np.array([[0, 0, 0], [0, -c, s], [0, -s, -c]]))
+
+
+def _rot_y(g):
+    c, s = math.cos(g), math.sin(g)
+    return (np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
+            np.array([[-s, 0, c], [0, 0, 0], [-c, 0, -s]]),
+            np.array([[-c, 0, -s], [0, 0, 0], [s, 0, -c]]))
+
+
+def _rot_z(t):
+    c, s = math.cos(t), math.sin(t)
+    return (np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]),
+            np.array([[-s, -c, 0], [c, -s, 0], [0, 0, 0]]),
+            np.array([[-c, s, 0], [-s, -c, 0], [0, 0, 0]]))
+
+
+@dataclass(frozen=True)
+class CrankState:
+    """Crank angle and crank-centre motion: positions (rad, m) and rates (rad/s, m/s)."""
+
+    theta: float
+    dtheta: float
+    xc: float = 0.0
+    yc: float = 0.0
+    beta: float = 0.0
+    gamma: float = 0.0
+    dxc: float = 0.0
+    dyc: float = 0.0
+    dbeta: float = 0.0
+    dgamma: float = 0.0
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """Positions and velocities that follow from the constraint (eqs. 1, 3).
+
+    pin : crank-pin position from the crank centre (m, 3); jac : d pin / d(theta, beta, Gamma);
+    conv : velocity-product part of the pin acceleration (m/s^2, 3);
+    xb, dxb : piston position (m) and velocity (m/s); alpha, dalpha : rod angle (rad, rad/s).
+    """
+
+    pin: np.ndarray
+    jac: np.ndarray
+    conv: np.ndarray
+    xb: float
+    dxb: float
+    alpha: float
+    dalpha: float
+
+
+class Mechanism:
+    """Slider-crank with a moving, tilting crank centre (geometry and masses in SI).
+
+    crank_radius rc, rod_length l, pin_offset hp (m); piston_area Ap (m^2); piston_mass mp,
+    rod_mass mcr, crank_mass mc (kg); rod_cm_from_crank_pin (m); rod_inertia about its centre of
+    mass (kg m^2); crank_cm_offset ec (m, along the crank, negative toward the counterweight).
+    """
+
+    def __init__(self, crank_radius, rod_length, pin_offset, piston_area, piston_mass, rod_mass,
+                 rod_cm_from_crank_pin, rod_inertia, crank_mass, crank_cm_offset):
+        self.rc = crank_radius
+        self.l = rod_length
+        self.hp = pin_offset
+        self.area = piston_area
+        self.mp = piston_mass
+        self.mcr = rod_mass
+        self.la = rod_cm_from_crank_pin
+        self.icr = rod_inertia
+        self.mc = crank_mass
+        self.ec = crank_cm_offset
+
+    @classmethod
+    def from_parameters(cls, params):
+        m = params.mechanism
+        return cls(m.crank_radius, m.rod_length, m.pin_offset, math.pi * m.piston_diameter ** 2 / 4.0,
+                   m.piston_mass, m.rod_mass, m.rod_cm_from_crank_pin, m.rod_inertia, m.crank_mass,
+                   m.crank_cm_offset)
+
+    # ------------------------------------------------------------------ kinematics
+    def kinematics(self, s):
+        """Constraint kinematics for a `CrankState` (eqs. 1 and 3)."""
+        r0 = np.array([self.rc, 0.0, -self.hp])
+        x, dx, ddx = _rot_x(s.beta)
+        y, dy, ddy = _rot_y(s.gamma)
+        z, dz, ddz = _rot_z(s.theta)
+        pin = x @ y @ z @ r0
+        jac = np.column_stack((x @ y @ dz @ r0, dx @ y @ z @ r0, x @ dy @ z @ r0))
+        wt, wb, wg = s.dtheta, s.dbeta, s.dgamma
+        conv = (x @ y @ ddz * wt * wt + ddx @ y @ z * wb * wb + x @ ddy @ z * wg * wg
+                + 2.0 * (dx @ y @ dz * wt * wb + x @ dy @ dz * wt * wg + dx @ dy @ z * wb * wg)) @ r0
+        vel = jac @ np.array([wt, wb, wg])
+        sin_a = (pin[1] + s.yc) / self.l
+        if abs(sin_a) >= 1.0:
+            raise ValueError("crank pin out of reach of the connecting rod")
+        alpha = math.asin(sin_a)
+        cos_a = math.cos(alpha)
+        dalpha = (vel[1] + s.dyc) / (self.l * cos_a)
+        xb = pin[0] + s.xc + self.l * cos_a
+        dxb = vel[0] + s.dxc - self.l * sin_a * dalpha
+        return Kinematics(pin, jac, conv, xb, dxb, alpha, dalpha)
+
+    # ------------------------------------------------------------------ Newton-Euler rows
+    def rows(self, s, kin, gas_force, torque, polar_inertia):
+        """Mechanism rows of the global system (paper eq. 10) and their coupling to the crank node.
+
+        Returns (a_mm, a_mc, rhs, c_cm, rhs_c):
+        a_mm (12x12) and a_mc (12x4) multiply the mechanism unknowns and the crank-node
+        accelerations (xC'', yC'', beta'', Gamma'') in the 12 mechanism equations with right-hand
+        side rhs; c_cm (4x12) is what the mechanism unknowns add to the four crank-node equations of
+        the rotor (pin force and moment, eccentric crank mass), rhs_c their right-hand side.
+        gas_force on the piston along X (N), torque on the shaft (N m), polar_inertia of the whole
+        rotating assembly about the shaft axis (kg m^2).
+        """
+        a = np.zeros((N_UNKNOWNS, N_UNKNOWNS))
+        a_mc = np.zeros((N_UNKNOWNS, 4))
+        rhs = np.zeros(N_UNKNOWNS)
+        sa, ca = math.sin(kin.alpha), math.cos(kin.alpha)
+        da2 = kin.dalpha ** 2
+        lb = self.l - self.la  # wrist pin to rod centre of mass
+        st, ct = math.sin(s.theta), math.cos(s.theta)
+        rx, ry, rz = kin.pin
+        fbx, fby, fbz, ny, nz, fax, fay, faz, fcz, tdd, xdd, add = range(N_UNKNOWNS)
+        # piston (eq. 9): mp xB'' = fBx + gas; 0 = fBy + Ny; 0 = fBz + Nz
+        a[0, xdd], a[0, fbx] = self.mp, -1.0
+        rhs[0] = gas_force
+        a[1, fby], a[1, ny] = -1.0, -1.0
+        a[2, fbz], a[2, nz] = -1.0, -1.0
+        # rod forces (eq. 7): mcr a_G = FA - FB, a_G from the wrist-pin side
+        a[3, xdd], a[3, add], a[3, fax], a[3, fbx] = self.mcr, self.mcr * lb * sa, -1.0, 1.0
+        rhs[3] = -self.mcr * lb * ca * da2
+        a[4, add], a[4, fay], a[4, fby] = self.mcr * lb * ca, -1.0, 1.0
+        rhs[4] = self.mcr * lb * sa * da2
+        # rod axially follows the crank pin: mcr Rz'' = fAz - fBz
+        a[5, faz], a[5, fbz] = -1.0, 1.0
+        a[5, tdd] = self.mcr * kin.jac[2, 0]
+        a_mc[5, 2], a_mc[5, 3] = self.mcr * kin.jac[2, 1], self.mcr * kin.jac[2, 2]
+        rhs[5] = -self.mcr * kin.conv[2]
+        # rod moment about its centre of mass (eq. 8); the rod turns by -alpha about +Z
+        a[6, add] = self.icr
+        a[6, fax], a[6, fay] = -self.la * sa, -self.la * ca
+        a[6, fbx], a[6, fby] = -lb * sa, -lb * ca
+        # constraint accelerations (eq. 4): xB'' + l sin(a) a'' - R''x - xC'' = conv_x - l cos(a) a'^2
+        a[7, xdd], a[7, add] = 1.0, self.l * sa
+        a[7, tdd] = -kin.jac[0, 0]
+        a_mc[7, 0], a_mc[7, 2], a_mc[7, 3] = -1.0, -kin.jac[0, 1], -kin.jac[0, 2]
+        rhs[7] = kin.conv[0] - self.l * ca * da2
+        #                              l cos(a) a'' - R''y - yC'' = conv_y + l sin(a) a'^2
+        a[8, add] = self.l * ca
+        a[8, tdd] = -kin.jac[1, 0]
+        a_mc[8, 1], a_mc[8, 2], a_mc[8, 3] = -1.0, -kin.jac[1, 1], -kin.jac[1, 2]
+        rhs[8] = kin.conv[1] + self.l * sa * da2
+        # floating wrist pin: no axial force
+        a[9, fbz] = 1.0
+        # crank axial balance: thrust reaction carries the axial pin force
+        a[10, fcz], a[10, faz] = 1.0, -1.0
+        # torque balance about the shaft axis (eq. 6, z): I theta'' + mc ec (e_perp . aC) + (R x FA)z = Tz
+        a[11, tdd] = polar_inertia
+        a_mc[11, 0], a_mc[11, 1] = -self.mc * self.ec * st, self.mc * self.ec * ct
+        a[11, fay], a[11, fax] = rx, -ry
+        rhs[11] = torque
+        # what the mechanism adds to the crank-node equations of the rotor: +FA (the node feels -FA)
+        # and the eccentric crank mass (its centripetal part on the right-hand side)
+        c_cm = np.zeros((4, N_UNKNOWNS))
+        rhs_c = np.zeros(4)
+        c_cm[0, fax], c_cm[1, fay] = 1.0, 1.0
+        c_cm[0, tdd], c_cm[1, tdd] = -self.mc * self.ec * st, self.mc * self.ec * ct
+        rhs_c[0] = self.mc * self.ec * s.dtheta ** 2 * ct
+        rhs_c[1] = self.mc * self.ec * s.dtheta ** 2 * st
+        # moment of FA about the crank node: (R x FA)_x, (R x FA)_y
+        c_cm[2, fay], c_cm[2, faz] = -rz, ry
+        c_cm[3, fax], c_cm[3, faz] = rz, -rx
+        return a, a_mc, rhs, c_cm, rhs_c
+
+    def solve_rigid(self, theta, dtheta, ddtheta, gas_force, polar_inertia=0.0):
+        """Forces for a crank centre held fixed and a prescribed crank motion.
+
+        Returns (unknowns, kinematics, torque): the 12 unknowns with theta'' = ddtheta and the
+        shaft torque (N m) this motion needs (from the torque row).
+        """
+        s = CrankState(theta, dtheta)
+        kin = self.kinematics(s)
+        a, _, rhs, _, _ = self.rows(s, kin, gas_force, 0.0, polar_inertia)
+        torque_row = a[11].copy()
+        a[11] = 0.0
+        a[11, I_THETA] = 1.0
+        rhs[11] = ddtheta
+        u = np.linalg.solve(a, rhs)
+        return u, kin, float(torque_row @ u)

@@ -1,0 +1,175 @@
+"""A stateful compressor model: the coupled system, its integrator, and the outputs an engineer reads.
+
+`CompressorModel` is what the FMU adapter and `simulate` both drive: set inputs, `advance_to(t)`,
+read `outputs()`. Output names are the FMU's output variable names (SI units):
+
+    crank_angle (rad, in [0, 2 pi), 0 = top dead centre), crank_angle_total (rad, continuous),
+    crank_speed (rad/s), piston_position (m, from the crank axis), piston_velocity (m/s),
+    rod_angle (rad), crank_center_x/_y (m), crank_tilt_x/_y (rad, about X and Y),
+    {upper,lower}_x/_y (m, journal centre in its bearing: the orbit), _eccentricity (1),
+    _force_x/_y (N, film force on the journal), _h_min (m), _p_max (Pa),
+    _h_min_step/_p_max_step (extremes over the last advance), gas_force (N, on the piston along X),
+    piston_side_force (N, cylinder wall on piston along Y), crank_pin_force_x/_y (N, rod on crank
+    pin), applied_torque (N m), cylinder_pressure (Pa).
+"""
+import math
+
+from .integrator import NewmarkIntegrator, NewmarkState, StepControl
+from .mechanism import I_FA, I_N
+from .system import BEARING_NAMES, CompressorSystem
+
+BEARING_OUTPUTS = ("x", "y", "eccentricity", "force_x", "force_y", "h_min", "p_max", "h_min_step", "p_max_step")
+OUTPUT_NAMES = (
+    "crank_angle", "crank_angle_total", "crank_speed", "piston_position", "piston_velocity", "rod_angle",
+    "crank_center_x", "crank_center_y", "crank_tilt_x", "crank_tilt_y",
+    *[f"{b}_{o}" for b in BEARING_NAMES for o in BEARING_OUTPUTS],
+    "gas_force", "piston_side_force", "crank_pin_force_x", "crank_pin_force_y",
+    "applied_torque", "cylinder_pressure",
+)
+SUMMARY_NAMES = ("revolution", "t_start", "t_end", "mean_speed",
+                 *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius")])
+
+
+class RevolutionTracker:
+    """Per-revolution extremes from every accepted integration step (not only output samples)."""
+
+    def __init__(self, theta0, t0):
+        self.theta0 = theta0
+        self.rows = []
+        self.last = (t0, theta0)
+        self._start(0, t0)
+
+    def _start(self, index, t):
+        self.index, self.t_start = index, t
+        self.h_min = [math.inf, math.inf]
+        self.p_max = [0.0, 0.0]
+        self.radius = [0.0, 0.0]
+
+    def update(self, t, theta, films, orbits):
+        index = int(math.floor((theta - self.theta0) / (2.0 * math.pi)))
+        if index > self.index:
+            # crossing time by linear interpolation of theta between the two steps
+            t_prev, theta_prev = self.last
+            target = self.theta0 + 2.0 * math.pi * index
+            t_cross = t_prev + (t - t_prev) * (target - theta_prev) / (theta - theta_prev)
+            self.rows.append((self.index, self.t_start, t_cross, 2.0 * math.pi / (t_cross - self.t_start),
+                              *[v for k in range(2) for v in (self.h_min[k], self.p_max[k], self.radius[k])]))
+            self._start(index, t_cross)
+        self.last = (t, theta)
+        for k, (f, r) in enumerate(zip(films, orbits)):
+            self.h_min[k] = min(self.h_min[k], f.h_min)
+            self.p_max[k] = max(self.p_max[k], f.p_max)
+            self.radius[k] = max(self.radius[k], r)
+
+    def to_dict(self):
+        return {"theta0": self.theta0, "rows": [list(r) for r in self.rows], "index": self.index,
+                "t_start": self.t_start, "h_min": list(self.h_min), "p_max": list(self.p_max),
+                "radius": list(self.radius), "last": list(self.last)}
+
+    @classmethod
+    def from_dict(cls, d):
+        tr = cls(d["theta0"], d["t_start"])
+        tr.rows = [tuple(r) for r in d["rows"]]
+        tr.index, tr.h_min, tr.p_max, tr.radius = d["index"], list(d["h_min"]), list(d["p_max"]), list(d["radius"])
+        tr.last = tuple(d["last"])
+        return tr
+
+
+class CompressorModel:
+    """Coupled compressor model with state; inputs in `self.system.inputs` (see `Inputs`)."""
+
+    def __init__(self, params, t0=0.0):
+        self.params = params
+        self.system = CompressorSystem(params)
+        self.integrator = NewmarkIntegrator(self.system, StepControl.from_parameters(params))
+        self.t0 = t0
+        self.reset()
+
+    @property
+    def inputs(self):
+        return self.system.inputs
+
+    @property
+    def time(self):
+        return self.state.t
+
+    def reset(self, t0=None):
+        """Back to the initial conditions of the parameter set at time t0 (s)."""
+        if t0 is not None:
+            self.t0 = t0
+        x0, v0 = self.system.initial_conditions()
+        self.state = self.integrator.initial_state(self.t0, x0, v0)
+        self.tracker = RevolutionTracker(x0[0], self.t0)
+        films = self._films(self.state)
+        self._step_h_min = [f.h_min for f in films]
+        self._step_p_max = [f.p_max for f in films]
+
+    def _films(self, state):
+        q, dq, omega = state.x[1:], state.v[1:], state.v[0]
+        return [brg.film(q[i], q[j], dq[i], dq[j], omega)
+                for brg, (i, j) in zip(self.system.bearings, self.system.journal_dofs)]
+
+    def _on_step(self, state):
+        films = self._films(state)
+        q = state.x[1:]
+        orbits = [math.hypot(q[i], q[j]) for i, j in self.system.journal_dofs]
+        self.tracker.update(state.t, state.x[0], films, orbits)
+        for k, f in enumerate(films):
+            self._step_h_min[k] = min(self._step_h_min[k], f.h_min)
+            self._step_p_max[k] = max(self._step_p_max[k], f.p_max)
+
+    def advance_to(self, t_end):
+        """Integrate to t_end (s) with the current inputs held constant."""
+        self.inputs.check()
+        films = self._films(self.state)
+        self._step_h_min = [f.h_min for f in films]
+        self._step_p_max = [f.p_max for f in films]
+        self.state = self.integrator.advance(self.state, t_end, self._on_step)
+
+    def outputs(self):
+        """All outputs at the current time as {name: SI value}."""
+        s, sysm = self.state, self.system
+        cs = sysm.crank_state(s.x, s.v)
+        kin = sysm.mechanism.kinematics(cs)
+        pressure = sysm.cylinder_pressure(cs.theta)
+        out = {
+            "crank_angle": cs.theta % (2.0 * math.pi), "crank_angle_total": cs.theta,
+            "crank_speed": cs.dtheta, "piston_position": kin.xb, "piston_velocity": kin.dxb,
+            "rod_angle": kin.alpha, "crank_center_x": cs.xc, "crank_center_y": cs.yc,
+            "crank_tilt_x": cs.beta, "crank_tilt_y": cs.gamma,
+        }
+        q = s.x[1:]
+        for k, (name, f, (i, j)) in enumerate(zip(BEARING_NAMES, self._films(s), sysm.journal_dofs)):
+            out.update({f"{name}_x": q[i], f"{name}_y": q[j], f"{name}_eccentricity": f.eccentricity,
+                        f"{name}_force_x": f.fx, f"{name}_force_y": f.fy, f"{name}_h_min": f.h_min,
+                        f"{name}_p_max": f.p_max, f"{name}_h_min_step": self._step_h_min[k],
+                        f"{name}_p_max_step": self._step_p_max[k]})
+        z = s.z
+        out.update({
+            "gas_force": sysm.gas.force(pressure), "piston_side_force": z[I_N],
+            "crank_pin_force_x": -z[I_FA], "crank_pin_force_y": -z[I_FA + 1],
+            "applied_torque": sysm.torque(cs.dtheta), "cylinder_pressure": pressure,
+        })
+        return out
+
+    def revolutions(self):
+        """Completed revolutions as a list of dicts with the SUMMARY_NAMES keys."""
+        return [dict(zip(SUMMARY_NAMES, r)) for r in self.tracker.rows]
+
+    # ------------------------------------------------------------------ whole-state save/restore
+    def get_state(self):
+        """The whole internal state (integrator, step size, history, inputs) as plain JSON types."""
+        inp = self.inputs
+        return {"integrator": self.state.to_dict(), "tracker": self.tracker.to_dict(),
+                "step_h_min": list(self._step_h_min), "step_p_max": list(self._step_p_max),
+                "inputs": dict(vars(inp)), "t0": self.t0}
+
+    def set_state(self, d):
+        self.state = NewmarkState.from_dict(d["integrator"])
+        self.tracker = RevolutionTracker.from_dict(d["tracker"])
+        self._step_h_min = list(d["step_h_min"])
+        self._step_p_max = list(d["step_p_max"])
+        for key, value in d["inputs"].items():
+            setattr(self.inputs, key, value)
+        self.t0 = d["t0"]
+

@@ -1,0 +1,86 @@
+"""`simulate`: run the compressor model over time and collect its outputs and revolution summary."""
+from dataclasses import dataclass
+import csv
+import math
+
+import numpy as np
+
+from .model import OUTPUT_NAMES, SUMMARY_NAMES, CompressorModel
+from .parameters import Parameters, load_parameters
+
+
+@dataclass
+class SimulationResult:
+    """Time series (name -> array, SI) at the output instants, and one summary row per revolution."""
+
+    time: np.ndarray
+    series: dict
+    revolutions: list
+    steps: int
+    rejected: int
+
+    def __getitem__(self, name):
+        return self.time if name == "time" else self.series[name]
+
+    def summary_array(self, key):
+        return np.array([r[key] for r in self.revolutions])
+
+
+def _write_row(writer, t, out):
+    writer.writerow([repr(t)] + [repr(float(out[n])) for n in OUTPUT_NAMES])
+
+
+def simulate(params="table1", t_end=1.0, output_interval=1e-4, csv_path=None, summary_csv_path=None,
+             inputs=None, keep_series=True):
+    """Simulate the compressor from its initial conditions to t_end (s).
+
+    params : a `Parameters` set or the name/path of one.
+    output_interval : spacing of output samples (s); the integrator steps independently of it.
+    csv_path : stream every output sample to this CSV (time first, then OUTPUT_NAMES) as it is made,
+        so long runs need no memory; keep_series=False then keeps none in memory.
+    summary_csv_path : write the per-revolution summary (SUMMARY_NAMES) there.
+    inputs : {name: value} set on `Inputs` before the run (e.g. use_pressure_input=True).
+    """
+    if not isinstance(params, Parameters):
+        params = load_parameters(params)
+    model = CompressorModel(params)
+    for key, value in (inputs or {}).items():
+        if not hasattr(model.inputs, key):
+            raise KeyError(f"unknown input {key!r}")
+        setattr(model.inputs, key, value)
+    model.reset()
+    n_out = int(math.floor(t_end / output_interval + 1e-9))
+    times = [model.time]
+    rows = [model.outputs()] if keep_series else []
+    handle = open(csv_path, "w", newline="") if csv_path else None
+    try:
+        writer = csv.writer(handle) if handle else None
+        if writer:
+            writer.writerow(["time"] + list(OUTPUT_NAMES))
+            _write_row(writer, model.time, model.outputs())
+        for k in range(1, n_out + 1):
+            t = min(k * output_interval, t_end)
+            model.advance_to(t)
+            out = model.outputs()
+            if keep_series:
+                times.append(t)
+                rows.append(out)
+            if writer:
+                _write_row(writer, t, out)
+        if model.time < t_end - 1e-12:
+            model.advance_to(t_end)
+            if keep_series:
+                times.append(t_end)
+                rows.append(model.outputs())
+    finally:
+        if handle:
+            handle.close()
+    revs = model.revolutions()
+    if summary_csv_path:
+        with open(summary_csv_path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(SUMMARY_NAMES)
+            for r in revs:
+                w.writerow([r[k] for k in SUMMARY_NAMES])
+    series = {n: np.array([r[n] for r in rows]) for n in OUTPUT_NAMES} if keep_series else {}
+    return SimulationResult(np.array(times), series, revs, model.state.steps, model.state.rejected)

@@ -1,0 +1,174 @@
+"""The coupled compressor: mechanism + flexible shaft + two journal bearings as one matrix system.
+
+Global unknowns (paper eq. 13, size ndof + 12): the 12 mechanism unknowns (pin forces, theta'',
+xB'', alpha'') followed by the shaft accelerations q''. The shaft's crank node carries the crank
+centre (xC, yC, beta, Gamma): its four accelerations are the paper's q1''..q4'' shared by the
+mechanism rows, and its four equations receive the pin force and moment of the rod. The journal
+nodes receive the film forces; the shaft's bearing housings are fixed, so the node displacement
+at a bearing is the journal orbit. Newmark DOFs are X = (theta, q).
+
+Loads: crank torque (motor curve or input), cylinder pressure (ideal cycle or input), preload at
+each journal (N), and the motor-rotor unbalance m e theta'^2 rotating with the crank.
+"""
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from .bearings import JournalBearing
+from .errors import InputError
+from .loads import GasCycle, InductionMotor
+from .mechanism import CrankState, Mechanism, N_UNKNOWNS, I_THETA
+from .rotor import shaft_from_parameters
+
+BEARING_NAMES = ("upper", "lower")
+
+
+@dataclass
+class Inputs:
+    """External inputs (SI) and which of them drive the model instead of the internal curves."""
+
+    crank_torque: float = 0.0
+    gas_pressure: float = 1.0e5
+    preload_x: float = 0.0
+    preload_y: float = 0.0
+    use_torque_input: bool = False
+    use_pressure_input: bool = False
+
+    def check(self):
+        """Raise InputError naming the first non-finite or non-physical input."""
+        for name in ("crank_torque", "gas_pressure", "preload_x", "preload_y"):
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                raise InputError(f"input {name} is not finite ({value!r})")
+        if self.use_pressure_input and self.gas_pressure < 0.0:
+            raise InputError(f"input gas_pressure must be >= 0 Pa (absolute), got {self.gas_pressure!r}")
+
+
+class CompressorSystem:
+    """Assembles the global system (paper eq. 13) for the Newmark integrator."""
+
+    def __init__(self, params):
+        self.params = params
+        self.mechanism = Mechanism.from_parameters(params)
+        self.shaft = shaft_from_parameters(params)
+        rotor = self.shaft.rotor
+        b = params.bearings
+        self.bearings = (
+            JournalBearing(b.upper_radius, b.upper_length, b.upper_clearance, b.viscosity, b.model, b.region, "upper"),
+            JournalBearing(b.lower_radius, b.lower_length, b.lower_clearance, b.viscosity, b.model, b.region, "lower"),
+        )
+        self.motor = InductionMotor.from_parameters(params)
+        self.gas = GasCycle.from_parameters(params)
+        self.inputs = Inputs(preload_x=params.operation.preload_x, preload_y=params.operation.preload_y)
+        self.ndof = rotor.ndof
+        self.size = N_UNKNOWNS + self.ndof
+        nodes = (self.shaft.upper_node, self.shaft.lower_node)
+        self.journal_dofs = [(rotor.dof(n, 0), rotor.dof(n, 1)) for n in nodes]
+        self.crank_dofs = np.array([rotor.dof(self.shaft.crank_node, k) for k in range(4)])
+        self.motor_dofs = (rotor.dof(self.shaft.motor_node, 0), rotor.dof(self.shaft.motor_node, 1))
+        self.polar_inertia = (params.motor_rotor.polar_inertia + params.mechanism.crank_polar_inertia
+                              + rotor.shaft_polar_inertia)
+        # Newmark bookkeeping: X = (theta, q); z = (mechanism unknowns, q'')
+        self.accel_index = np.concatenate(([I_THETA], N_UNKNOWNS + np.arange(self.ndof)))
+        self.equation_rows = np.concatenate(([11], N_UNKNOWNS + np.arange(self.ndof)))
+        clearance = min(bb.clearance for bb in self.bearings)
+        span = params.shaft.upper_bearing_z - params.shaft.lower_bearing_z
+        scale = np.empty(1 + self.ndof)
+        scale[0] = clearance / params.mechanism.crank_radius
+        scale[1:] = clearance
+        scale[1 + 2::4] = clearance / span
+        scale[1 + 3::4] = clearance / span
+        self.scale = scale
+        self._mass = rotor.mass
+        self._stiff = rotor.stiffness
+        self._damp = rotor.damping
+        self._gyro = rotor.gyroscopic
+
+    # ------------------------------------------------------------------ loads
+    def torque(self, dtheta):
+        """Shaft torque (N m): the input, or the motor curve at speed dtheta (rad/s)."""
+        return self.inputs.crank_torque if self.inputs.use_torque_input else self.motor.torque(dtheta)
+
+    def cylinder_pressure(self, theta):
+        """Cylinder pressure (Pa): the input, or the ideal gas cycle at crank angle theta (rad)."""
+        return self.inputs.gas_pressure if self.inputs.use_pressure_input else self.gas.pressure(theta)
+
+    def crank_state(self, x, v):
+        q, dq = x[1:], v[1:]
+        cd = self.crank_dofs
+        return CrankState(x[0], v[0], q[cd[0]], q[cd[1]], q[cd[2]], q[cd[3]],
+                          dq[cd[0]], dq[cd[1]], dq[cd[2]], dq[cd[3]])
+
+    def films(self, x, v):
+        """Film forces (fx, fy) on each journal, in BEARING_NAMES order."""
+        q, dq, omega = x[1:], v[1:], v[0]
+        return [brg.force(q[i], q[j], dq[i], dq[j], omega) for brg, (i, j) in zip(self.bearings, self.journal_dofs)]
+
+    # ------------------------------------------------------------------ integrator interface
+    def equations(self, t, x, v):
+        """Global matrix and right-hand side at X = x, V = v (paper eq. 13)."""
+        n0 = N_UNKNOWNS
+        s = self.crank_state(x, v)
+        kin = self.mechanism.kinematics(s)
+        gas_force = self.gas.force(self.cylinder_pressure(s.theta))
+        a_mm, a_mc, rhs_m, c_cm, rhs_c = self.mechanism.rows(
+            s, kin, gas_force, self.torque(s.dtheta), self.polar_inertia)
+        a = np.zeros((self.size, self.size))
+        rhs = np.empty(self.size)
+        a[:n0, :n0] = a_mm
+        a[:n0, n0 + self.crank_dofs] = a_mc
+        rhs[:n0] = rhs_m
+        a[n0:, n0:] = self._mass
+        a[n0 + self.crank_dofs, :n0] += c_cm
+        q, dq = x[1:], v[1:]
+        fe = -(self._damp + s.dtheta * self._gyro) @ dq - self._stiff @ q
+        fe[self.crank_dofs] += rhs_c
+        for (i, j), (fx, fy) in zip(self.journal_dofs, self.films(x, v)):
+            fe[i] += fx + self.inputs.preload_x
+            fe[j] += fy + self.inputs.preload_y
+        mu = self.params.motor_rotor
+        phase = s.theta + mu.unbalance_phase
+        fe[self.motor_dofs[0]] += mu.unbalance * s.dtheta ** 2 * math.cos(phase)
+        fe[self.motor_dofs[1]] += mu.unbalance * s.dtheta ** 2 * math.sin(phase)
+        rhs[n0:] = fe
+        return a, rhs
+
+    def tangents(self, t, x, v):
+        """Tangent stiffness and damping of the right-hand side, -d rhs / dX and -d rhs / dV."""
+        n = 1 + self.ndof
+        kt = np.zeros((n, n))
+        ct = np.zeros((n, n))
+        kt[1:, 1:] = self._stiff
+        ct[1:, 1:] = self._damp + v[0] * self._gyro
+        h = 1e-6 * self.motor.synchronous_speed
+        if not self.inputs.use_torque_input:
+            ct[0, 0] = -(self.motor.torque(v[0] + h) - self.motor.torque(v[0] - h)) / (2.0 * h)
+        q, dq = x[1:], v[1:]
+        for brg, (i, j) in zip(self.bearings, self.journal_dofs):
+            kb, cb = brg.jacobian(q[i], q[j], dq[i], dq[j], v[0])
+            idx = np.array([1 + i, 1 + j])
+            kt[np.ix_(idx, idx)] += kb
+            ct[np.ix_(idx, idx)] += cb
+        return kt, ct
+
+    # ------------------------------------------------------------------ initial state
+    def initial_conditions(self):
+        """X0, V0: crank at the initial angle and speed, journals at their static preload position."""
+        op = self.params.operation
+        x0 = np.zeros(1 + self.ndof)
+        v0 = np.zeros(1 + self.ndof)
+        x0[0], v0[0] = op.initial_crank_angle, op.initial_speed
+        rotor = self.shaft.rotor
+        pos = [brg.equilibrium(self.inputs.preload_x, self.inputs.preload_y, op.initial_speed)
+               for brg in self.bearings]
+        zu, zl = rotor.z[self.shaft.upper_node], rotor.z[self.shaft.lower_node]
+        for k, zk in enumerate(rotor.z):  # rigid-body line through both journal positions
+            w = (zk - zl) / (zu - zl)
+            px = pos[1][0] + w * (pos[0][0] - pos[1][0])
+            py = pos[1][1] + w * (pos[0][1] - pos[1][1])
+            x0[1 + rotor.dof(k, 0)] = px
+            x0[1 + rotor.dof(k, 1)] = py
+            x0[1 + rotor.dof(k, 2)] = -(pos[0][1] - pos[1][1]) / (zu - zl)
+            x0[1 + rotor.dof(k, 3)] = (pos[0][0] - pos[1][0]) / (zu - zl)
+        return x0, v0

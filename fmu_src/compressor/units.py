@@ -1,0 +1,45 @@
+"""Units accepted in parameter files: each maps to (factor to SI, dimension name).
+
+A dimensional value in a file is written as a string "number unit", e.g. "15 um" or "2990 rpm",
+and converted to SI here; a unit of the wrong dimension is an error reported by the loader.
+"""
+import math
+
+UNITS = {
+    # length
+    "m": (1.0, "length"), "cm": (1e-2, "length"), "mm": (1e-3, "length"), "um": (1e-6, "length"),
+    # mass
+    "kg": (1.0, "mass"), "g": (1e-3, "mass"),
+    # mass moment of inertia
+    "kg.m2": (1.0, "inertia"), "g.cm2": (1e-7, "inertia"), "kg.mm2": (1e-6, "inertia"),
+    # unbalance (mass times eccentricity)
+    "kg.m": (1.0, "unbalance"), "g.mm": (1e-6, "unbalance"),
+    # pressure and elastic modulus
+    "Pa": (1.0, "pressure"), "kPa": (1e3, "pressure"), "MPa": (1e6, "pressure"),
+    "GPa": (1e9, "pressure"), "bar": (1e5, "pressure"),
+    # dynamic viscosity
+    "Pa.s": (1.0, "viscosity"), "mPa.s": (1e-3, "viscosity"), "cP": (1e-3, "viscosity"),
+    # density
+    "kg/m3": (1.0, "density"),
+    # angular speed
+    "rad/s": (1.0, "angular_speed"), "rpm": (2.0 * math.pi / 60.0, "angular_speed"),
+    # force, torque
+    "N": (1.0, "force"), "N.m": (1.0, "torque"),
+    # time
+    "s": (1.0, "time"), "ms": (1e-3, "time"), "us": (1e-6, "time"), "ns": (1e-9, "time"),
+    # angle
+    "rad": (1.0, "angle"), "deg": (math.pi / 180.0, "angle"),
+}
+
+
+def parse_quantity(text):
+    """Split "number unit" into (SI value, dimension); raises ValueError with the reason."""
+    parts = str(text).split()
+    if len(parts) != 2:
+        raise ValueError(f"expected 'number unit', got {text!r}")
+    number, unit = parts
+    if unit not in UNITS:
+        raise ValueError(f"unknown unit {unit!r} (known: {', '.join(UNITS)})")
+    value = float(number)
+    factor, dimension = UNITS[unit]
+    return value * factor, dimension
