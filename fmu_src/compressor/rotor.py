@@ -109,7 +109,7 @@ class Rotor:
         return DOF_PER_NODE * node + direction
 
     def natural_frequencies(self, speed=0.0, fixed_dofs=(), support_stiffness=None, count=None):
-        """Damped natural frequencies (Hz) at shaft speed `speed` (rad/s), ascending.
+        """Damped natural frequencies (Hz) at shaft speed `speed` (rad/s), by ascending undamped frequency.
 
         fixed_dofs : global DOF indices held at zero (pinned supports);
         support_stiffness : {dof: stiffness N/m} springs to ground (linearised bearings).
@@ -130,7 +130,7 @@ class Rotor:
         a[n:, n:] = -minv @ c
         lam = np.linalg.eigvals(a)
         lam = lam[lam.imag > 1e-6]
-        order = np.argsort(lam.imag)
+        order = np.argsort(np.abs(lam))  # heavily damped high FE modes go to the end
         lam = lam[order]
         freq = lam.imag / (2.0 * math.pi)
         zeta = -lam.real / np.abs(lam)

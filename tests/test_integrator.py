@@ -1,0 +1,73 @@
+"""Newmark integrator on linear oscillators: order, energy conservation, step rejection."""
+import math
+
+import numpy as np
+import pytest
+
+from compressor.errors import ConvergenceError
+from compressor.integrator import NewmarkIntegrator, StepControl
+
+
+class Oscillator:
+    """m x'' + c x' + k x = f0 cos(wf t), written as the integrator's matrix system (z = a)."""
+
+    def __init__(self, m=1.0, c=0.0, k=(2 * math.pi) ** 2, f0=0.0, wf=0.0, tangent=True):
+        self.m, self.c, self.k, self.f0, self.wf, self.tangent = m, c, k, f0, wf, tangent
+        self.accel_index = np.array([0])
+        self.equation_rows = np.array([0])
+        self.scale = np.array([1.0])
+
+    def equations(self, t, x, v):
+        return np.array([[self.m]]), np.array([self.f0 * math.cos(self.wf * t) - self.c * v[0] - self.k * x[0]])
+
+    def tangents(self, t, x, v):
+        if not self.tangent:   # plain substitution, as the paper iterates the bearing forces
+            return np.zeros((1, 1)), np.zeros((1, 1))
+        return np.array([[self.k]]), np.array([[self.c]])
+
+
+def run(problem, h, t_end, **ctl):
+    control = StepControl(initial_step=h, min_step=min(h, 1e-9), max_step=h, tolerance=1e-12, **ctl)
+    integ = NewmarkIntegrator(problem, control)
+    state = integ.initial_state(0.0, np.array([1.0]), np.array([0.0]))
+    energies = []
+    state = integ.advance(state, t_end, lambda s: energies.append(
+        0.5 * problem.m * s.v[0] ** 2 + 0.5 * problem.k * s.x[0] ** 2))
+    return state, np.array(energies)
+
+
+def test_second_order_convergence_on_a_damped_oscillator():
+    p = Oscillator(c=0.4)
+    wd = math.sqrt(p.k - 0.04)
+    exact = math.exp(-0.2 * 1.0) * (math.cos(wd) + 0.2 / wd * math.sin(wd))
+    errors = [abs(run(p, h, 1.0)[0].x[0] - exact) for h in (1e-2, 5e-3, 2.5e-3)]
+    orders = [math.log2(errors[i] / errors[i + 1]) for i in range(2)]
+    assert all(1.9 < o < 2.1 for o in orders)
+
+
+def test_energy_is_conserved_on_an_undamped_oscillator():
+    _, energies = run(Oscillator(), 0.05, 20.0)   # 400 steps of 1/20 period, ~ 20 periods
+    assert np.ptp(energies) < 1e-12 * energies[0]
+
+
+def test_non_converging_steps_are_rejected_and_the_result_stays_accurate():
+    # plain substitution on a stiff spring converges only for beta h^2 k / m < 1: h < 2 / w
+    p = Oscillator(k=1e6, tangent=False)
+    control = StepControl(initial_step=5e-3, min_step=1e-7, max_step=5e-3, tolerance=1e-10, max_iterations=30)
+    integ = NewmarkIntegrator(p, control)
+    state = integ.advance(integ.initial_state(0.0, np.array([1.0]), np.array([0.0])), 0.01)
+    assert state.rejected >= 2
+    assert state.h < 2e-3
+    reference = run(Oscillator(k=1e6), 1e-6, 0.01)[0].x[0]
+    assert state.x[0] == pytest.approx(reference, abs=0.05)
+    assert state.x[0] == pytest.approx(math.cos(1000 * 0.01), abs=0.05)
+
+
+def test_a_step_that_never_converges_is_a_clear_error():
+    class Diverging(Oscillator):
+        def equations(self, t, x, v):
+            a, rhs = super().equations(t, x, v)
+            return a, rhs * (np.nan if t > 0.05 else 1.0)
+    integ = NewmarkIntegrator(Diverging(), StepControl(initial_step=1e-2, min_step=1e-6, max_step=1e-2))
+    with pytest.raises(ConvergenceError, match="min_step"):
+        integ.advance(integ.initial_state(0.0, np.array([1.0]), np.array([0.0])), 0.2)

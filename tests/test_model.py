@@ -1,0 +1,69 @@
+"""The default compressor model: periodic steady state, physical bounds, energy balance."""
+import math
+
+import numpy as np
+import pytest
+
+from compressor.loads import GasCycle
+from compressor.model import OUTPUT_NAMES
+from compressor.parameters import load_parameters
+from compressor.simulation import simulate
+
+PARAMS = load_parameters("table1")
+
+
+@pytest.fixture(scope="module")
+def run():
+    return simulate(PARAMS, t_end=0.15, output_interval=5e-5)
+
+
+def test_reaches_a_periodic_steady_state(run):
+    revs = run.revolutions
+    assert len(revs) >= 6
+    a, b = revs[-2], revs[-1]
+    for key in ("upper_h_min", "lower_h_min", "upper_p_max", "upper_max_orbit_radius", "mean_speed"):
+        assert b[key] == pytest.approx(a[key], rel=5e-3), key
+
+
+def test_orbits_stay_inside_the_clearance_and_speed_settles_near_the_papers(run):
+    for b in ("upper", "lower"):
+        radius = np.hypot(run[f"{b}_x"], run[f"{b}_y"])
+        assert radius.max() < PARAMS.bearings.upper_clearance
+        assert np.all(run[f"{b}_h_min"] > 0.0)
+    rpm = run.revolutions[-1]["mean_speed"] * 60 / (2 * math.pi)
+    assert rpm == pytest.approx(2990.0, rel=0.02)   # paper: 2990 rpm; our motor curve: 2-pole, 50 Hz
+
+
+def test_motor_energy_per_revolution_equals_the_indicated_work(run):
+    # periodic state: kinetic energy returns, so input work = gas work (+ film losses, not modelled in the torque)
+    rev = run.revolutions[-1]
+    m = (run.time >= rev["t_start"]) & (run.time <= rev["t_end"])
+    energy = np.trapezoid(run["applied_torque"][m] * run["crank_speed"][m], run.time[m])
+    assert energy == pytest.approx(GasCycle.from_parameters(PARAMS).indicated_work(), rel=5e-3)
+
+
+def test_the_papers_observations_hold(run):
+    rev = run.revolutions[-1]
+    m = (run.time >= rev["t_start"]) & (run.time <= rev["t_end"])
+    angle = np.degrees(run["crank_angle"][m])
+    # maximum film pressure more than 6x the cylinder pressure
+    assert run["upper_p_max"][m].max() > 6.0 * run["cylinder_pressure"][m].max()
+    # minimum film thickness just after top dead centre, after the pressure peak (a delay)
+    at_h_min = angle[np.argmin(run["upper_h_min"][m])]
+    at_p_max = angle[np.argmax(run["upper_p_max"][m])]
+    assert 0.0 < at_h_min < 60.0
+    assert (at_h_min - at_p_max) % 360.0 > 5.0
+    # the X film force of the upper bearing follows the cylinder pressure
+    corr = np.corrcoef(run["upper_force_x"][m], run["cylinder_pressure"][m])[0, 1]
+    assert corr > 0.9
+
+
+def test_outputs_cover_the_fmu_names(run):
+    for name in ("crank_angle", "crank_speed", "piston_position", "piston_velocity", "rod_angle",
+                 "crank_center_x", "crank_center_y", "crank_tilt_x", "crank_tilt_y", "gas_force",
+                 "piston_side_force", "crank_pin_force_x", "crank_pin_force_y"):
+        assert name in OUTPUT_NAMES
+    for b in ("upper", "lower"):
+        for o in ("x", "y", "eccentricity", "force_x", "force_y", "h_min", "p_max", "h_min_step", "p_max_step"):
+            assert f"{b}_{o}" in OUTPUT_NAMES
+    assert all(np.all(np.isfinite(run[n])) for n in OUTPUT_NAMES)

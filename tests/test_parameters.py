@@ -1,0 +1,63 @@
+"""Parameter files: the bundled set loads, and a broken file reports every problem at once."""
+import math
+import re
+
+import pytest
+
+from compressor.errors import ParameterError
+from compressor.parameters import load_parameters, models_dir
+
+
+def test_table1_has_the_papers_values_in_si():
+    p = load_parameters("table1")
+    assert p.mechanism.crank_radius == pytest.approx(7.5e-3)
+    assert p.bearings.upper_clearance == pytest.approx(15e-6)
+    assert p.bearings.viscosity == pytest.approx(0.005)
+    assert p.operation.initial_speed == pytest.approx(2990 * 2 * math.pi / 60)
+    assert p.operation.preload_x == pytest.approx(85.0)
+    assert math.pi * p.mechanism.piston_diameter ** 2 / 4 == pytest.approx(415.5e-6, rel=1e-3)
+
+
+def test_a_broken_file_reports_all_problems_with_key_names(tmp_path):
+    text = (models_dir() / "table1.toml").read_text()
+    text = text.replace('upper_clearance = "15 um"', 'upper_clearance = "-15 um"')
+    text = text.replace('viscosity = "0.005 Pa.s"', 'viscosity = "0.005 kg"')
+    text = text.replace('rod_length = "28 mm"', 'rod_length = "5 mm"')
+    text = text.replace('piston_mass = "43 g"', 'piston_mass = 0.043')
+    text = re.sub(r"^lower_length = .*\n", "", text, flags=re.M)
+    text = text.replace('[motor]\n', '[motor]\nfrequency = "50 Hz"\n')
+    path = tmp_path / "broken.toml"
+    path.write_text(text)
+    with pytest.raises(ParameterError) as info:
+        load_parameters(path)
+    problems = "\n".join(info.value.problems)
+    assert "bearings.upper_clearance: must be >0" in problems
+    assert "bearings.viscosity: wrong unit in '0.005 kg'" in problems
+    assert "mechanism.piston_mass: needs a unit" in problems
+    assert "bearings.lower_length: missing" in problems
+    assert "motor.frequency: unknown key" in problems
+    assert len(info.value.problems) == 5
+    # once the single-value problems are mended, the geometry is checked
+    fixed = text.replace('"-15 um"', '"15 um"').replace('"0.005 kg"', '"0.005 Pa.s"')
+    fixed = fixed.replace("piston_mass = 0.043", 'piston_mass = "43 g"').replace('frequency = "50 Hz"\n', "")
+    fixed = fixed.replace('lower_clearance', 'lower_length = "8 mm"\nlower_clearance', 1)
+    path.write_text(fixed)
+    with pytest.raises(ParameterError, match="crank_radius must be smaller than mechanism.rod_length"):
+        load_parameters(path)
+
+
+def test_unknown_set_and_invalid_toml_are_clear(tmp_path):
+    with pytest.raises(ParameterError, match="no parameter set 'nosuch'.*table1"):
+        load_parameters("nosuch")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[mechanism\ncrank_radius = 1")
+    with pytest.raises(ParameterError, match="not valid TOML"):
+        load_parameters(bad)
+
+
+def test_overrides_are_validated():
+    p = load_parameters("table1")
+    assert p.replace(bearings__upper_clearance=12e-6).bearings.upper_clearance == 12e-6
+    with pytest.raises(ParameterError) as info:
+        p.with_values({"bearings.upper_clearance": 0.0, "bearings.model": "medium", "nope.x": 1.0})
+    assert len(info.value.problems) == 3
