@@ -272,19 +272,24 @@ class JournalBearing:
         """Stiffness K = -dF/dr and damping C = -dF/dv of the film (N/m, N s/m), 2x2 arrays.
 
         F = B(r) W with W = v - (omega/2) z x r, so dF/dv = B exactly (the region boundary carries
-        zero pressure, or is fixed); dF/dr by central differences of F.
+        zero pressure, or is fixed); dF/dr by forward differences of F (a chord tangent for the
+        integrator: its accuracy sets the convergence rate, not the result).
         """
         eps, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
         brr, brt, btr, btt = self._force_matrix(eps, wr, wt)
         rot = np.array([[cr, -sr], [sr, cr]])
         damping = -rot @ np.array([[brr, brt], [btr, btt]]) @ rot.T
+        fr = brr * wr + brt * wt
+        ft = btr * wr + btt * wt
+        f0 = (fr * cr - ft * sr, fr * sr + ft * cr)
         step = 1e-6 * self.clearance
+        if eps + 1e-6 >= 1.0:
+            step = -step  # stay inside the clearance
         stiffness = np.empty((2, 2))
         for j, (dx, dy) in enumerate(((step, 0.0), (0.0, step))):
             fp = self.force(x + dx, y + dy, vx, vy, omega)
-            fm = self.force(x - dx, y - dy, vx, vy, omega)
-            stiffness[0, j] = -(fp[0] - fm[0]) / (2.0 * step)
-            stiffness[1, j] = -(fp[1] - fm[1]) / (2.0 * step)
+            stiffness[0, j] = -(fp[0] - f0[0]) / step
+            stiffness[1, j] = -(fp[1] - f0[1]) / step
         return stiffness, damping
 
     # ------------------------------------------------------------------ pressure and film results
@@ -317,22 +322,31 @@ class JournalBearing:
             vals = [self._long_pressure(eps, wr, wt, f) if f not in (0.0,) else 0.0 for f in cands]
             i = int(np.argmax(vals))
             return max(vals[i], 0.0), cands[i] % TWO_PI
-        # short: grid, then two zooms around the best point
+        # short: p ~ g / D^3 with g = -(W_r cos + W_t sin); coarse grid, then Newton on the
+        # stationarity numerator N = g' D + 3 eps g sin (N' = -g D + 2 eps g' sin + 3 eps g cos)
         scale = 1.5 * self.viscosity * self.length ** 2 / self.clearance ** 3
-        lo, hi = a, b
-        for n in (49, 25, 25):
-            phi = np.linspace(lo, hi, n)
-            p = scale * (-(wr * np.cos(phi) + wt * np.sin(phi))) / (1.0 + eps * np.cos(phi)) ** 3
-            i = int(np.argmax(p))
-            width = phi[1] - phi[0]
-            lo, hi = max(a, phi[i] - width), min(b, phi[i] + width)
-        # parabolic vertex through the last three points
-        if 0 < i < len(phi) - 1:
-            y0, y1, y2 = p[i - 1], p[i], p[i + 1]
-            denom = y0 - 2.0 * y1 + y2
-            shift = 0.5 * (y0 - y2) / denom if denom != 0.0 else 0.0
-            return max(float(y1 - 0.25 * (y0 - y2) * shift), 0.0), float(phi[i] + shift * width) % TWO_PI
-        return max(float(p[i]), 0.0), float(phi[i]) % TWO_PI
+        best, phi = -math.inf, a
+        for k in range(17):
+            f = a + (b - a) * k / 16.0
+            val = -(wr * math.cos(f) + wt * math.sin(f)) / (1.0 + eps * math.cos(f)) ** 3
+            if val > best:
+                best, phi = val, f
+        for _ in range(20):
+            c, sn = math.cos(phi), math.sin(phi)
+            d = 1.0 + eps * c
+            g = -(wr * c + wt * sn)
+            gp = wr * sn - wt * c
+            n = gp * d + 3.0 * eps * g * sn
+            dn = -g * d + 2.0 * eps * gp * sn + 3.0 * eps * g * c
+            if dn >= 0.0:
+                break  # not near a maximum: keep the grid point
+            step = n / dn
+            phi = min(max(phi - step, a), b)
+            if abs(step) < 1e-12:
+                break
+        c, sn = math.cos(phi), math.sin(phi)
+        value = scale * -(wr * c + wt * sn) / (1.0 + eps * c) ** 3
+        return max(value, scale * best, 0.0), phi % TWO_PI
 
     def film(self, x, y, vx, vy, omega):
         """Forces, eccentricity, attitude, minimum film and maximum pressure: a `FilmState`."""

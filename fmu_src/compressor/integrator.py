@@ -95,6 +95,7 @@ class NewmarkIntegrator:
         self.problem = problem
         self.control = control
         self.last_failure = None
+        self._chord_block = np.ix_(problem.equation_rows, problem.accel_index)
 
     def initial_state(self, t0, x0, v0):
         """State at t0 with consistent initial accelerations from the system (paper: M^-1 Q at t0)."""
@@ -124,12 +125,11 @@ class NewmarkIntegrator:
             bh2, gh = c.beta * h * h, c.gamma * h
             kt, ct = p.tangents(t1, xp + bh2 * a_k, vp + gh * a_k)
             chord = bh2 * kt + gh * ct
-            rows, cols = np.ix_(p.equation_rows, p.accel_index)
             x_k = xp + bh2 * a_k
             for it in range(1, c.max_iterations + 1):
                 v_k = vp + gh * a_k
                 a_mat, rhs = p.equations(t1, x_k, v_k)
-                a_mat[rows, cols] += chord
+                a_mat[self._chord_block] += chord
                 rhs[p.equation_rows] += chord @ a_k
                 z = np.linalg.solve(a_mat, rhs)
                 if not np.all(np.isfinite(z)):

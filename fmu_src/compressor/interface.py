@@ -1,0 +1,127 @@
+"""The FMU's public interface: every variable with its type, unit and description (SI).
+
+Used by the FMU adapter (to register variables) and by build_fmu.py (to write units, unit
+definitions and the model structure into modelDescription.xml). Names here are public: keep them.
+"""
+from dataclasses import dataclass
+
+from .model import OUTPUT_NAMES
+from .parameters import load_parameters
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMU variable: name, kind ('input' | 'parameter' | 'output'), type ('Real' | 'Boolean' | 'String'),
+    unit (Real only), description, start value, and for parameters the parameter-set key it overrides."""
+
+    name: str
+    kind: str
+    type: str
+    unit: str
+    description: str
+    start: object = None
+    key: str = ""
+
+
+INPUTS = (
+    Variable("crank_torque", "input", "Real", "N.m",
+             "Motor torque on the shaft; drives the crank when use_torque_input is true", 0.228),
+    Variable("gas_pressure", "input", "Real", "Pa",
+             "Absolute cylinder pressure on the piston; used when use_pressure_input is true", 1.1e5),
+    Variable("preload_x", "input", "Real", "N", "Static preload on each journal along X", 85.0),
+    Variable("preload_y", "input", "Real", "N", "Static preload on each journal along Y", 0.0),
+)
+
+# FMU parameter -> parameter-set key; the start value is the bundled table1 value
+_PARAMETER_KEYS = (
+    ("bearing_model", "String", "", "bearings.model", "Fluid-film theory: 'short' (Ocvirk) or 'long' (Sommerfeld)"),
+    ("film_region", "String", "", "bearings.region",
+     "Half-Sommerfeld region: 'dynamic' (positive pressure of wedge + squeeze) or 'fixed' (0..pi, the paper's)"),
+    ("upper_clearance", "Real", "m", "bearings.upper_clearance", "Radial clearance of the upper bearing"),
+    ("lower_clearance", "Real", "m", "bearings.lower_clearance", "Radial clearance of the lower bearing"),
+    ("oil_viscosity", "Real", "Pa.s", "bearings.viscosity", "Dynamic viscosity of the oil"),
+    ("initial_speed", "Real", "rad/s", "operation.initial_speed", "Crank speed at the start time"),
+    ("rod_length", "Real", "m", "mechanism.rod_length", "Connecting-rod length between pin centres"),
+    ("piston_mass", "Real", "kg", "mechanism.piston_mass", "Piston mass with wrist pin"),
+    ("rod_mass", "Real", "kg", "mechanism.rod_mass", "Connecting-rod mass"),
+    ("crank_mass", "Real", "kg", "mechanism.crank_mass", "Crank mass (eccentric, web and counterweight)"),
+    ("unbalance", "Real", "kg.m", "motor_rotor.unbalance", "Residual unbalance of the motor rotor (mass x eccentricity)"),
+    ("suction_pressure", "Real", "Pa", "gas.suction_pressure", "Suction pressure of the internal gas cycle"),
+    ("discharge_pressure", "Real", "Pa", "gas.discharge_pressure", "Discharge pressure of the internal gas cycle"),
+    ("max_step", "Real", "s", "integrator.max_step", "Largest internal Newmark step"),
+)
+
+
+def parameters():
+    """The FMU parameters with start values from the bundled table1 set."""
+    base = load_parameters("table1").values
+    found = [
+        Variable("parameter_set", "parameter", "String", "",
+                 "Name of the bundled models/ parameter set the other parameters modify", "table1"),
+        Variable("use_torque_input", "parameter", "Boolean", "",
+                 "true: crank_torque drives the shaft; false: the internal motor torque-speed curve", False),
+        Variable("use_pressure_input", "parameter", "Boolean", "",
+                 "true: gas_pressure acts on the piston; false: the internal ideal gas cycle", False),
+    ]
+    for name, vtype, unit, key, text in _PARAMETER_KEYS:
+        found.append(Variable(name, "parameter", vtype, unit, text, base[key], key))
+    return tuple(found)
+
+
+_BEARING_TEXT = {
+    "x": ("m", "journal centre X in the {b} bearing (orbit)"),
+    "y": ("m", "journal centre Y in the {b} bearing (orbit)"),
+    "eccentricity": ("1", "eccentricity ratio e/c of the {b} journal"),
+    "force_x": ("N", "film force on the {b} journal along X"),
+    "force_y": ("N", "film force on the {b} journal along Y"),
+    "h_min": ("m", "minimum film thickness in the {b} bearing"),
+    "p_max": ("Pa", "maximum film pressure in the {b} bearing"),
+    "h_min_step": ("m", "smallest {b} film thickness over the last communication step"),
+    "p_max_step": ("Pa", "largest {b} film pressure over the last communication step"),
+}
+_OUTPUT_TEXT = {
+    "crank_angle": ("rad", "Crank angle in [0, 2 pi), 0 at top dead centre, turning from X to Y"),
+    "crank_angle_total": ("rad", "Crank angle, continuous (not wrapped)"),
+    "crank_speed": ("rad/s", "Crank angular speed"),
+    "piston_position": ("m", "Piston (wrist-pin) position along X from the crank axis"),
+    "piston_velocity": ("m/s", "Piston velocity along X"),
+    "rod_angle": ("rad", "Connecting-rod angle alpha"),
+    "crank_center_x": ("m", "Lateral displacement of the crank centre along X"),
+    "crank_center_y": ("m", "Lateral displacement of the crank centre along Y"),
+    "crank_tilt_x": ("rad", "Tilt of the crank about X (beta)"),
+    "crank_tilt_y": ("rad", "Tilt of the crank about Y (Gamma)"),
+    "gas_force": ("N", "Net gas force on the piston along X (negative: toward the crank)"),
+    "piston_side_force": ("N", "Cylinder-wall force on the piston along Y"),
+    "crank_pin_force_x": ("N", "Force of the connecting rod on the crank pin along X"),
+    "crank_pin_force_y": ("N", "Force of the connecting rod on the crank pin along Y"),
+    "applied_torque": ("N.m", "Shaft torque in effect (input or motor curve)"),
+    "cylinder_pressure": ("Pa", "Cylinder pressure in effect (input or gas cycle)"),
+}
+
+
+def outputs():
+    """The FMU outputs, in the model's OUTPUT_NAMES order."""
+    found = []
+    for name in OUTPUT_NAMES:
+        if name in _OUTPUT_TEXT:
+            unit, text = _OUTPUT_TEXT[name]
+        else:
+            bearing, _, what = name.partition("_")
+            unit, text = _BEARING_TEXT[what]
+            text = text.format(b=bearing)
+            text = text[0].upper() + text[1:]
+        found.append(Variable(name, "output", "Real", unit, text))
+    return tuple(found)
+
+
+def all_variables():
+    return INPUTS + parameters() + outputs()
+
+
+# Unit definitions: name -> SI base-unit exponents
+UNITS = {
+    "m": {"m": 1}, "m/s": {"m": 1, "s": -1}, "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1},
+    "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2},
+    "Pa": {"kg": 1, "m": -1, "s": -2}, "Pa.s": {"kg": 1, "m": -1, "s": -1},
+    "s": {"s": 1}, "kg": {"kg": 1}, "kg.m": {"kg": 1, "m": 1}, "1": {},
+}

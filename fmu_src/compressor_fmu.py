@@ -1,0 +1,167 @@
+"""FMI 2.0 co-simulation adapter (pythonfmu) over the compressor library: no physics here.
+
+Inputs, parameters and outputs are those of `compressor.interface`. The model is built in
+exitInitializationMode from the bundled parameter set named by `parameter_set`, modified by every
+FMU parameter whose value differs from its start value. Each doStep integrates the library model
+with internal adaptive Newmark steps to the end of the communication step, inputs held constant.
+
+pythonfmu's binary maps a False return of do_step to fmi2Discard and any exception to fmi2Fatal
+(after which the host crashes in fmi2Terminate), and it hands log messages to the host's logger as
+a printf format. So nothing here raises out of pythonfmu's calls: every failure is logged with its
+own category and a message that names the value, '%' escaped, the step returns Discard, and the
+last valid outputs and state stay in place.
+"""
+import math
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String
+from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Status
+
+from compressor import __version__
+from compressor.errors import (CompressorError, ConvergenceError, InputError, MetalContactError,
+                               ParameterError)
+from compressor.interface import INPUTS, outputs, parameters
+from compressor.model import CompressorModel
+from compressor.parameters import load_parameters
+
+_TYPES = {"Real": Real, "Boolean": Boolean, "String": String}
+_CATEGORY = {InputError: "logInput", ParameterError: "logParameter", MetalContactError: "logContact",
+             ConvergenceError: "logConvergence"}
+
+
+def _fmu_name(problem):
+    """A parameter problem with the FMU parameter name in front of the parameter-set key."""
+    for var in parameters():
+        if var.key and problem.startswith(var.key + ":"):
+            return f"{var.name} ({problem})"
+    return problem
+
+
+class compressor(Fmi2Slave):  # noqa: N801 - the class name is the FMU's modelIdentifier
+    author = "compressor-fmu developers"
+    description = ("Hermetic reciprocating compressor: piston-rod-crank multibody model, finite-element "
+                   "shaft and short/long journal-bearing films, Newmark predictor-corrector")
+    version = __version__
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=2e-4, tolerance=1e-6)
+    log_categories = {
+        **Fmi2Slave.log_categories,
+        "logInput": "Rejected input values (not finite, out of range).",
+        "logParameter": "Invalid parameters or parameter set.",
+        "logContact": "Journal eccentricity reached 1: metal contact.",
+        "logConvergence": "Time integration that could not converge.",
+        "logInternal": "Unexpected internal errors.",
+    }
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.modelName = "compressor"
+        self._values = {}
+        self._starts = {}
+        for var in INPUTS + parameters():
+            self._values[var.name] = var.start
+            self._starts[var.name] = var.start
+            self._register(var, Fmi2Causality.input if var.kind == "input" else Fmi2Causality.parameter,
+                           Fmi2Variability.continuous if var.kind == "input" else Fmi2Variability.fixed)
+        self._out = {var.name: 0.0 for var in outputs()}
+        for var in outputs():
+            self.register_variable(Real(var.name, causality=Fmi2Causality.output, description=var.description,
+                                        getter=lambda n=var.name: self._out[n]))
+        self._model = None
+        self._failure = None
+        self._tolerance = None
+        self._start_time = 0.0
+
+    def _register(self, var, causality, variability):
+        def setter(value, name=var.name):
+            self._values[name] = value
+        self.register_variable(_TYPES[var.type](
+            var.name, causality=causality, variability=variability, description=var.description,
+            getter=lambda n=var.name: self._values[n], setter=setter))
+
+    # ------------------------------------------------------------------ logging
+    def _log(self, message, status=Fmi2Status.error, category=None):
+        self.log(str(message).replace("%", "%%"), status, category)
+
+    def _report(self, exc, where):
+        category = next((c for t, c in _CATEGORY.items() if isinstance(exc, t)), "logInternal")
+        if not isinstance(exc, CompressorError):
+            exc = f"internal error ({type(exc).__name__}): {exc}"
+        self._log(f"{where}: {exc}", Fmi2Status.error, category)
+
+    # ------------------------------------------------------------------ model set-up
+    def _build_model(self):
+        """The library model for the current parameters: the named set, changed FMU parameters applied."""
+        params = load_parameters(self._values["parameter_set"])
+        changes = {var.key: self._values[var.name] for var in parameters()
+                   if var.key and self._values[var.name] != self._starts[var.name]}
+        if self._tolerance:
+            changes["integrator.tolerance"] = float(self._tolerance)
+        try:
+            params = params.with_values(changes)
+        except ParameterError as exc:
+            raise ParameterError([_fmu_name(p) for p in exc.problems], source=exc.source) from exc
+        return CompressorModel(params, t0=self._start_time)
+
+    def _apply_inputs(self):
+        inp = self._model.inputs
+        for name in ("crank_torque", "gas_pressure", "preload_x", "preload_y",
+                     "use_torque_input", "use_pressure_input"):
+            setattr(inp, name, self._values[name])
+
+    def setup_experiment(self, start_time, stop_time, tolerance):
+        self._start_time = start_time if start_time is not None else 0.0
+        self._tolerance = tolerance
+
+    def exit_initialization_mode(self):
+        try:
+            self._model = self._build_model()
+            self._apply_inputs()
+            self._model.inputs.check()
+            self._model.reset()
+            self._out = self._model.outputs()
+            self._failure = None
+        except Exception as exc:  # never out of pythonfmu: it would be fmi2Fatal
+            self._failure = str(exc)
+            self._report(exc, "initialization")
+
+    # ------------------------------------------------------------------ stepping
+    def do_step(self, current_time, step_size):
+        if self._model is None or self._failure:
+            self._log(f"doStep refused: the instance did not initialise ({self._failure or 'not initialised'})",
+                      Fmi2Status.error, "logStatusError")
+            return False
+        saved = self._model.get_state()
+        try:
+            if not (math.isfinite(step_size) and step_size > 0.0):
+                raise InputError(f"communication step size must be > 0, got {step_size!r} s")
+            if abs(current_time - self._model.time) > 1e-9 * max(1.0, abs(current_time)):
+                raise InputError(f"doStep at t = {current_time!r} s but the FMU is at t = {self._model.time!r} s")
+            self._apply_inputs()
+            self._model.advance_to(current_time + step_size)
+            self._out = self._model.outputs()
+            return True
+        except Exception as exc:
+            self._model.set_state(saved)
+            self._report(exc, f"doStep from t = {current_time:.9g} s, step {step_size:.3g} s")
+            return False
+
+    # ------------------------------------------------------------------ whole-state save/restore
+    def _get_fmu_state(self):
+        return {"values": dict(self._values), "out": dict(self._out), "failure": self._failure,
+                "model": self._model.get_state() if self._model is not None else None,
+                "start_time": self._start_time, "tolerance": self._tolerance}
+
+    def _set_fmu_state(self, state):
+        try:
+            rebuild = self._model is None or state["values"] != self._values
+            self._values = dict(state["values"])
+            self._start_time, self._tolerance = state["start_time"], state["tolerance"]
+            if state["model"] is not None:
+                if rebuild:
+                    self._model = self._build_model()
+                self._model.set_state(state["model"])
+            self._out = dict(state["out"])
+            self._failure = state["failure"]
+        except Exception as exc:
+            self._failure = f"could not restore the FMU state: {exc}"
+            self._report(exc, "setFMUstate")
