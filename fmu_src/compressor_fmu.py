@@ -42,7 +42,7 @@ class compressor(Fmi2Slave):  # noqa: N801 - the class name is the FMU's modelId
     description = ("Hermetic reciprocating compressor: piston-rod-crank multibody model, finite-element "
                    "shaft and short/long journal-bearing films, Newmark predictor-corrector")
     version = __version__
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=2e-4, tolerance=1e-6)
+    default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3, tolerance=1e-6)
     log_categories = {
         **Fmi2Slave.log_categories,
         "logInput": "Rejected input values (not finite, out of range).",

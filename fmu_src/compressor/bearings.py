@@ -34,7 +34,9 @@ Half-Sommerfeld conditions: the force is the integral of the pressure over the p
   is what clipping negative pressure means; it equals the fixed half for a steady load.
 
 All film integrals are closed-form (Sommerfeld substitution), so forces are exact for both
-theories and regions. Eccentricity reaching 1 raises `MetalContactError`.
+theories and regions. Contact model: a minimum film thinner than `contact_thickness` (the
+combined surface roughness, below which the film cannot separate the surfaces) or eccentricity
+reaching 1 raises `MetalContactError`; the model has no asperity-contact forces.
 """
 from dataclasses import dataclass
 import math
@@ -117,10 +119,12 @@ class JournalBearing:
     viscosity : dynamic viscosity of the oil mu (Pa.s).
     model : ``"short"`` (Ocvirk) or ``"long"`` (Sommerfeld).
     region : half-Sommerfeld variant, ``"dynamic"`` (default) or ``"fixed"`` (the paper's).
+    contact_thickness : minimum film thickness (m) below which the film counts as metal contact.
     name : used in error messages.
     """
 
-    def __init__(self, radius, length, clearance, viscosity, model="short", region="dynamic", name="bearing"):
+    def __init__(self, radius, length, clearance, viscosity, model="short", region="dynamic",
+                 contact_thickness=0.0, name="bearing"):
         problems = []
         for key, value in (("radius", radius), ("length", length), ("clearance", clearance), ("viscosity", viscosity)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
@@ -137,6 +141,7 @@ class JournalBearing:
         self.viscosity = float(viscosity)
         self.model = model
         self.region = region
+        self.contact_thickness = float(contact_thickness)
         self.name = name
 
     # ------------------------------------------------------------------ geometry of the state
@@ -149,6 +154,8 @@ class JournalBearing:
         eps = e / self.clearance
         if eps >= 1.0:
             raise MetalContactError(eps, self.name)
+        if self.clearance - e < self.contact_thickness:
+            raise MetalContactError(eps, self.name, self.clearance - e, self.contact_thickness)
         att = math.atan2(y, x)
         cr, sr = math.cos(att), math.sin(att)
         wx = vx + 0.5 * omega * y
@@ -398,9 +405,9 @@ class JournalBearing:
             return 0.0, 0.0
         if omega <= 0.0:
             raise InputError(f"{self.name}: a steady load needs omega > 0 (got {omega!r} rad/s)")
-        lo, hi = 0.0, 1.0 - 1e-12
-        if self.static_load(hi, omega) < load:
-            raise MetalContactError(1.0, self.name)
+        lo, hi = 0.0, 1.0 - max(self.contact_thickness / self.clearance, 1e-12) * (1.0 + 1e-9)
+        if self.static_load(hi, omega) < load:  # not carried before contact
+            raise MetalContactError(hi, self.name, self.clearance * (1.0 - hi), self.contact_thickness)
         for _ in range(200):
             mid = 0.5 * (lo + hi)
             if self.static_load(mid, omega) < load:

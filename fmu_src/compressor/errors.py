@@ -15,15 +15,18 @@ class ParameterError(CompressorError, ValueError):
 
 
 class MetalContactError(CompressorError):
-    """The journal eccentricity reached 1: the fluid film vanished (metal-to-metal contact)."""
+    """The film vanished: eccentricity reached 1, or the minimum film fell below the contact thickness."""
 
-    def __init__(self, eccentricity, bearing="bearing"):
+    def __init__(self, eccentricity, bearing="bearing", film=None, contact=None):
         self.eccentricity = float(eccentricity)
         self.bearing = bearing
-        super().__init__(
-            f"{bearing}: eccentricity ratio {self.eccentricity:.6g} >= 1, the film has vanished "
-            "(metal contact); the load is too high or the clearance too small for this model"
-        )
+        if film is None:
+            what = f"eccentricity ratio {self.eccentricity:.6g} >= 1, the film has vanished"
+        else:
+            what = (f"minimum film {film * 1e6:.4g} um below the contact thickness {contact * 1e6:.4g} um "
+                    f"(eccentricity ratio {self.eccentricity:.6g})")
+        super().__init__(f"{bearing}: {what}: metal contact; the load is too high or the clearance "
+                         "too small for a full film")
 
 
 class InputError(CompressorError, ValueError):

@@ -64,6 +64,7 @@ SCHEMA = {
         "model": ("text", ("short", "long")),
         "region": ("text", ("dynamic", "fixed")),
         "viscosity": ("viscosity", ">0"),
+        "contact_film_thickness": ("length", ">=0"),
         "upper_radius": ("length", ">0"),
         "upper_length": ("length", ">0"),
         "upper_clearance": ("length", ">0"),

@@ -55,8 +55,10 @@ class CompressorSystem:
         rotor = self.shaft.rotor
         b = params.bearings
         self.bearings = (
-            JournalBearing(b.upper_radius, b.upper_length, b.upper_clearance, b.viscosity, b.model, b.region, "upper"),
-            JournalBearing(b.lower_radius, b.lower_length, b.lower_clearance, b.viscosity, b.model, b.region, "lower"),
+            JournalBearing(b.upper_radius, b.upper_length, b.upper_clearance, b.viscosity, b.model, b.region,
+                           b.contact_film_thickness, "upper"),
+            JournalBearing(b.lower_radius, b.lower_length, b.lower_clearance, b.viscosity, b.model, b.region,
+                           b.contact_film_thickness, "lower"),
         )
         self.motor = InductionMotor.from_parameters(params)
         self.gas = GasCycle.from_parameters(params)

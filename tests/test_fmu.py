@@ -1,0 +1,218 @@
+"""compressor.fmu through fmpy, on an FMU built fresh by the tests (build_fmu.py)."""
+import json
+import math
+from pathlib import Path
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+from compressor.parameters import load_parameters
+from compressor.simulation import simulate
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+import build_fmu  # noqa: E402
+
+PARAMS = load_parameters("table1")
+AREA = math.pi * PARAMS.mechanism.piston_diameter ** 2 / 4
+
+
+@pytest.fixture(scope="session")
+def fmu_path(tmp_path_factory):
+    return str(build_fmu.build(tmp_path_factory.mktemp("fmu")))
+
+
+@pytest.fixture(scope="session")
+def default_run(fmu_path):
+    return simulate_fmu(fmu_path)  # no options: the DefaultExperiment
+
+
+def test_fmpy_validate_is_clean(fmu_path):
+    assert validate_fmu(fmu_path) == []
+    md = read_model_description(fmu_path)
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+    assert md.coSimulation.canHandleVariableCommunicationStepSize
+    assert md.generationTool.startswith("compressor-fmu")
+    for v in md.modelVariables:
+        assert v.description
+        if v.type == "Real":
+            assert v.unit, v.name
+    assert md.defaultExperiment.stopTime == "1.0" or float(md.defaultExperiment.stopTime) == 1.0
+
+
+def test_default_experiment_is_the_papers_scenario(default_run):
+    r = default_run
+    assert r["time"][-1] == pytest.approx(1.0)
+    for name in r.dtype.names:
+        assert np.all(np.isfinite(r[name])), name
+    late = r["time"] > 0.5
+    rpm = np.mean(r["crank_speed"][late]) * 60 / (2 * math.pi)
+    assert rpm == pytest.approx(2990.0, rel=0.02)
+    for b in ("upper", "lower"):
+        assert np.max(np.hypot(r[f"{b}_x"], r[f"{b}_y"])) < PARAMS.bearings.upper_clearance
+        assert np.all(r[f"{b}_h_min_step"] <= r[f"{b}_h_min"] + 1e-15)
+        assert np.all(r[f"{b}_p_max_step"] >= r[f"{b}_p_max"] - 1e-6)
+    # periodic: the minimum film thickness of the last two revolutions agree
+    period = 2 * math.pi / np.mean(r["crank_speed"][late])
+    last = r["time"] > 1.0 - period
+    before = (r["time"] > 1.0 - 2 * period) & ~last
+    assert np.min(r["upper_h_min_step"][last]) == pytest.approx(np.min(r["upper_h_min_step"][before]), rel=5e-3)
+
+
+def test_fmu_equals_library(fmu_path):
+    fmu = simulate_fmu(fmu_path, stop_time=0.02, output_interval=2e-4)
+    lib = simulate(PARAMS, t_end=0.02, output_interval=2e-4)
+    for name in ("upper_x", "upper_y", "lower_force_x", "crank_speed", "upper_h_min_step", "piston_side_force"):
+        np.testing.assert_allclose(fmu[name], lib[name], rtol=1e-12, atol=1e-18)
+
+
+def run_with_pressure(fmu_path, pressure):
+    signals = np.array([(0.0, pressure), (1.0, pressure)], dtype=[("time", float), ("gas_pressure", float)])
+    return simulate_fmu(fmu_path, stop_time=0.08, output_interval=1e-4, input=signals,
+                        start_values={"use_pressure_input": True, "crank_torque": 0.0, "preload_x": 85.0,
+                                      "preload_y": 0.0})
+
+
+def test_pressure_input_changes_the_forces_as_the_gas_force_says(fmu_path):
+    low, high = run_with_pressure(fmu_path, 5e5), run_with_pressure(fmu_path, 10e5)
+    p_shell = PARAMS.gas.shell_pressure
+    np.testing.assert_allclose(low["gas_force"], -(5e5 - p_shell) * AREA, rtol=1e-12)
+    np.testing.assert_allclose(high["gas_force"], -(10e5 - p_shell) * AREA, rtol=1e-12)
+    # statics of the overhung crank on two bearings: over a revolution the rotating inertia loads
+    # average out and the upper bearing carries the mean pin force times (z_pin - z_lower) / span,
+    # the rod acting in the plane hp below the crank node (paper: B3R = (rc, 0, -hp))
+    sh = PARAMS.shaft
+    z_pin = sh.crank_z - PARAMS.mechanism.pin_offset
+    lever = (z_pin - sh.lower_bearing_z) / (sh.upper_bearing_z - sh.lower_bearing_z)
+    rev = (low["time"] > 0.04) & (low["time"] <= 0.04 + 2 * math.pi / 311.4)
+    d_upper = np.mean(high["upper_force_x"][rev]) - np.mean(low["upper_force_x"][rev])
+    d_gas = high["gas_force"][0] - low["gas_force"][0]
+    assert d_upper == pytest.approx(-lever * d_gas, rel=5e-3)
+
+
+def instance(fmu_path, name="i"):
+    md = read_model_description(fmu_path)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(fmu_path),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+    fmu.instantiate()
+    return fmu, {v.name: v.valueReference for v in md.modelVariables}
+
+
+def start(fmu, vrs, reals=None):
+    for name, value in (reals or {}).items():
+        fmu.setReal([vrs[name]], [value])
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+
+
+OBSERVED = ("upper_x", "upper_y", "lower_x", "crank_speed", "upper_p_max_step", "upper_h_min_step")
+
+
+def steps(fmu, vrs, t, n, h=1e-3):
+    rows = []
+    for _ in range(n):
+        fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        t += h
+        rows.append(fmu.getReal([vrs[k] for k in OBSERVED]))
+    return t, rows
+
+
+def test_rollback_and_serialization_replay_bit_identically(fmu_path):
+    fmu, vrs = instance(fmu_path)
+    start(fmu, vrs)
+    t, _ = steps(fmu, vrs, 0.0, 5)
+    state = fmu.getFMUstate()
+    blob = fmu.serializeFMUstate(state)
+    _, first = steps(fmu, vrs, t, 4)
+    fmu.setFMUstate(state)
+    _, again = steps(fmu, vrs, t, 4)
+    assert again == first                       # bit-identical
+    restored = fmu.deSerializeFMUstate(blob)
+    fmu.setFMUstate(restored)
+    _, third = steps(fmu, vrs, t, 4)
+    assert third == first
+    fmu.freeFMUstate(state)
+    fmu.freeFMUstate(restored)
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_reset_returns_to_the_start_values(fmu_path):
+    fmu, vrs = instance(fmu_path)
+    start(fmu, vrs, {"preload_x": 120.0})
+    steps(fmu, vrs, 0.0, 3)
+    fmu.reset()
+    assert fmu.getReal([vrs["preload_x"]]) == [85.0]
+    start(fmu, vrs)
+    _, after_reset = steps(fmu, vrs, 0.0, 3)
+    fresh, fvrs = instance(fmu_path, "fresh")
+    start(fresh, fvrs)
+    _, expected = steps(fresh, fvrs, 0.0, 3)
+    assert after_reset == expected
+    for f in (fmu, fresh):
+        f.terminate()
+        f.freeInstance()
+
+
+def test_two_instances_in_one_process_are_independent(fmu_path):
+    a, va = instance(fmu_path, "a")
+    b, vb = instance(fmu_path, "b")
+    start(a, va)
+    start(b, vb, {"upper_clearance": 12e-6})
+    ta = tb = 0.0
+    rows_a = []
+    for _ in range(3):       # interleaved
+        ta, ra = steps(a, va, ta, 1)
+        tb, _ = steps(b, vb, tb, 1)
+        rows_a += ra
+    solo, vs = instance(fmu_path, "solo")
+    start(solo, vs)
+    _, expected = steps(solo, vs, 0.0, 3)
+    assert rows_a == expected
+    assert steps(b, vb, tb, 1)[1][0] != steps(a, va, ta, 1)[1][0]
+    for f in (a, b, solo):
+        f.terminate()
+        f.freeInstance()
+
+
+def probe(fmu_path, settings):
+    """Run the FMU in a subprocess: a crash fails the test instead of killing the suite."""
+    done = subprocess.run([sys.executable, str(ROOT / "tests" / "fmu_driver.py"), fmu_path, json.dumps(settings)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    report = json.loads(done.stdout.strip().splitlines()[-1])
+    assert report["freed"]
+    return report
+
+
+BAD_INPUTS = [
+    ({"inputs": {"gas_pressure": float("nan"), "use_pressure_input": True}}, "logInput", "gas_pressure is not finite"),
+    ({"inputs": {"crank_torque": float("inf")}}, "logInput", "crank_torque is not finite"),
+    ({"start": {"upper_clearance": -1e-6}}, "logParameter", "upper_clearance (bearings.upper_clearance: must be >0"),
+    ({"start": {"parameter_set": "nosuch"}}, "logParameter", "no parameter set 'nosuch'"),
+    ({"start": {"bearing_model": "medium"}}, "logParameter", "bearing_model (bearings.model: must be one of"),
+    ({"inputs": {"preload_x": 1e6}}, "logContact", "eccentricity ratio"),
+    ({"start": {"use_torque_input": True}, "inputs": {"crank_torque": 1e5}, "steps": 40},
+     "logConvergence", "step rejected down to"),
+]
+
+
+@pytest.mark.parametrize("settings,category,text", BAD_INPUTS)
+def test_bad_input_is_a_clear_discard_and_the_host_survives(fmu_path, settings, category, text):
+    report = probe(fmu_path, {"steps": 3, **settings})
+    assert report["init"] == 0                      # exitInitializationMode never fails fatally
+    assert report["step_status"] == 2               # fmi2Discard
+    errors = [entry for entry in report["log"] if entry[0] == 3]
+    assert any(cat == category and text in msg for _, cat, msg in errors), report["log"]
+    assert all(math.isfinite(v) for v in report["outputs"].values())   # last valid outputs kept
+
+
+def test_percent_in_a_message_reaches_the_host_escaped(fmu_path):
+    report = probe(fmu_path, {"start": {"parameter_set": "100%"}, "steps": 1})
+    assert any("'100%%'" in msg for _, _, msg in report["log"])   # printf-safe: '%%' prints as '%'
