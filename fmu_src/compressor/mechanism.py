@@ -27,25 +27,24 @@ UNKNOWN_NAMES = ("fBx", "fBy", "fBz", "Ny", "Nz", "fAx", "fAy", "fAz", "fcz",
 I_FB, I_N, I_FA, I_FCZ, I_THETA, I_XB, I_ALPHA = 0, 3, 5, 8, 9, 10, 11
 
 
-def _rot_x(b):
-    c, s = math.cos(b), math.sin(b)
-    return (np.array([[1, 0, 0], [0, c, -s], [0, s, c]]),
-            np.array([[0, 0, 0], [0, -s, -c], [0, c, -s]]),
-            np.array([[0, 0, 0], [0, -c, s], [0, -s, -c]]))
+def _rot_x(c, s, order, v):
+    """Order-th derivative of the rotation about X (cos c, sin s) applied to vector v."""
+    x, y, z = v
+    if order == 0:
+        return (x, c * y - s * z, s * y + c * z)
+    if order == 1:
+        return (0.0, -s * y - c * z, c * y - s * z)
+    return (0.0, -c * y + s * z, -s * y - c * z)
 
 
-def _rot_y(g):
-    c, s = math.cos(g), math.sin(g)
-    return (np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
-            np.array([[-s, 0, c], [0, 0, 0], [-c, 0, -s]]),
-            np.array([[-c, 0, -s], [0, 0, 0], [s, 0, -c]]))
-
-
-def _rot_z(t):
-    c, s = math.cos(t), math.sin(t)
-    return (np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]),
-            np.array([[-s, -c, 0], [c, -s, 0], [0, 0, 0]]),
-            np.array([[-c, s, 0], [-s, -c, 0], [0, 0, 0]]))
+def _rot_y(c, s, order, v):
+    """Order-th derivative of the rotation about Y applied to vector v."""
+    x, y, z = v
+    if order == 0:
+        return (c * x + s * z, y, -s * x + c * z)
+    if order == 1:
+        return (-s * x + c * z, 0.0, -c * x - s * z)
+    return (-c * x - s * z, 0.0, s * x - c * z)
 
 
 @dataclass(frozen=True)
@@ -113,15 +112,23 @@ class Mechanism:
     # ------------------------------------------------------------------ kinematics
     def kinematics(self, s):
         """Constraint kinematics for a `CrankState` (eqs. 1 and 3)."""
-        r0 = np.array([self.rc, 0.0, -self.hp])
-        x, dx, ddx = _rot_x(s.beta)
-        y, dy, ddy = _rot_y(s.gamma)
-        z, dz, ddz = _rot_z(s.theta)
-        pin = x @ y @ z @ r0
-        jac = np.column_stack((x @ y @ dz @ r0, dx @ y @ z @ r0, x @ dy @ z @ r0))
+        # R = X(beta) Y(Gamma) Z(theta) r0; derivatives of each rotation applied right to left
+        ct, st = math.cos(s.theta), math.sin(s.theta)
+        cb, sb = math.cos(s.beta), math.sin(s.beta)
+        cg, sg = math.cos(s.gamma), math.sin(s.gamma)
+        z0 = (self.rc * ct, self.rc * st, -self.hp)        # Z(theta) r0 and its theta-derivatives
+        z1 = (-self.rc * st, self.rc * ct, 0.0)
+        z2 = (-self.rc * ct, -self.rc * st, 0.0)
+
+        def xyz(i, j, zk):
+            return _rot_x(cb, sb, i, _rot_y(cg, sg, j, zk))
+
+        pin = np.array(xyz(0, 0, z0))
+        jac = np.array([xyz(0, 0, z1), xyz(1, 0, z0), xyz(0, 1, z0)]).T
         wt, wb, wg = s.dtheta, s.dbeta, s.dgamma
-        conv = (x @ y @ ddz * wt * wt + ddx @ y @ z * wb * wb + x @ ddy @ z * wg * wg
-                + 2.0 * (dx @ y @ dz * wt * wb + x @ dy @ dz * wt * wg + dx @ dy @ z * wb * wg)) @ r0
+        terms = ((xyz(0, 0, z2), wt * wt), (xyz(2, 0, z0), wb * wb), (xyz(0, 2, z0), wg * wg),
+                 (xyz(1, 0, z1), 2.0 * wt * wb), (xyz(0, 1, z1), 2.0 * wt * wg), (xyz(1, 1, z0), 2.0 * wb * wg))
+        conv = np.array([sum(vec[k] * w for vec, w in terms) for k in range(3)])
         vel = jac @ np.array([wt, wb, wg])
         sin_a = (pin[1] + s.yc) / self.l
         if abs(sin_a) >= 1.0:
