@@ -15,16 +15,8 @@ from compressor.parameters import load_parameters
 from compressor.simulation import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-import build_fmu  # noqa: E402
-
 PARAMS = load_parameters("table1")
 AREA = math.pi * PARAMS.mechanism.piston_diameter ** 2 / 4
-
-
-@pytest.fixture(scope="session")
-def fmu_path(tmp_path_factory):
-    return str(build_fmu.build(tmp_path_factory.mktemp("fmu")))
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,14 @@
+"""Shared fixtures: the FMU is built once per test session, fresh, by build_fmu.py."""
+from pathlib import Path
+import sys
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+import build_fmu  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def fmu_path(tmp_path_factory):
+    return str(build_fmu.build(tmp_path_factory.mktemp("fmu")))
