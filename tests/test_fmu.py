@@ -208,3 +208,15 @@ def test_bad_input_is_a_clear_discard_and_the_host_survives(fmu_path, settings, 
 def test_percent_in_a_message_reaches_the_host_escaped(fmu_path):
     report = probe(fmu_path, {"start": {"parameter_set": "100%"}, "steps": 1})
     assert any("'100%%'" in msg for _, _, msg in report["log"])   # printf-safe: '%%' prints as '%'
+
+
+def test_communication_steps_from_1e5_to_0p1_s_agree(fmu_path):
+    fine = simulate_fmu(fmu_path, stop_time=0.02, output_interval=1e-5)
+    coarse = simulate_fmu(fmu_path, stop_time=0.02, output_interval=0.02)
+    clearance = PARAMS.bearings.upper_clearance
+    for name in ("upper_x", "upper_y", "lower_x"):
+        assert abs(fine[name][-1] - coarse[name][-1]) < 1e-3 * clearance
+    assert np.min(fine["upper_h_min"]) == pytest.approx(coarse["upper_h_min_step"][-1], rel=1e-3)
+    long_step = simulate_fmu(fmu_path, stop_time=0.1, output_interval=0.1)
+    assert long_step["time"][-1] == pytest.approx(0.1)
+    assert 0.0 < long_step["upper_h_min_step"][-1] <= np.min(coarse["upper_h_min_step"])

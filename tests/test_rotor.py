@@ -72,3 +72,13 @@ def test_disks_add_mass_and_gyroscopic_coupling():
     assert total_x == pytest.approx(expected, rel=1e-12)   # consistent mass: rigid translation
     assert np.allclose(r.gyroscopic, -r.gyroscopic.T)      # gyroscopic matrix is skew
     assert np.allclose(r.stiffness @ np.tile([1.0, 0, 0, 0], r.n_nodes), 0.0, atol=1e-6)  # free rigid body
+
+
+def test_campbell_forward_whirl_rises_and_backward_falls_with_speed():
+    params = load_parameters("table1")
+    shaft = shaft_from_parameters(params)
+    springs = {shaft.rotor.dof(n, d): 5e7 for n in (shaft.lower_node, shaft.upper_node) for d in (0, 1)}
+    table = shaft.rotor.campbell([0.0, 300.0, 600.0], support_stiffness=springs)
+    assert table.shape[0] == 3
+    backward, forward = table[:, 0], table[:, 1]   # first pair of modes: the split grows with speed
+    assert np.all(np.diff(forward) > 0) and np.all(np.diff(backward) < 0)
