@@ -1,6 +1,9 @@
-"""Build compressor.fmu: pythonfmu packs the adapter, the library and models/; then the
-modelDescription.xml is completed so that it validates (units, unit definitions, model structure,
-generation tool), which pythonfmu's own XML does not.
+"""Build compressor.fmu and its companions motor.fmu and cylinder.fmu, and the system
+compressor_system.ssp (models/compressor_system.ssd with the three FMUs).
+
+pythonfmu packs each adapter with the library and models/; then its modelDescription.xml is
+completed so that it validates (units, unit definitions, model structure, generation tool), which
+pythonfmu's own XML does not.
 
     python build_fmu.py [--dest DIR]
 """
@@ -19,16 +22,22 @@ from pythonfmu import FmuBuilder  # noqa: E402
 from pythonfmu import __version__ as pythonfmu_version  # noqa: E402
 
 from compressor import __version__  # noqa: E402
-from compressor.interface import UNITS, all_variables  # noqa: E402
+from compressor.interface import UNITS, all_variables, cylinder_variables, motor_variables  # noqa: E402
 
-FMU_NAME = "compressor.fmu"
+FMUS = {  # FMU name -> (adapter script, its variable table)
+    "compressor": ("compressor_fmu.py", all_variables),
+    "motor": ("motor_fmu.py", motor_variables),
+    "cylinder": ("cylinder_fmu.py", cylinder_variables),
+}
+SYSTEM = "compressor_system"
 
 
-def _complete_model_description(xml_bytes):
+def _complete_model_description(xml_bytes, variables):
     """Units, descriptions, variabilities and model structure for pythonfmu's XML."""
     root = ET.fromstring(xml_bytes)
     root.set("generationTool", f"compressor-fmu {__version__} (pythonfmu {pythonfmu_version})")
-    by_name = {v.name: v for v in all_variables()}
+    by_name = {v.name: v for v in variables}
+    index_of = {sv.get("name"): i for i, sv in enumerate(root.find("ModelVariables"), start=1)}
     used_units = set()
     outputs = []
     for index, sv in enumerate(root.find("ModelVariables"), start=1):
@@ -42,7 +51,7 @@ def _complete_model_description(xml_bytes):
             sv.set("variability", "fixed")
             sv.set("initial", "exact")
         if var.kind == "output":
-            outputs.append(index)
+            outputs.append((index, " ".join(str(index_of[n]) for n in var.depends_on)))
     unit_defs = ET.Element("UnitDefinitions")
     for name in sorted(used_units):
         unit = ET.SubElement(unit_defs, "Unit", name=name)
@@ -54,43 +63,63 @@ def _complete_model_description(xml_bytes):
     for child in list(structure):
         structure.remove(child)
     outs = ET.SubElement(structure, "Outputs")
-    for index in outputs:  # no direct feedthrough: outputs change only through doStep
-        ET.SubElement(outs, "Unknown", index=str(index), dependencies="")
+    for index, depends in outputs:  # "": no direct feedthrough, the output changes only in doStep
+        ET.SubElement(outs, "Unknown", index=str(index), dependencies=depends)
     initial = ET.SubElement(structure, "InitialUnknowns")
-    for index in outputs:
+    for index, _ in outputs:
         ET.SubElement(initial, "Unknown", index=str(index))
     ET.indent(root)
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 
 
-def build(dest=ROOT):
-    """Build compressor.fmu into `dest` and return its path."""
+def build_one(name, dest=ROOT):
+    """Build FMU `name` (a key of FMUS) into `dest` and return its path."""
+    script, variables = FMUS[name]
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
-    target = dest / FMU_NAME
+    target = dest / f"{name}.fmu"
     with tempfile.TemporaryDirectory() as tmp:
-        raw = Path(tmp) / FMU_NAME
+        raw = Path(tmp) / f"{name}.fmu"
         package = Path(tmp) / "compressor"
         shutil.copytree(ROOT / "fmu_src" / "compressor", package,
                         ignore=shutil.ignore_patterns("__pycache__"))
-        FmuBuilder.build_FMU(ROOT / "fmu_src" / "compressor_fmu.py", dest=raw,
-                             project_files=[package, ROOT / "models"],
+        FmuBuilder.build_FMU(ROOT / "fmu_src" / script, dest=raw,
+                             project_files=[package, ROOT / "models", ROOT / "fmu_src" / "fmu_guard.py"],
                              canGetAndSetFMUstate=True, canSerializeFMUstate=True,
                              needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
         with zipfile.ZipFile(raw) as zin, zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as zout:
             for item in zin.infolist():
                 data = zin.read(item.filename)
                 if item.filename == "modelDescription.xml":
-                    data = _complete_model_description(data)
+                    data = _complete_model_description(data, variables())
                 zout.writestr(item, data)
     return target
 
 
+def build_system(dest=ROOT):
+    """Pack models/compressor_system.ssd and the three FMUs into compressor_system.ssp."""
+    dest = Path(dest)
+    fmus = {name: build_one(name, dest) for name in FMUS}
+    target = dest / f"{SYSTEM}.ssp"
+    with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
+        z.write(ROOT / "models" / f"{SYSTEM}.ssd", "SystemStructure.ssd")
+        for name, path in fmus.items():
+            z.write(path, f"resources/{name}.fmu")
+    return fmus, target
+
+
+def build(dest=ROOT):
+    """Build compressor.fmu only (what the compressor tests need); returns its path."""
+    return build_one("compressor", dest)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--dest", default=str(ROOT), help="folder for compressor.fmu (default: repository root)")
+    parser.add_argument("--dest", default=str(ROOT), help="folder for the FMUs and the SSP (default: repository root)")
     args = parser.parse_args(argv)
-    print(build(args.dest))
+    fmus, ssp = build_system(args.dest)
+    for path in (*fmus.values(), ssp):
+        print(path)
 
 
 if __name__ == "__main__":

@@ -5,101 +5,63 @@ exitInitializationMode from the bundled parameter set named by `parameter_set`, 
 FMU parameter whose value differs from its start value. Each doStep integrates the library model
 with internal adaptive Newmark steps to the end of the communication step, inputs held constant.
 
-pythonfmu's binary maps a False return of do_step to fmi2Discard and any exception to fmi2Fatal
-(after which the host crashes in fmi2Terminate), and it hands log messages to the host's logger as
-a printf format. So nothing here raises out of pythonfmu's calls: every failure is logged with its
-own category and a message that names the value, '%' escaped, the step returns Discard, and the
-last valid outputs and state stay in place.
+Nothing here raises out of pythonfmu's calls (see `fmu_guard`): a failure is logged in its own
+category with the value in the message, the step returns Discard, and the last valid outputs and
+state stay in place.
 """
 import math
 
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String
 from pythonfmu.default_experiment import DefaultExperiment
-from pythonfmu.enums import Fmi2Status
 
 from compressor import __version__
-from compressor.errors import (CompressorError, ConvergenceError, InputError, MetalContactError,
-                               ParameterError)
+from compressor.errors import InputError, ParameterError
 from compressor.interface import INPUTS, outputs, parameters
 from compressor.model import CompressorModel
 from compressor.parameters import load_parameters
-
-_TYPES = {"Real": Real, "Boolean": Boolean, "String": String}
-_CATEGORY = {InputError: "logInput", ParameterError: "logParameter", MetalContactError: "logContact",
-             ConvergenceError: "logConvergence"}
+from fmu_guard import GuardedSlave
 
 
-def _fmu_name(problem):
+def _fmu_name(problem, fmu_parameters):
     """A parameter problem with the FMU parameter name in front of the parameter-set key."""
-    for var in parameters():
+    for var in fmu_parameters:
         if var.key and problem.startswith(var.key + ":"):
             return f"{var.name} ({problem})"
     return problem
 
 
-class compressor(Fmi2Slave):  # noqa: N801 - the class name is the FMU's modelIdentifier
+class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's modelIdentifier
     author = "compressor-fmu developers"
     description = ("Hermetic reciprocating compressor: piston-rod-crank multibody model, finite-element "
                    "shaft and short/long journal-bearing films, Newmark predictor-corrector")
     version = __version__
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3, tolerance=1e-6)
-    log_categories = {
-        **Fmi2Slave.log_categories,
-        "logInput": "Rejected input values (not finite, out of range).",
-        "logParameter": "Invalid parameters or parameter set.",
-        "logContact": "Journal eccentricity reached 1: metal contact.",
-        "logConvergence": "Time integration that could not converge.",
-        "logInternal": "Unexpected internal errors.",
-    }
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.modelName = "compressor"
-        self._values = {}
-        self._starts = {}
-        for var in INPUTS + parameters():
-            self._values[var.name] = var.start
-            self._starts[var.name] = var.start
-            self._register(var, Fmi2Causality.input if var.kind == "input" else Fmi2Causality.parameter,
-                           Fmi2Variability.continuous if var.kind == "input" else Fmi2Variability.fixed)
+        self._parameters = parameters(self.models)
+        for var in INPUTS + self._parameters:
+            self.register_value(var)
         self._out = {var.name: 0.0 for var in outputs()}
         for var in outputs():
-            self.register_variable(Real(var.name, causality=Fmi2Causality.output, description=var.description,
-                                        getter=lambda n=var.name: self._out[n]))
+            self.register_output(var, lambda n=var.name: self._out[n])
         self._model = None
         self._failure = None
         self._tolerance = None
         self._start_time = 0.0
 
-    def _register(self, var, causality, variability):
-        def setter(value, name=var.name):
-            self._values[name] = value
-        self.register_variable(_TYPES[var.type](
-            var.name, causality=causality, variability=variability, description=var.description,
-            getter=lambda n=var.name: self._values[n], setter=setter))
-
-    # ------------------------------------------------------------------ logging
-    def _log(self, message, status=Fmi2Status.error, category=None):
-        self.log(str(message).replace("%", "%%"), status, category)
-
-    def _report(self, exc, where):
-        category = next((c for t, c in _CATEGORY.items() if isinstance(exc, t)), "logInternal")
-        if not isinstance(exc, CompressorError):
-            exc = f"internal error ({type(exc).__name__}): {exc}"
-        self._log(f"{where}: {exc}", Fmi2Status.error, category)
-
     # ------------------------------------------------------------------ model set-up
     def _build_model(self):
         """The library model for the current parameters: the named set, changed FMU parameters applied."""
-        params = load_parameters(self._values["parameter_set"])
-        changes = {var.key: self._values[var.name] for var in parameters()
+        params = load_parameters(self._values["parameter_set"], models=self.models)
+        changes = {var.key: self._values[var.name] for var in self._parameters
                    if var.key and self._values[var.name] != self._starts[var.name]}
         if self._tolerance:
             changes["integrator.tolerance"] = float(self._tolerance)
         try:
             params = params.with_values(changes)
         except ParameterError as exc:
-            raise ParameterError([_fmu_name(p) for p in exc.problems], source=exc.source) from exc
+            raise ParameterError([_fmu_name(p, self._parameters) for p in exc.problems], source=exc.source) from exc
         return CompressorModel(params, t0=self._start_time)
 
     def _apply_inputs(self):
@@ -122,13 +84,12 @@ class compressor(Fmi2Slave):  # noqa: N801 - the class name is the FMU's modelId
             self._failure = None
         except Exception as exc:  # never out of pythonfmu: it would be fmi2Fatal
             self._failure = str(exc)
-            self._report(exc, "initialization")
+            self.report(exc, "initialization")
 
     # ------------------------------------------------------------------ stepping
     def do_step(self, current_time, step_size):
         if self._model is None or self._failure:
-            self._log(f"doStep refused: the instance did not initialise ({self._failure or 'not initialised'})",
-                      Fmi2Status.error, "logStatusError")
+            self.log_error(f"doStep refused: the instance did not initialise ({self._failure or 'not initialised'})")
             return False
         saved = self._model.get_state()
         try:
@@ -142,7 +103,7 @@ class compressor(Fmi2Slave):  # noqa: N801 - the class name is the FMU's modelId
             return True
         except Exception as exc:
             self._model.set_state(saved)
-            self._report(exc, f"doStep from t = {current_time:.9g} s, step {step_size:.3g} s")
+            self.report(exc, f"doStep from t = {current_time:.9g} s, step {step_size:.3g} s")
             return False
 
     # ------------------------------------------------------------------ whole-state save/restore
@@ -164,4 +125,4 @@ class compressor(Fmi2Slave):  # noqa: N801 - the class name is the FMU's modelId
             self._failure = state["failure"]
         except Exception as exc:
             self._failure = f"could not restore the FMU state: {exc}"
-            self._report(exc, "setFMUstate")
+            self.report(exc, "setFMUstate")

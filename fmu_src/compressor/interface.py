@@ -12,7 +12,8 @@ from .parameters import load_parameters
 @dataclass(frozen=True)
 class Variable:
     """One FMU variable: name, kind ('input' | 'parameter' | 'output'), type ('Real' | 'Boolean' | 'String'),
-    unit (Real only), description, start value, and for parameters the parameter-set key it overrides."""
+    unit (Real only), description, start value, for parameters the parameter-set key it stands for,
+    for outputs the inputs it depends on directly (feedthrough)."""
 
     name: str
     kind: str
@@ -21,6 +22,7 @@ class Variable:
     description: str
     start: object = None
     key: str = ""
+    depends_on: tuple = ()
 
 
 INPUTS = (
@@ -52,9 +54,9 @@ _PARAMETER_KEYS = (
 )
 
 
-def parameters():
-    """The FMU parameters with start values from the bundled table1 set."""
-    base = load_parameters("table1").values
+def parameters(models=None):
+    """The FMU parameters with start values from the table1 set in `models` (default: bundled)."""
+    base = load_parameters("table1", models=models).values
     found = [
         Variable("parameter_set", "parameter", "String", "",
                  "Name of the bundled models/ parameter set the other parameters modify", "table1"),
@@ -114,8 +116,8 @@ def outputs():
     return tuple(found)
 
 
-def all_variables():
-    return INPUTS + parameters() + outputs()
+def all_variables(models=None):
+    return INPUTS + parameters(models) + outputs()
 
 
 # Unit definitions: name -> SI base-unit exponents
@@ -125,3 +127,45 @@ UNITS = {
     "Pa": {"kg": 1, "m": -1, "s": -2}, "Pa.s": {"kg": 1, "m": -1, "s": -1},
     "s": {"s": 1}, "kg": {"kg": 1}, "kg.m": {"kg": 1, "m": 1}, "1": {},
 }
+
+
+def _parameters_from(rows, models):
+    """Parameters (name, unit, key, description) with start values from table1 in `models`."""
+    base = load_parameters("table1", models=models).values
+    return tuple(Variable(name, "parameter", "Real", unit, text, base[key], key) for name, unit, key, text in rows)
+
+
+def motor_variables(models=None):
+    """motor.fmu: the induction-motor torque-speed curve of the library (Kloss)."""
+    speed = load_parameters("table1", models=models).operation.initial_speed
+    return (
+        Variable("shaft_speed", "input", "Real", "rad/s", "Shaft speed", speed),
+        *_parameters_from((
+            ("synchronous_speed", "rad/s", "motor.synchronous_speed", "Synchronous speed (2 poles, grid frequency)"),
+            ("breakdown_torque", "N.m", "motor.breakdown_torque", "Breakdown (pull-out) torque"),
+            ("breakdown_slip", "1", "motor.breakdown_slip", "Slip at breakdown torque"),
+        ), models),
+        Variable("torque", "output", "Real", "N.m", "Motor torque on the shaft at shaft_speed",
+                 depends_on=("shaft_speed",)),
+    )
+
+
+def cylinder_variables(models=None):
+    """cylinder.fmu: polytropic cylinder with ideal suction and discharge valves."""
+    geometry = load_parameters("table1", models=models).mechanism
+    return (
+        Variable("piston_position", "input", "Real", "m", "Piston (wrist-pin) position along X from the crank axis",
+                 geometry.rod_length - geometry.crank_radius),
+        Variable("piston_velocity", "input", "Real", "m/s", "Piston velocity along X (positive: toward the head)", 0.0),
+        *_parameters_from((
+            ("suction_pressure", "Pa", "gas.suction_pressure", "Suction pressure (suction valve opens below it)"),
+            ("discharge_pressure", "Pa", "gas.discharge_pressure", "Discharge pressure (discharge valve opens above it)"),
+            ("polytropic_exponent", "1", "gas.polytropic_exponent", "Polytropic exponent of compression and re-expansion"),
+            ("clearance_volume_ratio", "1", "gas.clearance_volume_ratio", "Dead volume over swept volume"),
+            ("crank_radius", "m", "mechanism.crank_radius", "Crank radius (half stroke)"),
+            ("rod_length", "m", "mechanism.rod_length", "Connecting-rod length (top dead centre at rc + l)"),
+            ("piston_diameter", "m", "mechanism.piston_diameter", "Piston diameter"),
+        ), models),
+        Variable("gas_pressure", "output", "Real", "Pa", "Absolute cylinder pressure",
+                 depends_on=("piston_position", "piston_velocity")),
+    )

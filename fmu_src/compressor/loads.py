@@ -67,13 +67,24 @@ class GasCycle:
         xb = self.rc * math.cos(theta) + math.sqrt(self.l ** 2 - (self.rc * s) ** 2)
         return self.v_clear + self.area * (self.rc + self.l - xb)
 
+    def volume_at(self, piston_position):
+        """Cylinder volume (m^3) for a piston (wrist-pin) position along X (m) from the crank axis."""
+        return self.v_clear + self.area * (self.rc + self.l - piston_position)
+
+    def pressure_at(self, volume, compressing):
+        """Cylinder pressure (Pa) at `volume` (m^3) on the compression stroke (True) or the expansion one.
+
+        Ideal valves: the suction valve closes at bottom dead centre (v_max), the discharge valve at
+        top dead centre (v_clear), so the pressure is a function of volume and stroke direction only.
+        """
+        if compressing:  # polytropic compression, then discharge at constant pressure
+            return min(self.ps * (self.v_max / volume) ** self.n, self.pd)
+        return max(self.pd * (self.v_clear / volume) ** self.n, self.ps)  # re-expansion, then suction
+
     def pressure(self, theta):
-        """Cylinder pressure (Pa) at crank angle theta (rad)."""
+        """Cylinder pressure (Pa) at crank angle theta (rad); theta in [pi, 2 pi) is the compression stroke."""
         phase = theta % (2.0 * math.pi)
-        v = self.volume(phase)
-        if phase >= math.pi:  # compression stroke, bottom to top dead centre
-            return min(self.ps * (self.v_max / v) ** self.n, self.pd)
-        return max(self.pd * (self.v_clear / v) ** self.n, self.ps)  # re-expansion, then suction
+        return self.pressure_at(self.volume(phase), phase >= math.pi)
 
     def force(self, pressure):
         """Net gas force on the piston along X (N) for cylinder pressure `pressure` (Pa)."""

@@ -259,13 +259,15 @@ def parse_parameters(data, name="parameters"):
     return Parameters(name, values)
 
 
-def load_parameters(name_or_path="table1", overrides=None):
-    """Load a bundled set by name (``"table1"``) or a TOML file by path, then apply SI overrides."""
+def load_parameters(name_or_path="table1", overrides=None, models=None):
+    """Load a set by name (``"table1"``) from `models` (default: the bundled models/ folder) or a
+    TOML file by path, then apply SI overrides."""
     path = Path(name_or_path)
+    folder = Path(models) if models is not None else models_dir()
     if path.suffix != ".toml":
-        path = models_dir() / f"{name_or_path}.toml"
+        path = folder / f"{name_or_path}.toml"
     if not path.is_file():
-        known = sorted(p.stem for p in models_dir().glob("*.toml"))
+        known = sorted(p.stem for p in folder.glob("*.toml"))
         raise ParameterError([f"no parameter set {str(name_or_path)!r} (bundled sets: {known})"],
                              source=str(name_or_path))
     try:

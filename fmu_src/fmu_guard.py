@@ -1,0 +1,69 @@
+"""Base of the project's pythonfmu slaves: failures are logged and reported, never raised.
+
+pythonfmu's binary maps a False return of do_step to fmi2Discard and any exception to fmi2Fatal
+(after which the host crashes in fmi2Terminate), and it passes log messages to the host's logger as
+a printf format. Slaves built on `GuardedSlave` log every failure with status Error in its own
+category, with '%' escaped, and return False (Discard) instead of raising.
+"""
+from pathlib import Path
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String
+from pythonfmu.enums import Fmi2Status
+
+from compressor.errors import CompressorError, ConvergenceError, InputError, MetalContactError, ParameterError
+
+_TYPES = {"Real": Real, "Boolean": Boolean, "String": String}
+_CATEGORY = {InputError: "logInput", ParameterError: "logParameter", MetalContactError: "logContact",
+             ConvergenceError: "logConvergence"}
+
+
+class GuardedSlave(Fmi2Slave):
+    """Fmi2Slave with a value table for inputs/parameters and failure reporting through the FMI log."""
+
+    log_categories = {
+        **Fmi2Slave.log_categories,
+        "logInput": "Rejected input values (not finite, out of range).",
+        "logParameter": "Invalid parameters or parameter set.",
+        "logContact": "Journal eccentricity reached 1: metal contact.",
+        "logConvergence": "Time integration that could not converge.",
+        "logInternal": "Unexpected internal errors.",
+    }
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._values = {}
+        self._starts = {}
+        # this FMU's own models/: the library package may have been imported from another FMU
+        # (Python caches modules per process) whose folder the host has since deleted
+        self.models = Path(self.resources) / "models" if self.resources else None
+
+    def register_value(self, var):
+        """Register an input or parameter `compressor.interface.Variable` held in the value table."""
+        self._values[var.name] = var.start
+        self._starts[var.name] = var.start
+
+        def setter(value, name=var.name):
+            self._values[name] = value
+
+        causality = Fmi2Causality.input if var.kind == "input" else Fmi2Causality.parameter
+        variability = Fmi2Variability.continuous if var.kind == "input" else Fmi2Variability.fixed
+        self.register_variable(_TYPES[var.type](
+            var.name, causality=causality, variability=variability, description=var.description,
+            getter=lambda n=var.name: self._values[n], setter=setter))
+
+    def register_output(self, var, getter):
+        self.register_variable(Real(var.name, causality=Fmi2Causality.output, description=var.description,
+                                    getter=getter))
+
+    def log_error(self, message, category="logStatusError"):
+        self.log(str(message).replace("%", "%%"), Fmi2Status.error, category)
+
+    def log_warning(self, message, category="logStatusWarning"):
+        self.log(str(message).replace("%", "%%"), Fmi2Status.warning, category)
+
+    def report(self, exc, where):
+        """Log an exception with the category of its kind; non-model exceptions as internal errors."""
+        category = next((c for t, c in _CATEGORY.items() if isinstance(exc, t)), "logInternal")
+        if not isinstance(exc, CompressorError):
+            exc = f"internal error ({type(exc).__name__}): {exc}"
+        self.log_error(f"{where}: {exc}", category)
