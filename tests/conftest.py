@@ -12,3 +12,11 @@ import build_fmu  # noqa: E402
 @pytest.fixture(scope="session")
 def fmu_path(tmp_path_factory):
     return str(build_fmu.build(tmp_path_factory.mktemp("fmu")))
+
+
+@pytest.fixture(scope="session")
+def system_dir(tmp_path_factory):
+    """Folder with compressor.fmu, motor.fmu, cylinder.fmu and compressor_system.ssp, built fresh."""
+    folder = tmp_path_factory.mktemp("system")
+    build_fmu.build_system(folder)
+    return folder

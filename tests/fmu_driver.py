@@ -46,11 +46,11 @@ def run(path, settings):
             break
         t += h
         report["steps_done"] += 1
-    names = ["upper_h_min", "crank_speed", "upper_eccentricity"]
+    names = settings.get("outputs", ["upper_h_min", "crank_speed", "upper_eccentricity"])
     report["outputs"] = dict(zip(names, fmu.getReal([vrs[n] for n in names])))
     report["time"] = t
     fmu.terminate()
-    fmu.freeInstance()
+    fmu.fmi2FreeInstance(fmu.component)   # freeInstance without fmpy's dlclose: see the README (pythonfmu)
     report["log"] = log
     report["freed"] = True
     return report

@@ -3,8 +3,9 @@
 Motor: a 2-pole induction motor by Kloss' formula, T = 2 T_b / (s / s_b + s_b / s) with slip
 s = 1 - omega / omega_sync; positive torque drives the shaft in the +theta direction.
 
-Gas: an ideal cycle of a household refrigeration compressor as a function of crank angle theta
-(theta = 0 at top dead centre), on the nominal slider-crank kinematics: polytropic compression
+Gas: an ideal cycle of a household refrigeration compressor, a function of the cylinder volume
+(from the actual piston position) and the stroke direction, or of the crank angle theta (theta = 0
+at top dead centre) on the nominal slider-crank kinematics: polytropic compression
 p V^n = const from suction pressure at bottom dead centre until the discharge pressure is reached
 (discharge valve opens), discharge at constant pressure until top dead centre, polytropic
 re-expansion of the clearance volume down to the suction pressure, then suction at constant
@@ -75,11 +76,15 @@ class GasCycle:
         """Cylinder pressure (Pa) at `volume` (m^3) on the compression stroke (True) or the expansion one.
 
         Ideal valves: the suction valve closes at bottom dead centre (v_max), the discharge valve at
-        top dead centre (v_clear), so the pressure is a function of volume and stroke direction only.
+        top dead centre (v_clear), so the pressure is a function of volume and stroke direction only;
+        a valve stays open while the pressure would pass its plateau, so p stays in [p_s, p_d] even
+        where the actual stroke ends a little beyond the nominal volumes.
         """
         if compressing:  # polytropic compression, then discharge at constant pressure
-            return min(self.ps * (self.v_max / volume) ** self.n, self.pd)
-        return max(self.pd * (self.v_clear / volume) ** self.n, self.ps)  # re-expansion, then suction
+            p = self.ps * (self.v_max / volume) ** self.n
+        else:  # re-expansion of the clearance volume, then suction at constant pressure
+            p = self.pd * (self.v_clear / volume) ** self.n
+        return min(max(p, self.ps), self.pd)
 
     def pressure(self, theta):
         """Cylinder pressure (Pa) at crank angle theta (rad); theta in [pi, 2 pi) is the compression stroke."""

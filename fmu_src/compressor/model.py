@@ -131,7 +131,7 @@ class CompressorModel:
         s, sysm = self.state, self.system
         cs = sysm.crank_state(s.x, s.v)
         kin = sysm.mechanism.kinematics(cs)
-        pressure = sysm.cylinder_pressure(cs.theta)
+        pressure = sysm.cylinder_pressure(kin)
         out = {
             "crank_angle": cs.theta % (2.0 * math.pi), "crank_angle_total": cs.theta,
             "crank_speed": cs.dtheta, "piston_position": kin.xb, "piston_velocity": kin.dxb,

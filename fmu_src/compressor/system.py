@@ -92,9 +92,12 @@ class CompressorSystem:
         """Shaft torque (N m): the input, or the motor curve at speed dtheta (rad/s)."""
         return self.inputs.crank_torque if self.inputs.use_torque_input else self.motor.torque(dtheta)
 
-    def cylinder_pressure(self, theta):
-        """Cylinder pressure (Pa): the input, or the ideal gas cycle at crank angle theta (rad)."""
-        return self.inputs.gas_pressure if self.inputs.use_pressure_input else self.gas.pressure(theta)
+    def cylinder_pressure(self, kin):
+        """Cylinder pressure (Pa): the input, or the ideal gas cycle at the actual piston position and
+        stroke direction of the `Kinematics` kin (the crank-centre motion moves the piston too)."""
+        if self.inputs.use_pressure_input:
+            return self.inputs.gas_pressure
+        return self.gas.pressure_at(self.gas.volume_at(kin.xb), kin.dxb > 0.0)
 
     def crank_state(self, x, v):
         q, dq = x[1:], v[1:]
@@ -113,7 +116,7 @@ class CompressorSystem:
         n0 = N_UNKNOWNS
         s = self.crank_state(x, v)
         kin = self.mechanism.kinematics(s)
-        gas_force = self.gas.force(self.cylinder_pressure(s.theta))
+        gas_force = self.gas.force(self.cylinder_pressure(kin))
         a_mm, a_mc, rhs_m, c_cm, rhs_c = self.mechanism.rows(
             s, kin, gas_force, self.torque(s.dtheta), self.polar_inertia)
         a = np.zeros((self.size, self.size))

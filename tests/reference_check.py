@@ -1,0 +1,121 @@
+"""Comparison of a simulation result with a committed reference (FMI Cross-Check layout).
+
+`compare` returns a list of problems, each naming the signal and by how much it is off: empty
+means the result matches. Two levels: fmpy.util.validate_result (the cross-check band around the
+reference curve) on the continuous signals, and tighter per-revolution checks of the quantities an
+engineer reads (minimum film, maximum film pressure, mean speed). The *_step extremes jump from
+sample to sample, which the band (re-sampled on 1000 points) cannot follow: they are checked per
+revolution only.
+"""
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+from fmpy.util import read_csv, validate_result, validate_signal
+
+REFERENCES = Path(__file__).resolve().parents[1] / "models" / "crosscheck"
+# per-revolution quantity -> (signal, reduction, relative tolerance)
+SUMMARY = {
+    "upper minimum film": ("upper_h_min_step", np.min, 2e-3),
+    "lower minimum film": ("lower_h_min_step", np.min, 2e-3),
+    "upper maximum film pressure": ("upper_p_max_step", np.max, 1e-2),
+}
+SPEED_TOLERANCE = 2e-4
+
+
+def read_options(path):
+    """The .opt file of a cross-check case as {key: float}."""
+    with open(path) as fh:
+        return {row[0].strip(): float(row[1]) for row in csv.reader(fh) if row}
+
+
+def case_files(case):
+    """(options, input array or None) of a case in models/crosscheck/<case>/."""
+    folder = REFERENCES / case
+    inputs = folder / f"{case}_in.csv"
+    return read_options(folder / f"{case}_ref.opt"), (read_csv(str(inputs)) if inputs.exists() else None)
+
+
+def reference(case):
+    """The committed reference result of a case."""
+    return read_csv(str(REFERENCES / case / f"{case}_ref.csv"))
+
+
+def revolutions(result):
+    """Per complete revolution (from crank_angle_total): {quantity: value} for SUMMARY and mean speed."""
+    theta, t = result["crank_angle_total"], result["time"]
+    turn = np.floor((theta - theta[0]) / (2 * math.pi) + 1e-12)
+    rows = []
+    for k in range(int(turn[-1])):
+        m = turn == k
+        row = {name: float(red(result[sig][m])) for name, (sig, red, _) in SUMMARY.items() if sig in result.dtype.names}
+        row["mean speed"] = float((theta[m][-1] - theta[m][0]) / (t[m][-1] - t[m][0]))
+        rows.append(row)
+    return rows
+
+
+def compare(result, ref, stop_time=None, skip_revolutions=1):
+    """Problems of `result` against `ref` (both structured arrays, time first), up to stop_time."""
+    if stop_time is not None:
+        ref = ref[ref["time"] <= stop_time + 1e-12]
+        result = result[result["time"] <= stop_time + 1e-12]
+    problems = []
+    continuous = [n for n in ref.dtype.names[1:] if not n.endswith("_step")]
+    missing = [n for n in ref.dtype.names[1:] if n not in result.dtype.names]
+    problems += [f"{n}: missing from the result" for n in missing]
+    names = ["time"] + [n for n in continuous if n not in missing]
+    if validate_result(result[names], ref[names]) == 0:
+        continuous = []   # all inside the band: nothing to name
+    for name in continuous:
+        if name in missing:
+            continue
+        _, _, _, outliers = validate_signal(t=result["time"], y=result[name], t_ref=ref["time"], y_ref=ref[name])
+        if np.any(outliers):
+            worst = np.argmax(np.abs(np.interp(result["time"], ref["time"], ref[name]) - result[name]))
+            span = np.ptp(ref[name]) or 1.0
+            problems.append(f"{name}: {np.mean(outliers) * 100:.1f} % of samples outside the reference band; "
+                            f"worst at t = {result['time'][worst]:.4g} s, off by "
+                            f"{(result[name][worst] - np.interp(result['time'][worst], ref['time'], ref[name])) / span * 100:+.2f} % "
+                            "of the reference range")
+    got, want = revolutions(result), revolutions(ref)
+    for k, (a, b) in enumerate(zip(got, want)):
+        if k < skip_revolutions:
+            continue
+        for name, (sig, _, tol) in SUMMARY.items():
+            if name in b and abs(a[name] / b[name] - 1) > tol:
+                problems.append(f"{sig}: revolution {k} {name} {a[name]:.6g} vs reference {b[name]:.6g} "
+                                f"({(a[name] / b[name] - 1) * 100:+.3f} %, tolerance {tol * 100:g} %)")
+        if abs(a["mean speed"] / b["mean speed"] - 1) > SPEED_TOLERANCE:
+            problems.append(f"crank_speed: revolution {k} mean speed {a['mean speed']:.6g} vs reference "
+                            f"{b['mean speed']:.6g} rad/s ({(a['mean speed'] / b['mean speed'] - 1) * 100:+.4f} %)")
+    if len(got) < len(want):
+        problems.append(f"crank_angle_total: {len(got)} complete revolutions vs {len(want)} in the reference")
+    return problems
+
+
+CASES = {  # case -> signals kept in its reference (time first, at most 10)
+    "compressor": ("crank_angle_total", "crank_speed", "upper_x", "upper_y", "lower_x", "lower_y",
+                   "upper_force_x", "upper_h_min_step", "upper_p_max_step", "lower_h_min_step"),
+    "system": ("crank_angle_total", "crank_speed", "upper_x", "upper_y", "upper_h_min_step", "upper_p_max_step",
+               "gas_force", "applied_torque", "cylinder_pressure"),
+}
+
+
+def run_case(case, fmu_dir, opts, inputs=None, start_values=None, stop_time=None):
+    """Simulate a cross-check case with the FMUs in fmu_dir, as its .opt says (stop_time may shorten it)."""
+    import sys
+    from fmpy import simulate_fmu
+    stop = opts["StopTime"] if stop_time is None else stop_time
+    names = CASES[case]
+    if case == "compressor":
+        return simulate_fmu(str(Path(fmu_dir) / "compressor.fmu"), start_time=opts["StartTime"], stop_time=stop,
+                            output_interval=opts["StepSize"], relative_tolerance=opts["RelTol"],
+                            input=inputs, output=list(names), start_values=start_values or {})
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+    from cosim_master import CompressorSystem
+    system = CompressorSystem(*(str(Path(fmu_dir) / f"{n}.fmu") for n in ("compressor", "motor", "cylinder")))
+    try:
+        return system.run(stop, opts["StepSize"], names=names)
+    finally:
+        system.free()

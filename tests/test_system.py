@@ -1,0 +1,122 @@
+"""The system compressor + motor + cylinder: companion FMUs, SSP, the co-simulation master."""
+import json
+import math
+from pathlib import Path
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.ssp.ssd import read_ssd
+from fmpy.validation import validate_fmu
+
+from compressor.loads import GasCycle, InductionMotor
+from compressor.parameters import load_parameters
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "examples"))
+from cosim_master import Component, CompressorSystem, last_revolution  # noqa: E402
+
+PARAMS = load_parameters("table1")
+
+
+def test_every_built_fmu_validates_and_the_ssp_reads(system_dir):
+    for name in ("compressor", "motor", "cylinder"):
+        assert validate_fmu(str(system_dir / f"{name}.fmu")) == [], name
+    ssd = read_ssd(str(system_dir / "compressor_system.ssp"))   # validates against the SSP schema
+    assert {c.name for c in ssd.system.elements} == {"compressor", "motor", "cylinder"}
+    assert len(ssd.system.connections) == 5
+
+
+def test_motor_fmu_is_the_library_torque_speed_curve(system_dir):
+    motor = Component(str(system_dir / "motor.fmu"), "motor")
+    curve = InductionMotor.from_parameters(PARAMS)
+    for speed in (0.0, 150.0, 290.0, 311.0, 314.0, 320.0):
+        motor.set(shaft_speed=speed)
+        assert motor.get("torque")[0] == pytest.approx(curve.torque(speed), rel=1e-14, abs=1e-14)
+    motor.free()
+
+
+def test_cylinder_fmu_is_the_gas_cycle_on_the_nominal_kinematics(system_dir):
+    cylinder = Component(str(system_dir / "cylinder.fmu"), "cylinder")
+    gas = GasCycle.from_parameters(PARAMS)
+    rc, l = PARAMS.mechanism.crank_radius, PARAMS.mechanism.rod_length
+    for theta in np.linspace(0.01, 2 * math.pi - 0.01, 37):
+        x = rc * math.cos(theta) + math.sqrt(l ** 2 - (rc * math.sin(theta)) ** 2)
+        v = -math.sin(theta)   # sign of dx/dtheta (exact sign for the slider-crank)
+        cylinder.set(piston_position=x, piston_velocity=v)
+        assert cylinder.get("gas_pressure")[0] == pytest.approx(gas.pressure(theta), rel=1e-12)
+    cylinder.free()
+
+
+def test_coupled_system_agrees_with_the_standalone_compressor(system_dir):
+    fmus = [str(system_dir / f"{n}.fmu") for n in ("compressor", "motor", "cylinder")]
+    system = CompressorSystem(*fmus)
+    coupled = system.run(0.1, 2e-5)
+    system.free()
+    alone = simulate_fmu(fmus[0], stop_time=0.1, output_interval=2e-5,
+                         output=["crank_angle_total", "upper_h_min_step", "upper_p_max_step"])
+    a, b = last_revolution(coupled), last_revolution(alone)
+    # measured (README table): the coupling error is first order in the communication step
+    assert a["upper_h_min"] == pytest.approx(b["upper_h_min"], rel=2e-3)
+    assert a["mean_speed"] == pytest.approx(b["mean_speed"], rel=5e-4)
+
+
+def test_master_retries_a_rejected_step_from_the_saved_state(system_dir):
+    fmus = [str(system_dir / f"{n}.fmu") for n in ("compressor", "motor", "cylinder")]
+    reference = CompressorSystem(*fmus)
+    expected = reference.run(0.004, 1e-3)
+    reference.free()
+    system = CompressorSystem(*fmus)
+    real = system.compressor.fmu.doStep
+    calls = {"n": 0}
+
+    def flaky(currentCommunicationPoint, communicationStepSize):
+        calls["n"] += 1
+        if calls["n"] == 2:   # the second step: advance, then report Discard as a failing FMU would
+            real(currentCommunicationPoint=currentCommunicationPoint, communicationStepSize=communicationStepSize)
+            raise FMICallException("fmi2DoStep", 2)
+        return real(currentCommunicationPoint=currentCommunicationPoint, communicationStepSize=communicationStepSize)
+
+    system.compressor.fmu.doStep = flaky
+    result = system.run(0.004, 1e-3)
+    system.free()
+    assert system.rejected == 1
+    assert result["time"][-1] == pytest.approx(0.004)
+    assert len(result) == len(expected) + 1              # the rejected step was done as two halves
+    # the halves see updated inputs: a coupling difference of first order in the step (~0.1 % of c here)
+    clearance = PARAMS.bearings.upper_clearance
+    assert abs(result["upper_x"][-1] - expected["upper_x"][-1]) < 1e-2 * clearance
+
+
+def test_fmpys_ssp_runner_runs_the_system(system_dir):
+    ssp = str(system_dir / "compressor_system.ssp")
+    parameters = read_ssd(ssp).system.parameterBindings[0].parameterValues[0]
+    result = simulate_ssp(ssp, stop_time=0.06, step_size=1e-4, parameter_set=parameters)
+    speed = result["compressor.crank_speed"][result["time"] > 0.03]
+    assert np.mean(speed) * 30 / math.pi == pytest.approx(2990.0, rel=0.02)
+    assert np.all(result["compressor.upper_h_min_step"] > 0.0)
+    assert np.max(result["cylinder.gas_pressure"]) == pytest.approx(PARAMS.gas.discharge_pressure, rel=1e-9)
+
+
+def probe(fmu, settings):
+    done = subprocess.run([sys.executable, str(ROOT / "tests" / "fmu_driver.py"), fmu, json.dumps(settings)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.parametrize("name,settings,category,text", [
+    ("motor", {"inputs": {"shaft_speed": float("nan")}, "outputs": ["torque"]}, "logInput", "shaft_speed is not finite"),
+    ("motor", {"start": {"breakdown_slip": 1.5}, "outputs": ["torque"]}, "logParameter", "motor.breakdown_slip"),
+    ("cylinder", {"inputs": {"piston_position": float("inf")}, "outputs": ["gas_pressure"]}, "logInput", "must be finite"),
+    ("cylinder", {"start": {"discharge_pressure": 0.5e5}, "outputs": ["gas_pressure"]}, "logParameter",
+     "discharge_pressure must exceed"),
+])
+def test_companion_fmus_report_bad_input_and_survive(system_dir, name, settings, category, text):
+    report = probe(str(system_dir / f"{name}.fmu"), {"steps": 2, **settings})
+    assert report["step_status"] == 2 and report["freed"]
+    assert any(cat == category and text in msg for status, cat, msg in report["log"] if status == 3), report["log"]
