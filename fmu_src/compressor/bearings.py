@@ -284,8 +284,12 @@ class JournalBearing:
         """
         eps, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
         brr, brt, btr, btt = self._force_matrix(eps, wr, wt)
-        rot = np.array([[cr, -sr], [sr, cr]])
-        damping = -rot @ np.array([[brr, brt], [btr, btt]]) @ rot.T
+        # damping = -R B R^T with R the rotation by the attitude
+        b00 = cr * cr * brr - cr * sr * (brt + btr) + sr * sr * btt
+        b01 = cr * sr * (brr - btt) + cr * cr * brt - sr * sr * btr
+        b10 = cr * sr * (brr - btt) + cr * cr * btr - sr * sr * brt
+        b11 = sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt
+        damping = np.array([[-b00, -b01], [-b10, -b11]])
         fr = brr * wr + brt * wt
         ft = btr * wr + btt * wt
         f0 = (fr * cr - ft * sr, fr * sr + ft * cr)
@@ -333,8 +337,8 @@ class JournalBearing:
         # stationarity numerator N = g' D + 3 eps g sin (N' = -g D + 2 eps g' sin + 3 eps g cos)
         scale = 1.5 * self.viscosity * self.length ** 2 / self.clearance ** 3
         best, phi = -math.inf, a
-        for k in range(17):
-            f = a + (b - a) * k / 16.0
+        for k in range(9):
+            f = a + (b - a) * k / 8.0
             val = -(wr * math.cos(f) + wt * math.sin(f)) / (1.0 + eps * math.cos(f)) ** 3
             if val > best:
                 best, phi = val, f
@@ -354,6 +358,11 @@ class JournalBearing:
         c, sn = math.cos(phi), math.sin(phi)
         value = scale * -(wr * c + wt * sn) / (1.0 + eps * c) ** 3
         return max(value, scale * best, 0.0), phi % TWO_PI
+
+    def extremes(self, x, y, vx, vy, omega):
+        """Minimum film thickness (m) and maximum film pressure (Pa) only."""
+        eps, _, _, _, wr, wt = self._polar(x, y, vx, vy, omega)
+        return self.clearance * (1.0 - eps), self._p_max(eps, wr, wt)[0]
 
     def film(self, x, y, vx, vy, omega):
         """Forces, eccentricity, attitude, minimum film and maximum pressure: a `FilmState`."""

@@ -45,7 +45,8 @@ class RevolutionTracker:
         self.p_max = [0.0, 0.0]
         self.radius = [0.0, 0.0]
 
-    def update(self, t, theta, films, orbits):
+    def update(self, t, theta, extremes, orbits):
+        """Add an accepted step: extremes = [(h_min m, p_max Pa)] and orbit radii (m) per bearing."""
         index = int(math.floor((theta - self.theta0) / (2.0 * math.pi)))
         if index > self.index:
             # crossing time by linear interpolation of theta between the two steps
@@ -56,9 +57,9 @@ class RevolutionTracker:
                               *[v for k in range(2) for v in (self.h_min[k], self.p_max[k], self.radius[k])]))
             self._start(index, t_cross)
         self.last = (t, theta)
-        for k, (f, r) in enumerate(zip(films, orbits)):
-            self.h_min[k] = min(self.h_min[k], f.h_min)
-            self.p_max[k] = max(self.p_max[k], f.p_max)
+        for k, ((h_min, p_max), r) in enumerate(zip(extremes, orbits)):
+            self.h_min[k] = min(self.h_min[k], h_min)
+            self.p_max[k] = max(self.p_max[k], p_max)
             self.radius[k] = max(self.radius[k], r)
 
     def to_dict(self):
@@ -110,13 +111,14 @@ class CompressorModel:
                 for brg, (i, j) in zip(self.system.bearings, self.system.journal_dofs)]
 
     def _on_step(self, state):
-        films = self._films(state)
-        q = state.x[1:]
+        q, dq, omega = state.x[1:], state.v[1:], state.v[0]
+        extremes = [brg.extremes(q[i], q[j], dq[i], dq[j], omega)
+                    for brg, (i, j) in zip(self.system.bearings, self.system.journal_dofs)]
         orbits = [math.hypot(q[i], q[j]) for i, j in self.system.journal_dofs]
-        self.tracker.update(state.t, state.x[0], films, orbits)
-        for k, f in enumerate(films):
-            self._step_h_min[k] = min(self._step_h_min[k], f.h_min)
-            self._step_p_max[k] = max(self._step_p_max[k], f.p_max)
+        self.tracker.update(state.t, state.x[0], extremes, orbits)
+        for k, (h_min, p_max) in enumerate(extremes):
+            self._step_h_min[k] = min(self._step_h_min[k], h_min)
+            self._step_p_max[k] = max(self._step_p_max[k], p_max)
 
     def advance_to(self, t_end):
         """Integrate to t_end (s) with the current inputs held constant."""

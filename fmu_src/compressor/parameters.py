@@ -99,6 +99,7 @@ SCHEMA = {
         "tolerance": ("1", ">0"),
         "max_iterations": ("int", ">0"),
         "predictor": ("text", ("taylor", "heun")),
+        "tangent_refresh": ("int", ">0"),
     },
 }
 

@@ -82,7 +82,16 @@ class CompressorSystem:
         scale[1 + 2::4] = clearance / span
         scale[1 + 3::4] = clearance / span
         self.scale = scale
-        self._mass = rotor.mass
+        self._base = np.zeros((self.size, self.size))
+        self._base[N_UNKNOWNS:, N_UNKNOWNS:] = rotor.mass
+        n = 1 + self.ndof   # tangents act on X = (theta, q)
+        self._tangent_stiffness = np.zeros((n, n))
+        self._tangent_stiffness[1:, 1:] = rotor.stiffness
+        self._tangent_damping = np.zeros((n, n))
+        self._tangent_damping[1:, 1:] = rotor.damping
+        self._tangent_gyro = np.zeros((n, n))
+        self._tangent_gyro[1:, 1:] = rotor.gyroscopic
+        self._journal_blocks = [np.ix_([1 + i, 1 + j], [1 + i, 1 + j]) for i, j in self.journal_dofs]
         self._stiff = rotor.stiffness
         self._damp = rotor.damping
         self._gyro = rotor.gyroscopic
@@ -119,15 +128,14 @@ class CompressorSystem:
         gas_force = self.gas.force(self.cylinder_pressure(kin))
         a_mm, a_mc, rhs_m, c_cm, rhs_c = self.mechanism.rows(
             s, kin, gas_force, self.torque(s.dtheta), self.polar_inertia)
-        a = np.zeros((self.size, self.size))
+        a = self._base.copy()      # shaft mass block, built once
         rhs = np.empty(self.size)
         a[:n0, :n0] = a_mm
         a[:n0, n0 + self.crank_dofs] = a_mc
         rhs[:n0] = rhs_m
-        a[n0:, n0:] = self._mass
-        a[n0 + self.crank_dofs, :n0] += c_cm
+        a[n0 + self.crank_dofs, :n0] = c_cm
         q, dq = x[1:], v[1:]
-        fe = -(self._damp + s.dtheta * self._gyro) @ dq - self._stiff @ q
+        fe = -(self._damp @ dq) - s.dtheta * (self._gyro @ dq) - self._stiff @ q
         fe[self.crank_dofs] += rhs_c
         for (i, j), (fx, fy) in zip(self.journal_dofs, self.films(x, v)):
             fe[i] += fx + self.inputs.preload_x
@@ -141,20 +149,16 @@ class CompressorSystem:
 
     def tangents(self, t, x, v):
         """Tangent stiffness and damping of the right-hand side, -d rhs / dX and -d rhs / dV."""
-        n = 1 + self.ndof
-        kt = np.zeros((n, n))
-        ct = np.zeros((n, n))
-        kt[1:, 1:] = self._stiff
-        ct[1:, 1:] = self._damp + v[0] * self._gyro
+        kt = self._tangent_stiffness.copy()      # shaft stiffness, built once
+        ct = self._tangent_damping + v[0] * self._tangent_gyro
         h = 1e-6 * self.motor.synchronous_speed
         if not self.inputs.use_torque_input:
             ct[0, 0] = -(self.motor.torque(v[0] + h) - self.motor.torque(v[0] - h)) / (2.0 * h)
         q, dq = x[1:], v[1:]
-        for brg, (i, j) in zip(self.bearings, self.journal_dofs):
+        for brg, (i, j), idx in zip(self.bearings, self.journal_dofs, self._journal_blocks):
             kb, cb = brg.jacobian(q[i], q[j], dq[i], dq[j], v[0])
-            idx = np.array([1 + i, 1 + j])
-            kt[np.ix_(idx, idx)] += kb
-            ct[np.ix_(idx, idx)] += cb
+            kt[idx] += kb
+            ct[idx] += cb
         return kt, ct
 
     # ------------------------------------------------------------------ initial state

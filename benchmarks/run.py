@@ -1,0 +1,224 @@
+"""Benchmarks of the compressor model: speed, accuracy, FMU overhead, start-up, memory.
+
+    python benchmarks/run.py [--t-end 1.0] [--scipy-t-end 0.06] [--memory-long 10] [--skip-scipy]
+
+Prints, side by side from one run on this machine:
+- real-time factor (wall s per simulated s) of the library `simulate` and of compressor.fmu driven by
+  fmpy, for the short (default) and the long bearing; FMU overhead = FMU time / library time;
+- accuracy: per-revolution minimum film thickness and maximum film pressure (upper bearing) against
+  a tight reference run (steps <= 2 us, corrector tolerance 1e-10);
+- the same equations by scipy.integrate.solve_ivp (Radau, BDF, LSODA), with their error and the time
+  ratio to ours over the same interval;
+- start-up: fmi2Instantiate to the end of fmi2ExitInitializationMode;
+- peak resident memory of a process simulating 1 s and --memory-long s through the FMU.
+Needs compressor.fmu built (python build_fmu.py).
+"""
+import argparse
+import json
+import math
+import os
+from pathlib import Path
+import platform
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+FMU = ROOT / "compressor.fmu"
+
+
+def machine():
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import scipy
+    return (f"{platform.node()} | {cpu} | {os.cpu_count()} cores | Python {platform.python_version()} | "
+            f"numpy {np.__version__} | scipy {scipy.__version__}")
+
+
+def params_for(model, **changes):
+    from compressor.parameters import load_parameters
+    return load_parameters("table1").replace(bearings__model=model, **changes)
+
+
+def timed(fn, *args, **kwargs):
+    start = time.perf_counter()
+    out = fn(*args, **kwargs)
+    return time.perf_counter() - start, out
+
+
+def per_revolution(revs):
+    return np.array([[r["upper_h_min"], r["upper_p_max"]] for r in revs])
+
+
+def library_run(model, t_end, **changes):
+    from compressor.simulation import simulate
+    wall, result = timed(simulate, params_for(model, **changes), t_end=t_end, output_interval=1e-3)
+    return wall, result
+
+
+def fmu_run(model, t_end):
+    from fmpy import simulate_fmu
+    wall, _ = timed(simulate_fmu, str(FMU), stop_time=t_end, output_interval=1e-3,
+                    start_values={"bearing_model": model})
+    return wall
+
+
+def startup(repeats=3):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(str(FMU))
+    folder = extract(str(FMU))
+    times = []
+    for k in range(repeats):
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=folder, modelIdentifier=md.coSimulation.modelIdentifier,
+                        instanceName=f"s{k}")
+        start = time.perf_counter()
+        fmu.instantiate()
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        times.append(time.perf_counter() - start)
+        fmu.terminate()
+        fmu.fmi2FreeInstance(fmu.component)
+    return min(times), max(times)
+
+
+def peak_memory(t_end):
+    """Peak RSS (MiB) of a fresh process simulating t_end s through the FMU."""
+    code = ("import resource, sys; from fmpy import simulate_fmu; "
+            f"simulate_fmu({str(FMU)!r}, stop_time={t_end}, output_interval=1e-3); "
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return int(done.stdout.strip().splitlines()[-1]) / 1024.0
+
+
+class OutOfTime(Exception):
+    pass
+
+
+def scipy_run(method, rtol, t_end, budget):
+    """The same equations (paper eq. 13) as a first-order ODE for solve_ivp; per-revolution extremes.
+
+    Returns (wall s, extremes or None, evaluations, finished); a run is stopped after `budget` s.
+    """
+    from scipy.integrate import solve_ivp
+    from compressor.system import CompressorSystem
+    system = CompressorSystem(params_for("short"))
+    x0, v0 = system.initial_conditions()
+    n = len(x0)
+    start = time.perf_counter()
+    count = [0]
+
+    def rhs(t, y):
+        count[0] += 1
+        if time.perf_counter() - start > budget:
+            raise OutOfTime
+        a, b = system.equations(t, y[:n], y[n:])
+        return np.concatenate((y[n:], np.linalg.solve(a, b)[system.accel_index]))
+
+    try:
+        sol = solve_ivp(rhs, (0.0, t_end), np.concatenate((x0, v0)), method=method, rtol=rtol,
+                        atol=np.concatenate((system.scale, system.scale * 1e3)) * rtol, dense_output=True)
+    except OutOfTime:
+        return time.perf_counter() - start, None, count[0], False
+    except Exception:  # a film state outside the clearance, a singular system: the method failed
+        return time.perf_counter() - start, None, count[0], True
+    wall = time.perf_counter() - start
+    if not sol.success:
+        return wall, None, sol.nfev, True
+    return wall, extremes_from_dense(system, sol.sol, t_end, x0[0]), sol.nfev, True
+
+
+def extremes_from_dense(system, sol, t_end, theta0, dt=2e-6):
+    """Upper-bearing minimum film and maximum pressure per revolution from a dense solution."""
+    n = system.ndof + 1
+    i, j = system.journal_dofs[0]
+    rows, current, k_rev = [], [math.inf, 0.0], 0
+    for t in np.arange(0.0, t_end, dt):
+        y = sol(t)
+        x, v = y[:n], y[n:]
+        k = int((x[0] - theta0) // (2 * math.pi))
+        if k > k_rev:
+            rows.append(tuple(current))
+            current, k_rev = [math.inf, 0.0], k
+        f = system.bearings[0].film(x[1 + i], x[1 + j], v[1 + i], v[1 + j], v[0])
+        current = [min(current[0], f.h_min), max(current[1], f.p_max)]
+    return np.array(rows)
+
+
+def errors(values, reference):
+    m = min(len(values), len(reference))
+    rel = np.abs(values[1:m] / reference[1:m] - 1.0)  # skip the first (start-up) revolution
+    return rel[:, 0].max(), rel[:, 1].max()
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--t-end", type=float, default=1.0)
+    parser.add_argument("--scipy-t-end", type=float, default=0.06)
+    parser.add_argument("--memory-long", type=float, default=10.0)
+    parser.add_argument("--skip-scipy", action="store_true")
+    parser.add_argument("--scipy-budget", type=float, default=120.0, help="wall seconds per solve_ivp run")
+    parser.add_argument("--json", help="also write the figures to this JSON file")
+    args = parser.parse_args(argv)
+    sys.path.insert(0, str(ROOT / "fmu_src"))
+    figures = {"machine": machine()}
+    print(f"machine: {figures['machine']}")
+    print(f"\n{'case':<28}{'wall (s)':>10}{'RTF':>8}{'h_min err':>11}{'p_max err':>11}")
+    reference_revs = {}
+    for model in ("short", "long"):
+        wall_ref, ref = library_run(model, min(args.t_end, 0.2), integrator__max_step=2e-6,
+                                    integrator__initial_step=1e-6, integrator__tolerance=1e-10)
+        reference_revs[model] = per_revolution(ref.revolutions)
+        wall_lib, lib = library_run(model, args.t_end)
+        e_h, e_p = errors(per_revolution(lib.revolutions), reference_revs[model])
+        wall_fmu = fmu_run(model, args.t_end)
+        figures[model] = {"library_rtf": wall_lib / args.t_end, "fmu_rtf": wall_fmu / args.t_end,
+                          "fmu_overhead": wall_fmu / wall_lib, "h_min_error": e_h, "p_max_error": e_p,
+                          "steps_per_s": lib.steps / args.t_end, "rejected": lib.rejected}
+        print(f"{'library ' + model:<28}{wall_lib:>10.2f}{wall_lib / args.t_end:>8.2f}{e_h:>11.2e}{e_p:>11.2e}")
+        print(f"{'fmu (fmpy) ' + model:<28}{wall_fmu:>10.2f}{wall_fmu / args.t_end:>8.2f}"
+              f"{'':>11}{'':>11}   overhead {wall_fmu / wall_lib - 1:+.1%}, "
+              f"{lib.steps / args.t_end:.0f} steps/s, {lib.rejected} rejected")
+    if not args.skip_scipy:
+        t_s = args.scipy_t_end
+        wall_ours, ours = library_run("short", t_s)
+        e_ours = errors(per_revolution(ours.revolutions), reference_revs["short"])
+        print(f"\nsolve_ivp on the same equations, 0..{t_s:g} s (errors against the reference, "
+              f"first revolution skipped); ours: {wall_ours:.2f} s, h_min err {e_ours[0]:.2e}, p_max err {e_ours[1]:.2e}")
+        figures["scipy"] = {"ours_wall": wall_ours, "ours_errors": e_ours}
+        for method in ("Radau", "BDF", "LSODA"):
+            for rtol in (1e-4, 1e-6):
+                wall, ext, nfev, finished = scipy_run(method, rtol, t_s, args.scipy_budget)
+                if not finished:
+                    figures["scipy"][f"{method}_{rtol:g}"] = {"wall_at_least": wall, "nfev": nfev}
+                    print(f"  {method:<6} rtol {rtol:g}: not done after {wall:.0f} s (>= {wall / wall_ours:.0f}x ours), "
+                          f"{nfev} evaluations")
+                    continue
+                if ext is None or len(ext) < 2:
+                    print(f"  {method:<6} rtol {rtol:g}: failed after {wall:.1f} s ({nfev} evaluations)")
+                    continue
+                e = errors(ext, reference_revs["short"])
+                figures["scipy"][f"{method}_{rtol:g}"] = {"wall": wall, "errors": e, "nfev": nfev}
+                print(f"  {method:<6} rtol {rtol:g}: {wall:8.2f} s ({wall / wall_ours:6.1f}x ours), "
+                      f"{nfev} evaluations, h_min err {e[0]:.2e}, p_max err {e[1]:.2e}")
+    fast, slow = startup()
+    figures["startup"] = [fast, slow]
+    print(f"\nstart-up (instantiate .. exitInitializationMode): {fast:.3f} s (min of 3), {slow:.3f} s (max)")
+    m1, mlong = peak_memory(1.0), peak_memory(args.memory_long)
+    figures["memory_mib"] = [m1, mlong]
+    print(f"peak RSS through the FMU: {m1:.0f} MiB for 1 s, {mlong:.0f} MiB for {args.memory_long:g} s")
+    if args.json:
+        Path(args.json).write_text(json.dumps(figures, indent=2, default=float))
+
+
+if __name__ == "__main__":
+    main()
