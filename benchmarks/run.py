@@ -91,6 +91,17 @@ def startup(repeats=3):
     return min(times), max(times)
 
 
+def startup_fresh():
+    """Start-up in a fresh process: the first instantiation also imports numpy and the library."""
+    code = ("import time; from fmpy import extract, read_model_description; from fmpy.fmi2 import FMU2Slave; "
+            f"md = read_model_description({str(FMU)!r}); d = extract({str(FMU)!r}); "
+            "f = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, "
+            "instanceName='s'); t0 = time.perf_counter(); f.instantiate(); f.setupExperiment(startTime=0.0); "
+            "f.enterInitializationMode(); f.exitInitializationMode(); print(time.perf_counter() - t0)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return float(done.stdout.strip().splitlines()[-1])
+
+
 def peak_memory(t_end):
     """Peak RSS (MiB) of a fresh process simulating t_end s through the FMU."""
     code = ("import resource, sys; from fmpy import simulate_fmu; "
@@ -211,8 +222,10 @@ def main(argv=None):
                 print(f"  {method:<6} rtol {rtol:g}: {wall:8.2f} s ({wall / wall_ours:6.1f}x ours), "
                       f"{nfev} evaluations, h_min err {e[0]:.2e}, p_max err {e[1]:.2e}")
     fast, slow = startup()
-    figures["startup"] = [fast, slow]
-    print(f"\nstart-up (instantiate .. exitInitializationMode): {fast:.3f} s (min of 3), {slow:.3f} s (max)")
+    fresh = startup_fresh()
+    figures["startup"] = [fast, slow, fresh]
+    print(f"\nstart-up (instantiate .. exitInitializationMode): {fresh:.3f} s in a fresh process (imports "
+          f"numpy and the library), {fast:.3f}..{slow:.3f} s for further instances in the same process")
     m1, mlong = peak_memory(1.0), peak_memory(args.memory_long)
     figures["memory_mib"] = [m1, mlong]
     print(f"peak RSS through the FMU: {m1:.0f} MiB for 1 s, {mlong:.0f} MiB for {args.memory_long:g} s")

@@ -13,11 +13,10 @@ from compressor import __version__
 from compressor.errors import InputError
 from compressor.interface import cylinder_variables
 from compressor.loads import GasCycle
-from compressor.parameters import load_parameters
-from fmu_guard import GuardedSlave
+from fmu_guard import FeedthroughSlave
 
 
-class cylinder(GuardedSlave):  # noqa: N801 - the class name is the FMU's modelIdentifier
+class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's modelIdentifier
     author = "compressor-fmu developers"
     description = "Compressor cylinder: polytropic gas with ideal valves (piston motion in, gas pressure out)"
     version = __version__
@@ -26,51 +25,23 @@ class cylinder(GuardedSlave):  # noqa: N801 - the class name is the FMU's modelI
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.modelName = "cylinder"
-        for var in cylinder_variables(self.models):
-            if var.kind == "output":
-                self.register_output(var, self._pressure)
-            else:
-                self.register_value(var)
-        self._gas = None
-        self._failure = None
-        self._last = 0.0
 
-    def _volume(self):
-        """Cylinder volume (m^3) at the current input, clamped to the stroke; InputError if not finite."""
+    variables = staticmethod(cylinder_variables)
+    build = staticmethod(GasCycle.from_parameters)
+
+    def check(self, gas):
         x, v = self._values["piston_position"], self._values["piston_velocity"]
         if not (math.isfinite(x) and math.isfinite(v)):
             raise InputError(f"inputs piston_position = {x!r} m, piston_velocity = {v!r} m/s must be finite")
-        return min(max(self._gas.volume_at(x), self._gas.v_clear), self._gas.v_max)
 
-    def _pressure(self):
-        """Pressure at the current input; the last valid value while the input is not finite."""
-        if self._gas is not None:
-            try:
-                self._last = self._gas.pressure_at(self._volume(), self._values["piston_velocity"] > 0.0)
-            except InputError:
-                pass
-        return self._last
-
-    def exit_initialization_mode(self):
-        try:
-            params = load_parameters("table1", models=self.models).with_values(
-                {var.key: self._values[var.name] for var in cylinder_variables(self.models) if var.key})
-            self._gas = GasCycle.from_parameters(params)
-        except Exception as exc:
-            self._failure = str(exc)
-            self.report(exc, "initialization")
+    def evaluate(self, gas):
+        volume = min(max(gas.volume_at(self._values["piston_position"]), gas.v_clear), gas.v_max)
+        return gas.pressure_at(volume, self._values["piston_velocity"] > 0.0)
 
     def do_step(self, current_time, step_size):
-        if self._failure:
-            self.log_error(f"doStep refused: the instance did not initialise ({self._failure})")
-            return False
-        try:
-            self._volume()
-        except InputError as exc:
-            self.report(exc, f"doStep from t = {current_time:.9g} s")
-            return False
+        ok = super().do_step(current_time, step_size)
         x = self._values["piston_position"]
-        if not self._gas.v_clear <= self._gas.volume_at(x) <= self._gas.v_max:
+        if ok and not self._object.v_clear <= self._object.volume_at(x) <= self._object.v_max:
             self.log_warning(f"t = {current_time:.9g} s: piston_position {x!r} m lies outside the stroke; "
                              "the volume is clamped to it", "logInput")
-        return True
+        return ok

@@ -67,3 +67,54 @@ class GuardedSlave(Fmi2Slave):
         if not isinstance(exc, CompressorError):
             exc = f"internal error ({type(exc).__name__}): {exc}"
         self.log_error(f"{where}: {exc}", category)
+
+
+class FeedthroughSlave(GuardedSlave):
+    """A stateless companion FMU: its one output is a library function of its inputs, read on demand.
+
+    Subclasses give `variables(models)` (their interface table), `build(params)` (the library object
+    from the validated parameters), `check(obj)` (raise InputError for unusable inputs) and
+    `evaluate(obj)` (the output value). While the inputs are unusable the last valid value is kept.
+    """
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._table = self.variables(self.models)
+        for var in self._table:
+            if var.kind == "output":
+                self.register_output(var, self._output)
+            else:
+                self.register_value(var)
+        self._object = None
+        self._failure = None
+        self._last = 0.0
+
+    def _output(self):
+        if self._object is not None:
+            try:
+                self.check(self._object)
+                self._last = self.evaluate(self._object)
+            except InputError:
+                pass
+        return self._last
+
+    def exit_initialization_mode(self):
+        from compressor.parameters import load_parameters
+        try:
+            params = load_parameters("table1", models=self.models).with_values(
+                {var.key: self._values[var.name] for var in self._table if var.key})
+            self._object = self.build(params)
+        except Exception as exc:
+            self._failure = str(exc)
+            self.report(exc, "initialization")
+
+    def do_step(self, current_time, step_size):
+        if self._failure or self._object is None:
+            self.log_error(f"doStep refused: the instance did not initialise ({self._failure})")
+            return False
+        try:
+            self.check(self._object)
+        except InputError as exc:
+            self.report(exc, f"doStep from t = {current_time:.9g} s")
+            return False
+        return True

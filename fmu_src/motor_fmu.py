@@ -10,11 +10,10 @@ from compressor import __version__
 from compressor.errors import InputError
 from compressor.interface import motor_variables
 from compressor.loads import InductionMotor
-from compressor.parameters import load_parameters
-from fmu_guard import GuardedSlave
+from fmu_guard import FeedthroughSlave
 
 
-class motor(GuardedSlave):  # noqa: N801 - the class name is the FMU's modelIdentifier
+class motor(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's modelIdentifier
     author = "compressor-fmu developers"
     description = "2-pole induction motor, Kloss torque-speed curve (shaft speed in, torque out)"
     version = __version__
@@ -23,37 +22,14 @@ class motor(GuardedSlave):  # noqa: N801 - the class name is the FMU's modelIden
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.modelName = "motor"
-        for var in motor_variables(self.models):
-            if var.kind == "output":
-                self.register_output(var, self._torque)
-            else:
-                self.register_value(var)
-        self._motor = None
-        self._failure = None
-        self._last = 0.0
 
-    def _torque(self):
-        """Torque at the current input; the last valid value while the input is not finite."""
-        speed = self._values["shaft_speed"]
-        if self._motor is not None and math.isfinite(speed):
-            self._last = self._motor.torque(speed)
-        return self._last
+    variables = staticmethod(motor_variables)
+    build = staticmethod(InductionMotor.from_parameters)
 
-    def exit_initialization_mode(self):
-        try:
-            params = load_parameters("table1", models=self.models).with_values(
-                {var.key: self._values[var.name] for var in motor_variables(self.models) if var.key})
-            self._motor = InductionMotor.from_parameters(params)
-        except Exception as exc:
-            self._failure = str(exc)
-            self.report(exc, "initialization")
-
-    def do_step(self, current_time, step_size):
-        if self._failure:
-            self.log_error(f"doStep refused: the instance did not initialise ({self._failure})")
-            return False
+    def check(self, curve):
         speed = self._values["shaft_speed"]
         if not math.isfinite(speed):
-            self.report(InputError(f"input shaft_speed is not finite ({speed!r})"), f"doStep from t = {current_time:.9g} s")
-            return False
-        return True
+            raise InputError(f"input shaft_speed is not finite ({speed!r})")
+
+    def evaluate(self, curve):
+        return curve.torque(self._values["shaft_speed"])

@@ -1,0 +1,41 @@
+"""Every speed optimization keeps the results: same numbers as the straightforward way, within the
+integrator's tolerance (or exactly where nothing is approximated)."""
+import numpy as np
+import pytest
+
+from compressor.bearings import JournalBearing
+from compressor.model import CompressorModel
+from compressor.parameters import load_parameters
+from compressor.simulation import simulate
+
+PARAMS = load_parameters("table1")
+
+
+@pytest.mark.parametrize("model", ["short", "long"])
+def test_film_extremes_equal_the_full_film_result(model):
+    b = JournalBearing(8e-3, 8e-3, 15e-6, 0.005, model)
+    for state in [(6e-6, 4e-6, 2e-3, -1e-3, 313.0), (-1.1e-5, 3e-6, 0.0, 4e-3, 313.0)]:
+        f = b.film(*state)
+        assert b.extremes(*state) == (f.h_min, f.p_max)
+
+
+def test_prebuilt_matrix_blocks_give_the_assembled_system():
+    # equations() copies a prebuilt shaft block; check it against an assembly from the pieces
+    model = CompressorModel(PARAMS)
+    model.advance_to(0.005)
+    sysm, st = model.system, model.state
+    a, _ = sysm.equations(model.time, st.x, st.v)
+    n0 = 12
+    np.testing.assert_array_equal(a[n0:, n0:], sysm.shaft.rotor.mass)
+    kt, ct = sysm.tangents(model.time, st.x, st.v)
+    changed = np.argwhere(np.abs(kt[1:, 1:] - sysm.shaft.rotor.stiffness) > 0)   # only the film adds
+    journal = {d for pair in sysm.journal_dofs for d in pair}
+    assert {int(i) for i, _ in changed} <= journal
+
+
+def test_reusing_the_corrector_tangent_keeps_the_per_revolution_results():
+    fresh = simulate(PARAMS, t_end=0.08, output_interval=1e-3).revolutions
+    reused = simulate(PARAMS.replace(integrator__tangent_refresh=5), t_end=0.08, output_interval=1e-3).revolutions
+    for a, b in zip(fresh[1:], reused[1:]):
+        assert b["upper_h_min"] == pytest.approx(a["upper_h_min"], rel=1e-4)
+        assert b["mean_speed"] == pytest.approx(a["mean_speed"], rel=1e-6)
