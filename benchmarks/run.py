@@ -4,7 +4,8 @@
 
 Prints, side by side from one run on this machine:
 - real-time factor (wall s per simulated s) of the library `simulate` and of compressor.fmu driven by
-  fmpy, for the short (default) and the long bearing; FMU overhead = FMU time / library time;
+  fmpy, for the short (default) and the long bearing, best of --repeats runs taken alternately;
+  FMU overhead = FMU time / library time;
 - accuracy: per-revolution minimum film thickness and maximum film pressure (upper bearing) against
   a tight reference run (steps <= 2 us, corrector tolerance 1e-10);
 - the same equations by scipy.integrate.solve_ivp (Radau, BDF, LSODA), with their error and the time
@@ -103,10 +104,14 @@ def startup_fresh():
 
 
 def peak_memory(t_end):
-    """Peak RSS (MiB) of a fresh process simulating t_end s through the FMU."""
-    code = ("import resource, sys; from fmpy import simulate_fmu; "
+    """Peak RSS (MiB) of a fresh process simulating t_end s through the FMU.
+
+    VmHWM of the child's own address space: getrusage's ru_maxrss would inherit the parent's peak
+    through vfork + exec on Linux (measured: 178 MiB reported after the scipy runs, 45 MiB true).
+    """
+    code = ("from fmpy import simulate_fmu; "
             f"simulate_fmu({str(FMU)!r}, stop_time={t_end}, output_interval=1e-3); "
-            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+            "print([l for l in open('/proc/self/status') if l.startswith('VmHWM')][0].split()[1])")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return int(done.stdout.strip().splitlines()[-1]) / 1024.0
 
@@ -176,6 +181,7 @@ def main(argv=None):
     parser.add_argument("--t-end", type=float, default=1.0)
     parser.add_argument("--scipy-t-end", type=float, default=0.06)
     parser.add_argument("--memory-long", type=float, default=10.0)
+    parser.add_argument("--repeats", type=int, default=2, help="runs of library and FMU, best taken")
     parser.add_argument("--skip-scipy", action="store_true")
     parser.add_argument("--scipy-budget", type=float, default=120.0, help="wall seconds per solve_ivp run")
     parser.add_argument("--json", help="also write the figures to this JSON file")
@@ -189,9 +195,14 @@ def main(argv=None):
         wall_ref, ref = library_run(model, min(args.t_end, 0.2), integrator__max_step=2e-6,
                                     integrator__initial_step=1e-6, integrator__tolerance=1e-10)
         reference_revs[model] = per_revolution(ref.revolutions)
-        wall_lib, lib = library_run(model, args.t_end)
+        # library and FMU alternately, best of `repeats` each: the ratio is taken side by side
+        walls_lib, walls_fmu = [], []
+        for _ in range(args.repeats):
+            w, lib = library_run(model, args.t_end)
+            walls_lib.append(w)
+            walls_fmu.append(fmu_run(model, args.t_end))
+        wall_lib, wall_fmu = min(walls_lib), min(walls_fmu)
         e_h, e_p = errors(per_revolution(lib.revolutions), reference_revs[model])
-        wall_fmu = fmu_run(model, args.t_end)
         figures[model] = {"library_rtf": wall_lib / args.t_end, "fmu_rtf": wall_fmu / args.t_end,
                           "fmu_overhead": wall_fmu / wall_lib, "h_min_error": e_h, "p_max_error": e_p,
                           "steps_per_s": lib.steps / args.t_end, "rejected": lib.rejected}
@@ -201,7 +212,7 @@ def main(argv=None):
               f"{lib.steps / args.t_end:.0f} steps/s, {lib.rejected} rejected")
     if not args.skip_scipy:
         t_s = args.scipy_t_end
-        wall_ours, ours = library_run("short", t_s)
+        wall_ours, ours = min((library_run("short", t_s) for _ in range(3)), key=lambda r: r[0])
         e_ours = errors(per_revolution(ours.revolutions), reference_revs["short"])
         print(f"\nsolve_ivp on the same equations, 0..{t_s:g} s (errors against the reference, "
               f"first revolution skipped); ours: {wall_ours:.2f} s, h_min err {e_ours[0]:.2e}, p_max err {e_ours[1]:.2e}")

@@ -22,9 +22,7 @@ import math
 import numpy as np
 
 N_UNKNOWNS = 12
-UNKNOWN_NAMES = ("fBx", "fBy", "fBz", "Ny", "Nz", "fAx", "fAy", "fAz", "fcz",
-                 "theta_dd", "xB_dd", "alpha_dd")
-I_FB, I_N, I_FA, I_FCZ, I_THETA, I_XB, I_ALPHA = 0, 3, 5, 8, 9, 10, 11
+I_FB, I_N, I_FA, I_THETA, I_XB, I_ALPHA = 0, 3, 5, 9, 10, 11  # where fB, N, fA, theta'', xB'', alpha'' start
 
 
 def _rot_x(c, s, order, v):

@@ -110,9 +110,6 @@ class Section:
     def __init__(self, values):
         self.__dict__.update(values)
 
-    def as_dict(self):
-        return dict(self.__dict__)
-
 
 @dataclass(frozen=True)
 class Parameters:

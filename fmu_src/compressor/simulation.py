@@ -22,9 +22,6 @@ class SimulationResult:
     def __getitem__(self, name):
         return self.time if name == "time" else self.series[name]
 
-    def summary_array(self, key):
-        return np.array([r[key] for r in self.revolutions])
-
 
 def _write_row(writer, t, out):
     writer.writerow([repr(t)] + [repr(float(out[n])) for n in OUTPUT_NAMES])
