@@ -129,7 +129,7 @@ class NewmarkIntegrator:
     @staticmethod
     def _lu_solve(a, rhs):
         """LU solve (numpy's LAPACK). scipy's dgesv saves 13 us a call (~7 % of a step) but costs an
-        import of scipy.linalg in every FMU process (+0.1 s, +29 MiB resident, measured): not taken."""
+        import of scipy.linalg in every FMU process (+0.24 s, +28 MiB resident, measured): not taken."""
         z = np.linalg.solve(a, rhs)
         if not np.all(np.isfinite(z)):
             raise FloatingPointError("non-finite solution of the system")
