@@ -104,13 +104,14 @@ def startup_fresh():
 
 
 def peak_memory(t_end):
-    """Peak RSS (MiB) of a fresh process simulating t_end s through the FMU.
+    """Peak RSS (MiB) of a fresh process simulating t_end s through the FMU, fmpy recording one
+    output (with all ~70 recorded, fmpy's own result lists grow by ~15 MiB per 10 s).
 
     VmHWM of the child's own address space: getrusage's ru_maxrss would inherit the parent's peak
     through vfork + exec on Linux (measured: 178 MiB reported after the scipy runs, 45 MiB true).
     """
     code = ("from fmpy import simulate_fmu; "
-            f"simulate_fmu({str(FMU)!r}, stop_time={t_end}, output_interval=1e-3); "
+            f"simulate_fmu({str(FMU)!r}, stop_time={t_end}, output_interval=1e-3, output=['upper_h_min_step']); "
             "print([l for l in open('/proc/self/status') if l.startswith('VmHWM')][0].split()[1])")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return int(done.stdout.strip().splitlines()[-1]) / 1024.0
