@@ -59,7 +59,8 @@ def parameters(models=None):
     base = load_parameters("table1", models=models).values
     found = [
         Variable("parameter_set", "parameter", "String", "",
-                 "Name of the bundled models/ parameter set the other parameters modify", "table1"),
+                 "Bundled models/ parameter set (e.g. table1), or the path of a .toml parameter file; "
+                 "the other parameters modify it", "table1"),
         Variable("use_torque_input", "parameter", "Boolean", "",
                  "true: crank_torque drives the shaft; false: the internal motor torque-speed curve", False),
         Variable("use_pressure_input", "parameter", "Boolean", "",
