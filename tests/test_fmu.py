@@ -220,3 +220,14 @@ def test_communication_steps_from_1e5_to_0p1_s_agree(fmu_path):
     long_step = simulate_fmu(fmu_path, stop_time=0.1, output_interval=0.1)
     assert long_step["time"][-1] == pytest.approx(0.1)
     assert 0.0 < long_step["upper_h_min_step"][-1] <= np.min(coarse["upper_h_min_step"])
+
+
+def test_parameter_set_may_be_the_users_own_file(fmu_path, tmp_path):
+    from compressor.parameters import models_dir
+    mine = tmp_path / "mine.toml"
+    mine.write_text((models_dir() / "table1.toml").read_text().replace('upper_clearance = "15 um"',
+                                                                       'upper_clearance = "12 um"'))
+    fmu = simulate_fmu(fmu_path, stop_time=0.005, output_interval=1e-3, start_values={"parameter_set": str(mine)})
+    lib = simulate(load_parameters(mine), t_end=0.005, output_interval=1e-3)
+    np.testing.assert_allclose(fmu["upper_x"], lib["upper_x"], rtol=1e-12, atol=1e-18)
+    assert not np.allclose(fmu["upper_x"], simulate(PARAMS, t_end=0.005, output_interval=1e-3)["upper_x"])
