@@ -39,3 +39,10 @@ def test_reusing_the_corrector_tangent_keeps_the_per_revolution_results():
     for a, b in zip(fresh[1:], reused[1:]):
         assert b["upper_h_min"] == pytest.approx(a["upper_h_min"], rel=1e-4)
         assert b["mean_speed"] == pytest.approx(a["mean_speed"], rel=1e-6)
+
+
+@pytest.mark.parametrize("eps", [0.0, 0.3, 0.95])
+def test_integrals_from_zero_equal_the_general_ones(eps):
+    from compressor.bearings import film_integrals, integrals_from_zero
+    for phi in (0.5, 3.0, 6.0, 8.0):
+        np.testing.assert_allclose(integrals_from_zero(eps, phi), film_integrals(eps, 0.0, phi), rtol=1e-12, atol=1e-12)

@@ -100,6 +100,15 @@ def _antiderivatives(eps, phi):
     return one, cos1, cos2, sin1, sincos
 
 
+def integrals_from_zero(eps, phi):
+    """film_integrals(eps, 0, phi) with the antiderivatives at 0 in closed form (one evaluation less)."""
+    one, cos1, cos2, sin1, sincos = _antiderivatives(eps, phi)
+    d0 = (1.0 + eps) ** 2
+    sin1 += (1.0 + 0.5 * eps) / d0
+    sincos += 0.5 / d0
+    return one, cos1, cos2, sin1, sincos, one - cos2
+
+
 def film_integrals(eps, a, b):
     """Integrals over a <= phi <= b of f / (1 + eps cos phi)^3, f in (1, cos, cos^2, sin, sin cos, sin^2)."""
     fa = _antiderivatives(eps, a)
@@ -168,7 +177,7 @@ class JournalBearing:
 
     def _long_pressure(self, eps, wr, wt, phi):
         """Full-Sommerfeld long-bearing pressure at film angle phi (Pa), p(0) = 0."""
-        one, cos1, _, sin1, _, _ = film_integrals(eps, 0.0, phi)
+        one, cos1, _, sin1, _, _ = integrals_from_zero(eps, phi)
         kappa = 3.0 * eps / (2.0 + eps * eps)
         return self._long_constant() * (wr * sin1 - wt * (cos1 + kappa * one))
 
@@ -254,7 +263,7 @@ class JournalBearing:
         def boundary(phi):
             if phi == 0.0:
                 return 0.0, 0.0
-            o, c1, _, s1, _, _ = film_integrals(eps, 0.0, phi)
+            o, c1, _, s1, _, _ = integrals_from_zero(eps, phi)
             return kk * s1, -kk * (c1 + kappa * o)  # dp/dW_r, dp/dW_t at phi
 
         pa_r, pa_t = boundary(a)
