@@ -55,8 +55,9 @@ def claims(runs):
     s, lg = runs["short_15um"], runs["long_15um"]
     deg = np.degrees(s["crank_angle"])
     ratio = s["upper_p_max"].max() / s["cylinder_pressure"].max()
-    at_h = deg[np.argmin(s["upper_h_min"])]
-    at_p = deg[np.argmax(s["upper_p_max"])]
+    after_tdc = lambda a: (a + 180.0) % 360.0 - 180.0   # degrees after top dead centre, in [-180, 180)
+    at_h = after_tdc(deg[np.argmin(s["upper_h_min"])])
+    at_p = after_tdc(deg[np.argmax(s["upper_p_max"])])
     radius = {n: np.hypot(r["upper_x"], r["upper_y"]).max() * 1e6 for n, r in runs.items()}
     clear = {n: CASES[n][1] * 1e6 for n in runs}
     corr = np.corrcoef(s["upper_force_x"], s["cylinder_pressure"])[0, 1]
@@ -66,8 +67,8 @@ def claims(runs):
     return [
         ("max film pressure > 6x cylinder pressure", f"{ratio:.1f}x (upper bearing)", ratio > 6),
         ("min film thickness near TDC, just after it", f"at {at_h:.0f} deg after TDC", 0 < at_h < 60),
-        ("delay between max pressure and min film", f"p_max at {at_p:.0f} deg, h_min at {at_h:.0f} deg "
-         f"({(at_h - at_p) % 360:.0f} deg later)", (at_h - at_p) % 360 > 5),
+        ("delay between max pressure and min film", f"p_max at {at_p:.1f} deg, h_min at {at_h:.1f} deg "
+         f"after TDC ({at_h - at_p:.0f} deg later)", at_h - at_p > 5),
         ("smaller orbits for smaller clearance", ", ".join(
             f"{clear[n]:.0f} um: {radius[n]:.1f} um ({radius[n] / clear[n]:.2f} c)" for n in
             ("short_15um", "short_12um", "short_10um")),
