@@ -2,7 +2,13 @@
 from pathlib import Path
 import sys
 
+import fmpy.fmi1
 import pytest
+
+# pythonfmu 0.7.0's binary, once unloaded (fmpy's freeInstance calls dlclose), can leave the
+# interpreter aborting at exit ("corrupted double-linked list"; README, deployment). Keep the
+# libraries loaded for the test session, so that a passing run also exits cleanly.
+fmpy.fmi1._FMU.freeLibrary = lambda self: None
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
