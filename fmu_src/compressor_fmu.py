@@ -15,7 +15,7 @@ from pythonfmu.default_experiment import DefaultExperiment
 
 from compressor import __version__
 from compressor.errors import InputError, ParameterError
-from compressor.interface import INPUTS, outputs, parameters
+from compressor.interface import inputs, outputs, parameters
 from compressor.model import CompressorModel
 from compressor.parameters import load_parameters
 from fmu_guard import GuardedSlave
@@ -40,7 +40,7 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
         super().__init__(**kwargs)
         self.modelName = "compressor"
         self._parameters = parameters(self.models)
-        for var in INPUTS + self._parameters:
+        for var in inputs(self.models) + self._parameters:
             self.register_value(var)
         self._out = {var.name: 0.0 for var in outputs()}
         for var in outputs():

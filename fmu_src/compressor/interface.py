@@ -4,7 +4,9 @@ Used by the FMU adapter (to register variables) and by build_fmu.py (to write un
 definitions and the model structure into modelDescription.xml). Names here are public: keep them.
 """
 from dataclasses import dataclass
+import math
 
+from .loads import GasCycle
 from .model import OUTPUT_NAMES
 from .parameters import load_parameters
 
@@ -25,14 +27,21 @@ class Variable:
     depends_on: tuple = ()
 
 
-INPUTS = (
-    Variable("crank_torque", "input", "Real", "N.m",
-             "Motor torque on the shaft; drives the crank when use_torque_input is true", 0.228),
-    Variable("gas_pressure", "input", "Real", "Pa",
-             "Absolute cylinder pressure on the piston; used when use_pressure_input is true", 1.1e5),
-    Variable("preload_x", "input", "Real", "N", "Static preload on each journal along X", 85.0),
-    Variable("preload_y", "input", "Real", "N", "Static preload on each journal along Y", 0.0),
-)
+def inputs(models=None):
+    """The FMU inputs; start values from table1: its preload, its suction pressure, and the mean
+    torque its gas cycle needs (indicated work per revolution / 2 pi)."""
+    base = load_parameters("table1", models=models)
+    mean_torque = GasCycle.from_parameters(base).indicated_work() / (2.0 * math.pi)
+    return (
+        Variable("crank_torque", "input", "Real", "N.m",
+                 "Motor torque on the shaft; drives the crank when use_torque_input is true", mean_torque),
+        Variable("gas_pressure", "input", "Real", "Pa",
+                 "Absolute cylinder pressure on the piston; used when use_pressure_input is true",
+                 base.gas.suction_pressure),
+        Variable("preload_x", "input", "Real", "N", "Static preload on each journal along X", base.operation.preload_x),
+        Variable("preload_y", "input", "Real", "N", "Static preload on each journal along Y", base.operation.preload_y),
+    )
+
 
 # FMU parameter -> parameter-set key; the start value is the bundled table1 value
 _PARAMETER_KEYS = (
@@ -118,7 +127,7 @@ def outputs():
 
 
 def all_variables(models=None):
-    return INPUTS + parameters(models) + outputs()
+    return inputs(models) + parameters(models) + outputs()
 
 
 # Unit definitions: name -> SI base-unit exponents
