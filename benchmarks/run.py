@@ -28,6 +28,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 FMU = ROOT / "compressor.fmu"
+sys.path.insert(0, str(ROOT / "examples"))
+from fmpy_host import keep_fmu_libraries_loaded  # noqa: E402
 
 
 def machine():
@@ -105,7 +107,7 @@ def startup_fresh():
 
 def peak_memory(t_end):
     """Peak RSS (MiB) of a fresh process simulating t_end s through the FMU, fmpy recording one
-    output (with all ~70 recorded, fmpy's own result lists grow by ~15 MiB per 10 s).
+    output (with all 34 recorded, fmpy's own result lists grow by ~15 MiB per 10 s).
 
     VmHWM of the child's own address space: getrusage's ru_maxrss would inherit the parent's peak
     through vfork + exec on Linux (measured: 178 MiB reported after the scipy runs, 45 MiB true).
@@ -187,6 +189,7 @@ def main(argv=None):
     parser.add_argument("--scipy-budget", type=float, default=120.0, help="wall seconds per solve_ivp run")
     parser.add_argument("--json", help="also write the figures to this JSON file")
     args = parser.parse_args(argv)
+    keep_fmu_libraries_loaded()
     sys.path.insert(0, str(ROOT / "fmu_src"))
     figures = {"machine": machine()}
     print(f"machine: {figures['machine']}")

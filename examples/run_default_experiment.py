@@ -9,6 +9,7 @@ only 20 points per revolution: too coarse for an orbit); the extremes over each 
 import argparse
 import math
 from pathlib import Path
+import sys
 
 import matplotlib
 matplotlib.use("Agg")
@@ -16,6 +17,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
 from fmpy.util import write_csv  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from fmpy_host import keep_fmu_libraries_loaded  # noqa: E402
 
 
 def main(argv=None):
@@ -23,6 +26,7 @@ def main(argv=None):
     parser.add_argument("--fmu", default="compressor.fmu")
     parser.add_argument("--out", default="out")
     args = parser.parse_args(argv)
+    keep_fmu_libraries_loaded()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     md = read_model_description(args.fmu)

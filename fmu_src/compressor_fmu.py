@@ -71,6 +71,8 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             setattr(inp, name, self._values[name])
 
     def setup_experiment(self, start_time, stop_time, tolerance):
+        # the host's tolerance, when it gives one, sets the corrector tolerance (fmpy passes the
+        # DefaultExperiment's 1e-6); without one the parameter set's integrator.tolerance holds
         self._start_time = start_time if start_time is not None else 0.0
         self._tolerance = tolerance
 
@@ -91,10 +93,12 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
         if self._model is None or self._failure:
             self.log_error(f"doStep refused: the instance did not initialise ({self._failure or 'not initialised'})")
             return False
-        saved = self._model.get_state()
+        saved = None
         try:
-            if not (math.isfinite(step_size) and step_size > 0.0):
-                raise InputError(f"communication step size must be > 0, got {step_size!r} s")
+            saved = self._model.get_state()
+            if not (math.isfinite(current_time) and math.isfinite(step_size) and step_size > 0.0):
+                raise InputError(f"doStep needs a finite time and a step > 0, got t = {current_time!r} s, "
+                                 f"step {step_size!r} s")
             if abs(current_time - self._model.time) > 1e-9 * max(1.0, abs(current_time)):
                 raise InputError(f"doStep at t = {current_time!r} s but the FMU is at t = {self._model.time!r} s")
             self._apply_inputs()
@@ -102,8 +106,12 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             self._out = self._model.outputs()
             return True
         except Exception as exc:
-            self._model.set_state(saved)
-            self.report(exc, f"doStep from t = {current_time:.9g} s, step {step_size:.3g} s")
+            try:
+                if saved is not None:
+                    self._model.set_state(saved)
+            except Exception as restore:  # keep going: the report below says what failed first
+                self._failure = f"could not restore the state after a failed step: {restore}"
+            self.report(exc, f"doStep from t = {current_time!r} s, step {step_size!r} s")
             return False
 
     # ------------------------------------------------------------------ whole-state save/restore

@@ -2,17 +2,17 @@
 from pathlib import Path
 import sys
 
-import fmpy.fmi1
 import pytest
-
-# pythonfmu 0.7.0's binary, once unloaded (fmpy's freeInstance calls dlclose), can leave the
-# interpreter aborting at exit ("corrupted double-linked list"; README, deployment). Keep the
-# libraries loaded for the test session, so that a passing run also exits cleanly.
-fmpy.fmi1._FMU.freeLibrary = lambda self: None
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "examples"))
 import build_fmu  # noqa: E402
+from fmpy_host import keep_fmu_libraries_loaded  # noqa: E402
+
+# a pythonfmu binary once unloaded can make the interpreter abort at exit (fmpy_host): keep them
+# loaded for the session, so that a passing run also exits cleanly
+keep_fmu_libraries_loaded()
 
 
 @pytest.fixture(scope="session")

@@ -17,6 +17,8 @@ sys.path.insert(0, str(HERE.parent))
 sys.path.insert(0, str(HERE))
 import build_fmu  # noqa: E402
 from reference_check import CASES, REFERENCES, case_files, run_case  # noqa: E402
+sys.path.insert(0, str(HERE.parent / "examples"))
+from fmpy_host import keep_fmu_libraries_loaded  # noqa: E402
 
 
 def main(argv=None):
@@ -25,6 +27,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if not args.confirm:
         parser.error("references are only regenerated with --confirm")
+    keep_fmu_libraries_loaded()
     with tempfile.TemporaryDirectory() as tmp:
         build_fmu.build_system(tmp)
         for case in CASES:

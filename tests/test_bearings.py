@@ -147,7 +147,16 @@ def test_velocity_jacobian_is_exact_and_position_jacobian_consistent(model):
         fp, fm = b.force(*sp), b.force(*sm)
         for i in range(2):
             assert -(fp[i] - fm[i]) / (2 * dv) == pytest.approx(c[i, j], rel=1e-6)
-    assert np.all(np.isfinite(k))
+    # the position Jacobian (forward differences in the code) against central differences
+    dx = 1e-9
+    for j in range(2):
+        sp = list(state)
+        sm = list(state)
+        sp[j] += dx
+        sm[j] -= dx
+        fp, fm = b.force(*sp), b.force(*sm)
+        for i in range(2):
+            assert -(fp[i] - fm[i]) / (2 * dx) == pytest.approx(k[i, j], rel=1e-3, abs=1e-3 * np.abs(k).max())
 
 
 def test_film_outputs_are_consistent():

@@ -46,7 +46,7 @@ def test_default_experiment_is_the_papers_scenario(default_run):
     rpm = np.mean(r["crank_speed"][late]) * 60 / (2 * math.pi)
     assert rpm == pytest.approx(2990.0, rel=0.02)
     for b in ("upper", "lower"):
-        assert np.max(np.hypot(r[f"{b}_x"], r[f"{b}_y"])) < PARAMS.bearings.upper_clearance
+        assert np.max(np.hypot(r[f"{b}_x"], r[f"{b}_y"])) < getattr(PARAMS.bearings, f"{b}_clearance")
         assert np.all(r[f"{b}_h_min_step"] <= r[f"{b}_h_min"] + 1e-15)
         assert np.all(r[f"{b}_p_max_step"] >= r[f"{b}_p_max"] - 1e-6)
     # periodic: the minimum film thickness of the last two revolutions agree
@@ -231,3 +231,15 @@ def test_parameter_set_may_be_the_users_own_file(fmu_path, tmp_path):
     lib = simulate(load_parameters(mine), t_end=0.005, output_interval=1e-3)
     np.testing.assert_allclose(fmu["upper_x"], lib["upper_x"], rtol=1e-12, atol=1e-18)
     assert not np.allclose(fmu["upper_x"], simulate(PARAMS, t_end=0.005, output_interval=1e-3)["upper_x"])
+
+
+def test_a_nan_communication_time_is_refused(fmu_path):
+    from fmpy.fmi1 import FMICallException
+    fmu, vrs = instance(fmu_path)
+    start(fmu, vrs)
+    with pytest.raises(FMICallException, match="discard"):
+        fmu.doStep(currentCommunicationPoint=float("nan"), communicationStepSize=1e-3)
+    _, rows = steps(fmu, vrs, 0.0, 1)       # the instance still works from where it was
+    assert all(math.isfinite(v) for v in rows[0])
+    fmu.terminate()
+    fmu.freeInstance()

@@ -28,7 +28,7 @@ def test_reaches_a_periodic_steady_state(run):
 def test_orbits_stay_inside_the_clearance_and_speed_settles_near_the_papers(run):
     for b in ("upper", "lower"):
         radius = np.hypot(run[f"{b}_x"], run[f"{b}_y"])
-        assert radius.max() < PARAMS.bearings.upper_clearance
+        assert radius.max() < getattr(PARAMS.bearings, f"{b}_clearance")
         assert np.all(run[f"{b}_h_min"] > 0.0)
     rpm = run.revolutions[-1]["mean_speed"] * 60 / (2 * math.pi)
     assert rpm == pytest.approx(2990.0, rel=0.02)   # paper: 2990 rpm; our motor curve: 2-pole, 50 Hz
@@ -45,25 +45,29 @@ def test_motor_energy_per_revolution_equals_the_indicated_work(run):
 def test_the_papers_observations_hold(run):
     rev = run.revolutions[-1]
     m = (run.time >= rev["t_start"]) & (run.time <= rev["t_end"])
-    angle = np.degrees(run["crank_angle"][m])
+    angle = (np.degrees(run["crank_angle"][m]) + 180.0) % 360.0 - 180.0   # degrees after TDC
     # maximum film pressure more than 6x the cylinder pressure
     assert run["upper_p_max"][m].max() > 6.0 * run["cylinder_pressure"][m].max()
     # minimum film thickness just after top dead centre, after the pressure peak (a delay)
     at_h_min = angle[np.argmin(run["upper_h_min"][m])]
     at_p_max = angle[np.argmax(run["upper_p_max"][m])]
     assert 0.0 < at_h_min < 60.0
-    assert (at_h_min - at_p_max) % 360.0 > 5.0
+    assert at_h_min - at_p_max > 5.0          # the minimum film comes after the pressure peak
     # the X film force of the upper bearing follows the cylinder pressure
     corr = np.corrcoef(run["upper_force_x"][m], run["cylinder_pressure"][m])[0, 1]
     assert corr > 0.9
 
 
-def test_outputs_cover_the_fmu_names(run):
-    for name in ("crank_angle", "crank_speed", "piston_position", "piston_velocity", "rod_angle",
-                 "crank_center_x", "crank_center_y", "crank_tilt_x", "crank_tilt_y", "gas_force",
-                 "piston_side_force", "crank_pin_force_x", "crank_pin_force_y"):
-        assert name in OUTPUT_NAMES
-    for b in ("upper", "lower"):
-        for o in ("x", "y", "eccentricity", "force_x", "force_y", "h_min", "p_max", "h_min_step", "p_max_step"):
-            assert f"{b}_{o}" in OUTPUT_NAMES
-    assert all(np.all(np.isfinite(run[n])) for n in OUTPUT_NAMES)
+def test_every_output_is_finite_over_the_run(run):
+    assert set(run.series) == set(OUTPUT_NAMES)
+    for name in OUTPUT_NAMES:
+        assert np.all(np.isfinite(run[name])), name
+
+
+def test_csv_stream_holds_every_sample_including_the_last(tmp_path):
+    path = tmp_path / "run.csv"
+    result = simulate(PARAMS, t_end=0.0025, output_interval=1e-3, csv_path=path)
+    rows = path.read_text().splitlines()
+    assert rows[0].split(",")[:2] == ["time", OUTPUT_NAMES[0]]
+    times = [float(r.split(",")[0]) for r in rows[1:]]
+    assert times == list(result.time) and times[-1] == pytest.approx(0.0025)

@@ -20,13 +20,21 @@ def test_film_extremes_equal_the_full_film_result(model):
 
 
 def test_prebuilt_matrix_blocks_give_the_assembled_system():
-    # equations() copies a prebuilt shaft block; check it against an assembly from the pieces
+    # equations() copies a prebuilt shaft block: compare with an assembly from zeros (paper eq. 13)
     model = CompressorModel(PARAMS)
     model.advance_to(0.005)
     sysm, st = model.system, model.state
     a, _ = sysm.equations(model.time, st.x, st.v)
-    n0 = 12
-    np.testing.assert_array_equal(a[n0:, n0:], sysm.shaft.rotor.mass)
+    cs = sysm.crank_state(st.x, st.v)
+    kin = sysm.mechanism.kinematics(cs)
+    a_mm, a_mc, _, c_cm, _ = sysm.mechanism.rows(cs, kin, sysm.gas.force(sysm.cylinder_pressure(kin)),
+                                                 sysm.torque(cs.dtheta), sysm.polar_inertia)
+    expected = np.zeros_like(a)
+    expected[:12, :12] = a_mm
+    expected[:12, 12 + sysm.crank_dofs] = a_mc
+    expected[12:, 12:] = sysm.shaft.rotor.mass
+    expected[12 + sysm.crank_dofs, :12] += c_cm
+    np.testing.assert_array_equal(a, expected)
     kt, ct = sysm.tangents(model.time, st.x, st.v)
     changed = np.argwhere(np.abs(kt[1:, 1:] - sysm.shaft.rotor.stiffness) > 0)   # only the film adds
     journal = {d for pair in sysm.journal_dofs for d in pair}

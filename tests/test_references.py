@@ -26,4 +26,5 @@ def test_a_changed_clearance_fails_the_check_naming_the_signal_and_the_deviation
                       start_values={"upper_clearance": 14e-6}, stop_time=0.2)
     problems = compare(result, reference("compressor"), stop_time=0.2)
     assert any(p.startswith("upper_h_min_step: revolution") and "%" in p for p in problems), problems
-    assert any(p.startswith("upper_x") or p.startswith("upper_y") or "upper" in p for p in problems)
+    # the lower bearing's clearance did not change: its film is not named
+    assert not any(p.startswith("lower_h_min_step") for p in problems), problems

@@ -63,15 +63,17 @@ class RevolutionTracker:
             self.radius[k] = max(self.radius[k], r)
 
     def to_dict(self):
+        finite = lambda v: None if math.isinf(v) else v   # strict JSON has no Infinity
         return {"theta0": self.theta0, "rows": [list(r) for r in self.rows], "index": self.index,
-                "t_start": self.t_start, "h_min": list(self.h_min), "p_max": list(self.p_max),
+                "t_start": self.t_start, "h_min": [finite(v) for v in self.h_min], "p_max": list(self.p_max),
                 "radius": list(self.radius), "last": list(self.last)}
 
     @classmethod
     def from_dict(cls, d):
         tr = cls(d["theta0"], d["t_start"])
         tr.rows = [tuple(r) for r in d["rows"]]
-        tr.index, tr.h_min, tr.p_max, tr.radius = d["index"], list(d["h_min"]), list(d["p_max"]), list(d["radius"])
+        tr.index, tr.p_max, tr.radius = d["index"], list(d["p_max"]), list(d["radius"])
+        tr.h_min = [math.inf if v is None else v for v in d["h_min"]]
         tr.last = tuple(d["last"])
         return tr
 

@@ -66,9 +66,12 @@ def simulate(params="table1", t_end=1.0, output_interval=1e-4, csv_path=None, su
                 _write_row(writer, t, out)
         if model.time < t_end - 1e-12:
             model.advance_to(t_end)
+            out = model.outputs()
             if keep_series:
                 times.append(t_end)
-                rows.append(model.outputs())
+                rows.append(out)
+            if writer:
+                _write_row(writer, t_end, out)
     finally:
         if handle:
             handle.close()
