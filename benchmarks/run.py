@@ -29,7 +29,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 FMU = ROOT / "compressor.fmu"
 sys.path.insert(0, str(ROOT / "examples"))
-from fmpy_host import keep_fmu_libraries_loaded  # noqa: E402
+from fmpy_host import exit_now, keep_fmu_libraries_loaded  # noqa: E402
 
 
 def machine():
@@ -250,3 +250,4 @@ def main(argv=None):
 
 if __name__ == "__main__":
     main()
+    exit_now(0)   # pythonfmu binaries can abort the interpreter at exit (fmpy_host)

@@ -18,7 +18,7 @@ import numpy as np  # noqa: E402
 from fmpy import read_model_description, simulate_fmu  # noqa: E402
 from fmpy.util import write_csv  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from fmpy_host import keep_fmu_libraries_loaded  # noqa: E402
+from fmpy_host import exit_now, keep_fmu_libraries_loaded  # noqa: E402
 
 
 def main(argv=None):
@@ -56,3 +56,4 @@ def main(argv=None):
 
 if __name__ == "__main__":
     main()
+    exit_now(0)   # pythonfmu binaries can abort the interpreter at exit (fmpy_host)

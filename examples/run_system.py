@@ -25,7 +25,7 @@ from fmpy.util import write_csv  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from cosim_master import RECORDED, CompressorSystem, last_revolution  # noqa: E402
-from fmpy_host import keep_fmu_libraries_loaded  # noqa: E402
+from fmpy_host import exit_now, keep_fmu_libraries_loaded  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY_STEPS = (1e-5, 3e-5, 1e-4, 3e-4, 1e-3)
@@ -108,3 +108,4 @@ def main(argv=None):
 
 if __name__ == "__main__":
     main()
+    exit_now(0)   # pythonfmu binaries can abort the interpreter at exit (fmpy_host)

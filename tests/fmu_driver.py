@@ -5,6 +5,7 @@ Tests that must survive a crash of the FMU run this in a subprocess:
 "start" values are set before initialisation, "inputs" after it, before the first doStep.
 """
 import json
+import os
 import sys
 
 from fmpy import extract, read_model_description
@@ -58,3 +59,5 @@ def run(path, settings):
 
 if __name__ == "__main__":
     print(json.dumps(run(sys.argv[1], json.loads(sys.argv[2]))))
+    sys.stdout.flush()
+    os._exit(0)   # skip finalization: pythonfmu binaries can abort the interpreter at exit (fmpy_host)

@@ -18,7 +18,7 @@ sys.path.insert(0, str(HERE))
 import build_fmu  # noqa: E402
 from reference_check import CASES, REFERENCES, case_files, run_case  # noqa: E402
 sys.path.insert(0, str(HERE.parent / "examples"))
-from fmpy_host import keep_fmu_libraries_loaded  # noqa: E402
+from fmpy_host import exit_now, keep_fmu_libraries_loaded  # noqa: E402
 
 
 def main(argv=None):
@@ -40,3 +40,4 @@ def main(argv=None):
 
 if __name__ == "__main__":
     main()
+    exit_now(0)   # pythonfmu binaries can abort the interpreter at exit (fmpy_host)
