@@ -39,8 +39,9 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.modelName = "compressor"
-        self._parameters = parameters(self.models)
-        for var in inputs(self.models) + self._parameters:
+        table1 = load_parameters("table1", models=self.models)   # start values, read once
+        self._parameters = parameters(table1)
+        for var in inputs(table1) + self._parameters:
             self.register_value(var)
         self._out = {var.name: 0.0 for var in outputs()}
         for var in outputs():
@@ -95,7 +96,7 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             return False
         saved = None
         try:
-            saved = self._model.get_state()
+            saved = self._model.snapshot()
             if not (math.isfinite(current_time) and math.isfinite(step_size) and step_size > 0.0):
                 raise InputError(f"doStep needs a finite time and a step > 0, got t = {current_time!r} s, "
                                  f"step {step_size!r} s")
@@ -108,7 +109,7 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
         except Exception as exc:
             try:
                 if saved is not None:
-                    self._model.set_state(saved)
+                    self._model.restore(saved)
             except Exception as restore:  # keep going: the report below says what failed first
                 self._failure = f"could not restore the state after a failed step: {restore}"
             self.report(exc, f"doStep from t = {current_time!r} s, step {step_size!r} s")

@@ -10,9 +10,14 @@ revolution only.
 import csv
 import math
 from pathlib import Path
+import sys
 
 import numpy as np
+from fmpy import simulate_fmu
 from fmpy.util import read_csv, validate_result, validate_signal
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+from cosim_master import CompressorSystem  # noqa: E402
 
 REFERENCES = Path(__file__).resolve().parents[1] / "models" / "crosscheck"
 # per-revolution quantity -> (signal, reduction, relative tolerance)
@@ -104,16 +109,12 @@ CASES = {  # case -> signals kept in its reference (time first, at most 10)
 
 def run_case(case, fmu_dir, opts, inputs=None, start_values=None, stop_time=None):
     """Simulate a cross-check case with the FMUs in fmu_dir, as its .opt says (stop_time may shorten it)."""
-    import sys
-    from fmpy import simulate_fmu
     stop = opts["StopTime"] if stop_time is None else stop_time
     names = CASES[case]
     if case == "compressor":
         return simulate_fmu(str(Path(fmu_dir) / "compressor.fmu"), start_time=opts["StartTime"], stop_time=stop,
                             output_interval=opts["StepSize"], relative_tolerance=opts["RelTol"],
                             input=inputs, output=list(names), start_values=start_values or {})
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
-    from cosim_master import CompressorSystem
     system = CompressorSystem(*(str(Path(fmu_dir) / f"{n}.fmu") for n in ("compressor", "motor", "cylinder")))
     try:
         return system.run(stop, opts["StepSize"], names=names)

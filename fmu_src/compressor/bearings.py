@@ -117,6 +117,14 @@ def film_integrals(eps, a, b):
     return one, cos1, cos2, sin1, sincos, one - cos2
 
 
+def _force_xy(matrix, wr, wt, cr, sr):
+    """(fx, fy) from (F_r, F_t) = B (W_r, W_t), rotated by the attitude (cos cr, sin sr)."""
+    brr, brt, btr, btt = matrix
+    fr = brr * wr + brt * wt
+    ft = btr * wr + btt * wt
+    return fr * cr - ft * sr, fr * sr + ft * cr
+
+
 class JournalBearing:
     """A plain journal bearing with an analytical Reynolds solution.
 
@@ -279,10 +287,7 @@ class JournalBearing:
     def force(self, x, y, vx, vy, omega):
         """Film force on the journal (fx, fy) in N."""
         eps, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
-        brr, brt, btr, btt = self._force_matrix(eps, wr, wt)
-        fr = brr * wr + brt * wt
-        ft = btr * wr + btt * wt
-        return fr * cr - ft * sr, fr * sr + ft * cr
+        return _force_xy(self._force_matrix(eps, wr, wt), wr, wt, cr, sr)
 
     def jacobian(self, x, y, vx, vy, omega):
         """Stiffness K = -dF/dr and damping C = -dF/dv of the film (N/m, N s/m), 2x2 arrays.
@@ -299,9 +304,7 @@ class JournalBearing:
         b10 = cr * sr * (brr - btt) + cr * cr * btr - sr * sr * brt
         b11 = sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt
         damping = np.array([[-b00, -b01], [-b10, -b11]])
-        fr = brr * wr + brt * wt
-        ft = btr * wr + btt * wt
-        f0 = (fr * cr - ft * sr, fr * sr + ft * cr)
+        f0 = _force_xy((brr, brt, btr, btt), wr, wt, cr, sr)
         step = 1e-6 * self.clearance
         if eps + 1e-6 >= 1.0:
             step = -step  # stay inside the clearance
@@ -376,13 +379,11 @@ class JournalBearing:
     def film(self, x, y, vx, vy, omega):
         """Forces, eccentricity, attitude, minimum film and maximum pressure: a `FilmState`."""
         eps, att, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
-        brr, brt, btr, btt = self._force_matrix(eps, wr, wt)
-        fr = brr * wr + brt * wt
-        ft = btr * wr + btt * wt
+        fx, fy = _force_xy(self._force_matrix(eps, wr, wt), wr, wt, cr, sr)
         p_max, phi_p = self._p_max(eps, wr, wt)
         return FilmState(
-            fx=fr * cr - ft * sr,
-            fy=fr * sr + ft * cr,
+            fx=fx,
+            fy=fy,
             eccentricity=eps,
             attitude=att,
             h_min=self.clearance * (1.0 - eps),

@@ -27,9 +27,9 @@ revolution in the angle, and the torque balance couples theta'' to the stiff fil
 
 A step whose iteration does not converge in `max_iterations` (or meets metal contact or a
 non-finite value) is rejected and retried with half the step (the paper's flowchart); after a step
-that converged in at most 3 iterations the step grows by 1.25x back up to `max_step`.
+that converged in at most 3 iterations the step grows by `growth` (1.25x in table1) back up to `max_step`.
 """
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -91,13 +91,13 @@ class StepControl:
     max_iterations: int = 8
     predictor: str = "taylor"
     tangent_refresh: int = 1
-    growth: float = field(default=1.25)
+    growth: float = 1.25
 
     @classmethod
     def from_parameters(cls, params):
         g = params.integrator
         return cls(g.newmark_gamma, g.newmark_beta, g.initial_step, g.min_step, g.max_step,
-                   g.tolerance, g.max_iterations, g.predictor, g.tangent_refresh)
+                   g.tolerance, g.max_iterations, g.predictor, g.tangent_refresh, g.step_growth)
 
 
 class NewmarkIntegrator:

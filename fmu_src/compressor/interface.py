@@ -27,10 +27,9 @@ class Variable:
     depends_on: tuple = ()
 
 
-def inputs(models=None):
-    """The FMU inputs; start values from table1: its preload, its suction pressure, and the mean
-    torque its gas cycle needs (indicated work per revolution / 2 pi)."""
-    base = load_parameters("table1", models=models)
+def inputs(base):
+    """The FMU inputs; start values from the table1 `Parameters` base: its preload, its suction
+    pressure, and the mean torque its gas cycle needs (indicated work per revolution / 2 pi)."""
     mean_torque = GasCycle.from_parameters(base).indicated_work() / (2.0 * math.pi)
     return (
         Variable("crank_torque", "input", "Real", "N.m",
@@ -63,9 +62,8 @@ _PARAMETER_KEYS = (
 )
 
 
-def parameters(models=None):
-    """The FMU parameters with start values from the table1 set in `models` (default: bundled)."""
-    base = load_parameters("table1", models=models).values
+def parameters(base):
+    """The FMU parameters with start values from the table1 `Parameters` base."""
     found = [
         Variable("parameter_set", "parameter", "String", "",
                  "Bundled models/ parameter set (e.g. table1), or the path of a .toml parameter file; "
@@ -76,7 +74,7 @@ def parameters(models=None):
                  "true: gas_pressure acts on the piston; false: the internal ideal gas cycle", False),
     ]
     for name, vtype, unit, key, text in _PARAMETER_KEYS:
-        found.append(Variable(name, "parameter", vtype, unit, text, base[key], key))
+        found.append(Variable(name, "parameter", vtype, unit, text, base.values[key], key))
     return tuple(found)
 
 
@@ -127,7 +125,9 @@ def outputs():
 
 
 def all_variables(models=None):
-    return inputs(models) + parameters(models) + outputs()
+    """Every compressor.fmu variable; start values from table1 in `models` (default: bundled)."""
+    base = load_parameters("table1", models=models)
+    return inputs(base) + parameters(base) + outputs()
 
 
 # Unit definitions: name -> SI base-unit exponents
@@ -139,22 +139,22 @@ UNITS = {
 }
 
 
-def _parameters_from(rows, models):
-    """Parameters (name, unit, key, description) with start values from table1 in `models`."""
-    base = load_parameters("table1", models=models).values
-    return tuple(Variable(name, "parameter", "Real", unit, text, base[key], key) for name, unit, key, text in rows)
+def _parameters_from(rows, base):
+    """Parameters (name, unit, key, description) with start values from the `Parameters` base."""
+    return tuple(Variable(name, "parameter", "Real", unit, text, base.values[key], key)
+                 for name, unit, key, text in rows)
 
 
 def motor_variables(models=None):
     """motor.fmu: the induction-motor torque-speed curve of the library (Kloss)."""
-    speed = load_parameters("table1", models=models).operation.initial_speed
+    base = load_parameters("table1", models=models)
     return (
-        Variable("shaft_speed", "input", "Real", "rad/s", "Shaft speed", speed),
+        Variable("shaft_speed", "input", "Real", "rad/s", "Shaft speed", base.operation.initial_speed),
         *_parameters_from((
             ("synchronous_speed", "rad/s", "motor.synchronous_speed", "Synchronous speed (2 poles, grid frequency)"),
             ("breakdown_torque", "N.m", "motor.breakdown_torque", "Breakdown (pull-out) torque"),
             ("breakdown_slip", "1", "motor.breakdown_slip", "Slip at breakdown torque"),
-        ), models),
+        ), base),
         Variable("torque", "output", "Real", "N.m", "Motor torque on the shaft at shaft_speed",
                  depends_on=("shaft_speed",)),
     )
@@ -162,7 +162,8 @@ def motor_variables(models=None):
 
 def cylinder_variables(models=None):
     """cylinder.fmu: polytropic cylinder with ideal suction and discharge valves."""
-    geometry = load_parameters("table1", models=models).mechanism
+    base = load_parameters("table1", models=models)
+    geometry = base.mechanism
     return (
         Variable("piston_position", "input", "Real", "m", "Piston (wrist-pin) position along X from the crank axis",
                  geometry.rod_length - geometry.crank_radius),
@@ -175,7 +176,7 @@ def cylinder_variables(models=None):
             ("crank_radius", "m", "mechanism.crank_radius", "Crank radius (half stroke)"),
             ("rod_length", "m", "mechanism.rod_length", "Connecting-rod length (top dead centre at rc + l)"),
             ("piston_diameter", "m", "mechanism.piston_diameter", "Piston diameter"),
-        ), models),
+        ), base),
         Variable("gas_pressure", "output", "Real", "Pa", "Absolute cylinder pressure",
                  depends_on=("piston_position", "piston_velocity")),
     )

@@ -161,6 +161,20 @@ class CompressorModel:
         return [dict(zip(SUMMARY_NAMES, r)) for r in self.tracker.rows]
 
     # ------------------------------------------------------------------ whole-state save/restore
+    def snapshot(self):
+        """A cheap in-memory copy of the whole state, for undoing a failed advance."""
+        tr = self.tracker
+        return (self.state.copy(), list(tr.rows), tr.index, tr.t_start, list(tr.h_min), list(tr.p_max),
+                list(tr.radius), tr.last, list(self._step_h_min), list(self._step_p_max), dict(vars(self.inputs)))
+
+    def restore(self, snap):
+        """Back to a `snapshot`."""
+        tr = self.tracker
+        (self.state, tr.rows, tr.index, tr.t_start, tr.h_min, tr.p_max, tr.radius, tr.last,
+         self._step_h_min, self._step_p_max, inputs) = snap
+        for key, value in inputs.items():
+            setattr(self.inputs, key, value)
+
     def get_state(self):
         """The whole internal state (integrator, step size, history, inputs) as plain JSON types."""
         inp = self.inputs

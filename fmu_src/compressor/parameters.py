@@ -100,6 +100,7 @@ SCHEMA = {
         "max_iterations": ("int", ">0"),
         "predictor": ("text", ("taylor", "heun")),
         "tangent_refresh": ("int", ">0"),
+        "step_growth": ("1", ">0"),
     },
 }
 
@@ -211,6 +212,8 @@ def _check_consistency(v):
     if gamma < 0.5 or beta < 0.25 * (gamma + 0.5) ** 2 - 1e-15:
         problems.append("integrator: Newmark needs gamma >= 1/2 and beta >= (gamma + 1/2)^2 / 4 to be "
                         f"unconditionally stable (got gamma={gamma}, beta={beta})")
+    if v["integrator.step_growth"] < 1.0:
+        problems.append(f"integrator.step_growth must be >= 1, got {v['integrator.step_growth']}")
     if not v["integrator.min_step"] <= v["integrator.initial_step"] <= v["integrator.max_step"]:
         problems.append("integrator: need min_step <= initial_step <= max_step")
     return problems

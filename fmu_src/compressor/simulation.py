@@ -47,31 +47,24 @@ def simulate(params="table1", t_end=1.0, output_interval=1e-4, csv_path=None, su
         setattr(model.inputs, key, value)
     model.reset()
     n_out = int(math.floor(t_end / output_interval + 1e-9))
-    times = [model.time]
-    rows = [model.outputs()] if keep_series else []
+    samples = [k * output_interval for k in range(1, n_out + 1)]
+    if not samples or samples[-1] < t_end - 1e-12:
+        samples.append(t_end)            # the last sample lands on t_end even off the grid
+    times, rows = [], []
     handle = open(csv_path, "w", newline="") if csv_path else None
     try:
         writer = csv.writer(handle) if handle else None
         if writer:
             writer.writerow(["time"] + list(OUTPUT_NAMES))
-            _write_row(writer, model.time, model.outputs())
-        for k in range(1, n_out + 1):
-            t = min(k * output_interval, t_end)
-            model.advance_to(t)
+        for t in [model.time] + samples:
+            if t > model.time:
+                model.advance_to(t)
             out = model.outputs()
             if keep_series:
                 times.append(t)
                 rows.append(out)
             if writer:
                 _write_row(writer, t, out)
-        if model.time < t_end - 1e-12:
-            model.advance_to(t_end)
-            out = model.outputs()
-            if keep_series:
-                times.append(t_end)
-                rows.append(out)
-            if writer:
-                _write_row(writer, t_end, out)
     finally:
         if handle:
             handle.close()

@@ -28,10 +28,10 @@ BEARING_NAMES = ("upper", "lower")
 class Inputs:
     """External inputs (SI) and which of them drive the model instead of the internal curves."""
 
-    crank_torque: float = 0.0
-    gas_pressure: float = 1.0e5
-    preload_x: float = 0.0
-    preload_y: float = 0.0
+    crank_torque: float
+    gas_pressure: float
+    preload_x: float
+    preload_y: float
     use_torque_input: bool = False
     use_pressure_input: bool = False
 
@@ -62,7 +62,8 @@ class CompressorSystem:
         )
         self.motor = InductionMotor.from_parameters(params)
         self.gas = GasCycle.from_parameters(params)
-        self.inputs = Inputs(preload_x=params.operation.preload_x, preload_y=params.operation.preload_y)
+        self.inputs = Inputs(crank_torque=0.0, gas_pressure=params.gas.suction_pressure,
+                             preload_x=params.operation.preload_x, preload_y=params.operation.preload_y)
         self.ndof = rotor.ndof
         self.size = N_UNKNOWNS + self.ndof
         nodes = (self.shaft.upper_node, self.shaft.lower_node)
