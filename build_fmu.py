@@ -22,12 +22,13 @@ from pythonfmu import FmuBuilder  # noqa: E402
 from pythonfmu import __version__ as pythonfmu_version  # noqa: E402
 
 from compressor import __version__  # noqa: E402
+from compressor import native  # noqa: E402
 from compressor.interface import UNITS, all_variables, cylinder_variables, motor_variables  # noqa: E402
 
-FMUS = {  # FMU name -> (adapter script, its variable table)
-    "compressor": ("compressor_fmu.py", all_variables),
-    "motor": ("motor_fmu.py", motor_variables),
-    "cylinder": ("cylinder_fmu.py", cylinder_variables),
+FMUS = {  # FMU name -> (adapter script, its variable table, carries the compiled Newmark kernel)
+    "compressor": ("compressor_fmu.py", all_variables, True),
+    "motor": ("motor_fmu.py", motor_variables, False),
+    "cylinder": ("cylinder_fmu.py", cylinder_variables, False),
 }
 SYSTEM = "compressor_system"
 
@@ -74,7 +75,7 @@ def _complete_model_description(xml_bytes, variables):
 
 def build_one(name, dest=ROOT):
     """Build FMU `name` (a key of FMUS) into `dest` and return its path."""
-    script, variables = FMUS[name]
+    script, variables, with_kernel = FMUS[name]
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     target = dest / f"{name}.fmu"
@@ -82,7 +83,13 @@ def build_one(name, dest=ROOT):
         raw = Path(tmp) / f"{name}.fmu"
         package = Path(tmp) / "compressor"
         shutil.copytree(ROOT / "fmu_src" / "compressor", package,
-                        ignore=shutil.ignore_patterns("__pycache__"))
+                        ignore=shutil.ignore_patterns("__pycache__", "newmark_kernel-*.so"))
+        if with_kernel:   # compiled here, so that the FMU never compiles at instantiation
+            try:
+                native.build_kernel(package)
+            except native.KernelUnavailable as exc:
+                print(f"WARNING: {name}.fmu without the native kernel, it will run the Python "
+                      f"integrator (~25x slower): {exc}", file=sys.stderr)
         FmuBuilder.build_FMU(ROOT / "fmu_src" / script, dest=raw,
                              project_files=[package, ROOT / "models", ROOT / "fmu_src" / "fmu_guard.py"],
                              canGetAndSetFMUstate=True, canSerializeFMUstate=True,

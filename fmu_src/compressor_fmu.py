@@ -80,6 +80,8 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
     def exit_initialization_mode(self):
         try:
             self._model = self._build_model()
+            if self._model.kernel_problem:
+                self.log_warning(self._model.kernel_problem)
             self._apply_inputs()
             self._model.inputs.check()
             self._model.reset()

@@ -13,9 +13,11 @@ read `outputs()`. Output names are the FMU's output variable names (SI units):
     pin), applied_torque (N m), cylinder_pressure (Pa).
 """
 import math
+import warnings
 
 from .integrator import NewmarkIntegrator, NewmarkState, StepControl
 from .mechanism import I_FA, I_N
+from .native import KernelUnavailable, NativeKernel
 from .system import BEARING_NAMES, CompressorSystem
 
 BEARING_OUTPUTS = ("x", "y", "eccentricity", "force_x", "force_y", "h_min", "p_max", "h_min_step", "p_max_step")
@@ -85,6 +87,14 @@ class CompressorModel:
         self.params = params
         self.system = CompressorSystem(params)
         self.integrator = NewmarkIntegrator(self.system, StepControl.from_parameters(params))
+        self.kernel = None   # the compiled integrator, when integrator.engine = "native"
+        self.kernel_problem = None   # why the native kernel asked for is not in use
+        if params.integrator.engine == "native":
+            try:
+                self.kernel = NativeKernel(self.system, self.integrator.control)
+            except KernelUnavailable as exc:
+                self.kernel_problem = f"native kernel unavailable, using the Python integrator (~25x slower): {exc}"
+                warnings.warn(self.kernel_problem, RuntimeWarning)
         self.t0 = t0
         self.reset()
 
@@ -128,7 +138,15 @@ class CompressorModel:
         films = self._films(self.state)
         self._step_h_min = [f.h_min for f in films]
         self._step_p_max = [f.p_max for f in films]
-        self.state = self.integrator.advance(self.state, t_end, self._on_step)
+        if self.kernel is not None:
+            self.state = self.kernel.advance(self.state, t_end, self.tracker, self._step_h_min, self._step_p_max)
+        else:
+            self.state = self.integrator.advance(self.state, t_end, self._on_step)
+
+    @property
+    def engine(self):
+        """The integrator in use: "native" (compiled kernel) or "python"."""
+        return "native" if self.kernel is not None else "python"
 
     def outputs(self):
         """All outputs at the current time as {name: SI value}."""

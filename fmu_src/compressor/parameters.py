@@ -101,6 +101,7 @@ SCHEMA = {
         "predictor": ("text", ("taylor", "heun")),
         "tangent_refresh": ("int", ">0"),
         "step_growth": ("1", ">0"),
+        "engine": ("text", ("native", "python")),
     },
 }
 

@@ -1,0 +1,969 @@
+/* Compiled Newmark step of the compressor model: the same equations and algorithm as the Python
+ * modules bearings.py (film forces), mechanism.py (kinematics and Newton-Euler rows), loads.py
+ * (motor and gas), system.py (the global matrix system, paper eq. 13) and integrator.py (Newmark
+ * predictor-corrector with step rejection), ported line by line so that a whole advance runs
+ * without a Python call per step. SI units throughout; every constant comes from the caller
+ * (native.py builds the configuration from a parameter set). The Python modules stay the
+ * reference: tests compare the two.
+ *
+ * Unknown order inside this file (z): the ndof shaft accelerations q'' first, then the 12
+ * mechanism unknowns; equation order: the ndof shaft equations, then the 12 mechanism rows. With
+ * the shaft numbered node by node, the matrix is banded apart from its last rows and columns
+ * (crank node and mechanism), and the LU below skips the zeros. The state buffer exchanged with
+ * Python holds z in system.py's order (mechanism unknowns first).
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define TWO_PI 6.283185307179586
+#define PI 3.141592653589793
+#define NM 12          /* mechanism unknowns, mechanism.N_UNKNOWNS */
+#define I_THETA 9      /* theta'' among the mechanism unknowns */
+#define I_TORQUE_ROW 11
+
+/* failure kinds, reported in fail[0] (native.py turns them into the Python exceptions) */
+enum { OK = 0, F_ECCENTRICITY = 1, F_CONTACT = 2, F_NOT_CONVERGED = 3, F_NONFINITE_SOLUTION = 4,
+       F_SINGULAR = 5, F_PIN_OUT_OF_REACH = 6, F_NONFINITE_JOURNAL = 7 };
+/* return codes of cf_advance */
+enum { DONE = 0, ROWS_FULL = 1, FAILED = 2 };
+
+typedef struct {
+    double radius, length, clearance, viscosity, contact;
+    int is_long, is_fixed;
+} Bearing;
+
+typedef struct {
+    double eps, att, cr, sr, wr, wt;
+} Polar;
+
+typedef struct {
+    int kind, bearing;
+    double eps, film, contact, change;
+} Failure;
+
+/* configuration order: must equal native.CONFIG_KEYS */
+enum {
+    C_NDOF, C_RC, C_ROD, C_HP, C_AREA, C_MP, C_MCR, C_LA, C_ICR, C_MC, C_EC, C_POLAR,
+    C_W_SYNC, C_T_BREAK, C_S_BREAK, C_PS, C_PD, C_P_SHELL, C_N_POLY, C_V_CLEAR, C_V_MAX,
+    C_UNBALANCE, C_UNB_PHASE,
+    C_B0, /* 7 per bearing: radius, length, clearance, viscosity, contact, is_long, is_fixed */
+    C_B1 = C_B0 + 7,
+    C_DOF = C_B1 + 7, /* upper x, upper y, lower x, lower y, crank x, y, rot_x, rot_y, motor x, y */
+    C_GAMMA = C_DOF + 10, C_BETA, C_MIN_STEP, C_MAX_STEP, C_TOL, C_MAX_ITER, C_HEUN, C_REFRESH,
+    C_GROWTH, C_COUNT
+};
+
+/* inputs order: must equal native.INPUT_KEYS */
+enum { IN_TORQUE, IN_GAS, IN_PRE_X, IN_PRE_Y, IN_USE_TORQUE, IN_USE_GAS, IN_COUNT };
+
+/* state buffer layout: must equal native.StateLayout */
+enum { S_T, S_H, S_STEPS, S_REJECTED, S_ITER, S_TAN_STEP, S_HAS_TAN, S_T_TAN,
+       /* tracker */
+       S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX = S_REV_HMIN + 2,
+       S_REV_RADIUS = S_REV_PMAX + 2, S_LAST_T = S_REV_RADIUS + 2, S_LAST_THETA,
+       S_STEP_HMIN, S_STEP_PMAX = S_STEP_HMIN + 2,
+       /* tangent data: omega, motor slope, per bearing K (2x2) and C (2x2) */
+       S_TAN_DATA = S_STEP_PMAX + 2, S_ARRAYS = S_TAN_DATA + 18 };
+#define TAN_SIZE 18
+#define ROW_SIZE 10    /* revolution row: index, t_start, t_end, mean speed, (h_min, p_max, radius) x 2 */
+
+typedef struct {
+    int ndof, n, nz;
+    double cfg[C_COUNT];
+    Bearing brg[2];
+    int jdof[2][2], cdof[4], mdof[2];
+    double *mass, *stiff, *damp, *gyro;   /* ndof x ndof, row-major */
+    int *band_lo, *band_hi;               /* nonzero column range of each shaft row (union) */
+    double *scale;                        /* n */
+    double *base;                         /* nz x nz: shaft mass block, built once */
+    double *a, *rhs, *z, *work;           /* nz x nz, nz, nz, 8 n */
+    int *row_end;
+    double inputs[IN_COUNT];
+    Failure fail;
+} Ctx;
+
+/* ------------------------------------------------------------------ helpers */
+static double pymod(double a, double b)
+{   /* Python's float a % b (sign of b) */
+    double m = fmod(a, b);
+    if (m != 0.0 && ((b < 0.0) != (m < 0.0))) m += b;
+    return m;
+}
+
+/* ------------------------------------------------------------------ film integrals (bearings.py) */
+static double sommerfeld_angle(double eps, double phi)
+{
+    double k = sqrt((1.0 - eps) / (1.0 + eps));
+    double half = 0.5 * phi;
+    return 2.0 * (atan2(k * sin(half), cos(half)) + TWO_PI * nearbyint(half / TWO_PI));
+}
+
+static void antiderivatives(double eps, double phi, double f[5])
+{
+    double s2 = 1.0 - eps * eps, s = sqrt(s2);
+    double c = cos(phi), sn = sin(phi), d = 1.0 + eps * c;
+    double g = sommerfeld_angle(eps, phi);
+    double sg = s * sn / d, cg = (eps + c) / d, s2g = 2.0 * sg * cg;
+    double inv_s5 = 1.0 / (s2 * s2 * s);
+    f[0] = inv_s5 * (g - 2.0 * eps * sg + eps * eps * (0.5 * g + 0.25 * s2g));
+    f[1] = inv_s5 * ((1.0 + eps * eps) * sg - eps * (0.5 * g + 0.25 * s2g) - eps * g);
+    f[2] = inv_s5 * (0.5 * g + 0.25 * s2g - 2.0 * eps * sg + eps * eps * g);
+    f[3] = -(c + 0.5 * eps * c * c) / (d * d);
+    f[4] = -(c * c) / (2.0 * d * d);
+}
+
+static void integrals_from_zero(double eps, double phi, double f[6])
+{
+    double d0 = (1.0 + eps) * (1.0 + eps);
+    antiderivatives(eps, phi, f);
+    f[3] += (1.0 + 0.5 * eps) / d0;
+    f[4] += 0.5 / d0;
+    f[5] = f[0] - f[2];
+}
+
+static void film_integrals(double eps, double a, double b, double f[6])
+{
+    double fa[5], fb[5];
+    antiderivatives(eps, a, fa);
+    antiderivatives(eps, b, fb);
+    for (int i = 0; i < 5; i++) f[i] = fb[i] - fa[i];
+    f[5] = f[0] - f[2];
+}
+
+/* ------------------------------------------------------------------ bearing (bearings.py) */
+static int polar(const Bearing *b, double x, double y, double vx, double vy, double omega,
+                 Polar *p, Failure *fail)
+{
+    if (!(isfinite(x) && isfinite(y) && isfinite(vx) && isfinite(vy) && isfinite(omega))) {
+        fail->kind = F_NONFINITE_JOURNAL;
+        return 0;
+    }
+    double e = hypot(x, y);
+    p->eps = e / b->clearance;
+    if (p->eps >= 1.0) {
+        fail->kind = F_ECCENTRICITY; fail->eps = p->eps;
+        return 0;
+    }
+    if (b->clearance - e < b->contact) {
+        fail->kind = F_CONTACT; fail->eps = p->eps;
+        fail->film = b->clearance - e; fail->contact = b->contact;
+        return 0;
+    }
+    p->att = atan2(y, x);
+    p->cr = cos(p->att); p->sr = sin(p->att);
+    double wx = vx + 0.5 * omega * y, wy = vy - 0.5 * omega * x;
+    p->wr = wx * p->cr + wy * p->sr;
+    p->wt = -wx * p->sr + wy * p->cr;
+    return 1;
+}
+
+static double long_constant(const Bearing *b)
+{
+    return 12.0 * b->viscosity * b->radius * b->radius / (b->clearance * b->clearance * b->clearance);
+}
+
+static double long_pressure(const Bearing *b, double eps, double wr, double wt, double phi)
+{
+    double f[6];
+    integrals_from_zero(eps, phi, f);
+    double kappa = 3.0 * eps / (2.0 + eps * eps);
+    return long_constant(b) * (wr * f[3] - wt * (f[1] + kappa * f[0]));
+}
+
+static int long_extrema(double eps, double wr, double wt, double out[2])
+{
+    double kappa = 3.0 * eps / (2.0 + eps * eps);
+    double amp = hypot(wr, wt);
+    if (amp == 0.0 || fabs(kappa * wt) >= amp) return 0;
+    double delta = atan2(wt, wr), base = asin(kappa * wt / amp);
+    out[0] = pymod(delta + base, TWO_PI);
+    out[1] = pymod(delta + PI - base, TWO_PI);
+    return 2;
+}
+
+static double bisect_long_zero(const Bearing *b, double eps, double wr, double wt,
+                               double lo, double hi, double p_lo)
+{
+    double kconst = long_constant(b), kappa = 3.0 * eps / (2.0 + eps * eps);
+    double a = lo, bb = hi, fa = p_lo, x = 0.5 * (a + bb);
+    for (int i = 0; i < 60; i++) {
+        double fx = long_pressure(b, eps, wr, wt, x);
+        if (fx == 0.0) return x;
+        if ((fx > 0.0) == (fa > 0.0)) { a = x; fa = fx; } else bb = x;
+        double d = 1.0 + eps * cos(x);
+        double dp = kconst * (wr * sin(x) - wt * cos(x) - kappa * wt) / (d * d * d);
+        double nx = dp != 0.0 ? x - fx / dp : 0.5 * (a + bb);
+        if (!(a < nx && nx < bb)) nx = 0.5 * (a + bb);
+        if (fabs(nx - x) < 1e-13) return nx;
+        x = nx;
+    }
+    return x;
+}
+
+static void long_positive_arc(const Bearing *b, double eps, double wr, double wt, double *a, double *bb)
+{
+    double ext[2];
+    if (long_extrema(eps, wr, wt, ext) < 2) {
+        *a = 0.0;
+        *bb = long_pressure(b, eps, wr, wt, PI) > 0.0 ? TWO_PI : 0.0;
+        return;
+    }
+    double lo = ext[0] < ext[1] ? ext[0] : ext[1], hi = ext[0] < ext[1] ? ext[1] : ext[0];
+    double p_lo = long_pressure(b, eps, wr, wt, lo), p_hi = long_pressure(b, eps, wr, wt, hi);
+    if (p_lo * p_hi > 0.0) {
+        *a = 0.0;
+        *bb = p_lo > 0.0 ? TWO_PI : 0.0;
+        return;
+    }
+    double root = bisect_long_zero(b, eps, wr, wt, lo, hi, p_lo);
+    if (p_lo > 0.0) { *a = 0.0; *bb = root; } else { *a = root; *bb = TWO_PI; }
+}
+
+static void region(const Bearing *b, double eps, double wr, double wt, double *a, double *bb)
+{
+    if (b->is_fixed) { *a = 0.0; *bb = PI; return; }
+    if (!b->is_long) {
+        *a = atan2(wt, wr) + 0.5 * PI;
+        *bb = *a + PI;
+        return;
+    }
+    long_positive_arc(b, eps, wr, wt, a, bb);
+}
+
+static void long_boundary(double eps, double kk, double kappa, double phi, double out[2])
+{
+    if (phi == 0.0) { out[0] = out[1] = 0.0; return; }
+    double f[6];
+    integrals_from_zero(eps, phi, f);
+    out[0] = kk * f[3];
+    out[1] = -kk * (f[1] + kappa * f[0]);
+}
+
+/* 2x2 matrix B (brr, brt, btr, btt) with (F_r, F_t) = B (W_r, W_t), N s/m */
+static void force_matrix(const Bearing *b, double eps, double wr, double wt, double m[4])
+{
+    double a, bb, f[6];
+    region(b, eps, wr, wt, &a, &bb);
+    film_integrals(eps, a, bb, f);
+    double cos1 = f[1], cos2 = f[2], sin1 = f[3], sincos = f[4], sin2 = f[5];
+    if (!b->is_long) {
+        double k = -b->viscosity * b->radius * b->length * b->length * b->length
+                   / (b->clearance * b->clearance * b->clearance);
+        m[0] = k * cos2; m[1] = k * sincos; m[2] = k * sincos; m[3] = k * sin2;
+        return;
+    }
+    double kk = long_constant(b), kappa = 3.0 * eps / (2.0 + eps * eps), rl = b->radius * b->length;
+    double pa[2], pb[2];
+    long_boundary(eps, kk, kappa, a, pa);
+    long_boundary(eps, kk, kappa, bb, pb);
+    double sa = sin(a), ca = cos(a), sb = sin(bb), cb = cos(bb);
+    m[0] = rl * ((pb[0] * sb - pa[0] * sa) - kk * sin2);
+    m[1] = rl * ((pb[1] * sb - pa[1] * sa) - kk * (-sincos - kappa * sin1));
+    m[2] = rl * (-(pb[0] * cb - pa[0] * ca) + kk * sincos);
+    m[3] = rl * (-(pb[1] * cb - pa[1] * ca) + kk * (-cos2 - kappa * cos1));
+}
+
+static void force_xy(const double m[4], const Polar *p, double *fx, double *fy)
+{
+    double fr = m[0] * p->wr + m[1] * p->wt, ft = m[2] * p->wr + m[3] * p->wt;
+    *fx = fr * p->cr - ft * p->sr;
+    *fy = fr * p->sr + ft * p->cr;
+}
+
+static int bearing_force(const Bearing *b, double x, double y, double vx, double vy, double omega,
+                         double *fx, double *fy, Failure *fail)
+{
+    Polar p;
+    double m[4];
+    if (!polar(b, x, y, vx, vy, omega, &p, fail)) return 0;
+    force_matrix(b, p.eps, p.wr, p.wt, m);
+    force_xy(m, &p, fx, fy);
+    return 1;
+}
+
+/* stiffness K = -dF/dr (forward differences) and damping C = -dF/dv, row-major 2x2 */
+static int bearing_jacobian(const Bearing *b, double x, double y, double vx, double vy, double omega,
+                            double k[4], double c[4], Failure *fail)
+{
+    Polar p;
+    double m[4], f0x, f0y;
+    if (!polar(b, x, y, vx, vy, omega, &p, fail)) return 0;
+    force_matrix(b, p.eps, p.wr, p.wt, m);
+    double cr = p.cr, sr = p.sr, brr = m[0], brt = m[1], btr = m[2], btt = m[3];
+    c[0] = -(cr * cr * brr - cr * sr * (brt + btr) + sr * sr * btt);
+    c[1] = -(cr * sr * (brr - btt) + cr * cr * brt - sr * sr * btr);
+    c[2] = -(cr * sr * (brr - btt) + cr * cr * btr - sr * sr * brt);
+    c[3] = -(sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt);
+    force_xy(m, &p, &f0x, &f0y);
+    double step = 1e-6 * b->clearance;   /* as bearings.JournalBearing.jacobian */
+    if (p.eps + 1e-6 >= 1.0) step = -step;
+    for (int j = 0; j < 2; j++) {
+        double fx, fy;
+        if (!bearing_force(b, x + (j == 0 ? step : 0.0), y + (j == 1 ? step : 0.0), vx, vy, omega,
+                           &fx, &fy, fail)) return 0;
+        k[j] = -(fx - f0x) / step;
+        k[2 + j] = -(fy - f0y) / step;
+    }
+    return 1;
+}
+
+static double p_max_of(const Bearing *b, double eps, double wr, double wt)
+{
+    double a, bb;
+    region(b, eps, wr, wt, &a, &bb);
+    if (bb - a <= 0.0) return 0.0;
+    if (b->is_long) {
+        double cands[4] = {a, bb, 0.0, 0.0}, ext[2];
+        int n = 2, m = long_extrema(eps, wr, wt, ext);
+        for (int i = 0; i < m; i++)
+            if (pymod(ext[i] - a, TWO_PI) <= bb - a) cands[n++] = ext[i];
+        double best = -INFINITY;
+        for (int i = 0; i < n; i++) {
+            double v = cands[i] != 0.0 ? long_pressure(b, eps, wr, wt, cands[i]) : 0.0;
+            if (v > best) best = v;
+        }
+        return best > 0.0 ? best : 0.0;
+    }
+    double scale = 1.5 * b->viscosity * b->length * b->length / (b->clearance * b->clearance * b->clearance);
+    double best = -INFINITY, phi = a;
+    for (int k = 0; k < 9; k++) {
+        double f = a + (bb - a) * k / 8.0, d = 1.0 + eps * cos(f);
+        double val = -(wr * cos(f) + wt * sin(f)) / (d * d * d);
+        if (val > best) { best = val; phi = f; }
+    }
+    for (int i = 0; i < 20; i++) {
+        double c = cos(phi), sn = sin(phi), d = 1.0 + eps * c;
+        double g = -(wr * c + wt * sn), gp = wr * sn - wt * c;
+        double nn = gp * d + 3.0 * eps * g * sn;
+        double dn = -g * d + 2.0 * eps * gp * sn + 3.0 * eps * g * c;
+        if (dn >= 0.0) break;
+        double step = nn / dn;
+        phi = phi - step;
+        if (phi < a) phi = a;
+        if (phi > bb) phi = bb;
+        if (fabs(step) < 1e-12) break;
+    }
+    double d = 1.0 + eps * cos(phi);
+    double value = scale * -(wr * cos(phi) + wt * sin(phi)) / (d * d * d);
+    double out = value > scale * best ? value : scale * best;
+    return out > 0.0 ? out : 0.0;
+}
+
+/* ------------------------------------------------------------------ exported bearing functions (tests) */
+static void bearing_from(const double *bp, Bearing *b)
+{
+    b->radius = bp[0]; b->length = bp[1]; b->clearance = bp[2]; b->viscosity = bp[3];
+    b->contact = bp[4]; b->is_long = bp[5] != 0.0; b->is_fixed = bp[6] != 0.0;
+}
+
+static void fail_out(const Failure *f, double *out)
+{
+    out[0] = f->kind; out[1] = f->bearing; out[2] = f->eps; out[3] = f->film; out[4] = f->contact;
+    out[5] = f->change;
+}
+
+/* out: fx, fy, K (4), C (4), h_min, p_max; returns 0 or the failure kind (fail: 6 values) */
+int cf_bearing(const double *bp, double x, double y, double vx, double vy, double omega, double *out,
+               double *fail)
+{
+    Bearing b;
+    Failure f = {0};
+    Polar p;
+    bearing_from(bp, &b);
+    if (!bearing_force(&b, x, y, vx, vy, omega, &out[0], &out[1], &f)
+        || !bearing_jacobian(&b, x, y, vx, vy, omega, &out[2], &out[6], &f)
+        || !polar(&b, x, y, vx, vy, omega, &p, &f)) {
+        fail_out(&f, fail);
+        return f.kind;
+    }
+    out[10] = b.clearance * (1.0 - p.eps);
+    out[11] = p_max_of(&b, p.eps, p.wr, p.wt);
+    return 0;
+}
+
+/* ------------------------------------------------------------------ loads (loads.py) */
+static double motor_torque(const Ctx *c, double speed)
+{
+    double slip = 1.0 - speed / c->cfg[C_W_SYNC];
+    if (slip == 0.0) return 0.0;
+    double sb = c->cfg[C_S_BREAK];
+    return 2.0 * c->cfg[C_T_BREAK] / (slip / sb + sb / slip);
+}
+
+static double shaft_torque(const Ctx *c, double speed)
+{
+    return c->inputs[IN_USE_TORQUE] != 0.0 ? c->inputs[IN_TORQUE] : motor_torque(c, speed);
+}
+
+static double cylinder_pressure(const Ctx *c, double xb, double dxb)
+{
+    if (c->inputs[IN_USE_GAS] != 0.0) return c->inputs[IN_GAS];
+    const double *g = c->cfg;
+    double volume = g[C_V_CLEAR] + g[C_AREA] * (g[C_RC] + g[C_ROD] - xb), p;
+    if (dxb > 0.0) p = g[C_PS] * pow(g[C_V_MAX] / volume, g[C_N_POLY]);
+    else p = g[C_PD] * pow(g[C_V_CLEAR] / volume, g[C_N_POLY]);
+    if (p < g[C_PS]) p = g[C_PS];
+    if (p > g[C_PD]) p = g[C_PD];
+    return p;
+}
+
+/* ------------------------------------------------------------------ mechanism (mechanism.py) */
+typedef struct {
+    double theta, dtheta, xc, yc, beta, gamma, dxc, dyc, dbeta, dgamma;
+} Crank;
+
+typedef struct {
+    double pin[3], jac[3][3], conv[3], xb, dxb, alpha, dalpha;
+} Kin;
+
+static void rot_x(double c, double s, int order, const double v[3], double o[3])
+{
+    double x = v[0], y = v[1], z = v[2];
+    if (order == 0) { o[0] = x; o[1] = c * y - s * z; o[2] = s * y + c * z; }
+    else if (order == 1) { o[0] = 0.0; o[1] = -s * y - c * z; o[2] = c * y - s * z; }
+    else { o[0] = 0.0; o[1] = -c * y + s * z; o[2] = -s * y - c * z; }
+}
+
+static void rot_y(double c, double s, int order, const double v[3], double o[3])
+{
+    double x = v[0], y = v[1], z = v[2];
+    if (order == 0) { o[0] = c * x + s * z; o[1] = y; o[2] = -s * x + c * z; }
+    else if (order == 1) { o[0] = -s * x + c * z; o[1] = 0.0; o[2] = -c * x - s * z; }
+    else { o[0] = -c * x - s * z; o[1] = 0.0; o[2] = s * x - c * z; }
+}
+
+static void xyz(double cb, double sb, double cg, double sg, int i, int j, const double zk[3], double o[3])
+{
+    double t[3];
+    rot_y(cg, sg, j, zk, t);
+    rot_x(cb, sb, i, t, o);
+}
+
+static int kinematics(const Ctx *c, const Crank *s, Kin *k, Failure *fail)
+{
+    double rc = c->cfg[C_RC], l = c->cfg[C_ROD];
+    double ct = cos(s->theta), st = sin(s->theta), cb = cos(s->beta), sb = sin(s->beta);
+    double cg = cos(s->gamma), sg = sin(s->gamma);
+    double z0[3] = {rc * ct, rc * st, -c->cfg[C_HP]}, z1[3] = {-rc * st, rc * ct, 0.0};
+    double z2[3] = {-rc * ct, -rc * st, 0.0}, col[3];
+    xyz(cb, sb, cg, sg, 0, 0, z0, k->pin);
+    xyz(cb, sb, cg, sg, 0, 0, z1, col);
+    for (int r = 0; r < 3; r++) k->jac[r][0] = col[r];
+    xyz(cb, sb, cg, sg, 1, 0, z0, col);
+    for (int r = 0; r < 3; r++) k->jac[r][1] = col[r];
+    xyz(cb, sb, cg, sg, 0, 1, z0, col);
+    for (int r = 0; r < 3; r++) k->jac[r][2] = col[r];
+    double wt = s->dtheta, wb = s->dbeta, wg = s->dgamma;
+    double t0[3], t1[3], t2[3], t3[3], t4[3], t5[3];
+    xyz(cb, sb, cg, sg, 0, 0, z2, t0);
+    xyz(cb, sb, cg, sg, 2, 0, z0, t1);
+    xyz(cb, sb, cg, sg, 0, 2, z0, t2);
+    xyz(cb, sb, cg, sg, 1, 0, z1, t3);
+    xyz(cb, sb, cg, sg, 0, 1, z1, t4);
+    xyz(cb, sb, cg, sg, 1, 1, z0, t5);
+    for (int r = 0; r < 3; r++)
+        k->conv[r] = t0[r] * (wt * wt) + t1[r] * (wb * wb) + t2[r] * (wg * wg)
+                     + t3[r] * (2.0 * wt * wb) + t4[r] * (2.0 * wt * wg) + t5[r] * (2.0 * wb * wg);
+    double vel0 = k->jac[0][0] * wt + k->jac[0][1] * wb + k->jac[0][2] * wg;
+    double vel1 = k->jac[1][0] * wt + k->jac[1][1] * wb + k->jac[1][2] * wg;
+    double sin_a = (k->pin[1] + s->yc) / l;
+    if (!(fabs(sin_a) < 1.0)) { fail->kind = F_PIN_OUT_OF_REACH; return 0; }
+    k->alpha = asin(sin_a);
+    double cos_a = cos(k->alpha);
+    k->dalpha = (vel1 + s->dyc) / (l * cos_a);
+    k->xb = k->pin[0] + s->xc + l * cos_a;
+    k->dxb = vel0 + s->dxc - l * sin_a * k->dalpha;
+    return 1;
+}
+
+/* ------------------------------------------------------------------ the global system (system.py) */
+#define A(r, col) c->a[(r) * c->nz + (col)]
+
+static Crank crank_of(const Ctx *c, const double *x, const double *v)
+{
+    const double *q = x + 1, *dq = v + 1;
+    const int *cd = c->cdof;
+    Crank s = {x[0], v[0], q[cd[0]], q[cd[1]], q[cd[2]], q[cd[3]], dq[cd[0]], dq[cd[1]], dq[cd[2]], dq[cd[3]]};
+    return s;
+}
+
+/* the Newton-Euler rows of mechanism.Mechanism.rows, written into c->a and c->rhs */
+static void mechanism_rows(Ctx *c, const Crank *s, const Kin *k, double gas_force, double torque)
+{
+    const double *g = c->cfg;
+    int m0 = c->ndof;   /* column of mechanism unknown j: m0 + j; row of mechanism equation i: m0 + i */
+    const int *cd = c->cdof;
+    double mp = g[C_MP], mcr = g[C_MCR], la = g[C_LA], l = g[C_ROD], mc = g[C_MC], ec = g[C_EC];
+    double sa = sin(k->alpha), ca = cos(k->alpha), da2 = k->dalpha * k->dalpha, lb = l - la;
+    double st = sin(s->theta), ct = cos(s->theta);
+    double rx = k->pin[0], ry = k->pin[1], rz = k->pin[2];
+    enum { FBX, FBY, FBZ, NY, NZ, FAX, FAY, FAZ, FCZ, TDD, XDD, ADD };
+#define M(i, j) A(m0 + (i), m0 + (j))
+#define MC(i, j) A(m0 + (i), cd[j])
+    double *rhs = c->rhs + m0;
+    M(0, XDD) = mp; M(0, FBX) = -1.0; rhs[0] = gas_force;
+    M(1, FBY) = -1.0; M(1, NY) = -1.0; rhs[1] = 0.0;
+    M(2, FBZ) = -1.0; M(2, NZ) = -1.0; rhs[2] = 0.0;
+    M(3, XDD) = mcr; M(3, ADD) = mcr * lb * sa; M(3, FAX) = -1.0; M(3, FBX) = 1.0;
+    rhs[3] = -mcr * lb * ca * da2;
+    M(4, ADD) = mcr * lb * ca; M(4, FAY) = -1.0; M(4, FBY) = 1.0;
+    rhs[4] = mcr * lb * sa * da2;
+    M(5, FAZ) = -1.0; M(5, FBZ) = 1.0; M(5, TDD) = mcr * k->jac[2][0];
+    MC(5, 2) = mcr * k->jac[2][1]; MC(5, 3) = mcr * k->jac[2][2];
+    rhs[5] = -mcr * k->conv[2];
+    M(6, ADD) = g[C_ICR]; M(6, FAX) = -la * sa; M(6, FAY) = -la * ca; M(6, FBX) = -lb * sa; M(6, FBY) = -lb * ca;
+    rhs[6] = 0.0;
+    M(7, XDD) = 1.0; M(7, ADD) = l * sa; M(7, TDD) = -k->jac[0][0];
+    MC(7, 0) = -1.0; MC(7, 2) = -k->jac[0][1]; MC(7, 3) = -k->jac[0][2];
+    rhs[7] = k->conv[0] - l * ca * da2;
+    M(8, ADD) = l * ca; M(8, TDD) = -k->jac[1][0];
+    MC(8, 1) = -1.0; MC(8, 2) = -k->jac[1][1]; MC(8, 3) = -k->jac[1][2];
+    rhs[8] = k->conv[1] + l * sa * da2;
+    M(9, FBZ) = 1.0; rhs[9] = 0.0;
+    M(10, FCZ) = 1.0; M(10, FAZ) = -1.0; rhs[10] = 0.0;
+    M(11, TDD) = g[C_POLAR]; MC(11, 0) = -mc * ec * st; MC(11, 1) = mc * ec * ct;
+    M(11, FAY) = rx; M(11, FAX) = -ry;
+    rhs[11] = torque;
+    /* what the mechanism adds to the crank-node rows of the shaft */
+    A(cd[0], m0 + FAX) = 1.0; A(cd[1], m0 + FAY) = 1.0;
+    A(cd[0], m0 + TDD) = -mc * ec * st; A(cd[1], m0 + TDD) = mc * ec * ct;
+    A(cd[2], m0 + FAY) = -rz; A(cd[2], m0 + FAZ) = ry;
+    A(cd[3], m0 + FAX) = rz; A(cd[3], m0 + FAZ) = -rx;
+    c->rhs[cd[0]] += mc * ec * s->dtheta * s->dtheta * ct;
+    c->rhs[cd[1]] += mc * ec * s->dtheta * s->dtheta * st;
+#undef M
+#undef MC
+}
+
+/* global matrix c->a and right-hand side c->rhs at X = x, V = v (paper eq. 13) */
+static int equations(Ctx *c, const double *x, const double *v)
+{
+    Crank s = crank_of(c, x, v);
+    Kin k;
+    if (!kinematics(c, &s, &k, &c->fail)) return 0;
+    double p = cylinder_pressure(c, k.xb, k.dxb);
+    double gas_force = -(p - c->cfg[C_P_SHELL]) * c->cfg[C_AREA];
+    memcpy(c->a, c->base, sizeof(double) * c->nz * c->nz);
+    const double *q = x + 1, *dq = v + 1;
+    int nd = c->ndof;
+    for (int i = 0; i < nd; i++) {
+        double fe = 0.0;
+        for (int j = c->band_lo[i]; j < c->band_hi[i]; j++)
+            fe -= c->damp[i * nd + j] * dq[j] + s.dtheta * c->gyro[i * nd + j] * dq[j]
+                  + c->stiff[i * nd + j] * q[j];
+        c->rhs[i] = fe;
+    }
+    mechanism_rows(c, &s, &k, gas_force, shaft_torque(c, s.dtheta));
+    for (int b = 0; b < 2; b++) {
+        int i = c->jdof[b][0], j = c->jdof[b][1];
+        double fx, fy;
+        if (!bearing_force(&c->brg[b], q[i], q[j], dq[i], dq[j], v[0], &fx, &fy, &c->fail)) {
+            c->fail.bearing = b;
+            return 0;
+        }
+        c->rhs[i] += fx + c->inputs[IN_PRE_X];
+        c->rhs[j] += fy + c->inputs[IN_PRE_Y];
+    }
+    double phase = s.theta + c->cfg[C_UNB_PHASE], w2 = c->cfg[C_UNBALANCE] * s.dtheta * s.dtheta;
+    c->rhs[c->mdof[0]] += w2 * cos(phase);
+    c->rhs[c->mdof[1]] += w2 * sin(phase);
+    return 1;
+}
+
+/* tangent data at (x, v): omega, motor slope -dT/domega, per bearing K and C (2x2) */
+static int tangents(Ctx *c, const double *x, const double *v, double *tan)
+{
+    tan[0] = v[0];
+    tan[1] = 0.0;
+    if (c->inputs[IN_USE_TORQUE] == 0.0) {
+        double h = 1e-6 * c->cfg[C_W_SYNC];   /* as system.CompressorSystem.tangents */
+        tan[1] = -(motor_torque(c, v[0] + h) - motor_torque(c, v[0] - h)) / (2.0 * h);
+    }
+    for (int b = 0; b < 2; b++) {
+        int i = 1 + c->jdof[b][0], j = 1 + c->jdof[b][1];
+        if (!bearing_jacobian(&c->brg[b], x[i], x[j], v[i], v[j], v[0], tan + 2 + 8 * b, tan + 6 + 8 * b,
+                              &c->fail)) {
+            c->fail.bearing = b;
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* add the chord bh2 Kt + gh Ct to the X-DOF block and chord a_k to the right-hand side */
+static void add_chord(Ctx *c, const double *tan, double bh2, double gh, const double *a_k)
+{
+    int nd = c->ndof, m0 = nd;
+    const double *ak = a_k + 1;
+    for (int i = 0; i < nd; i++) {
+        double extra = 0.0;
+        for (int j = c->band_lo[i]; j < c->band_hi[i]; j++) {
+            double ch = bh2 * c->stiff[i * nd + j] + gh * (c->damp[i * nd + j] + tan[0] * c->gyro[i * nd + j]);
+            A(i, j) += ch;
+            extra += ch * ak[j];
+        }
+        c->rhs[i] += extra;
+    }
+    for (int b = 0; b < 2; b++) {
+        const double *kb = tan + 2 + 8 * b, *cb = tan + 6 + 8 * b;
+        for (int r = 0; r < 2; r++)
+            for (int col = 0; col < 2; col++) {
+                int i = c->jdof[b][r], j = c->jdof[b][col];
+                double ch = bh2 * kb[2 * r + col] + gh * cb[2 * r + col];
+                A(i, j) += ch;
+                c->rhs[i] += ch * ak[j];
+            }
+    }
+    double ch = gh * tan[1];
+    A(m0 + I_TORQUE_ROW, m0 + I_THETA) += ch;
+    c->rhs[m0 + I_TORQUE_ROW] += ch * a_k[0];
+}
+
+/* solve c->a z = c->rhs into c->z: LU with partial pivoting that skips zeros and stops each row
+ * operation at the last nonzero of the pivot row (the shaft block is banded). */
+static int solve(Ctx *c)
+{
+    int n = c->nz;
+    double *a = c->a, *b = c->rhs;
+    int *end = c->row_end;
+    for (int i = 0; i < n; i++) {
+        int e = n;
+        while (e > 0 && a[i * n + e - 1] == 0.0) e--;
+        end[i] = e;
+    }
+    for (int k = 0; k < n; k++) {
+        int p = k;
+        double best = fabs(a[k * n + k]);
+        for (int i = k + 1; i < n; i++) {
+            double v = fabs(a[i * n + k]);
+            if (v > best) { best = v; p = i; }
+        }
+        if (!(best > 0.0)) { c->fail.kind = F_SINGULAR; return 0; }
+        if (p != k) {
+            int e = end[p] > end[k] ? end[p] : end[k];
+            for (int j = k; j < e; j++) { double t = a[k * n + j]; a[k * n + j] = a[p * n + j]; a[p * n + j] = t; }
+            double t = b[k]; b[k] = b[p]; b[p] = t;
+            int te = end[k]; end[k] = end[p]; end[p] = te;
+        }
+        double inv = 1.0 / a[k * n + k];
+        const double *rk = a + k * n;
+        int ek = end[k];
+        for (int i = k + 1; i < n; i++) {
+            double *ri = a + i * n;
+            if (ri[k] == 0.0) continue;
+            double f = ri[k] * inv;
+            ri[k] = 0.0;
+            for (int j = k + 1; j < ek; j++) ri[j] -= f * rk[j];
+            b[i] -= f * b[k];
+            if (ek > end[i]) end[i] = ek;
+        }
+    }
+    for (int k = n - 1; k >= 0; k--) {
+        double s = b[k];
+        const double *rk = a + k * n;
+        for (int j = k + 1; j < end[k]; j++) s -= rk[j] * c->z[j];
+        c->z[k] = s / rk[k];
+        if (!isfinite(c->z[k])) { c->fail.kind = F_NONFINITE_SOLUTION; return 0; }
+    }
+    return 1;
+}
+#undef A
+
+/* accelerations of the Newmark DOFs X = (theta, q) from the solution z */
+static void accelerations(const Ctx *c, double *acc)
+{
+    acc[0] = c->z[c->ndof + I_THETA];
+    for (int d = 0; d < c->ndof; d++) acc[1 + d] = c->z[d];
+}
+
+/* ------------------------------------------------------------------ set-up */
+Ctx *cf_new(const double *cfg, int count, const double *mass, const double *stiff, const double *damp,
+            const double *gyro, const double *scale)
+{
+    if (count != C_COUNT) return NULL;
+    Ctx *c = calloc(1, sizeof(Ctx));
+    if (!c) return NULL;
+    memcpy(c->cfg, cfg, sizeof(c->cfg));
+    int nd = c->ndof = (int)cfg[C_NDOF];
+    c->n = nd + 1;
+    c->nz = nd + NM;
+    bearing_from(cfg + C_B0, &c->brg[0]);
+    bearing_from(cfg + C_B1, &c->brg[1]);
+    const double *d = cfg + C_DOF;
+    c->jdof[0][0] = (int)d[0]; c->jdof[0][1] = (int)d[1]; c->jdof[1][0] = (int)d[2]; c->jdof[1][1] = (int)d[3];
+    for (int i = 0; i < 4; i++) c->cdof[i] = (int)d[4 + i];
+    c->mdof[0] = (int)d[8]; c->mdof[1] = (int)d[9];
+    size_t mat = sizeof(double) * nd * nd;
+    c->mass = malloc(mat); c->stiff = malloc(mat); c->damp = malloc(mat); c->gyro = malloc(mat);
+    c->band_lo = malloc(sizeof(int) * nd); c->band_hi = malloc(sizeof(int) * nd);
+    c->scale = malloc(sizeof(double) * c->n);
+    c->base = calloc((size_t)c->nz * c->nz, sizeof(double));
+    c->a = malloc(sizeof(double) * c->nz * c->nz);
+    c->rhs = malloc(sizeof(double) * c->nz);
+    c->z = malloc(sizeof(double) * c->nz);
+    c->work = malloc(sizeof(double) * 8 * c->n);
+    c->row_end = malloc(sizeof(int) * c->nz);
+    memcpy(c->mass, mass, mat); memcpy(c->stiff, stiff, mat); memcpy(c->damp, damp, mat); memcpy(c->gyro, gyro, mat);
+    memcpy(c->scale, scale, sizeof(double) * c->n);
+    for (int i = 0; i < nd; i++) {
+        int lo = nd, hi = 0;
+        for (int j = 0; j < nd; j++) {
+            int k = i * nd + j;
+            if (mass[k] != 0.0 || stiff[k] != 0.0 || damp[k] != 0.0 || gyro[k] != 0.0) {
+                if (j < lo) lo = j;
+                hi = j + 1;
+            }
+        }
+        c->band_lo[i] = lo < hi ? lo : 0;
+        c->band_hi[i] = hi;
+        for (int j = 0; j < nd; j++) c->base[i * c->nz + j] = mass[i * nd + j];
+    }
+    return c;
+}
+
+void cf_free(Ctx *c)
+{
+    if (!c) return;
+    free(c->mass); free(c->stiff); free(c->damp); free(c->gyro); free(c->band_lo); free(c->band_hi);
+    free(c->scale); free(c->base); free(c->a); free(c->rhs); free(c->z); free(c->work);
+    free(c->row_end);
+    free(c);
+}
+
+int cf_config_count(void) { return C_COUNT; }
+int cf_input_count(void) { return IN_COUNT; }
+int cf_state_header(void) { return S_ARRAYS; }
+int cf_row_size(void) { return ROW_SIZE; }
+
+/* ------------------------------------------------------------------ exported system functions (tests) */
+/* matrix and right-hand side in this file's order; returns 0 or the failure kind */
+int cf_equations(Ctx *c, const double *inputs, const double *x, const double *v, double *a, double *rhs,
+                 double *fail)
+{
+    memcpy(c->inputs, inputs, sizeof(c->inputs));
+    memset(&c->fail, 0, sizeof(c->fail));
+    if (!equations(c, x, v)) { fail_out(&c->fail, fail); return c->fail.kind; }
+    memcpy(a, c->a, sizeof(double) * c->nz * c->nz);
+    memcpy(rhs, c->rhs, sizeof(double) * c->nz);
+    return 0;
+}
+
+/* the solution z of the system at (x, v) in system.py's order (mechanism unknowns first) */
+static void z_to_python(const Ctx *c, double *out)
+{
+    memcpy(out, c->z + c->ndof, sizeof(double) * NM);
+    memcpy(out + NM, c->z, sizeof(double) * c->ndof);
+}
+
+int cf_solve(Ctx *c, const double *inputs, const double *x, const double *v, double *z, double *fail)
+{
+    memcpy(c->inputs, inputs, sizeof(c->inputs));
+    memset(&c->fail, 0, sizeof(c->fail));
+    if (!equations(c, x, v) || !solve(c)) { fail_out(&c->fail, fail); return c->fail.kind; }
+    z_to_python(c, z);
+    return 0;
+}
+
+/* ------------------------------------------------------------------ Newmark step (integrator.py) */
+#define ST_X(s) ((s) + S_ARRAYS)
+#define ST_V(s) ((s) + S_ARRAYS + c->n)
+#define ST_A(s) ((s) + S_ARRAYS + 2 * c->n)
+#define ST_Z(s) ((s) + S_ARRAYS + 3 * c->n)
+#define ST_XT(s) ((s) + S_ARRAYS + 3 * c->n + c->nz)
+#define ST_VT(s) ((s) + S_ARRAYS + 4 * c->n + c->nz)
+
+int cf_state_size(Ctx *c) { return S_ARRAYS + 5 * c->n + c->nz; }
+
+/* recompute the tangent data of a state from where it was taken (after a restore from Python) */
+int cf_refresh_tangent(Ctx *c, const double *inputs, double *s, double *fail)
+{
+    memcpy(c->inputs, inputs, sizeof(c->inputs));
+    memset(&c->fail, 0, sizeof(c->fail));
+    if (s[S_HAS_TAN] != 0.0 && !tangents(c, ST_XT(s), ST_VT(s), s + S_TAN_DATA)) {
+        fail_out(&c->fail, fail);
+        return c->fail.kind;
+    }
+    return 0;
+}
+
+/* one step of size h from state s into the state `out` (same layout); 1 if converged */
+static int try_step(Ctx *c, const double *s, double h, double *out)
+{
+    const double *g = c->cfg;
+    int n = c->n;
+    double beta = g[C_BETA], gamma = g[C_GAMMA];
+    double *xp = c->work, *vp = xp + n, *a_k = vp + n, *x_k = a_k + n, *v_k = x_k + n, *a_new = v_k + n;
+    double *tan_x = a_new + n, *tan_v = tan_x + n;
+    const double *x = ST_X(s), *v = ST_V(s), *a = ST_A(s);
+    double t1 = s[S_T] + h;
+    for (int i = 0; i < n; i++) {
+        xp[i] = x[i] + h * v[i] + h * h * (0.5 - beta) * a[i];
+        vp[i] = v[i] + h * (1.0 - gamma) * a[i];
+    }
+    if (g[C_HEUN] != 0.0) {
+        for (int i = 0; i < n; i++) { x_k[i] = x[i] + h * v[i]; v_k[i] = v[i] + h * a[i]; }
+        if (!equations(c, x_k, v_k) || !solve(c)) return 0;
+        accelerations(c, a_k);
+    } else {
+        memcpy(a_k, a, sizeof(double) * n);
+    }
+    double bh2 = beta * h * h, gh = gamma * h;
+    double tan[TAN_SIZE];
+    int fresh = s[S_HAS_TAN] == 0.0 || s[S_STEPS] - s[S_TAN_STEP] >= g[C_REFRESH] || s[S_ITER] > 3;
+    double t_tan = s[S_T_TAN], tan_step = s[S_TAN_STEP];
+    if (fresh) {
+        for (int i = 0; i < n; i++) { tan_x[i] = xp[i] + bh2 * a_k[i]; tan_v[i] = vp[i] + gh * a_k[i]; }
+        t_tan = t1;
+        tan_step = s[S_STEPS];
+        if (!tangents(c, tan_x, tan_v, tan)) return 0;
+    } else {
+        memcpy(tan, s + S_TAN_DATA, sizeof(tan));
+    }
+    for (int i = 0; i < n; i++) x_k[i] = xp[i] + bh2 * a_k[i];
+    int max_iter = (int)g[C_MAX_ITER];
+    double change = 0.0;
+    for (int it = 1; it <= max_iter; it++) {
+        for (int i = 0; i < n; i++) v_k[i] = vp[i] + gh * a_k[i];
+        if (!equations(c, x_k, v_k)) return 0;
+        add_chord(c, tan, bh2, gh, a_k);
+        if (!solve(c)) return 0;
+        accelerations(c, a_new);
+        change = 0.0;
+        for (int i = 0; i < n; i++) {
+            double xn = xp[i] + bh2 * a_new[i];
+            double d = fabs(xn - x_k[i]) / c->scale[i];
+            if (d > change || isnan(d)) change = d;
+            x_k[i] = xn;
+            a_k[i] = a_new[i];
+        }
+        if (change <= g[C_TOL]) {
+            memcpy(out, s, sizeof(double) * S_ARRAYS);   /* tracker and counters carried over */
+            out[S_T] = t1;
+            out[S_STEPS] = s[S_STEPS] + 1;
+            out[S_ITER] = it;
+            out[S_HAS_TAN] = 1.0;
+            out[S_T_TAN] = t_tan;
+            out[S_TAN_STEP] = tan_step;
+            memcpy(out + S_TAN_DATA, tan, sizeof(tan));
+            memcpy(ST_X(out), x_k, sizeof(double) * n);
+            for (int i = 0; i < n; i++) ST_V(out)[i] = vp[i] + gh * a_k[i];
+            memcpy(ST_A(out), a_k, sizeof(double) * n);
+            z_to_python(c, ST_Z(out));
+            if (fresh) {
+                memcpy(ST_XT(out), tan_x, sizeof(double) * n);
+                memcpy(ST_VT(out), tan_v, sizeof(double) * n);
+            } else {
+                memcpy(ST_XT(out), ST_XT(s), sizeof(double) * n);
+                memcpy(ST_VT(out), ST_VT(s), sizeof(double) * n);
+            }
+            return 1;
+        }
+    }
+    c->fail.kind = F_NOT_CONVERGED;
+    c->fail.change = change;
+    return 0;
+}
+
+/* per-step film extremes and revolution bookkeeping (model.RevolutionTracker.update) */
+static int on_step(Ctx *c, double *s, double *rows, int *n_rows)
+{
+    const double *x = ST_X(s), *v = ST_V(s);
+    double hmin[2], pmax[2], radius[2];
+    for (int b = 0; b < 2; b++) {
+        int i = 1 + c->jdof[b][0], j = 1 + c->jdof[b][1];
+        Polar p;
+        if (!polar(&c->brg[b], x[i], x[j], v[i], v[j], v[0], &p, &c->fail)) {
+            c->fail.bearing = b;
+            return 0;
+        }
+        hmin[b] = c->brg[b].clearance * (1.0 - p.eps);
+        pmax[b] = p_max_of(&c->brg[b], p.eps, p.wr, p.wt);
+        radius[b] = hypot(x[i], x[j]);
+    }
+    double t = s[S_T], theta = x[0];
+    double index = floor((theta - s[S_THETA0]) / TWO_PI);
+    if (index > s[S_REV_INDEX]) {
+        double t_prev = s[S_LAST_T], theta_prev = s[S_LAST_THETA];
+        double target = s[S_THETA0] + TWO_PI * index;
+        double t_cross = t_prev + (t - t_prev) * (target - theta_prev) / (theta - theta_prev);
+        double *row = rows + ROW_SIZE * (*n_rows)++;
+        row[0] = s[S_REV_INDEX]; row[1] = s[S_REV_T_START]; row[2] = t_cross;
+        row[3] = TWO_PI / (t_cross - s[S_REV_T_START]);
+        for (int b = 0; b < 2; b++) {
+            row[4 + 3 * b] = s[S_REV_HMIN + b];
+            row[5 + 3 * b] = s[S_REV_PMAX + b];
+            row[6 + 3 * b] = s[S_REV_RADIUS + b];
+            s[S_REV_HMIN + b] = INFINITY;
+            s[S_REV_PMAX + b] = 0.0;
+            s[S_REV_RADIUS + b] = 0.0;
+        }
+        s[S_REV_INDEX] = index;
+        s[S_REV_T_START] = t_cross;
+    }
+    s[S_LAST_T] = t;
+    s[S_LAST_THETA] = theta;
+    for (int b = 0; b < 2; b++) {
+        if (hmin[b] < s[S_REV_HMIN + b]) s[S_REV_HMIN + b] = hmin[b];
+        if (pmax[b] > s[S_REV_PMAX + b]) s[S_REV_PMAX + b] = pmax[b];
+        if (radius[b] > s[S_REV_RADIUS + b]) s[S_REV_RADIUS + b] = radius[b];
+        if (hmin[b] < s[S_STEP_HMIN + b]) s[S_STEP_HMIN + b] = hmin[b];
+        if (pmax[b] > s[S_STEP_PMAX + b]) s[S_STEP_PMAX + b] = pmax[b];
+    }
+    return 1;
+}
+
+/* Integrate the state buffer s in place to t_end (integrator.NewmarkIntegrator.advance).
+ * Completed revolutions go to rows (max_rows of ROW_SIZE); when it is full the call returns
+ * ROWS_FULL after a whole step and is to be called again. FAILED: fail holds the last failure
+ * (kind, bearing, eps, film, contact, change) and fail[6], fail[7] the time and step of it; the
+ * state is left at the last accepted step. */
+int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *rows, int max_rows,
+               int *n_rows, double *fail)
+{
+    memcpy(c->inputs, inputs, sizeof(c->inputs));
+    *n_rows = 0;
+    int size = cf_state_size(c);
+    double *next = malloc(sizeof(double) * size);
+    if (!next) return FAILED;
+    const double *g = c->cfg;
+    double t_fail = 0.0, h_fail = 0.0;
+    int code = DONE;
+    memset(&c->fail, 0, sizeof(c->fail));
+    Failure last = {0};
+    double tiny = 1e-15 * (fabs(t_end) > 1.0 ? fabs(t_end) : 1.0);
+    while (s[S_T] < t_end - tiny) {
+        double h = s[S_H] < t_end - s[S_T] ? s[S_H] : t_end - s[S_T];
+        memset(&c->fail, 0, sizeof(c->fail));
+        if (!try_step(c, s, h, next)) {
+            last = c->fail;
+            t_fail = s[S_T] + h;
+            h_fail = h;
+            s[S_H] = 0.5 * h;
+            s[S_REJECTED] += 1.0;
+            s[S_HAS_TAN] = 0.0;
+            if (s[S_H] < g[C_MIN_STEP]) { code = FAILED; break; }
+            continue;
+        }
+        if (next[S_ITER] <= 3 && h >= s[S_H] * 0.999) {
+            double grown = s[S_H] * g[C_GROWTH];
+            next[S_H] = grown < g[C_MAX_STEP] ? grown : g[C_MAX_STEP];
+        }
+        if (!on_step(c, next, rows, n_rows)) {
+            last = c->fail;
+            t_fail = next[S_T];
+            h_fail = h;
+            code = FAILED;
+            break;
+        }
+        memcpy(s, next, sizeof(double) * size);
+        if (*n_rows >= max_rows) { code = ROWS_FULL; break; }
+    }
+    free(next);
+    if (code == FAILED) {
+        fail_out(&last, fail);
+        fail[6] = t_fail;
+        fail[7] = h_fail;
+    }
+    return code;
+}
