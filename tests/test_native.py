@@ -1,0 +1,188 @@
+"""The compiled Newmark kernel against the Python modules it ports (the reference implementation).
+
+Same algorithm, same inputs: the two may differ only by rounding (operation order in sums and in
+the LU), so piece-wise results agree to ~1e-12 and whole runs take the same steps. Tolerances say
+how far rounding can carry: finite-difference film stiffness divides a force difference by a
+1e-6 clearance step (1e-16 / 1e-6 -> ~1e-9 relative).
+"""
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from compressor import native
+from compressor.bearings import JournalBearing
+from compressor.errors import ConvergenceError, MetalContactError
+from compressor.model import CompressorModel
+from compressor.parameters import load_parameters
+
+PARAMS = load_parameters("table1")
+VARIANTS = {   # name -> parameter changes; each runs the same algorithm both ways
+    "short dynamic": {},
+    "long dynamic": {"bearings__model": "long"},
+    "long fixed": {"bearings__model": "long", "bearings__region": "fixed"},
+    "short fixed heun": {"bearings__region": "fixed", "integrator__predictor": "heun",
+                         "integrator__max_step": 2e-5},
+    "tangent reuse": {"integrator__tangent_refresh": 3},
+}
+
+
+def states(count, seed=1):
+    """Journal states (x, y, vx, vy, omega) across the clearance of 15 um, eps 0.02..0.97."""
+    rng = np.random.default_rng(seed)
+    eps = rng.uniform(0.02, 0.97, count)
+    angle = rng.uniform(0, 2 * math.pi, count)
+    vel = rng.normal(0.0, 5e-3, (count, 2))
+    omega = rng.uniform(0.0, 330.0, count)
+    c = 15e-6
+    return [(e * c * math.cos(a), e * c * math.sin(a), vx, vy, w)
+            for e, a, (vx, vy), w in zip(eps, angle, vel, omega)]
+
+
+@pytest.mark.parametrize("model", ["short", "long"])
+@pytest.mark.parametrize("region", ["dynamic", "fixed"])
+def test_film_force_tangents_and_extremes_equal_the_python_bearing(model, region):
+    brg = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, model, region, 0.1e-6, "upper")
+    for st in states(200):
+        fx, fy, k, c, h_min, p_max = native.bearing_values(brg, *st)
+        ref_f = brg.force(*st)
+        ref_k, ref_c = brg.jacobian(*st)
+        ref_h, ref_p = brg.extremes(*st)
+        scale_f = max(math.hypot(*ref_f), 1e-12)
+        # long dynamic: the arc's end is a root found to 1e-13 rad, the rest is closed form
+        assert math.hypot(fx - ref_f[0], fy - ref_f[1]) <= 1e-10 * scale_f
+        assert np.max(np.abs(c - ref_c)) <= 1e-12 * np.max(np.abs(ref_c))
+        # forward differences over 1e-6 c: force rounding (and the arc's root) / 1e-6
+        assert np.max(np.abs(k - ref_k)) <= 1e-6 * max(np.max(np.abs(ref_k)), 1.0)
+        assert h_min == pytest.approx(ref_h, rel=1e-13)
+        assert p_max == pytest.approx(ref_p, rel=1e-11, abs=1e-6)
+
+
+def test_metal_contact_is_reported_as_by_the_python_bearing():
+    brg = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, "short", "dynamic", 0.1e-6, "lower")
+    for x in (15e-6, 14.95e-6):   # eccentricity 1, then a film of 0.05 um < 0.1 um
+        with pytest.raises(MetalContactError) as ref:
+            brg.force(x, 0.0, 0.0, 0.0, 300.0)
+        with pytest.raises(MetalContactError) as got:
+            native.bearing_values(brg, x, 0.0, 0.0, 0.0, 300.0)
+        assert str(got.value) == str(ref.value)
+
+
+@pytest.fixture(scope="module")
+def mid_run():
+    """A Python-engine model 25 ms into the run: crank centre and journals moving."""
+    model = CompressorModel(PARAMS.replace(integrator__engine="python"))
+    model.advance_to(0.025)
+    return model
+
+
+def test_global_matrix_and_right_hand_side_equal_system_py(mid_run):
+    sysm, s = mid_run.system, mid_run.state
+    kernel = native.NativeKernel(sysm, mid_run.integrator.control)
+    a_ref, rhs_ref = sysm.equations(s.t, s.x, s.v)
+    a, rhs = kernel.equations(s.x, s.v)
+    assert np.max(np.abs(a - a_ref)) <= 1e-12 * np.max(np.abs(a_ref))
+    # the shaft rows sum K q (~1e4 N per term) down to ~N: rounding of the order of the terms
+    assert np.max(np.abs(rhs - rhs_ref)) <= 1e-13 * np.max(np.abs(sysm._stiff)) * np.max(np.abs(s.x[1:]))
+    # the banded LU with zero skipping solves the kernel's own system as LAPACK does (cond ~1e8)
+    z_ref = np.linalg.solve(a, rhs)
+    z = kernel.solve(s.x, s.v)
+    assert np.max(np.abs(z - z_ref)) <= 1e-12 * np.max(np.abs(z_ref))
+    backward = np.abs(a @ z - rhs) / (np.abs(a).sum(axis=1) * np.max(np.abs(z)) + np.abs(rhs))
+    assert backward.max() < 1e-16
+
+
+def run_both(changes, t_end=0.03, samples=30):
+    """Outputs at `samples` times and revolutions, for the Python and the native engine."""
+    runs = {}
+    for engine in ("python", "native"):
+        model = CompressorModel(PARAMS.replace(integrator__engine=engine, **changes))
+        assert model.engine == engine
+        outs = []
+        for k in range(1, samples + 1):
+            model.advance_to(t_end * k / samples)
+            outs.append(model.outputs())
+        runs[engine] = (outs, model.revolutions(), model.state)
+    return runs
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_whole_runs_take_the_same_steps_and_give_the_same_outputs(variant):
+    runs = run_both(VARIANTS[variant])
+    (po, prevs, ps), (no, nrevs, ns) = runs["python"], runs["native"]
+    assert (ns.steps, ns.rejected) == (ps.steps, ps.rejected)
+    for name in po[0]:
+        ref = np.array([o[name] for o in po])
+        got = np.array([o[name] for o in no])
+        assert np.max(np.abs(got - ref)) <= 1e-8 * max(np.max(np.abs(ref)), 1e-30), name
+    assert len(nrevs) == len(prevs)
+    for r_py, r_c in zip(prevs, nrevs):
+        for key in r_py:
+            assert r_c[key] == pytest.approx(r_py[key], rel=1e-8), key
+
+
+def test_a_run_is_long_enough_to_complete_revolutions():
+    runs = run_both({}, t_end=0.045, samples=3)
+    assert len(runs["native"][1]) >= 2   # the revolution rows above were compared, not empty
+
+
+def test_failures_raise_the_python_engines_exceptions():
+    # 600 bar in the cylinder (a 25 kN piston force) pushes the upper journal into contact
+    overload = {"use_pressure_input": True, "gas_pressure": 6e7}
+    # one corrector iteration can never meet the tolerance: rejected down to min_step
+    stuck = {"integrator__max_iterations": 1, "integrator__min_step": 1e-6}
+    for changes, inputs, error in (({}, overload, MetalContactError), (stuck, {}, ConvergenceError)):
+        messages = {}
+        for engine in ("python", "native"):
+            model = CompressorModel(PARAMS.replace(integrator__engine=engine, **changes))
+            for key, value in inputs.items():
+                setattr(model.inputs, key, value)
+            before = model.state
+            with pytest.raises(error) as info:
+                model.advance_to(0.01)
+            assert model.state is before   # a failed advance changes nothing
+            messages[engine] = str(info.value)
+        if error is MetalContactError:
+            assert messages["native"] == messages["python"]
+            assert messages["native"].startswith("upper: minimum film")
+        else:   # the message names the smallest step and the last corrector change
+            assert messages["native"].split("(last change")[0] == messages["python"].split("(last change")[0]
+            assert messages["native"].startswith("step rejected down to")
+
+
+def test_saved_state_continues_bit_identically_and_across_engines():
+    a = CompressorModel(PARAMS)
+    a.advance_to(0.012)
+    saved = a.get_state()
+    a.advance_to(0.02)
+    b = CompressorModel(PARAMS)
+    b.set_state(saved)
+    b.advance_to(0.02)
+    assert np.array_equal(a.state.x, b.state.x) and a.outputs() == b.outputs()
+    c = CompressorModel(PARAMS.replace(integrator__engine="python"))
+    c.set_state(saved)
+    c.advance_to(0.02)
+    assert np.max(np.abs(c.state.x[1:] - a.state.x[1:])) < 1e-9 * PARAMS.bearings.upper_clearance
+
+
+def test_without_a_usable_kernel_the_model_warns_and_runs_the_python_engine(monkeypatch):
+    def unavailable():
+        raise native.KernelUnavailable("no C compiler (test)")
+    monkeypatch.setattr("compressor.native.load_library", unavailable)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        model = CompressorModel(PARAMS)
+    assert model.engine == "python" and "no C compiler (test)" in model.kernel_problem
+    assert any("Python integrator" in str(w.message) for w in caught)
+    model.advance_to(1e-3)
+    assert model.time == pytest.approx(1e-3)
+
+
+def test_kernel_build_names_the_binary_by_its_source_and_reports_a_failing_compiler(tmp_path, monkeypatch):
+    built = native.build_kernel(tmp_path)
+    assert built.name == native.library_name() and built.stat().st_size > 0
+    assert list(tmp_path.iterdir()) == [built]   # no temporary file left behind
+    monkeypatch.setenv("CC", "false")
+    with pytest.raises(native.KernelUnavailable, match="compiling newmark_kernel.c failed"):
+        native.build_kernel(tmp_path / "broken")
