@@ -89,7 +89,7 @@ def build_one(name, dest=ROOT):
                 native.build_kernel(package)
             except native.KernelUnavailable as exc:
                 print(f"WARNING: {name}.fmu without the native kernel, it will run the Python "
-                      f"integrator (~25x slower): {exc}", file=sys.stderr)
+                      f"integrator (~15x slower): {exc}", file=sys.stderr)
         FmuBuilder.build_FMU(ROOT / "fmu_src" / script, dest=raw,
                              project_files=[package, ROOT / "models", ROOT / "fmu_src" / "fmu_guard.py"],
                              canGetAndSetFMUstate=True, canSerializeFMUstate=True,

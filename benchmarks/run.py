@@ -1,14 +1,17 @@
 """Benchmarks of the compressor model: speed, accuracy, FMU overhead, start-up, memory.
 
-    python benchmarks/run.py [--t-end 1.0] [--scipy-t-end 0.06] [--memory-long 10] [--skip-scipy]
+    python benchmarks/run.py [--t-end 1.0] [--python-t-end 0.2] [--scipy-t-end 0.06] [--memory-long 10]
+                             [--skip-scipy]
 
 Prints, side by side from one run on this machine:
-- real-time factor (wall s per simulated s) of the library `simulate` and of compressor.fmu driven by
-  fmpy, for the short (default) and the long bearing, best of --repeats runs taken alternately;
-  FMU overhead = FMU time / library time;
+- real-time factor (wall s per simulated s) of the library `simulate` with the native kernel (the
+  default engine) and with the Python integrator (the reference, over --python-t-end), and of
+  compressor.fmu driven by fmpy, for the short (default) and the long bearing, best of --repeats
+  runs taken alternately; FMU overhead = FMU time / library time (both native);
 - accuracy: per-revolution minimum film thickness and maximum film pressure (upper bearing) against
   a tight reference run (steps <= 2 us, corrector tolerance 1e-10);
-- the same equations by scipy.integrate.solve_ivp (Radau, BDF, LSODA), with their error and the time
+- the same equations by scipy.integrate.solve_ivp (Radau, BDF, LSODA), evaluated by the same
+  compiled kernel (its assembly and LU: only the integrator differs), with their error and the time
   ratio to ours over the same interval;
 - start-up: fmi2Instantiate to the end of fmi2ExitInitializationMode;
 - peak resident memory of a process simulating 1 s and --memory-long s through the FMU.
@@ -61,9 +64,10 @@ def per_revolution(revs):
     return np.array([[r["upper_h_min"], r["upper_p_max"]] for r in revs])
 
 
-def library_run(model, t_end, **changes):
+def library_run(model, t_end, engine="native", **changes):
     from compressor.simulation import simulate
-    wall, result = timed(simulate, params_for(model, **changes), t_end=t_end, output_interval=1e-3)
+    wall, result = timed(simulate, params_for(model, integrator__engine=engine, **changes), t_end=t_end,
+                         output_interval=1e-3)
     return wall, result
 
 
@@ -125,12 +129,17 @@ class OutOfTime(Exception):
 
 def scipy_run(method, rtol, t_end, budget):
     """The same equations (paper eq. 13) as a first-order ODE for solve_ivp; per-revolution extremes.
+    The right-hand side is the native kernel's assembly and solve, as in our integrator.
 
     Returns (wall s, extremes or None, evaluations, finished); a run is stopped after `budget` s.
     """
     from scipy.integrate import solve_ivp
+    from compressor.integrator import StepControl
+    from compressor.native import NativeKernel
     from compressor.system import CompressorSystem
-    system = CompressorSystem(params_for("short"))
+    params = params_for("short")
+    system = CompressorSystem(params)
+    kernel = NativeKernel(system, StepControl.from_parameters(params))
     x0, v0 = system.initial_conditions()
     n = len(x0)
     start = time.perf_counter()
@@ -140,8 +149,7 @@ def scipy_run(method, rtol, t_end, budget):
         count[0] += 1
         if time.perf_counter() - start > budget:
             raise OutOfTime
-        a, b = system.equations(t, y[:n], y[n:])
-        return np.concatenate((y[n:], np.linalg.solve(a, b)[system.accel_index]))
+        return np.concatenate((y[n:], kernel.solve(y[:n], y[n:])[system.accel_index]))
 
     try:
         sol = solve_ivp(rhs, (0.0, t_end), np.concatenate((x0, v0)), method=method, rtol=rtol,
@@ -182,6 +190,7 @@ def errors(values, reference):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--t-end", type=float, default=1.0)
+    parser.add_argument("--python-t-end", type=float, default=0.2, help="simulated s for the Python engine")
     parser.add_argument("--scipy-t-end", type=float, default=0.06)
     parser.add_argument("--memory-long", type=float, default=10.0)
     parser.add_argument("--repeats", type=int, default=2, help="runs of library and FMU, best taken")
@@ -206,11 +215,17 @@ def main(argv=None):
             walls_lib.append(w)
             walls_fmu.append(fmu_run(model, args.t_end))
         wall_lib, wall_fmu = min(walls_lib), min(walls_fmu)
+        wall_py, py = min((library_run(model, args.python_t_end, engine="python") for _ in range(args.repeats)),
+                          key=lambda r: r[0])
         e_h, e_p = errors(per_revolution(lib.revolutions), reference_revs[model])
-        figures[model] = {"library_rtf": wall_lib / args.t_end, "fmu_rtf": wall_fmu / args.t_end,
+        e_hp, e_pp = errors(per_revolution(py.revolutions), reference_revs[model])
+        rtf_lib, rtf_py = wall_lib / args.t_end, wall_py / args.python_t_end
+        figures[model] = {"library_rtf": rtf_lib, "python_engine_rtf": rtf_py, "fmu_rtf": wall_fmu / args.t_end,
                           "fmu_overhead": wall_fmu / wall_lib, "h_min_error": e_h, "p_max_error": e_p,
                           "steps_per_s": lib.steps / args.t_end, "rejected": lib.rejected}
-        print(f"{'library ' + model:<28}{wall_lib:>10.2f}{wall_lib / args.t_end:>8.2f}{e_h:>11.2e}{e_p:>11.2e}")
+        print(f"{'library native ' + model:<28}{wall_lib:>10.2f}{rtf_lib:>8.2f}{e_h:>11.2e}{e_p:>11.2e}")
+        print(f"{'library python ' + model:<28}{wall_py:>10.2f}{rtf_py:>8.2f}{e_hp:>11.2e}{e_pp:>11.2e}"
+              f"   over {args.python_t_end:g} s: native is {rtf_py / rtf_lib:.1f}x faster")
         print(f"{'fmu (fmpy) ' + model:<28}{wall_fmu:>10.2f}{wall_fmu / args.t_end:>8.2f}"
               f"{'':>11}{'':>11}   overhead {wall_fmu / wall_lib - 1:+.1%}, "
               f"{lib.steps / args.t_end:.0f} steps/s, {lib.rejected} rejected")

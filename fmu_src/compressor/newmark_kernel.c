@@ -548,11 +548,16 @@ static int equations(Ctx *c, const double *x, const double *v)
     const double *q = x + 1, *dq = v + 1;
     int nd = c->ndof;
     for (int i = 0; i < nd; i++) {
-        double fe = 0.0;
-        for (int j = c->band_lo[i]; j < c->band_hi[i]; j++)
-            fe -= c->damp[i * nd + j] * dq[j] + s.dtheta * c->gyro[i * nd + j] * dq[j]
-                  + c->stiff[i * nd + j] * q[j];
-        c->rhs[i] = fe;
+        /* three separate sums, as system.py: the elastic terms (~1e4 N each) cancel among
+         * themselves; summed together with the damping terms they would round those at their
+         * level, making the right-hand side rough in the velocities (1e-12 N instead of 1e-27 N) */
+        double dd = 0.0, gd = 0.0, kq = 0.0;
+        for (int j = c->band_lo[i]; j < c->band_hi[i]; j++) {
+            dd += c->damp[i * nd + j] * dq[j];
+            gd += c->gyro[i * nd + j] * dq[j];
+            kq += c->stiff[i * nd + j] * q[j];
+        }
+        c->rhs[i] = -dd - s.dtheta * gd - kq;
     }
     mechanism_rows(c, &s, &k, gas_force, shaft_torque(c, s.dtheta));
     for (int b = 0; b < 2; b++) {
