@@ -225,20 +225,24 @@ class JournalBearing:
         p_hi = self._long_pressure(eps, wr, wt, hi)
         if p_lo * p_hi > 0.0:
             return (0.0, TWO_PI) if p_lo > 0.0 else (0.0, 0.0)
-        root = self._bisect_long_zero(eps, wr, wt, lo, hi, p_lo)
+        root = self._bisect_long_zero(eps, wr, wt, lo, hi, p_lo, p_hi)
         if p_lo > 0.0:  # positive from 0 up to the root
             return 0.0, root
         return root, TWO_PI
 
-    def _bisect_long_zero(self, eps, wr, wt, lo, hi, p_lo):
-        """Zero of the monotone long-bearing pressure on (lo, hi) by safeguarded regula falsi."""
+    def _bisect_long_zero(self, eps, wr, wt, lo, hi, p_lo, p_hi):
+        """Zero of the monotone long-bearing pressure on (lo, hi), p(lo) = p_lo and p(hi) = p_hi of
+        opposite signs, by Newton's method safeguarded by bisection. It stops where the pressure is
+        below 1e-14 of its extremes: near a double root (the zero close to an extremum) Newton is only
+        linear, and the film force no longer depends on where exactly the vanishing pressure ends."""
         kconst = self._long_constant()
         kappa = 3.0 * eps / (2.0 + eps * eps)
+        negligible = 1e-14 * max(abs(p_lo), abs(p_hi))
         a, b, fa = lo, hi, p_lo
         x = 0.5 * (a + b)
         for _ in range(60):
             fx = self._long_pressure(eps, wr, wt, x)
-            if fx == 0.0:
+            if abs(fx) <= negligible:
                 return x
             if (fx > 0.0) == (fa > 0.0):
                 a, fa = x, fx

@@ -113,14 +113,24 @@ class CompressorModel:
         x0, v0 = self.system.initial_conditions()
         self.state = self.integrator.initial_state(self.t0, x0, v0)
         self.tracker = RevolutionTracker(x0[0], self.t0)
-        films = self._films(self.state)
-        self._step_h_min = [f.h_min for f in films]
-        self._step_p_max = [f.p_max for f in films]
+        self._start_step_extremes()
 
-    def _films(self, state):
+    def _state_values(self, state):
+        """(piston position, velocity, rod angle, cylinder pressure, shaft torque, per bearing
+        (fx, fy, eccentricity, h_min, p_max)) at `state` with the current inputs, SI units."""
+        if self.kernel is not None:
+            return self.kernel.outputs(state)
+        sysm = self.system
+        kin = sysm.mechanism.kinematics(sysm.crank_state(state.x, state.v))
         q, dq, omega = state.x[1:], state.v[1:], state.v[0]
-        return [brg.film(q[i], q[j], dq[i], dq[j], omega)
-                for brg, (i, j) in zip(self.system.bearings, self.system.journal_dofs)]
+        films = [brg.film(q[i], q[j], dq[i], dq[j], omega) for brg, (i, j) in zip(sysm.bearings, sysm.journal_dofs)]
+        return (kin.xb, kin.dxb, kin.alpha, sysm.cylinder_pressure(kin), sysm.torque(omega),
+                [(f.fx, f.fy, f.eccentricity, f.h_min, f.p_max) for f in films])
+
+    def _start_step_extremes(self):
+        films = self._state_values(self.state)[5]
+        self._step_h_min = [f[3] for f in films]
+        self._step_p_max = [f[4] for f in films]
 
     def _on_step(self, state):
         q, dq, omega = state.x[1:], state.v[1:], state.v[0]
@@ -135,9 +145,7 @@ class CompressorModel:
     def advance_to(self, t_end):
         """Integrate to t_end (s) with the current inputs held constant."""
         self.inputs.check()
-        films = self._films(self.state)
-        self._step_h_min = [f.h_min for f in films]
-        self._step_p_max = [f.p_max for f in films]
+        self._start_step_extremes()
         if self.kernel is not None:
             self.state = self.kernel.advance(self.state, t_end, self.tracker, self._step_h_min, self._step_p_max)
         else:
@@ -152,25 +160,24 @@ class CompressorModel:
         """All outputs at the current time as {name: SI value}."""
         s, sysm = self.state, self.system
         cs = sysm.crank_state(s.x, s.v)
-        kin = sysm.mechanism.kinematics(cs)
-        pressure = sysm.cylinder_pressure(kin)
+        xb, dxb, alpha, pressure, torque, films = self._state_values(s)
         out = {
             "crank_angle": cs.theta % (2.0 * math.pi), "crank_angle_total": cs.theta,
-            "crank_speed": cs.dtheta, "piston_position": kin.xb, "piston_velocity": kin.dxb,
-            "rod_angle": kin.alpha, "crank_center_x": cs.xc, "crank_center_y": cs.yc,
+            "crank_speed": cs.dtheta, "piston_position": xb, "piston_velocity": dxb,
+            "rod_angle": alpha, "crank_center_x": cs.xc, "crank_center_y": cs.yc,
             "crank_tilt_x": cs.beta, "crank_tilt_y": cs.gamma,
         }
         q = s.x[1:]
-        for k, (name, f, (i, j)) in enumerate(zip(BEARING_NAMES, self._films(s), sysm.journal_dofs)):
-            out.update({f"{name}_x": q[i], f"{name}_y": q[j], f"{name}_eccentricity": f.eccentricity,
-                        f"{name}_force_x": f.fx, f"{name}_force_y": f.fy, f"{name}_h_min": f.h_min,
-                        f"{name}_p_max": f.p_max, f"{name}_h_min_step": self._step_h_min[k],
+        for k, (name, (fx, fy, eps, h_min, p_max), (i, j)) in enumerate(zip(BEARING_NAMES, films, sysm.journal_dofs)):
+            out.update({f"{name}_x": q[i], f"{name}_y": q[j], f"{name}_eccentricity": eps,
+                        f"{name}_force_x": fx, f"{name}_force_y": fy, f"{name}_h_min": h_min,
+                        f"{name}_p_max": p_max, f"{name}_h_min_step": self._step_h_min[k],
                         f"{name}_p_max_step": self._step_p_max[k]})
         z = s.z
         out.update({
             "gas_force": sysm.gas.force(pressure), "piston_side_force": z[I_N],
             "crank_pin_force_x": -z[I_FA], "crank_pin_force_y": -z[I_FA + 1],
-            "applied_torque": sysm.torque(cs.dtheta), "cylinder_pressure": pressure,
+            "applied_torque": torque, "cylinder_pressure": pressure,
         })
         return out
 

@@ -117,8 +117,10 @@ def load_library():
     lib.cf_state_size.argtypes = [ptr]
     lib.cf_refresh_tangent.argtypes = [ptr, ptr, ptr, ptr]
     lib.cf_advance.argtypes = [ptr, ptr, ptr, dbl, ptr, i32, ptr, ptr]
-    layout = (lib.cf_config_count(), lib.cf_input_count(), lib.cf_state_header(), lib.cf_row_size())
-    if layout != (len(CONFIG_KEYS), len(INPUT_KEYS), S_STEP_PMAX + 2 + 18, 10):
+    lib.cf_outputs.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr]
+    layout = (lib.cf_config_count(), lib.cf_input_count(), lib.cf_state_header(), lib.cf_row_size(),
+              lib.cf_output_size())
+    if layout != (len(CONFIG_KEYS), len(INPUT_KEYS), S_STEP_PMAX + 2 + 18, 10, 15):
         raise KernelUnavailable(f"kernel layout {layout} does not match native.py")
     _LIBRARY = lib
     return lib
@@ -231,6 +233,16 @@ class NativeKernel:
         if self.lib.cf_solve(self._ctx, _ptr(self._inputs()), _ptr(x), _ptr(v), _ptr(z), _ptr(self._fail)):
             raise _failure(self._fail, self._names)
         return z
+
+    def outputs(self, state):
+        """(piston position m, velocity m/s, rod angle rad, cylinder pressure Pa, shaft torque N m,
+        [(fx N, fy N, eccentricity, h_min m, p_max Pa) per bearing]) at a `NewmarkState`."""
+        out = np.empty(15)
+        x, v = np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.v, float)
+        if self.lib.cf_outputs(self._ctx, _ptr(self._inputs()), _ptr(x), _ptr(v), _ptr(out), _ptr(self._fail)):
+            raise _failure(self._fail, self._names)
+        values = out.tolist()
+        return (*values[:5], [tuple(values[5:10]), tuple(values[10:15])])
 
     # ------------------------------------------------------------------ state buffer
     def _pack(self, s, inputs):

@@ -122,15 +122,6 @@ static void integrals_from_zero(double eps, double phi, double f[6])
     f[5] = f[0] - f[2];
 }
 
-static void film_integrals(double eps, double a, double b, double f[6])
-{
-    double fa[5], fb[5];
-    antiderivatives(eps, a, fa);
-    antiderivatives(eps, b, fb);
-    for (int i = 0; i < 5; i++) f[i] = fb[i] - fa[i];
-    f[5] = f[0] - f[2];
-}
-
 /* ------------------------------------------------------------------ bearing (bearings.py) */
 static int polar(const Bearing *b, double x, double y, double vx, double vy, double omega,
                  Polar *p, Failure *fail)
@@ -183,13 +174,14 @@ static int long_extrema(double eps, double wr, double wt, double out[2])
 }
 
 static double bisect_long_zero(const Bearing *b, double eps, double wr, double wt,
-                               double lo, double hi, double p_lo)
+                               double lo, double hi, double p_lo, double p_hi)
 {
     double kconst = long_constant(b), kappa = 3.0 * eps / (2.0 + eps * eps);
+    double negligible = 1e-14 * (fabs(p_lo) > fabs(p_hi) ? fabs(p_lo) : fabs(p_hi));
     double a = lo, bb = hi, fa = p_lo, x = 0.5 * (a + bb);
     for (int i = 0; i < 60; i++) {
         double fx = long_pressure(b, eps, wr, wt, x);
-        if (fx == 0.0) return x;
+        if (fabs(fx) <= negligible) return x;
         if ((fx > 0.0) == (fa > 0.0)) { a = x; fa = fx; } else bb = x;
         double d = 1.0 + eps * cos(x);
         double dp = kconst * (wr * sin(x) - wt * cos(x) - kappa * wt) / (d * d * d);
@@ -216,7 +208,7 @@ static void long_positive_arc(const Bearing *b, double eps, double wr, double wt
         *bb = p_lo > 0.0 ? TWO_PI : 0.0;
         return;
     }
-    double root = bisect_long_zero(b, eps, wr, wt, lo, hi, p_lo);
+    double root = bisect_long_zero(b, eps, wr, wt, lo, hi, p_lo, p_hi);
     if (p_lo > 0.0) { *a = 0.0; *bb = root; } else { *a = root; *bb = TWO_PI; }
 }
 
@@ -231,21 +223,25 @@ static void region(const Bearing *b, double eps, double wr, double wt, double *a
     long_positive_arc(b, eps, wr, wt, a, bb);
 }
 
-static void long_boundary(double eps, double kk, double kappa, double phi, double out[2])
+/* dp/dW_r, dp/dW_t of the long-bearing pressure at phi, from the antiderivatives f there
+ * (integrals_from_zero without evaluating them again) */
+static void long_boundary(double eps, double kk, double kappa, double phi, const double f[5], double out[2])
 {
     if (phi == 0.0) { out[0] = out[1] = 0.0; return; }
-    double f[6];
-    integrals_from_zero(eps, phi, f);
-    out[0] = kk * f[3];
+    double d0 = (1.0 + eps) * (1.0 + eps);
+    out[0] = kk * (f[3] + (1.0 + 0.5 * eps) / d0);
     out[1] = -kk * (f[1] + kappa * f[0]);
 }
 
 /* 2x2 matrix B (brr, brt, btr, btt) with (F_r, F_t) = B (W_r, W_t), N s/m */
 static void force_matrix(const Bearing *b, double eps, double wr, double wt, double m[4])
 {
-    double a, bb, f[6];
+    double a, bb, fa[5], fb[5], f[6];
     region(b, eps, wr, wt, &a, &bb);
-    film_integrals(eps, a, bb, f);
+    antiderivatives(eps, a, fa);   /* film_integrals(eps, a, bb), keeping both ends for the long bearing */
+    antiderivatives(eps, bb, fb);
+    for (int i = 0; i < 5; i++) f[i] = fb[i] - fa[i];
+    f[5] = f[0] - f[2];
     double cos1 = f[1], cos2 = f[2], sin1 = f[3], sincos = f[4], sin2 = f[5];
     if (!b->is_long) {
         double k = -b->viscosity * b->radius * b->length * b->length * b->length
@@ -255,8 +251,8 @@ static void force_matrix(const Bearing *b, double eps, double wr, double wt, dou
     }
     double kk = long_constant(b), kappa = 3.0 * eps / (2.0 + eps * eps), rl = b->radius * b->length;
     double pa[2], pb[2];
-    long_boundary(eps, kk, kappa, a, pa);
-    long_boundary(eps, kk, kappa, bb, pb);
+    long_boundary(eps, kk, kappa, a, fa, pa);
+    long_boundary(eps, kk, kappa, bb, fb, pb);
     double sa = sin(a), ca = cos(a), sb = sin(bb), cb = cos(bb);
     m[0] = rl * ((pb[0] * sb - pa[0] * sa) - kk * sin2);
     m[1] = rl * ((pb[1] * sb - pa[1] * sa) - kk * (-sincos - kappa * sin1));
@@ -979,4 +975,39 @@ int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *ro
         fail[7] = h_fail;
     }
     return code;
+}
+
+/* ------------------------------------------------------------------ outputs (model.CompressorModel.outputs) */
+/* out: piston position and velocity, rod angle, cylinder pressure, shaft torque, then per bearing
+ * fx, fy, eccentricity, h_min, p_max (OUTPUT_SIZE values); returns 0 or the failure kind */
+#define OUTPUT_SIZE 15
+int cf_output_size(void) { return OUTPUT_SIZE; }
+
+int cf_outputs(Ctx *c, const double *inputs, const double *x, const double *v, double *out, double *fail)
+{
+    memcpy(c->inputs, inputs, sizeof(c->inputs));
+    memset(&c->fail, 0, sizeof(c->fail));
+    Crank s = crank_of(c, x, v);
+    Kin k;
+    if (!kinematics(c, &s, &k, &c->fail)) { fail_out(&c->fail, fail); return c->fail.kind; }
+    out[0] = k.xb; out[1] = k.dxb; out[2] = k.alpha;
+    out[3] = cylinder_pressure(c, k.xb, k.dxb);
+    out[4] = shaft_torque(c, s.dtheta);
+    for (int b = 0; b < 2; b++) {
+        int i = 1 + c->jdof[b][0], j = 1 + c->jdof[b][1];
+        const Bearing *br = &c->brg[b];
+        Polar p;
+        double m[4], *o = out + 5 + 5 * b;
+        if (!polar(br, x[i], x[j], v[i], v[j], v[0], &p, &c->fail)) {
+            c->fail.bearing = b;
+            fail_out(&c->fail, fail);
+            return c->fail.kind;
+        }
+        force_matrix(br, p.eps, p.wr, p.wt, m);
+        force_xy(m, &p, &o[0], &o[1]);
+        o[2] = p.eps;
+        o[3] = br->clearance * (1.0 - p.eps);
+        o[4] = p_max_of(br, p.eps, p.wr, p.wt);
+    }
+    return 0;
 }
