@@ -187,16 +187,18 @@ class CompressorModel:
 
     # ------------------------------------------------------------------ whole-state save/restore
     def snapshot(self):
-        """A cheap in-memory copy of the whole state, for undoing a failed advance."""
+        """A cheap in-memory copy of the whole state, for undoing a failed advance. Revolution rows
+        are only ever appended: their count is kept, not a copy (that would grow with the run)."""
         tr = self.tracker
-        return (self.state.copy(), list(tr.rows), tr.index, tr.t_start, list(tr.h_min), list(tr.p_max),
+        return (self.state.copy(), len(tr.rows), tr.index, tr.t_start, list(tr.h_min), list(tr.p_max),
                 list(tr.radius), tr.last, list(self._step_h_min), list(self._step_p_max), dict(vars(self.inputs)))
 
     def restore(self, snap):
-        """Back to a `snapshot`."""
+        """Back to a `snapshot` taken earlier in this run."""
         tr = self.tracker
-        (self.state, tr.rows, tr.index, tr.t_start, tr.h_min, tr.p_max, tr.radius, tr.last,
+        (self.state, rows, tr.index, tr.t_start, tr.h_min, tr.p_max, tr.radius, tr.last,
          self._step_h_min, self._step_p_max, inputs) = snap
+        del tr.rows[rows:]
         for key, value in inputs.items():
             setattr(self.inputs, key, value)
 

@@ -200,7 +200,11 @@ class NativeKernel:
         self.size = self.lib.cf_state_size(self._ctx)
         self._rows = np.zeros((MAX_ROWS, 10))
         self._fail = np.zeros(8)
+        self._in = np.zeros(len(INPUT_KEYS))
+        self._out = np.zeros(15)
         self._count = ctypes.c_int(0)
+        # addresses of the buffers that live as long as the kernel (ndarray.ctypes.data costs ~2 us)
+        self._p_rows, self._p_fail, self._p_in, self._p_out = map(_ptr, (self._rows, self._fail, self._in, self._out))
         self._names = tuple(b.name for b in sysm.bearings)
         self._cached = (None, None)    # (NewmarkState, its buffer with the tangent data)
 
@@ -210,16 +214,17 @@ class NativeKernel:
             self._ctx = None
 
     def _inputs(self):
+        """Address of the input buffer, filled with the system's current inputs."""
         inp = self.system.inputs
-        return np.array([float(getattr(inp, k)) for k in INPUT_KEYS])
+        self._in[:] = [float(getattr(inp, k)) for k in INPUT_KEYS]
+        return self._p_in
 
     # ------------------------------------------------------------------ for tests
     def equations(self, x, v):
         """(A, rhs) at X = x, V = v in system.py's order of unknowns and equations."""
         a, rhs = np.zeros((self.nz, self.nz)), np.zeros(self.nz)
         x, v = np.ascontiguousarray(x, float), np.ascontiguousarray(v, float)
-        kind = self.lib.cf_equations(self._ctx, _ptr(self._inputs()), _ptr(x), _ptr(v), _ptr(a), _ptr(rhs),
-                                     _ptr(self._fail))
+        kind = self.lib.cf_equations(self._ctx, self._inputs(), _ptr(x), _ptr(v), _ptr(a), _ptr(rhs), self._p_fail)
         if kind:
             raise _failure(self._fail, self._names)
         nd = self.system.ndof   # kernel order: shaft first, then mechanism
@@ -230,23 +235,23 @@ class NativeKernel:
         """Solution z of the system at (x, v), system.py's order."""
         z = np.zeros(self.nz)
         x, v = np.ascontiguousarray(x, float), np.ascontiguousarray(v, float)
-        if self.lib.cf_solve(self._ctx, _ptr(self._inputs()), _ptr(x), _ptr(v), _ptr(z), _ptr(self._fail)):
+        if self.lib.cf_solve(self._ctx, self._inputs(), _ptr(x), _ptr(v), _ptr(z), self._p_fail):
             raise _failure(self._fail, self._names)
         return z
 
     def outputs(self, state):
         """(piston position m, velocity m/s, rod angle rad, cylinder pressure Pa, shaft torque N m,
         [(fx N, fy N, eccentricity, h_min m, p_max Pa) per bearing]) at a `NewmarkState`."""
-        out = np.empty(15)
         x, v = np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.v, float)
-        if self.lib.cf_outputs(self._ctx, _ptr(self._inputs()), _ptr(x), _ptr(v), _ptr(out), _ptr(self._fail)):
+        if self.lib.cf_outputs(self._ctx, self._inputs(), _ptr(x), _ptr(v), self._p_out, self._p_fail):
             raise _failure(self._fail, self._names)
-        values = out.tolist()
+        values = self._out.tolist()
         return (*values[:5], [tuple(values[5:10]), tuple(values[10:15])])
 
     # ------------------------------------------------------------------ state buffer
     def _pack(self, s, inputs):
-        """The kernel's state buffer for a `NewmarkState` (tangent data recomputed from tangent_at)."""
+        """The kernel's state buffer for a `NewmarkState` (tangent data recomputed from tangent_at);
+        inputs: the address from `_inputs`."""
         n, nz = self.n, self.nz
         buf = np.zeros(self.size)
         head = S_STEP_PMAX + 2 + 18
@@ -257,7 +262,7 @@ class NativeKernel:
         if s.tangent_at is not None:
             buf[head + 3 * n + nz:head + 4 * n + nz] = s.tangent_at[1]
             buf[head + 4 * n + nz:head + 5 * n + nz] = s.tangent_at[2]
-            if self.lib.cf_refresh_tangent(self._ctx, _ptr(inputs), _ptr(buf), _ptr(self._fail)):
+            if self.lib.cf_refresh_tangent(self._ctx, inputs, _ptr(buf), self._p_fail):
                 raise _failure(self._fail, self._names)
         return buf
 
@@ -288,10 +293,10 @@ class NativeKernel:
         buf[S_LAST_T], buf[S_LAST_THETA] = tracker.last
         buf[S_STEP_HMIN:S_STEP_HMIN + 2] = step_h_min
         buf[S_STEP_PMAX:S_STEP_PMAX + 2] = step_p_max
-        rows = []
+        rows, p_buf = [], _ptr(buf)
         while True:
-            code = self.lib.cf_advance(self._ctx, _ptr(inputs), _ptr(buf), float(t_end), _ptr(self._rows),
-                                       MAX_ROWS, ctypes.byref(self._count), _ptr(self._fail))
+            code = self.lib.cf_advance(self._ctx, inputs, p_buf, float(t_end), self._p_rows,
+                                       MAX_ROWS, ctypes.byref(self._count), self._p_fail)
             rows += [(int(r[0]), *map(float, r[1:])) for r in self._rows[:self._count.value]]
             if code == DONE:
                 break
