@@ -93,6 +93,31 @@ def test_global_matrix_and_right_hand_side_equal_system_py(mid_run):
     assert backward.max() < 1e-16
 
 
+def test_implicit_scipy_methods_converge_on_the_kernel_as_on_numpy():
+    # The elastic terms of a shaft row reach 6e5 N and cancel to ~1 N. Plainly summed, their
+    # rounding (~1e-10 N) made the kernel's right-hand side rough where numpy's BLAS matvec is
+    # not, and scipy's BDF, whose Jacobians are finite differences, needed more evaluations: 5182
+    # and 7034 against 3457 over 10 ms (measured), 3.8 million against 17 000 over 60 ms. Dot2 sums
+    # bring it back (2869).
+    from scipy.integrate import solve_ivp
+    model = CompressorModel(PARAMS)
+    sysm, kernel = model.system, model.kernel
+    x0, v0 = sysm.initial_conditions()
+    n = len(x0)
+
+    def python_rhs(t, y):
+        a, b = sysm.equations(t, y[:n], y[n:])
+        return np.concatenate((y[n:], np.linalg.solve(a, b)[sysm.accel_index]))
+
+    def kernel_rhs(t, y):
+        return np.concatenate((y[n:], kernel.solve(y[:n], y[n:])[sysm.accel_index]))
+
+    atol = np.concatenate((sysm.scale, sysm.scale * 1e3)) * 1e-4
+    counts = [solve_ivp(f, (0.0, 0.01), np.concatenate((x0, v0)), method="BDF", rtol=1e-4, atol=atol).nfev
+              for f in (python_rhs, kernel_rhs)]
+    assert counts[1] <= 1.2 * counts[0], counts
+
+
 def run_both(changes, t_end=0.03, samples=30):
     """Outputs at `samples` times and revolutions, for the Python and the native engine."""
     runs = {}

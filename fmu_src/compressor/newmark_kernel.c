@@ -91,6 +91,33 @@ static double pymod(double a, double b)
     return m;
 }
 
+/* sum of a[j] x[j], lo <= j < hi, as if in twice the working precision (Ogita, Rump and Oishi's
+ * Dot2: exact products by fma, exact sums by TwoSum). The shaft's elastic and damping forces are
+ * sums of terms up to ~1e6 N that cancel to ~1 N (a rigid-body motion of the shaft has no elastic
+ * force): summed plainly, their rounding (~1e-10 N) makes the forces rough in the positions, which
+ * finite-difference Jacobians (scipy's) cannot take. numpy's BLAS matvec is accurate there too. */
+#define DOT2_BODY(FMA)                                        \
+    double s = 0.0, c = 0.0;                                  \
+    for (int j = lo; j < hi; j++) {                           \
+        double p = a[j] * x[j];                               \
+        double ep = FMA(a[j], x[j], -p);                      \
+        double t = s + p, z = t - s;                          \
+        c += ep + ((s - (t - z)) + (p - z));                  \
+        s = t;                                                \
+    }                                                         \
+    return s + c;
+
+static double dot2_libm(const double *a, const double *x, int lo, int hi) { DOT2_BODY(fma) }
+static double (*dot2)(const double *, const double *, int, int) = dot2_libm;
+#if defined(__GNUC__) && defined(__x86_64__)
+/* the same with the fma instruction inlined, chosen at run time where the CPU has it (the libm
+ * call costs ~5 us a step); the results are identical, fma being exact either way */
+__attribute__((target("fma"))) static double dot2_fma(const double *a, const double *x, int lo, int hi)
+{
+    DOT2_BODY(__builtin_fma)
+}
+#endif
+
 /* ------------------------------------------------------------------ film integrals (bearings.py) */
 static double sommerfeld_angle(double eps, double phi)
 {
@@ -544,16 +571,12 @@ static int equations(Ctx *c, const double *x, const double *v)
     const double *q = x + 1, *dq = v + 1;
     int nd = c->ndof;
     for (int i = 0; i < nd; i++) {
-        /* three separate sums, as system.py: the elastic terms (~1e4 N each) cancel among
-         * themselves; summed together with the damping terms they would round those at their
-         * level, making the right-hand side rough in the velocities (1e-12 N instead of 1e-27 N) */
-        double dd = 0.0, gd = 0.0, kq = 0.0;
-        for (int j = c->band_lo[i]; j < c->band_hi[i]; j++) {
-            dd += c->damp[i * nd + j] * dq[j];
-            gd += c->gyro[i * nd + j] * dq[j];
-            kq += c->stiff[i * nd + j] * q[j];
-        }
-        c->rhs[i] = -dd - s.dtheta * gd - kq;
+        /* three separate sums, as system.py: summed together, the damping terms would be rounded
+         * at the level of the elastic ones */
+        int lo = c->band_lo[i], hi = c->band_hi[i];
+        double gd = 0.0;
+        for (int j = lo; j < hi; j++) gd += c->gyro[i * nd + j] * dq[j];
+        c->rhs[i] = -dot2(c->damp + i * nd, dq, lo, hi) - s.dtheta * gd - dot2(c->stiff + i * nd, q, lo, hi);
     }
     mechanism_rows(c, &s, &k, gas_force, shaft_torque(c, s.dtheta));
     for (int b = 0; b < 2; b++) {
@@ -693,6 +716,9 @@ Ctx *cf_new(const double *cfg, int count, const double *mass, const double *stif
     if (count != C_COUNT) return NULL;
     Ctx *c = calloc(1, sizeof(Ctx));
     if (!c) return NULL;
+#if defined(__GNUC__) && defined(__x86_64__)
+    if (__builtin_cpu_supports("fma")) dot2 = dot2_fma;
+#endif
     memcpy(c->cfg, cfg, sizeof(c->cfg));
     int nd = c->ndof = (int)cfg[C_NDOF];
     c->n = nd + 1;
