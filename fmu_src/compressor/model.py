@@ -89,6 +89,7 @@ class CompressorModel:
         self.integrator = NewmarkIntegrator(self.system, StepControl.from_parameters(params))
         self.kernel = None   # the compiled integrator, when integrator.engine = "native"
         self.kernel_problem = None   # why the native kernel asked for is not in use
+        self._films_at = (None, None)   # (state, its film values) of the last outputs
         if params.integrator.engine == "native":
             try:
                 self.kernel = NativeKernel(self.system, self.integrator.control)
@@ -119,16 +120,23 @@ class CompressorModel:
         """(piston position, velocity, rod angle, cylinder pressure, shaft torque, per bearing
         (fx, fy, eccentricity, h_min, p_max)) at `state` with the current inputs, SI units."""
         if self.kernel is not None:
-            return self.kernel.outputs(state)
-        sysm = self.system
-        kin = sysm.mechanism.kinematics(sysm.crank_state(state.x, state.v))
-        q, dq, omega = state.x[1:], state.v[1:], state.v[0]
-        films = [brg.film(q[i], q[j], dq[i], dq[j], omega) for brg, (i, j) in zip(sysm.bearings, sysm.journal_dofs)]
-        return (kin.xb, kin.dxb, kin.alpha, sysm.cylinder_pressure(kin), sysm.torque(omega),
-                [(f.fx, f.fy, f.eccentricity, f.h_min, f.p_max) for f in films])
+            values = self.kernel.outputs(state)
+        else:
+            sysm = self.system
+            kin = sysm.mechanism.kinematics(sysm.crank_state(state.x, state.v))
+            q, dq, omega = state.x[1:], state.v[1:], state.v[0]
+            films = [brg.film(q[i], q[j], dq[i], dq[j], omega)
+                     for brg, (i, j) in zip(sysm.bearings, sysm.journal_dofs)]
+            values = (kin.xb, kin.dxb, kin.alpha, sysm.cylinder_pressure(kin), sysm.torque(omega),
+                      [(f.fx, f.fy, f.eccentricity, f.h_min, f.p_max) for f in films])
+        self._films_at = (state, values[5])
+        return values
 
     def _start_step_extremes(self):
-        films = self._state_values(self.state)[5]
+        # films depend on the state only (not the inputs): those of the last outputs() if current
+        at, films = self._films_at
+        if at is not self.state:
+            films = self._state_values(self.state)[5]
         self._step_h_min = [f[3] for f in films]
         self._step_p_max = [f[4] for f in films]
 
@@ -187,10 +195,11 @@ class CompressorModel:
 
     # ------------------------------------------------------------------ whole-state save/restore
     def snapshot(self):
-        """A cheap in-memory copy of the whole state, for undoing a failed advance. Revolution rows
-        are only ever appended: their count is kept, not a copy (that would grow with the run)."""
+        """A cheap in-memory copy of the whole state, for undoing a failed advance. Integrator states
+        are never changed in place (each step makes a new one), so the current one is kept as is;
+        revolution rows are only ever appended: their count is kept, not a copy."""
         tr = self.tracker
-        return (self.state.copy(), len(tr.rows), tr.index, tr.t_start, list(tr.h_min), list(tr.p_max),
+        return (self.state, len(tr.rows), tr.index, tr.t_start, list(tr.h_min), list(tr.p_max),
                 list(tr.radius), tr.last, list(self._step_h_min), list(self._step_p_max), dict(vars(self.inputs)))
 
     def restore(self, snap):
