@@ -78,7 +78,7 @@ typedef struct {
     double *scale;                        /* n */
     double *base;                         /* nz x nz: shaft mass block, built once */
     double *a, *rhs, *z, *work;           /* nz x nz, nz, nz, 8 n + nz */
-    int *row_end;
+    int *row_end, *row_start0, *row_end0, *row_limit;   /* LU work; structure of the system */
     double inputs[IN_COUNT];
     Failure fail;
 } Ctx;
@@ -646,27 +646,28 @@ static void add_chord(Ctx *c, const double *tan, double bh2, double gh, const do
 
 /* solve c->a z = c->rhs into c->z: LU with scaled partial pivoting (a row's candidate pivot
  * relative to the row's largest entry: the rows mix forces, moments and kinematic constraints;
- * measured backward error 1e-18 where plain partial pivoting gives 7e-15) that skips zeros and
- * stops each row operation at the last nonzero of the pivot row (the shaft block is banded). */
+ * measured backward error 1e-18 where plain partial pivoting gives 7e-15). It works on the
+ * structure set up in cf_new: row i has its nonzeros in [row_start0, row_end0) as assembled, and
+ * no row below row_limit[k] has a nonzero in column k, before or after eliminations and swaps
+ * (row_limit grows with k). So a column's pivot search and eliminations visit only the rows
+ * down to row_limit[k], and each row operation stops at the pivot row's last nonzero. */
 static int solve(Ctx *c)
 {
     int n = c->nz;
     double *a = c->a, *b = c->rhs;
     int *end = c->row_end;
     double *inv_row_max = c->work + 8 * c->n;   /* implicit row scaling for the pivot choice */
+    memcpy(end, c->row_end0, sizeof(int) * n);
     for (int i = 0; i < n; i++) {
-        int e = n;
         double big = 0.0;
-        while (e > 0 && a[i * n + e - 1] == 0.0) e--;
-        end[i] = e;
-        for (int j = 0; j < e; j++) if (fabs(a[i * n + j]) > big) big = fabs(a[i * n + j]);
+        for (int j = c->row_start0[i]; j < end[i]; j++) if (fabs(a[i * n + j]) > big) big = fabs(a[i * n + j]);
         if (!(big > 0.0)) { c->fail.kind = F_SINGULAR; return 0; }
         inv_row_max[i] = 1.0 / big;
     }
     for (int k = 0; k < n; k++) {
-        int p = k;
+        int p = k, last = c->row_limit[k];
         double best = fabs(a[k * n + k]) * inv_row_max[k];
-        for (int i = k + 1; i < n; i++) {
+        for (int i = k + 1; i <= last; i++) {
             double v = fabs(a[i * n + k]) * inv_row_max[i];
             if (v > best) { best = v; p = i; }
         }
@@ -681,7 +682,7 @@ static int solve(Ctx *c)
         double inv = 1.0 / a[k * n + k];
         const double *rk = a + k * n;
         int ek = end[k];
-        for (int i = k + 1; i < n; i++) {
+        for (int i = k + 1; i <= last; i++) {
             double *ri = a + i * n;
             if (ri[k] == 0.0) continue;
             double f = ri[k] * inv;
@@ -739,6 +740,9 @@ Ctx *cf_new(const double *cfg, int count, const double *mass, const double *stif
     c->z = malloc(sizeof(double) * c->nz);
     c->work = malloc(sizeof(double) * (8 * c->n + c->nz));
     c->row_end = malloc(sizeof(int) * c->nz);
+    c->row_start0 = malloc(sizeof(int) * c->nz);
+    c->row_end0 = malloc(sizeof(int) * c->nz);
+    c->row_limit = malloc(sizeof(int) * c->nz);
     memcpy(c->mass, mass, mat); memcpy(c->stiff, stiff, mat); memcpy(c->damp, damp, mat); memcpy(c->gyro, gyro, mat);
     memcpy(c->scale, scale, sizeof(double) * c->n);
     for (int i = 0; i < nd; i++) {
@@ -754,6 +758,22 @@ Ctx *cf_new(const double *cfg, int count, const double *mass, const double *stif
         c->band_hi[i] = hi;
         for (int j = 0; j < nd; j++) c->base[i * c->nz + j] = mass[i * nd + j];
     }
+    /* where each row of the system can have nonzeros: a shaft row in its band (the film chord
+     * acts within a node), a crank-node row also on the mechanism unknowns; a mechanism row on
+     * the crank-node accelerations and the mechanism unknowns (see equations, add_chord) */
+    int crank_lo = c->cdof[0];
+    for (int i = 1; i < 4; i++) if (c->cdof[i] < crank_lo) crank_lo = c->cdof[i];
+    for (int i = 0; i < c->nz; i++) {
+        int crank_row = 0;
+        for (int k = 0; k < 4; k++) crank_row |= i == c->cdof[k];
+        c->row_start0[i] = i < nd ? c->band_lo[i] : crank_lo;
+        c->row_end0[i] = i < nd && !crank_row ? c->band_hi[i] : c->nz;
+    }
+    for (int k = 0; k < c->nz; k++) {
+        int last = k;
+        for (int i = 0; i < c->nz; i++) if (c->row_start0[i] <= k && i > last) last = i;
+        c->row_limit[k] = k > 0 && c->row_limit[k - 1] > last ? c->row_limit[k - 1] : last;
+    }
     return c;
 }
 
@@ -762,7 +782,7 @@ void cf_free(Ctx *c)
     if (!c) return;
     free(c->mass); free(c->stiff); free(c->damp); free(c->gyro); free(c->band_lo); free(c->band_hi);
     free(c->scale); free(c->base); free(c->a); free(c->rhs); free(c->z); free(c->work);
-    free(c->row_end);
+    free(c->row_end); free(c->row_start0); free(c->row_end0); free(c->row_limit);
     free(c);
 }
 
