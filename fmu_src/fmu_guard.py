@@ -51,6 +51,17 @@ class GuardedSlave(Fmi2Slave):
             var.name, causality=causality, variability=variability, description=var.description,
             getter=lambda n=var.name: self._values[n], setter=setter))
 
+    def get_real(self, vrs):
+        """pythonfmu's get_real without its per-variable type dispatch: hosts read every output
+        after every step (34 of them here, ~40 % of the adapter's own time per step)."""
+        getters = self.__dict__.get("_real_getters")
+        if getters is None:   # variables are all registered by now
+            getters = self._real_getters = {vr: v.getter for vr, v in self.vars.items() if isinstance(v, Real)}
+        try:
+            return [float(getters[vr]()) for vr in vrs]
+        except KeyError as exc:
+            raise TypeError(f"Variable with valueReference={exc.args[0]} is not of type Real!") from None
+
     def register_output(self, var, getter):
         self.register_variable(Real(var.name, causality=Fmi2Causality.output, description=var.description,
                                     getter=getter))

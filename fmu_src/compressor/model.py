@@ -28,6 +28,7 @@ OUTPUT_NAMES = (
     "gas_force", "piston_side_force", "crank_pin_force_x", "crank_pin_force_y",
     "applied_torque", "cylinder_pressure",
 )
+_BEARING_KEYS = tuple(tuple(f"{b}_{o}" for o in BEARING_OUTPUTS) for b in BEARING_NAMES)
 SUMMARY_NAMES = ("revolution", "t_start", "t_end", "mean_speed",
                  *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius")])
 
@@ -176,11 +177,8 @@ class CompressorModel:
             "crank_tilt_x": cs.beta, "crank_tilt_y": cs.gamma,
         }
         q = s.x[1:]
-        for k, (name, (fx, fy, eps, h_min, p_max), (i, j)) in enumerate(zip(BEARING_NAMES, films, sysm.journal_dofs)):
-            out.update({f"{name}_x": q[i], f"{name}_y": q[j], f"{name}_eccentricity": eps,
-                        f"{name}_force_x": fx, f"{name}_force_y": fy, f"{name}_h_min": h_min,
-                        f"{name}_p_max": p_max, f"{name}_h_min_step": self._step_h_min[k],
-                        f"{name}_p_max_step": self._step_p_max[k]})
+        for k, (keys, (fx, fy, eps, h_min, p_max), (i, j)) in enumerate(zip(_BEARING_KEYS, films, sysm.journal_dofs)):
+            out.update(zip(keys, (q[i], q[j], eps, fx, fy, h_min, p_max, self._step_h_min[k], self._step_p_max[k])))
         z = s.z
         out.update({
             "gas_force": sysm.gas.force(pressure), "piston_side_force": z[I_N],
