@@ -7,7 +7,8 @@ Prints, side by side from one run on this machine:
 - real-time factor (wall s per simulated s) of the library `simulate` with the native kernel (the
   default engine) and with the Python integrator (the reference, over --python-t-end), and of
   compressor.fmu driven by fmpy, for the short (default) and the long bearing, best of --repeats
-  runs taken alternately; FMU overhead = FMU time / library time (both native);
+  runs taken alternately; FMU overhead = FMU time / library time (both native), through fmpy's
+  simulate_fmu and through a bare FMI loop (doStep only; doStep + getReal of all outputs);
 - accuracy: per-revolution minimum film thickness and maximum film pressure (upper bearing) against
   a tight reference run (steps <= 2 us, corrector tolerance 1e-10);
 - the same equations by scipy.integrate.solve_ivp (Radau, BDF, LSODA), evaluated by the same
@@ -75,6 +76,32 @@ def fmu_run(model, t_end):
     from fmpy import simulate_fmu
     wall, _ = timed(simulate_fmu, str(FMU), stop_time=t_end, output_interval=1e-3,
                     start_values={"bearing_model": model})
+    return wall
+
+
+def fmu_loop(model, t_end, read_outputs, step=1e-3):
+    """Wall time of a bare FMI loop over compressor.fmu (no fmpy simulate_fmu): doStep at `step`,
+    and getReal of all outputs after each step when read_outputs."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(str(FMU))
+    outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+    model_vr = next(v.valueReference for v in md.modelVariables if v.name == "bearing_model")
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(FMU)), modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName="loop")
+    fmu.instantiate()
+    fmu.setString([model_vr], [model])   # a fixed parameter: before initialization mode
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    start = time.perf_counter()
+    for k in range(int(round(t_end / step))):
+        fmu.doStep(k * step, step)
+        if read_outputs:
+            fmu.getReal(outs)
+    wall = time.perf_counter() - start
+    fmu.terminate()
+    fmu.fmi2FreeInstance(fmu.component)
     return wall
 
 
@@ -193,7 +220,7 @@ def main(argv=None):
     parser.add_argument("--python-t-end", type=float, default=0.2, help="simulated s for the Python engine")
     parser.add_argument("--scipy-t-end", type=float, default=0.06)
     parser.add_argument("--memory-long", type=float, default=10.0)
-    parser.add_argument("--repeats", type=int, default=2, help="runs of library and FMU, best taken")
+    parser.add_argument("--repeats", type=int, default=5, help="runs of library and FMU, best taken")
     parser.add_argument("--skip-scipy", action="store_true")
     parser.add_argument("--scipy-budget", type=float, default=120.0, help="wall seconds per solve_ivp run")
     parser.add_argument("--json", help="also write the figures to this JSON file")
@@ -209,19 +236,23 @@ def main(argv=None):
                                     integrator__initial_step=1e-6, integrator__tolerance=1e-10)
         reference_revs[model] = per_revolution(ref.revolutions)
         # library and FMU alternately, best of `repeats` each: the ratio is taken side by side
-        walls_lib, walls_fmu = [], []
+        walls_lib, walls_fmu, walls_step, walls_read = [], [], [], []
         for _ in range(args.repeats):
             w, lib = library_run(model, args.t_end)
             walls_lib.append(w)
             walls_fmu.append(fmu_run(model, args.t_end))
+            walls_step.append(fmu_loop(model, args.t_end, read_outputs=False))
+            walls_read.append(fmu_loop(model, args.t_end, read_outputs=True))
         wall_lib, wall_fmu = min(walls_lib), min(walls_fmu)
+        wall_step, wall_read = min(walls_step), min(walls_read)
         wall_py, py = min((library_run(model, args.python_t_end, engine="python") for _ in range(args.repeats)),
                           key=lambda r: r[0])
         e_h, e_p = errors(per_revolution(lib.revolutions), reference_revs[model])
         e_hp, e_pp = errors(per_revolution(py.revolutions), reference_revs[model])
         rtf_lib, rtf_py = wall_lib / args.t_end, wall_py / args.python_t_end
         figures[model] = {"library_rtf": rtf_lib, "python_engine_rtf": rtf_py, "fmu_rtf": wall_fmu / args.t_end,
-                          "fmu_overhead": wall_fmu / wall_lib, "h_min_error": e_h, "p_max_error": e_p,
+                          "fmu_overhead": wall_fmu / wall_lib, "fmu_dostep_overhead": wall_step / wall_lib,
+                          "fmu_dostep_getreal_overhead": wall_read / wall_lib, "h_min_error": e_h, "p_max_error": e_p,
                           "steps_per_s": lib.steps / args.t_end, "rejected": lib.rejected}
         print(f"{'library native ' + model:<28}{wall_lib:>10.2f}{rtf_lib:>8.2f}{e_h:>11.2e}{e_p:>11.2e}")
         print(f"{'library python ' + model:<28}{wall_py:>10.2f}{rtf_py:>8.2f}{e_hp:>11.2e}{e_pp:>11.2e}"
@@ -229,6 +260,10 @@ def main(argv=None):
         print(f"{'fmu (fmpy) ' + model:<28}{wall_fmu:>10.2f}{wall_fmu / args.t_end:>8.2f}"
               f"{'':>11}{'':>11}   overhead {wall_fmu / wall_lib - 1:+.1%}, "
               f"{lib.steps / args.t_end:.0f} steps/s, {lib.rejected} rejected")
+        print(f"{'  fmi loop: doStep':<28}{wall_step:>10.2f}{wall_step / args.t_end:>8.2f}{'':>22}"
+              f"   overhead {wall_step / wall_lib - 1:+.1%}")
+        print(f"{'  fmi loop: + getReal(all)':<28}{wall_read:>10.2f}{wall_read / args.t_end:>8.2f}{'':>22}"
+              f"   overhead {wall_read / wall_lib - 1:+.1%}")
     if not args.skip_scipy:
         t_s = args.scipy_t_end
         wall_ours, ours = min((library_run("short", t_s) for _ in range(3)), key=lambda r: r[0])
