@@ -43,7 +43,7 @@ S_LAST_T, S_LAST_THETA, S_STEP_HMIN, S_STEP_PMAX = 17, 18, 19, 21
 DONE, ROWS_FULL, FAILED = 0, 1, 2
 FAILURES = {1: "eccentricity", 2: "contact", 3: "not converged", 4: "non-finite solution of the system",
             5: "singular matrix", 6: "crank pin out of reach of the connecting rod",
-            7: "journal state is not finite"}
+            7: "journal state is not finite", 8: "out of memory"}
 MAX_ROWS = 64
 
 

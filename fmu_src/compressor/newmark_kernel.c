@@ -8,9 +8,13 @@
  *
  * Unknown order inside this file (z): the ndof shaft accelerations q'' first, then the 12
  * mechanism unknowns; equation order: the ndof shaft equations, then the 12 mechanism rows. With
- * the shaft numbered node by node, the matrix is banded apart from its last rows and columns
- * (crank node and mechanism), and the LU below skips the zeros. The state buffer exchanged with
+ * the shaft numbered node by node, the matrix is banded apart from the crank-node and mechanism
+ * rows and columns, and the LU (solve) works on that structure. The state buffer exchanged with
  * Python holds z in system.py's order (mechanism unknowns first).
+ *
+ * Where the arithmetic differs from numpy's on purpose: the shaft forces are Dot2 sums (dot2) and
+ * the LU pivots on scaled rows (solve); both are more accurate, see there. Results agree with
+ * the Python engine to rounding (tests/test_native.py).
  */
 #include <math.h>
 #include <stdlib.h>
@@ -24,7 +28,7 @@
 
 /* failure kinds, reported in fail[0] (native.py turns them into the Python exceptions) */
 enum { OK = 0, F_ECCENTRICITY = 1, F_CONTACT = 2, F_NOT_CONVERGED = 3, F_NONFINITE_SOLUTION = 4,
-       F_SINGULAR = 5, F_PIN_OUT_OF_REACH = 6, F_NONFINITE_JOURNAL = 7 };
+       F_SINGULAR = 5, F_PIN_OUT_OF_REACH = 6, F_NONFINITE_JOURNAL = 7, F_NO_MEMORY = 8 };
 /* return codes of cf_advance */
 enum { DONE = 0, ROWS_FULL = 1, FAILED = 2 };
 
@@ -711,6 +715,8 @@ static void accelerations(const Ctx *c, double *acc)
 }
 
 /* ------------------------------------------------------------------ set-up */
+void cf_free(Ctx *c);
+
 Ctx *cf_new(const double *cfg, int count, const double *mass, const double *stiff, const double *damp,
             const double *gyro, const double *scale)
 {
@@ -743,6 +749,11 @@ Ctx *cf_new(const double *cfg, int count, const double *mass, const double *stif
     c->row_start0 = malloc(sizeof(int) * c->nz);
     c->row_end0 = malloc(sizeof(int) * c->nz);
     c->row_limit = malloc(sizeof(int) * c->nz);
+    if (!(c->mass && c->stiff && c->damp && c->gyro && c->band_lo && c->band_hi && c->scale && c->base
+          && c->a && c->rhs && c->z && c->work && c->row_end && c->row_start0 && c->row_end0 && c->row_limit)) {
+        cf_free(c);
+        return NULL;
+    }
     memcpy(c->mass, mass, mat); memcpy(c->stiff, stiff, mat); memcpy(c->damp, damp, mat); memcpy(c->gyro, gyro, mat);
     memcpy(c->scale, scale, sizeof(double) * c->n);
     for (int i = 0; i < nd; i++) {
@@ -980,7 +991,11 @@ int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *ro
     *n_rows = 0;
     int size = cf_state_size(c);
     double *next = malloc(sizeof(double) * size);
-    if (!next) return FAILED;
+    if (!next) {
+        memset(fail, 0, 8 * sizeof(double));
+        fail[0] = F_NO_MEMORY;
+        return FAILED;
+    }
     const double *g = c->cfg;
     double t_fail = 0.0, h_fail = 0.0;
     int code = DONE;
