@@ -1,9 +1,11 @@
 """compressor.fmu through fmpy, on an FMU built fresh by the tests (build_fmu.py)."""
 import json
 import math
+import os
 from pathlib import Path
 import subprocess
 import sys
+import zipfile
 
 import numpy as np
 import pytest
@@ -11,6 +13,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
+from compressor import native
 from compressor.parameters import load_parameters
 from compressor.simulation import simulate
 
@@ -173,10 +176,10 @@ def test_two_instances_in_one_process_are_independent(fmu_path):
         f.freeInstance()
 
 
-def probe(fmu_path, settings):
+def probe(fmu_path, settings, env=None):
     """Run the FMU in a subprocess: a crash fails the test instead of killing the suite."""
     done = subprocess.run([sys.executable, str(ROOT / "tests" / "fmu_driver.py"), fmu_path, json.dumps(settings)],
-                          capture_output=True, text=True, timeout=300)
+                          capture_output=True, text=True, timeout=300, env=env)
     assert done.returncode == 0, done.stderr[-2000:]
     report = json.loads(done.stdout.strip().splitlines()[-1])
     assert report["freed"]
@@ -243,3 +246,29 @@ def test_a_nan_communication_time_is_refused(fmu_path):
     assert all(math.isfinite(v) for v in rows[0])
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_the_fmu_carries_the_current_native_kernel_and_runs_it(fmu_path):
+    with zipfile.ZipFile(fmu_path) as z:
+        kernels = [n for n in z.namelist() if n.startswith("resources/compressor/newmark_kernel-")]
+    assert kernels == [f"resources/compressor/{native.library_name()}"]   # built for this source only
+    report = probe(fmu_path, {"steps": 2})
+    assert report["steps_done"] == 2
+    assert not [m for _, _, m in report["log"] if "native kernel" in m], report["log"]
+
+
+def test_without_its_kernel_and_a_compiler_the_fmu_warns_and_runs_the_python_engine(fmu_path, tmp_path):
+    bare = tmp_path / "compressor.fmu"
+    with zipfile.ZipFile(fmu_path) as zin, zipfile.ZipFile(bare, "w") as zout:
+        for item in zin.infolist():
+            if "newmark_kernel-" not in item.filename:
+                zout.writestr(item, zin.read(item.filename))
+    env = {**os.environ, "CC": "false", "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    settings = {"steps": 2, "outputs": ["upper_x", "upper_h_min", "crank_speed"]}
+    report = probe(str(bare), settings, env=env)
+    warnings = [m for status, _, m in report["log"] if status == 1]
+    assert any("native kernel unavailable" in m and "compiling newmark_kernel.c failed" in m for m in warnings)
+    assert report["steps_done"] == 2
+    reference = probe(fmu_path, settings)["outputs"]
+    for name, value in report["outputs"].items():
+        assert value == pytest.approx(reference[name], rel=1e-9), name
