@@ -205,9 +205,11 @@ def test_without_a_usable_kernel_the_model_warns_and_runs_the_python_engine(monk
 
 
 def test_kernel_build_names_the_binary_by_its_source_and_reports_a_failing_compiler(tmp_path, monkeypatch):
+    stale = tmp_path / "newmark_kernel-0123456789abcdef.so"   # a binary of an earlier source
+    stale.write_bytes(b"old")
     built = native.build_kernel(tmp_path)
     assert built.name == native.library_name() and built.stat().st_size > 0
-    assert list(tmp_path.iterdir()) == [built]   # no temporary file left behind
+    assert list(tmp_path.iterdir()) == [built]   # the stale one removed, no temporary file left
     monkeypatch.setenv("CC", "false")
     with pytest.raises(native.KernelUnavailable, match="compiling newmark_kernel.c failed"):
         native.build_kernel(tmp_path / "broken")

@@ -65,7 +65,8 @@ def _candidates():
 
 def build_kernel(dest_dir=None):
     """Compile the kernel with the system C compiler into dest_dir (default: the package) and return
-    its path. The file is written under a temporary name and renamed, so parallel builds are safe."""
+    its path; binaries of earlier sources there are removed. The file is written under a temporary
+    name and renamed, so parallel builds are safe."""
     dest = Path(dest_dir) if dest_dir is not None else SOURCE.parent
     compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
@@ -82,6 +83,9 @@ def build_kernel(dest_dir=None):
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+    for stale in dest.glob("newmark_kernel-*.so"):   # binaries of earlier sources (unlinking a loaded one is safe)
+        if stale != target:
+            stale.unlink(missing_ok=True)
     return target
 
 
