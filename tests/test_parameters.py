@@ -61,3 +61,13 @@ def test_overrides_are_validated():
     with pytest.raises(ParameterError) as info:
         p.with_values({"bearings.upper_clearance": 0.0, "bearings.model": "medium", "nope.x": 1.0})
     assert len(info.value.problems) == 3
+
+
+def test_a_file_from_before_the_engine_key_still_loads_and_a_bad_engine_is_named(tmp_path):
+    text = re.sub(r"^engine = .*\n", "", (models_dir() / "table1.toml").read_text(), flags=re.M)
+    older = tmp_path / "older.toml"
+    older.write_text(text)
+    assert load_parameters(older).integrator.engine == "native"
+    older.write_text(text.replace("[integrator]\n", '[integrator]\nengine = "fortran"\n'))
+    with pytest.raises(ParameterError, match=r"integrator.engine: must be one of \['native', 'python'\]"):
+        load_parameters(older)

@@ -105,6 +105,10 @@ SCHEMA = {
     },
 }
 
+# keys a file may leave out, with the value then taken: added after files were in use, so that
+# those files stay valid
+OPTIONAL = {"integrator.engine": "native"}
+
 
 class Section:
     """Attribute access to one section of SI values (e.g. ``params.mechanism.crank_radius``)."""
@@ -243,7 +247,10 @@ def parse_parameters(data, name="parameters"):
         for key, (dimension, rule) in keys.items():
             dotted = f"{section}.{key}"
             if key not in raw_section:
-                problems.append(f"{dotted}: missing")
+                if dotted in OPTIONAL:
+                    values[dotted] = OPTIONAL[dotted]
+                else:
+                    problems.append(f"{dotted}: missing")
                 continue
             value, problem = _convert(dotted, raw_section[key], dimension)
             if problem:
