@@ -13,7 +13,7 @@ import pytest
 
 from compressor import native
 from compressor.bearings import JournalBearing
-from compressor.errors import ConvergenceError, MetalContactError
+from compressor.errors import ConvergenceError, InputError, MetalContactError
 from compressor.model import CompressorModel
 from compressor.parameters import load_parameters
 
@@ -213,3 +213,29 @@ def test_kernel_build_names_the_binary_by_its_source_and_reports_a_failing_compi
     monkeypatch.setenv("CC", "false")
     with pytest.raises(native.KernelUnavailable, match="compiling newmark_kernel.c failed"):
         native.build_kernel(tmp_path / "broken")
+
+
+def test_revolutions_come_back_the_same_when_the_row_buffer_fills_mid_advance(monkeypatch):
+    whole = CompressorModel(PARAMS)
+    whole.advance_to(0.07)
+    monkeypatch.setattr(native, "MAX_ROWS", 1)   # every completed revolution returns to Python
+    chunked = CompressorModel(PARAMS)
+    chunked.advance_to(0.07)
+    assert len(whole.revolutions()) >= 3
+    assert chunked.revolutions() == whole.revolutions()
+    assert np.array_equal(chunked.state.x, whole.state.x)
+
+
+def test_a_state_of_another_mesh_or_with_a_nan_is_refused_by_both_engines():
+    coarse = CompressorModel(PARAMS.replace(shaft__max_element_length=0.2))
+    saved = coarse.get_state()
+    for engine in ("python", "native"):
+        model = CompressorModel(PARAMS.replace(integrator__engine=engine))
+        with pytest.raises(InputError, match="saved with another shaft mesh"):
+            model.set_state(saved)
+        state = model.get_state()
+        i = 1 + model.system.journal_dofs[0][0]
+        state["integrator"]["v"][i] = math.nan
+        model.set_state(state)
+        with pytest.raises(InputError, match="upper: journal"):
+            model.advance_to(1e-3)

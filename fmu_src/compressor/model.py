@@ -15,6 +15,7 @@ read `outputs()`. Output names are the FMU's output variable names (SI units):
 import math
 import warnings
 
+from .errors import InputError
 from .integrator import NewmarkIntegrator, NewmarkState, StepControl
 from .mechanism import I_FA, I_N
 from .native import KernelUnavailable, NativeKernel
@@ -217,7 +218,11 @@ class CompressorModel:
                 "inputs": dict(vars(inp)), "t0": self.t0}
 
     def set_state(self, d):
-        self.state = NewmarkState.from_dict(d["integrator"])
+        state = NewmarkState.from_dict(d["integrator"])
+        if len(state.x) != 1 + self.system.ndof:
+            raise InputError(f"the saved state has {len(state.x) - 1} shaft DOFs, this model "
+                             f"{self.system.ndof}: it was saved with another shaft mesh")
+        self.state = state
         self.tracker = RevolutionTracker.from_dict(d["tracker"])
         self._step_h_min = list(d["step_h_min"])
         self._step_p_max = list(d["step_p_max"])

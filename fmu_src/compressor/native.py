@@ -11,6 +11,7 @@ import ctypes
 import hashlib
 import os
 from pathlib import Path
+import shlex
 import shutil
 import subprocess
 import tempfile
@@ -40,6 +41,12 @@ INPUT_KEYS = ("crank_torque", "gas_pressure", "preload_x", "preload_y", "use_tor
 S_T, S_H, S_STEPS, S_REJECTED, S_ITER, S_TAN_STEP, S_HAS_TAN, S_T_TAN = range(8)
 S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS = 8, 9, 10, 11, 13, 15
 S_LAST_T, S_LAST_THETA, S_STEP_HMIN, S_STEP_PMAX = 17, 18, 19, 21
+S_TAN_DATA, HEADER = 23, 41   # tangent data (18 values), then the arrays X, V, a, z, X_tan, V_tan
+ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE = 10, 15, 9
+LAYOUT = (len(CONFIG_KEYS), CONFIG_KEYS.index("upper_radius"), CONFIG_KEYS.index("lower_radius"),
+          CONFIG_KEYS.index("upper_x_dof"), CONFIG_KEYS.index("newmark_gamma"), len(INPUT_KEYS),
+          S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS, S_LAST_T, S_LAST_THETA,
+          S_STEP_HMIN, S_STEP_PMAX, S_TAN_DATA, HEADER, ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE)
 DONE, ROWS_FULL, FAILED = 0, 1, 2
 FAILURES = {1: "eccentricity", 2: "contact", 3: "not converged", 4: "non-finite solution of the system",
             5: "singular matrix", 6: "crank pin out of reach of the connecting rod",
@@ -57,36 +64,67 @@ def library_name():
     return f"newmark_kernel-{digest}.so"
 
 
-def _candidates():
-    """Where the library may be: beside the source (build_fmu.py puts it there), then a user cache."""
-    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "compressor-fmu"
-    return [SOURCE.parent / library_name(), cache / library_name()]
+def _user_cache():
+    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "compressor-fmu"
 
 
-def build_kernel(dest_dir=None):
-    """Compile the kernel with the system C compiler into dest_dir (default: the package) and return
-    its path; binaries of earlier sources there are removed. The file is written under a temporary
-    name and renamed, so parallel builds are safe."""
+def build_kernel(dest_dir=None, prune=True):
+    """Compile the kernel with the system C compiler ($CC, else cc or gcc) into dest_dir (default:
+    the package) and return its path; with prune, binaries of earlier sources there are removed
+    (not in the user cache, which several installed versions may share). The file is written under
+    a temporary name and renamed, so parallel builds are safe."""
     dest = Path(dest_dir) if dest_dir is not None else SOURCE.parent
-    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-    if compiler is None:
+    compiler = shlex.split(os.environ.get("CC", "")) or [shutil.which("cc") or shutil.which("gcc")]
+    if compiler[0] is None:
         raise KernelUnavailable("no C compiler (cc or gcc) found to build the native kernel")
     dest.mkdir(parents=True, exist_ok=True)
     target = dest / library_name()
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=dest)
     os.close(fd)
     try:
-        run = subprocess.run([compiler, *CFLAGS, "-o", tmp, str(SOURCE), "-lm"], capture_output=True, text=True)
+        try:
+            run = subprocess.run([*compiler, *CFLAGS, "-o", tmp, str(SOURCE), "-lm"], capture_output=True, text=True)
+        except OSError as exc:   # CC names no program
+            raise KernelUnavailable(f"cannot run the C compiler {compiler[0]!r}: {exc}") from exc
         if run.returncode != 0:
             raise KernelUnavailable(f"compiling {SOURCE.name} failed: {run.stderr.strip()[:2000]}")
         os.replace(tmp, target)
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
-    for stale in dest.glob("newmark_kernel-*.so"):   # binaries of earlier sources (unlinking a loaded one is safe)
-        if stale != target:
-            stale.unlink(missing_ok=True)
+    if prune:
+        for stale in dest.glob("newmark_kernel-*.so"):   # earlier sources' (unlinking a loaded one is safe)
+            if stale != target:
+                stale.unlink(missing_ok=True)
     return target
+
+
+def _open(path):
+    try:
+        return ctypes.CDLL(str(path))
+    except OSError as exc:
+        raise KernelUnavailable(f"cannot load {path}: {exc}") from exc
+
+
+def _find_or_build():
+    """The kernel loaded from beside the source (build_fmu.py puts it there) or the user cache, else
+    built into the first of them that is writable; a binary that does not load here (another
+    platform) is rebuilt in the user cache."""
+    problems = []
+    for path in (SOURCE.parent / library_name(), _user_cache() / library_name()):
+        if path.is_file():
+            try:
+                return _open(path)
+            except KernelUnavailable as exc:
+                problems.append(str(exc))
+    for dest, prune in ((SOURCE.parent, True), (_user_cache(), False)):
+        try:
+            return _open(build_kernel(dest, prune))
+        except OSError as exc:   # a read-only package folder: the user cache next
+            problems.append(str(exc))
+        except KernelUnavailable as exc:
+            raise KernelUnavailable("; ".join(problems + [str(exc)])) from exc
+    raise KernelUnavailable("; ".join(problems))
 
 
 _LIBRARY = None
@@ -97,20 +135,7 @@ def load_library():
     global _LIBRARY
     if _LIBRARY is not None:
         return _LIBRARY
-    path = next((p for p in _candidates() if p.is_file()), None)
-    if path is None:
-        for dest in (SOURCE.parent, _candidates()[1].parent):
-            try:
-                path = build_kernel(dest)
-                break
-            except OSError:   # the package folder may be read-only: try the user cache
-                continue
-        else:
-            raise KernelUnavailable("no writable folder to build the native kernel in")
-    try:
-        lib = ctypes.CDLL(str(path))
-    except OSError as exc:
-        raise KernelUnavailable(f"cannot load {path}: {exc}") from exc
+    lib = _find_or_build()
     ptr, dbl, i32 = ctypes.c_void_p, ctypes.c_double, ctypes.c_int
     lib.cf_new.restype = ptr
     lib.cf_new.argtypes = [ptr, i32, ptr, ptr, ptr, ptr, ptr]
@@ -122,10 +147,11 @@ def load_library():
     lib.cf_refresh_tangent.argtypes = [ptr, ptr, ptr, ptr]
     lib.cf_advance.argtypes = [ptr, ptr, ptr, dbl, ptr, i32, ptr, ptr]
     lib.cf_outputs.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr]
-    layout = (lib.cf_config_count(), lib.cf_input_count(), lib.cf_state_header(), lib.cf_row_size(),
-              lib.cf_output_size())
-    if layout != (len(CONFIG_KEYS), len(INPUT_KEYS), S_STEP_PMAX + 2 + 18, 10, 15):
-        raise KernelUnavailable(f"kernel layout {layout} does not match native.py")
+    lib.cf_layout.argtypes = [ptr]
+    layout = np.zeros(lib.cf_layout(None), dtype=np.intc)
+    lib.cf_layout(layout.ctypes.data)
+    if tuple(layout) != LAYOUT:
+        raise KernelUnavailable(f"kernel layout {tuple(layout)} does not match native.py's {LAYOUT}")
     _LIBRARY = lib
     return lib
 
@@ -144,7 +170,7 @@ def bearing_values(bearing, x, y, vx, vy, omega):
     """(fx, fy, K 2x2, C 2x2, h_min, p_max) of a `JournalBearing` by the kernel (for tests)."""
     lib = load_library()
     cfg = np.array(bearing_config(bearing), float)
-    out, fail = np.zeros(12), np.zeros(8)
+    out, fail = np.zeros(12), np.zeros(FAIL_SIZE)
     kind = lib.cf_bearing(_ptr(cfg), x, y, vx, vy, omega, _ptr(out), _ptr(fail))
     if kind:
         raise _failure(fail, (bearing.name, bearing.name))
@@ -152,23 +178,25 @@ def bearing_values(bearing, x, y, vx, vy, omega):
 
 
 def _failure(fail, names, control=None):
-    """The exception the Python integrator raises for the kernel's failure record."""
-    kind, bearing, eps, film, contact, change, t, h = fail[:8]
+    """The exception the Python engine raises for the kernel's failure record; control is given
+    for a failed advance (the record then has the time and step, and whether it came after an
+    accepted step, where the Python engine raises the film's own error, or from rejected steps)."""
+    kind, bearing, eps, film, contact, change, t, h, after_step = fail[:FAIL_SIZE]
     kind = int(kind)
     name = names[int(bearing)]
     if kind == 1:
         return MetalContactError(eps, name)
     if kind == 2:
         return MetalContactError(eps, name, film, contact)
-    if kind == 7:
-        return InputError(f"{name}: {FAILURES[kind]}")
+    if control is None or after_step:   # not from a step: what the Python function raises
+        if kind == 7:
+            return InputError(f"{name}: {FAILURES[kind]}")
+        return ValueError(FAILURES.get(kind, f"failure {kind}"))
     if kind == 3:
-        iterations = f" in {control.max_iterations} iterations" if control else ""
-        what = f"corrector did not converge{iterations} (last change {change:.3g} x scale) at t = {t:.6g} s, h = {h:.3g} s"
+        what = (f"corrector did not converge in {control.max_iterations} iterations (last change "
+                f"{change:.3g} x scale) at t = {t:.6g} s, h = {h:.3g} s")
     else:
-        what = f"{FAILURES.get(kind, f'failure {kind}')} at t = {t:.6g} s, h = {h:.3g} s"
-    if control is None:
-        return ConvergenceError(what)
+        what = f"{name + ': ' if kind == 7 else ''}{FAILURES.get(kind, f'failure {kind}')} at t = {t:.6g} s, h = {h:.3g} s"
     return ConvergenceError(f"step rejected down to {0.5 * h:.3g} s < min_step {control.min_step:.3g} s: {what}")
 
 
@@ -181,15 +209,25 @@ class NativeKernel:
         self.control = control
         p, sysm = system.params, system
         mech, gas, shaft = sysm.mechanism, sysm.gas, sysm.shaft.rotor
-        cfg = [sysm.ndof, mech.rc, mech.l, mech.hp, mech.area, mech.mp, mech.mcr, mech.la, mech.icr, mech.mc,
-               mech.ec, sysm.polar_inertia, sysm.motor.synchronous_speed, sysm.motor.breakdown_torque,
-               sysm.motor.breakdown_slip, gas.ps, gas.pd, gas.p_shell, gas.n, gas.v_clear, gas.v_max,
-               p.motor_rotor.unbalance, p.motor_rotor.unbalance_phase,
-               *bearing_config(sysm.bearings[0]), *bearing_config(sysm.bearings[1]),
-               *sysm.journal_dofs[0], *sysm.journal_dofs[1], *sysm.crank_dofs, *sysm.motor_dofs,
-               control.gamma, control.beta, control.min_step, control.max_step, control.tolerance,
-               control.max_iterations, float(control.predictor == "heun"), control.tangent_refresh,
-               control.growth]
+        b0, b1 = (bearing_config(b) for b in sysm.bearings)
+        values = {
+            "ndof": sysm.ndof, "crank_radius": mech.rc, "rod_length": mech.l, "pin_offset": mech.hp,
+            "piston_area": mech.area, "piston_mass": mech.mp, "rod_mass": mech.mcr, "rod_cm_from_crank_pin": mech.la,
+            "rod_inertia": mech.icr, "crank_mass": mech.mc, "crank_cm_offset": mech.ec,
+            "polar_inertia": sysm.polar_inertia, "synchronous_speed": sysm.motor.synchronous_speed,
+            "breakdown_torque": sysm.motor.breakdown_torque, "breakdown_slip": sysm.motor.breakdown_slip,
+            "suction_pressure": gas.ps, "discharge_pressure": gas.pd, "shell_pressure": gas.p_shell,
+            "polytropic_exponent": gas.n, "clearance_volume": gas.v_clear, "max_volume": gas.v_max,
+            "unbalance": p.motor_rotor.unbalance, "unbalance_phase": p.motor_rotor.unbalance_phase,
+            **dict(zip(CONFIG_KEYS[CONFIG_KEYS.index("upper_radius"):], b0 + b1)),
+            **dict(zip(CONFIG_KEYS[CONFIG_KEYS.index("upper_x_dof"):],
+                       (*sysm.journal_dofs[0], *sysm.journal_dofs[1], *sysm.crank_dofs, *sysm.motor_dofs))),
+            "newmark_gamma": control.gamma, "newmark_beta": control.beta, "min_step": control.min_step,
+            "max_step": control.max_step, "tolerance": control.tolerance, "max_iterations": control.max_iterations,
+            "heun": float(control.predictor == "heun"), "tangent_refresh": control.tangent_refresh,
+            "step_growth": control.growth,
+        }
+        cfg = [values[k] for k in CONFIG_KEYS]   # the C file's order, key by key
         self._cfg = np.array(cfg, float)
         self._matrices = [np.ascontiguousarray(m, float) for m in
                           (shaft.mass, shaft.stiffness, shaft.damping, shaft.gyroscopic)]
@@ -202,10 +240,10 @@ class NativeKernel:
         self.n = 1 + sysm.ndof
         self.nz = sysm.size
         self.size = self.lib.cf_state_size(self._ctx)
-        self._rows = np.zeros((MAX_ROWS, 10))
-        self._fail = np.zeros(8)
+        self._rows = np.zeros((MAX_ROWS, ROW_SIZE))
+        self._fail = np.zeros(FAIL_SIZE)
         self._in = np.zeros(len(INPUT_KEYS))
-        self._out = np.zeros(15)
+        self._out = np.zeros(OUTPUT_SIZE)
         self._count = ctypes.c_int(0)
         # addresses of the buffers that live as long as the kernel (ndarray.ctypes.data costs ~2 us)
         self._p_rows, self._p_fail, self._p_in, self._p_out = map(_ptr, (self._rows, self._fail, self._in, self._out))
@@ -223,11 +261,18 @@ class NativeKernel:
         self._in[:] = [float(getattr(inp, k)) for k in INPUT_KEYS]
         return self._p_in
 
+    def _vectors(self, x, v):
+        """x, v as contiguous float arrays of this model's size (the kernel reads n values)."""
+        x, v = np.ascontiguousarray(x, float), np.ascontiguousarray(v, float)
+        if x.shape != (self.n,) or v.shape != (self.n,):
+            raise ValueError(f"a state of {x.size} and {v.size} DOFs given to a model of {self.n}")
+        return x, v
+
     # ------------------------------------------------------------------ for tests
     def equations(self, x, v):
         """(A, rhs) at X = x, V = v in system.py's order of unknowns and equations."""
         a, rhs = np.zeros((self.nz, self.nz)), np.zeros(self.nz)
-        x, v = np.ascontiguousarray(x, float), np.ascontiguousarray(v, float)
+        x, v = self._vectors(x, v)
         kind = self.lib.cf_equations(self._ctx, self._inputs(), _ptr(x), _ptr(v), _ptr(a), _ptr(rhs), self._p_fail)
         if kind:
             raise _failure(self._fail, self._names)
@@ -238,7 +283,7 @@ class NativeKernel:
     def solve(self, x, v):
         """Solution z of the system at (x, v), system.py's order."""
         z = np.zeros(self.nz)
-        x, v = np.ascontiguousarray(x, float), np.ascontiguousarray(v, float)
+        x, v = self._vectors(x, v)
         if self.lib.cf_solve(self._ctx, self._inputs(), _ptr(x), _ptr(v), _ptr(z), self._p_fail):
             raise _failure(self._fail, self._names)
         return z
@@ -246,7 +291,7 @@ class NativeKernel:
     def outputs(self, state):
         """(piston position m, velocity m/s, rod angle rad, cylinder pressure Pa, shaft torque N m,
         [(fx N, fy N, eccentricity, h_min m, p_max Pa) per bearing]) at a `NewmarkState`."""
-        x, v = np.ascontiguousarray(state.x, float), np.ascontiguousarray(state.v, float)
+        x, v = self._vectors(state.x, state.v)
         if self.lib.cf_outputs(self._ctx, self._inputs(), _ptr(x), _ptr(v), self._p_out, self._p_fail):
             raise _failure(self._fail, self._names)
         values = self._out.tolist()
@@ -258,7 +303,7 @@ class NativeKernel:
         inputs: the address from `_inputs`."""
         n, nz = self.n, self.nz
         buf = np.zeros(self.size)
-        head = S_STEP_PMAX + 2 + 18
+        head = HEADER
         buf[:S_THETA0] = (s.t, s.h, s.steps, s.rejected, s.iterations, s.tangent_step,
                           float(s.tangent_at is not None), s.tangent_at[0] if s.tangent_at else 0.0)
         buf[head:head + n], buf[head + n:head + 2 * n], buf[head + 2 * n:head + 3 * n] = s.x, s.v, s.a
@@ -272,7 +317,7 @@ class NativeKernel:
 
     def _unpack(self, buf):
         n, nz = self.n, self.nz
-        head = S_STEP_PMAX + 2 + 18
+        head = HEADER
         x, v, a = buf[head:head + n], buf[head + n:head + 2 * n], buf[head + 2 * n:head + 3 * n]
         z = buf[head + 3 * n:head + 3 * n + nz]
         at = None

@@ -71,6 +71,7 @@ enum { S_T, S_H, S_STEPS, S_REJECTED, S_ITER, S_TAN_STEP, S_HAS_TAN, S_T_TAN,
        S_TAN_DATA = S_STEP_PMAX + 2, S_ARRAYS = S_TAN_DATA + 18 };
 #define TAN_SIZE 18
 #define ROW_SIZE 10    /* revolution row: index, t_start, t_end, mean speed, (h_min, p_max, radius) x 2 */
+#define OUTPUT_SIZE 15 /* cf_outputs */
 
 typedef struct {
     int ndof, n, nz;
@@ -384,8 +385,12 @@ static void bearing_from(const double *bp, Bearing *b)
     b->contact = bp[4]; b->is_long = bp[5] != 0.0; b->is_fixed = bp[6] != 0.0;
 }
 
+/* the failure record for Python: kind, bearing, eps, film, contact, change, then (cf_advance only)
+ * time and step of the failure and 1 if it came after an accepted step rather than from a step */
+#define FAIL_SIZE 9
 static void fail_out(const Failure *f, double *out)
 {
+    memset(out, 0, FAIL_SIZE * sizeof(double));
     out[0] = f->kind; out[1] = f->bearing; out[2] = f->eps; out[3] = f->film; out[4] = f->contact;
     out[5] = f->change;
 }
@@ -797,10 +802,17 @@ void cf_free(Ctx *c)
     free(c);
 }
 
-int cf_config_count(void) { return C_COUNT; }
-int cf_input_count(void) { return IN_COUNT; }
-int cf_state_header(void) { return S_ARRAYS; }
-int cf_row_size(void) { return ROW_SIZE; }
+/* the layout constants, for native.py to check against its own: configuration count and where its
+ * blocks start, input count, state-buffer offsets, row, output and failure sizes */
+int cf_layout(int *out)
+{
+    const int v[] = {C_COUNT, C_B0, C_B1, C_DOF, C_GAMMA, IN_COUNT, S_THETA0, S_REV_INDEX, S_REV_T_START,
+                     S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS, S_LAST_T, S_LAST_THETA, S_STEP_HMIN, S_STEP_PMAX,
+                     S_TAN_DATA, S_ARRAYS, ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE};
+    int n = (int)(sizeof(v) / sizeof(v[0]));
+    if (out) memcpy(out, v, sizeof(v));
+    return n;
+}
 
 /* ------------------------------------------------------------------ exported system functions (tests) */
 /* matrix and right-hand side in this file's order; returns 0 or the failure kind */
@@ -992,13 +1004,13 @@ int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *ro
     int size = cf_state_size(c);
     double *next = malloc(sizeof(double) * size);
     if (!next) {
-        memset(fail, 0, 8 * sizeof(double));
+        memset(fail, 0, FAIL_SIZE * sizeof(double));
         fail[0] = F_NO_MEMORY;
         return FAILED;
     }
     const double *g = c->cfg;
     double t_fail = 0.0, h_fail = 0.0;
-    int code = DONE;
+    int code = DONE, after_step = 0;
     memset(&c->fail, 0, sizeof(c->fail));
     Failure last = {0};
     double tiny = 1e-15 * (fabs(t_end) > 1.0 ? fabs(t_end) : 1.0);
@@ -1023,6 +1035,7 @@ int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *ro
             last = c->fail;
             t_fail = next[S_T];
             h_fail = h;
+            after_step = 1;
             code = FAILED;
             break;
         }
@@ -1034,6 +1047,7 @@ int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *ro
         fail_out(&last, fail);
         fail[6] = t_fail;
         fail[7] = h_fail;
+        fail[8] = after_step;
     }
     return code;
 }
@@ -1041,8 +1055,6 @@ int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *ro
 /* ------------------------------------------------------------------ outputs (model.CompressorModel.outputs) */
 /* out: piston position and velocity, rod angle, cylinder pressure, shaft torque, then per bearing
  * fx, fy, eccentricity, h_min, p_max (OUTPUT_SIZE values); returns 0 or the failure kind */
-#define OUTPUT_SIZE 15
-int cf_output_size(void) { return OUTPUT_SIZE; }
 
 int cf_outputs(Ctx *c, const double *inputs, const double *x, const double *v, double *out, double *fail)
 {
