@@ -89,9 +89,13 @@ def build_one(name, dest=ROOT):
                 native.build_kernel(package)
             except native.KernelUnavailable as exc:
                 print(f"WARNING: {name}.fmu without the native kernel, it will run the Python "
-                      f"integrator (~15x slower): {exc}", file=sys.stderr)
+                      f"integrator (~20x slower, benchmarks/run.py): {exc}", file=sys.stderr)
+        models = Path(tmp) / "models"   # the parameter sets only, not the test references
+        models.mkdir()
+        for toml in (ROOT / "models").glob("*.toml"):
+            shutil.copy2(toml, models)
         FmuBuilder.build_FMU(ROOT / "fmu_src" / script, dest=raw,
-                             project_files=[package, ROOT / "models", ROOT / "fmu_src" / "fmu_guard.py"],
+                             project_files=[package, models, ROOT / "fmu_src" / "fmu_guard.py"],
                              canGetAndSetFMUstate=True, canSerializeFMUstate=True,
                              needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
         with zipfile.ZipFile(raw) as zin, zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as zout:
@@ -113,11 +117,6 @@ def build_system(dest=ROOT):
         for name, path in fmus.items():
             z.write(path, f"resources/{name}.fmu")
     return fmus, target
-
-
-def build(dest=ROOT):
-    """Build compressor.fmu only (what the compressor tests need); returns its path."""
-    return build_one("compressor", dest)
 
 
 def main(argv=None):

@@ -9,6 +9,7 @@ Nothing here raises out of pythonfmu's calls (see `fmu_guard`): a failure is log
 category with the value in the message, the step returns Discard, and the last valid outputs and
 state stay in place.
 """
+from dataclasses import fields
 import math
 
 from pythonfmu.default_experiment import DefaultExperiment
@@ -37,8 +38,7 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3, tolerance=1e-6)
 
     def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self.modelName = "compressor"
+        super().__init__(**kwargs)   # pythonfmu names the model after the class
         table1 = load_parameters("table1", models=self.models)   # start values, read once
         self._parameters = parameters(table1)
         for var in inputs(table1) + self._parameters:
@@ -67,9 +67,8 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
 
     def _apply_inputs(self):
         inp = self._model.inputs
-        for name in ("crank_torque", "gas_pressure", "preload_x", "preload_y",
-                     "use_torque_input", "use_pressure_input"):
-            setattr(inp, name, self._values[name])
+        for field in fields(inp):   # the FMU inputs and the two use_*_input parameters, same names
+            setattr(inp, field.name, self._values[field.name])
 
     def setup_experiment(self, start_time, stop_time, tolerance):
         # the host's tolerance, when it gives one, sets the corrector tolerance (fmpy passes the
@@ -125,7 +124,9 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
 
     def _set_fmu_state(self, state):
         try:
-            rebuild = self._model is None or state["values"] != self._values
+            # the model depends on the parameters and the tolerance, not on the (continuous) inputs
+            rebuild = (self._model is None or state["tolerance"] != self._tolerance
+                       or any(state["values"][v.name] != self._values[v.name] for v in self._parameters))
             self._values = dict(state["values"])
             self._start_time, self._tolerance = state["start_time"], state["tolerance"]
             if state["model"] is not None:

@@ -22,10 +22,6 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
     version = __version__
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3)
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self.modelName = "cylinder"
-
     variables = staticmethod(cylinder_variables)
     build = staticmethod(GasCycle.from_parameters)
 

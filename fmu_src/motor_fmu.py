@@ -19,10 +19,6 @@ class motor(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's model
     version = __version__
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3)
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self.modelName = "motor"
-
     variables = staticmethod(motor_variables)
     build = staticmethod(InductionMotor.from_parameters)
 

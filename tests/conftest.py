@@ -26,13 +26,14 @@ def pytest_unconfigure(config):
 
 
 @pytest.fixture(scope="session")
-def fmu_path(tmp_path_factory):
-    return str(build_fmu.build(tmp_path_factory.mktemp("fmu")))
-
-
-@pytest.fixture(scope="session")
 def system_dir(tmp_path_factory):
     """Folder with compressor.fmu, motor.fmu, cylinder.fmu and compressor_system.ssp, built fresh."""
     folder = tmp_path_factory.mktemp("system")
     build_fmu.build_system(folder)
     return folder
+
+
+@pytest.fixture(scope="session")
+def fmu_path(system_dir):
+    """compressor.fmu of that build (built once per session)."""
+    return str(system_dir / "compressor.fmu")

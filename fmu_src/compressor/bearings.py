@@ -46,6 +46,9 @@ import numpy as np
 from .errors import InputError, MetalContactError, ParameterError
 
 BEARING_MODELS = ("short", "long")
+# forward-difference step of the film stiffness, as a fraction of the clearance: the force is
+# smooth on that scale (e/c changes by 1e-6) and the difference keeps ~10 digits
+STIFFNESS_STEP = 1e-6
 FILM_REGIONS = ("dynamic", "fixed")
 TWO_PI = 2.0 * math.pi
 
@@ -309,7 +312,7 @@ class JournalBearing:
         b11 = sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt
         damping = np.array([[-b00, -b01], [-b10, -b11]])
         f0 = _force_xy((brr, brt, btr, btt), wr, wt, cr, sr)
-        step = 1e-6 * self.clearance
+        step = STIFFNESS_STEP * self.clearance
         if eps + 1e-6 >= 1.0:
             step = -step  # stay inside the clearance
         stiffness = np.empty((2, 2))

@@ -27,11 +27,17 @@ revolution in the angle, and the torque balance couples theta'' to the stiff fil
 
 A step whose iteration does not converge in `max_iterations` (or meets metal contact or a
 non-finite value) is rejected and retried with half the step (the paper's flowchart); after a step
-that converged in at most 3 iterations the step grows by `growth` (1.25x in table1) back up to `max_step`.
+that converged in at most EASY_ITERATIONS iterations the step grows by `growth` (1.25x in table1)
+back up to `max_step`.
 """
 from dataclasses import dataclass
 
 import numpy as np
+
+# a step that converged in at most this many corrector iterations was easy: the step may grow, and
+# the tangent may be reused; after a harder one it is refreshed (chord Newton converges in 2-3 on
+# these films, measured, so 4 or more means the tangent has gone stale)
+EASY_ITERATIONS = 3
 
 from .errors import CompressorError, ConvergenceError, MetalContactError
 
@@ -152,7 +158,7 @@ class NewmarkIntegrator:
                 a_k = s.a.copy()
             bh2, gh = c.beta * h * h, c.gamma * h
             at, at_step = s.tangent_at, s.tangent_step
-            if at is None or s.steps - at_step >= c.tangent_refresh or s.iterations > 3:
+            if at is None or s.steps - at_step >= c.tangent_refresh or s.iterations > EASY_ITERATIONS:
                 at, at_step = (t1, xp + bh2 * a_k, vp + gh * a_k), s.steps
             kt, ct = self._tangents(at)
             chord = bh2 * kt + gh * ct
@@ -200,7 +206,7 @@ class NewmarkIntegrator:
                     raise ConvergenceError(f"step rejected down to {state.h:.3g} s < min_step "
                                            f"{c.min_step:.3g} s: {self.last_failure}")
                 continue
-            if new.iterations <= 3 and h >= state.h * 0.999:
+            if new.iterations <= EASY_ITERATIONS and h >= state.h * 0.999:   # not cut short by t_end
                 new.h = min(state.h * c.growth, c.max_step)
             state = new
             if on_step is not None:

@@ -13,6 +13,8 @@ pressure. The net gas force on the piston is -(p - p_shell) A_p along X (toward 
 """
 import math
 
+from .mechanism import piston_area
+
 
 class InductionMotor:
     """Kloss torque-speed curve: synchronous speed (rad/s), breakdown torque (N m), breakdown slip (1)."""
@@ -58,15 +60,14 @@ class GasCycle:
     @classmethod
     def from_parameters(cls, params):
         m, g = params.mechanism, params.gas
-        return cls(m.crank_radius, m.rod_length, math.pi * m.piston_diameter ** 2 / 4.0,
+        return cls(m.crank_radius, m.rod_length, piston_area(params),
                    g.suction_pressure, g.discharge_pressure, g.shell_pressure,
                    g.polytropic_exponent, g.clearance_volume_ratio)
 
     def volume(self, theta):
         """Cylinder volume (m^3) at crank angle theta (rad) on the nominal kinematics."""
         s = math.sin(theta)
-        xb = self.rc * math.cos(theta) + math.sqrt(self.l ** 2 - (self.rc * s) ** 2)
-        return self.v_clear + self.area * (self.rc + self.l - xb)
+        return self.volume_at(self.rc * math.cos(theta) + math.sqrt(self.l ** 2 - (self.rc * s) ** 2))
 
     def volume_at(self, piston_position):
         """Cylinder volume (m^3) for a piston (wrist-pin) position along X (m) from the crank axis."""

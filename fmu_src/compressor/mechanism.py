@@ -23,6 +23,12 @@ import numpy as np
 
 N_UNKNOWNS = 12
 I_FB, I_N, I_FA, I_THETA, I_XB, I_ALPHA = 0, 3, 5, 9, 10, 11  # where fB, N, fA, theta'', xB'', alpha'' start
+ROW_TORQUE = 11   # the torque balance among the 12 mechanism equations (the theta'' row)
+
+
+def piston_area(params):
+    """Piston area A_p = pi D^2 / 4 (m^2) of a parameter set."""
+    return math.pi * params.mechanism.piston_diameter ** 2 / 4.0
 
 
 def _rot_x(c, s, order, v):
@@ -103,7 +109,7 @@ class Mechanism:
     @classmethod
     def from_parameters(cls, params):
         m = params.mechanism
-        return cls(m.crank_radius, m.rod_length, m.pin_offset, math.pi * m.piston_diameter ** 2 / 4.0,
+        return cls(m.crank_radius, m.rod_length, m.pin_offset, piston_area(params),
                    m.piston_mass, m.rod_mass, m.rod_cm_from_crank_pin, m.rod_inertia, m.crank_mass,
                    m.crank_cm_offset)
 
@@ -193,10 +199,10 @@ class Mechanism:
         # crank axial balance: thrust reaction carries the axial pin force
         a[10, fcz], a[10, faz] = 1.0, -1.0
         # torque balance about the shaft axis (eq. 6, z): I theta'' + mc ec (e_perp . aC) + (R x FA)z = Tz
-        a[11, tdd] = polar_inertia
-        a_mc[11, 0], a_mc[11, 1] = -self.mc * self.ec * st, self.mc * self.ec * ct
-        a[11, fay], a[11, fax] = rx, -ry
-        rhs[11] = torque
+        a[ROW_TORQUE, tdd] = polar_inertia
+        a_mc[ROW_TORQUE, 0], a_mc[ROW_TORQUE, 1] = -self.mc * self.ec * st, self.mc * self.ec * ct
+        a[ROW_TORQUE, fay], a[ROW_TORQUE, fax] = rx, -ry
+        rhs[ROW_TORQUE] = torque
         # what the mechanism adds to the crank-node equations of the rotor: +FA (the node feels -FA)
         # and the eccentric crank mass (its centripetal part on the right-hand side)
         c_cm = np.zeros((4, N_UNKNOWNS))
@@ -219,9 +225,9 @@ class Mechanism:
         s = CrankState(theta, dtheta)
         kin = self.kinematics(s)
         a, _, rhs, _, _ = self.rows(s, kin, gas_force, 0.0, polar_inertia)
-        torque_row = a[11].copy()
-        a[11] = 0.0
-        a[11, I_THETA] = 1.0
-        rhs[11] = ddtheta
+        torque_row = a[ROW_TORQUE].copy()
+        a[ROW_TORQUE] = 0.0
+        a[ROW_TORQUE, I_THETA] = 1.0
+        rhs[ROW_TORQUE] = ddtheta
         u = np.linalg.solve(a, rhs)
         return u, kin, float(torque_row @ u)

@@ -96,7 +96,7 @@ class CompressorModel:
             try:
                 self.kernel = NativeKernel(self.system, self.integrator.control)
             except KernelUnavailable as exc:
-                self.kernel_problem = f"native kernel unavailable, using the Python integrator (~15x slower): {exc}"
+                self.kernel_problem = f"native kernel unavailable, using the Python integrator (~20x slower, benchmarks/run.py): {exc}"
                 warnings.warn(self.kernel_problem, RuntimeWarning)
         self.t0 = t0
         self.reset()

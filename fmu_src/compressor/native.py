@@ -19,7 +19,9 @@ import tempfile
 import numpy as np
 
 from .errors import ConvergenceError, InputError, MetalContactError
-from .integrator import NewmarkState
+from .bearings import STIFFNESS_STEP
+from .integrator import EASY_ITERATIONS, NewmarkState
+from .system import MOTOR_SLOPE_STEP
 
 SOURCE = Path(__file__).with_name("newmark_kernel.c")
 CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared")   # no -ffast-math: IEEE results and NaN checks
@@ -35,7 +37,7 @@ CONFIG_KEYS = (
     "upper_x_dof", "upper_y_dof", "lower_x_dof", "lower_y_dof",
     "crank_x_dof", "crank_y_dof", "crank_rot_x_dof", "crank_rot_y_dof", "motor_x_dof", "motor_y_dof",
     "newmark_gamma", "newmark_beta", "min_step", "max_step", "tolerance", "max_iterations", "heun",
-    "tangent_refresh", "step_growth",
+    "tangent_refresh", "step_growth", "easy_iterations", "stiffness_step", "motor_slope_step",
 )
 INPUT_KEYS = ("crank_torque", "gas_pressure", "preload_x", "preload_y", "use_torque_input", "use_pressure_input")
 S_T, S_H, S_STEPS, S_REJECTED, S_ITER, S_TAN_STEP, S_HAS_TAN, S_T_TAN = range(8)
@@ -50,7 +52,7 @@ LAYOUT = (len(CONFIG_KEYS), CONFIG_KEYS.index("upper_radius"), CONFIG_KEYS.index
 DONE, ROWS_FULL, FAILED = 0, 1, 2
 FAILURES = {1: "eccentricity", 2: "contact", 3: "not converged", 4: "non-finite solution of the system",
             5: "singular matrix", 6: "crank pin out of reach of the connecting rod",
-            7: "journal state is not finite", 8: "out of memory"}
+            7: "journal state is not finite"}
 MAX_ROWS = 64
 
 
@@ -169,7 +171,7 @@ def bearing_config(bearing):
 def bearing_values(bearing, x, y, vx, vy, omega):
     """(fx, fy, K 2x2, C 2x2, h_min, p_max) of a `JournalBearing` by the kernel (for tests)."""
     lib = load_library()
-    cfg = np.array(bearing_config(bearing), float)
+    cfg = np.array(bearing_config(bearing) + [STIFFNESS_STEP], float)
     out, fail = np.zeros(12), np.zeros(FAIL_SIZE)
     kind = lib.cf_bearing(_ptr(cfg), x, y, vx, vy, omega, _ptr(out), _ptr(fail))
     if kind:
@@ -225,7 +227,8 @@ class NativeKernel:
             "newmark_gamma": control.gamma, "newmark_beta": control.beta, "min_step": control.min_step,
             "max_step": control.max_step, "tolerance": control.tolerance, "max_iterations": control.max_iterations,
             "heun": float(control.predictor == "heun"), "tangent_refresh": control.tangent_refresh,
-            "step_growth": control.growth,
+            "step_growth": control.growth, "easy_iterations": EASY_ITERATIONS, "stiffness_step": STIFFNESS_STEP,
+            "motor_slope_step": MOTOR_SLOPE_STEP,
         }
         cfg = [values[k] for k in CONFIG_KEYS]   # the C file's order, key by key
         self._cfg = np.array(cfg, float)
@@ -240,6 +243,10 @@ class NativeKernel:
         self.n = 1 + sysm.ndof
         self.nz = sysm.size
         self.size = self.lib.cf_state_size(self._ctx)
+        ends = np.cumsum([HEADER, self.n, self.n, self.n, self.nz, self.n, self.n]).tolist()   # arrays after the header
+        if ends[-1] != self.size:
+            raise KernelUnavailable(f"kernel state of {self.size} values, native.py expects {ends[-1]}")
+        self._slots = {name: slice(a, b) for name, a, b in zip(("x", "v", "a", "z", "x_tan", "v_tan"), ends, ends[1:])}
         self._rows = np.zeros((MAX_ROWS, ROW_SIZE))
         self._fail = np.zeros(FAIL_SIZE)
         self._in = np.zeros(len(INPUT_KEYS))
@@ -301,29 +308,20 @@ class NativeKernel:
     def _pack(self, s, inputs):
         """The kernel's state buffer for a `NewmarkState` (tangent data recomputed from tangent_at);
         inputs: the address from `_inputs`."""
-        n, nz = self.n, self.nz
         buf = np.zeros(self.size)
-        head = HEADER
         buf[:S_THETA0] = (s.t, s.h, s.steps, s.rejected, s.iterations, s.tangent_step,
                           float(s.tangent_at is not None), s.tangent_at[0] if s.tangent_at else 0.0)
-        buf[head:head + n], buf[head + n:head + 2 * n], buf[head + 2 * n:head + 3 * n] = s.x, s.v, s.a
-        buf[head + 3 * n:head + 3 * n + nz] = s.z
+        for name, value in (("x", s.x), ("v", s.v), ("a", s.a), ("z", s.z)):
+            buf[self._slots[name]] = value
         if s.tangent_at is not None:
-            buf[head + 3 * n + nz:head + 4 * n + nz] = s.tangent_at[1]
-            buf[head + 4 * n + nz:head + 5 * n + nz] = s.tangent_at[2]
+            buf[self._slots["x_tan"]], buf[self._slots["v_tan"]] = s.tangent_at[1], s.tangent_at[2]
             if self.lib.cf_refresh_tangent(self._ctx, inputs, _ptr(buf), self._p_fail):
                 raise _failure(self._fail, self._names)
         return buf
 
     def _unpack(self, buf):
-        n, nz = self.n, self.nz
-        head = HEADER
-        x, v, a = buf[head:head + n], buf[head + n:head + 2 * n], buf[head + 2 * n:head + 3 * n]
-        z = buf[head + 3 * n:head + 3 * n + nz]
-        at = None
-        if buf[S_HAS_TAN]:
-            at = (float(buf[S_T_TAN]), buf[head + 3 * n + nz:head + 4 * n + nz],
-                  buf[head + 4 * n + nz:head + 5 * n + nz])
+        x, v, a, z, x_tan, v_tan = (buf[self._slots[k]] for k in ("x", "v", "a", "z", "x_tan", "v_tan"))
+        at = (float(buf[S_T_TAN]), x_tan, v_tan) if buf[S_HAS_TAN] else None
         return NewmarkState(float(buf[S_T]), x, v, a, z, float(buf[S_H]), int(buf[S_STEPS]), int(buf[S_REJECTED]),
                             int(buf[S_ITER]), at, int(buf[S_TAN_STEP]))
 

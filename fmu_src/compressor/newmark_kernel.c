@@ -28,13 +28,14 @@
 
 /* failure kinds, reported in fail[0] (native.py turns them into the Python exceptions) */
 enum { OK = 0, F_ECCENTRICITY = 1, F_CONTACT = 2, F_NOT_CONVERGED = 3, F_NONFINITE_SOLUTION = 4,
-       F_SINGULAR = 5, F_PIN_OUT_OF_REACH = 6, F_NONFINITE_JOURNAL = 7, F_NO_MEMORY = 8 };
+       F_SINGULAR = 5, F_PIN_OUT_OF_REACH = 6, F_NONFINITE_JOURNAL = 7 };
 /* return codes of cf_advance */
 enum { DONE = 0, ROWS_FULL = 1, FAILED = 2 };
 
 typedef struct {
     double radius, length, clearance, viscosity, contact;
     int is_long, is_fixed;
+    double stiffness_step;   /* bearings.STIFFNESS_STEP */
 } Bearing;
 
 typedef struct {
@@ -55,7 +56,7 @@ enum {
     C_B1 = C_B0 + 7,
     C_DOF = C_B1 + 7, /* upper x, upper y, lower x, lower y, crank x, y, rot_x, rot_y, motor x, y */
     C_GAMMA = C_DOF + 10, C_BETA, C_MIN_STEP, C_MAX_STEP, C_TOL, C_MAX_ITER, C_HEUN, C_REFRESH,
-    C_GROWTH, C_COUNT
+    C_GROWTH, C_EASY_ITER, C_STIFF_STEP, C_SLOPE_STEP, C_COUNT
 };
 
 /* inputs order: must equal native.INPUT_KEYS */
@@ -83,6 +84,7 @@ typedef struct {
     double *scale;                        /* n */
     double *base;                         /* nz x nz: shaft mass block, built once */
     double *a, *rhs, *z, *work;           /* nz x nz, nz, nz, 8 n + nz */
+    double *next;                         /* the state buffer of a step being tried */
     int *row_end, *row_start0, *row_end0, *row_limit;   /* LU work; structure of the system */
     double inputs[IN_COUNT];
     Failure fail;
@@ -324,7 +326,7 @@ static int bearing_jacobian(const Bearing *b, double x, double y, double vx, dou
     c[2] = -(cr * sr * (brr - btt) + cr * cr * btr - sr * sr * brt);
     c[3] = -(sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt);
     force_xy(m, &p, &f0x, &f0y);
-    double step = 1e-6 * b->clearance;   /* as bearings.JournalBearing.jacobian */
+    double step = b->stiffness_step * b->clearance;   /* as bearings.JournalBearing.jacobian */
     if (p.eps + 1e-6 >= 1.0) step = -step;
     for (int j = 0; j < 2; j++) {
         double fx, fy;
@@ -378,11 +380,30 @@ static double p_max_of(const Bearing *b, double eps, double wr, double wt)
     return out > 0.0 ? out : 0.0;
 }
 
+/* film results at a journal state (bearings.JournalBearing.film): fx, fy (N), eccentricity,
+ * h_min (m), p_max (Pa); with forces = 0 only h_min and p_max, the rest left as they are */
+static int film(const Bearing *b, double x, double y, double vx, double vy, double omega, int forces,
+                double o[5], Failure *fail)
+{
+    Polar p;
+    if (!polar(b, x, y, vx, vy, omega, &p, fail)) return 0;
+    if (forces) {
+        double m[4];
+        force_matrix(b, p.eps, p.wr, p.wt, m);
+        force_xy(m, &p, &o[0], &o[1]);
+        o[2] = p.eps;
+    }
+    o[3] = b->clearance * (1.0 - p.eps);
+    o[4] = p_max_of(b, p.eps, p.wr, p.wt);
+    return 1;
+}
+
 /* ------------------------------------------------------------------ exported bearing functions (tests) */
-static void bearing_from(const double *bp, Bearing *b)
+static void bearing_from(const double *bp, double stiffness_step, Bearing *b)
 {
     b->radius = bp[0]; b->length = bp[1]; b->clearance = bp[2]; b->viscosity = bp[3];
     b->contact = bp[4]; b->is_long = bp[5] != 0.0; b->is_fixed = bp[6] != 0.0;
+    b->stiffness_step = stiffness_step;
 }
 
 /* the failure record for Python: kind, bearing, eps, film, contact, change, then (cf_advance only)
@@ -395,22 +416,20 @@ static void fail_out(const Failure *f, double *out)
     out[5] = f->change;
 }
 
-/* out: fx, fy, K (4), C (4), h_min, p_max; returns 0 or the failure kind (fail: 6 values) */
+/* bp: the 7 bearing values and the stiffness step; out: fx, fy, K (4), C (4), h_min, p_max;
+ * returns 0 or the failure kind */
 int cf_bearing(const double *bp, double x, double y, double vx, double vy, double omega, double *out,
                double *fail)
 {
     Bearing b;
     Failure f = {0};
-    Polar p;
-    bearing_from(bp, &b);
-    if (!bearing_force(&b, x, y, vx, vy, omega, &out[0], &out[1], &f)
-        || !bearing_jacobian(&b, x, y, vx, vy, omega, &out[2], &out[6], &f)
-        || !polar(&b, x, y, vx, vy, omega, &p, &f)) {
+    double o[5];
+    bearing_from(bp, bp[7], &b);
+    if (!film(&b, x, y, vx, vy, omega, 1, o, &f) || !bearing_jacobian(&b, x, y, vx, vy, omega, &out[2], &out[6], &f)) {
         fail_out(&f, fail);
         return f.kind;
     }
-    out[10] = b.clearance * (1.0 - p.eps);
-    out[11] = p_max_of(&b, p.eps, p.wr, p.wt);
+    out[0] = o[0]; out[1] = o[1]; out[10] = o[3]; out[11] = o[4];
     return 0;
 }
 
@@ -610,7 +629,7 @@ static int tangents(Ctx *c, const double *x, const double *v, double *tan)
     tan[0] = v[0];
     tan[1] = 0.0;
     if (c->inputs[IN_USE_TORQUE] == 0.0) {
-        double h = 1e-6 * c->cfg[C_W_SYNC];   /* as system.CompressorSystem.tangents */
+        double h = c->cfg[C_SLOPE_STEP] * c->cfg[C_W_SYNC];   /* as system.CompressorSystem.tangents */
         tan[1] = -(motor_torque(c, v[0] + h) - motor_torque(c, v[0] - h)) / (2.0 * h);
     }
     for (int b = 0; b < 2; b++) {
@@ -721,6 +740,7 @@ static void accelerations(const Ctx *c, double *acc)
 
 /* ------------------------------------------------------------------ set-up */
 void cf_free(Ctx *c);
+int cf_state_size(Ctx *c);
 
 Ctx *cf_new(const double *cfg, int count, const double *mass, const double *stiff, const double *damp,
             const double *gyro, const double *scale)
@@ -735,8 +755,8 @@ Ctx *cf_new(const double *cfg, int count, const double *mass, const double *stif
     int nd = c->ndof = (int)cfg[C_NDOF];
     c->n = nd + 1;
     c->nz = nd + NM;
-    bearing_from(cfg + C_B0, &c->brg[0]);
-    bearing_from(cfg + C_B1, &c->brg[1]);
+    bearing_from(cfg + C_B0, cfg[C_STIFF_STEP], &c->brg[0]);
+    bearing_from(cfg + C_B1, cfg[C_STIFF_STEP], &c->brg[1]);
     const double *d = cfg + C_DOF;
     c->jdof[0][0] = (int)d[0]; c->jdof[0][1] = (int)d[1]; c->jdof[1][0] = (int)d[2]; c->jdof[1][1] = (int)d[3];
     for (int i = 0; i < 4; i++) c->cdof[i] = (int)d[4 + i];
@@ -754,8 +774,10 @@ Ctx *cf_new(const double *cfg, int count, const double *mass, const double *stif
     c->row_start0 = malloc(sizeof(int) * c->nz);
     c->row_end0 = malloc(sizeof(int) * c->nz);
     c->row_limit = malloc(sizeof(int) * c->nz);
+    c->next = malloc(sizeof(double) * cf_state_size(c));
     if (!(c->mass && c->stiff && c->damp && c->gyro && c->band_lo && c->band_hi && c->scale && c->base
-          && c->a && c->rhs && c->z && c->work && c->row_end && c->row_start0 && c->row_end0 && c->row_limit)) {
+          && c->a && c->rhs && c->z && c->work && c->row_end && c->row_start0 && c->row_end0 && c->row_limit
+          && c->next)) {
         cf_free(c);
         return NULL;
     }
@@ -798,7 +820,7 @@ void cf_free(Ctx *c)
     if (!c) return;
     free(c->mass); free(c->stiff); free(c->damp); free(c->gyro); free(c->band_lo); free(c->band_hi);
     free(c->scale); free(c->base); free(c->a); free(c->rhs); free(c->z); free(c->work);
-    free(c->row_end); free(c->row_start0); free(c->row_end0); free(c->row_limit);
+    free(c->row_end); free(c->row_start0); free(c->row_end0); free(c->row_limit); free(c->next);
     free(c);
 }
 
@@ -888,7 +910,7 @@ static int try_step(Ctx *c, const double *s, double h, double *out)
     }
     double bh2 = beta * h * h, gh = gamma * h;
     double tan[TAN_SIZE];
-    int fresh = s[S_HAS_TAN] == 0.0 || s[S_STEPS] - s[S_TAN_STEP] >= g[C_REFRESH] || s[S_ITER] > 3;
+    int fresh = s[S_HAS_TAN] == 0.0 || s[S_STEPS] - s[S_TAN_STEP] >= g[C_REFRESH] || s[S_ITER] > g[C_EASY_ITER];
     double t_tan = s[S_T_TAN], tan_step = s[S_TAN_STEP];
     if (fresh) {
         for (int i = 0; i < n; i++) { tan_x[i] = xp[i] + bh2 * a_k[i]; tan_v[i] = vp[i] + gh * a_k[i]; }
@@ -950,13 +972,13 @@ static int on_step(Ctx *c, double *s, double *rows, int *n_rows)
     double hmin[2], pmax[2], radius[2];
     for (int b = 0; b < 2; b++) {
         int i = 1 + c->jdof[b][0], j = 1 + c->jdof[b][1];
-        Polar p;
-        if (!polar(&c->brg[b], x[i], x[j], v[i], v[j], v[0], &p, &c->fail)) {
+        double o[5];
+        if (!film(&c->brg[b], x[i], x[j], v[i], v[j], v[0], 0, o, &c->fail)) {
             c->fail.bearing = b;
             return 0;
         }
-        hmin[b] = c->brg[b].clearance * (1.0 - p.eps);
-        pmax[b] = p_max_of(&c->brg[b], p.eps, p.wr, p.wt);
+        hmin[b] = o[3];
+        pmax[b] = o[4];
         radius[b] = hypot(x[i], x[j]);
     }
     double t = s[S_T], theta = x[0];
@@ -1002,12 +1024,7 @@ int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *ro
     memcpy(c->inputs, inputs, sizeof(c->inputs));
     *n_rows = 0;
     int size = cf_state_size(c);
-    double *next = malloc(sizeof(double) * size);
-    if (!next) {
-        memset(fail, 0, FAIL_SIZE * sizeof(double));
-        fail[0] = F_NO_MEMORY;
-        return FAILED;
-    }
+    double *next = c->next;
     const double *g = c->cfg;
     double t_fail = 0.0, h_fail = 0.0;
     int code = DONE, after_step = 0;
@@ -1027,7 +1044,7 @@ int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *ro
             if (s[S_H] < g[C_MIN_STEP]) { code = FAILED; break; }
             continue;
         }
-        if (next[S_ITER] <= 3 && h >= s[S_H] * 0.999) {
+        if (next[S_ITER] <= g[C_EASY_ITER] && h >= s[S_H] * 0.999) {   /* not cut short by t_end */
             double grown = s[S_H] * g[C_GROWTH];
             next[S_H] = grown < g[C_MAX_STEP] ? grown : g[C_MAX_STEP];
         }
@@ -1042,7 +1059,6 @@ int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *ro
         memcpy(s, next, sizeof(double) * size);
         if (*n_rows >= max_rows) { code = ROWS_FULL; break; }
     }
-    free(next);
     if (code == FAILED) {
         fail_out(&last, fail);
         fail[6] = t_fail;
@@ -1068,19 +1084,11 @@ int cf_outputs(Ctx *c, const double *inputs, const double *x, const double *v, d
     out[4] = shaft_torque(c, s.dtheta);
     for (int b = 0; b < 2; b++) {
         int i = 1 + c->jdof[b][0], j = 1 + c->jdof[b][1];
-        const Bearing *br = &c->brg[b];
-        Polar p;
-        double m[4], *o = out + 5 + 5 * b;
-        if (!polar(br, x[i], x[j], v[i], v[j], v[0], &p, &c->fail)) {
+        if (!film(&c->brg[b], x[i], x[j], v[i], v[j], v[0], 1, out + 5 + 5 * b, &c->fail)) {
             c->fail.bearing = b;
             fail_out(&c->fail, fail);
             return c->fail.kind;
         }
-        force_matrix(br, p.eps, p.wr, p.wt, m);
-        force_xy(m, &p, &o[0], &o[1]);
-        o[2] = p.eps;
-        o[3] = br->clearance * (1.0 - p.eps);
-        o[4] = p_max_of(br, p.eps, p.wr, p.wt);
     }
     return 0;
 }

@@ -8,7 +8,8 @@ nodes receive the film forces; the shaft's bearing housings are fixed, so the no
 at a bearing is the journal orbit. Newmark DOFs are X = (theta, q).
 
 Loads: crank torque (motor curve or input), cylinder pressure (ideal cycle or input), preload at
-each journal (N), and the motor-rotor unbalance m e theta'^2 rotating with the crank.
+each journal (N), and the motor-rotor unbalance m e theta'^2 rotating with the crank (its tangential
+part m e theta'' and the torque it takes are left out: ~2 % of the 1.8 N unbalance force).
 """
 from dataclasses import dataclass
 import math
@@ -18,10 +19,13 @@ import numpy as np
 from .bearings import JournalBearing
 from .errors import InputError
 from .loads import GasCycle, InductionMotor
-from .mechanism import CrankState, Mechanism, N_UNKNOWNS, I_THETA
+from .mechanism import CrankState, Mechanism, N_UNKNOWNS, I_THETA, ROW_TORQUE
 from .rotor import shaft_from_parameters
 
 BEARING_NAMES = ("upper", "lower")
+# central-difference step of the motor torque slope, as a fraction of the synchronous speed
+# (0.3 mrad/s here: the Kloss curve is smooth on that scale)
+MOTOR_SLOPE_STEP = 1e-6
 
 
 @dataclass
@@ -53,20 +57,18 @@ class CompressorSystem:
         self.mechanism = Mechanism.from_parameters(params)
         self.shaft = shaft_from_parameters(params)
         rotor = self.shaft.rotor
-        b = params.bearings
-        self.bearings = (
-            JournalBearing(b.upper_radius, b.upper_length, b.upper_clearance, b.viscosity, b.model, b.region,
-                           b.contact_film_thickness, "upper"),
-            JournalBearing(b.lower_radius, b.lower_length, b.lower_clearance, b.viscosity, b.model, b.region,
-                           b.contact_film_thickness, "lower"),
-        )
+        b = vars(params.bearings)
+        self.bearings = tuple(
+            JournalBearing(b[f"{side}_radius"], b[f"{side}_length"], b[f"{side}_clearance"], b["viscosity"],
+                           b["model"], b["region"], b["contact_film_thickness"], side)
+            for side in BEARING_NAMES)
         self.motor = InductionMotor.from_parameters(params)
         self.gas = GasCycle.from_parameters(params)
         self.inputs = Inputs(crank_torque=0.0, gas_pressure=params.gas.suction_pressure,
                              preload_x=params.operation.preload_x, preload_y=params.operation.preload_y)
         self.ndof = rotor.ndof
         self.size = N_UNKNOWNS + self.ndof
-        nodes = (self.shaft.upper_node, self.shaft.lower_node)
+        nodes = [getattr(self.shaft, f"{side}_node") for side in BEARING_NAMES]
         self.journal_dofs = [(rotor.dof(n, 0), rotor.dof(n, 1)) for n in nodes]
         self.crank_dofs = np.array([rotor.dof(self.shaft.crank_node, k) for k in range(4)])
         self.motor_dofs = (rotor.dof(self.shaft.motor_node, 0), rotor.dof(self.shaft.motor_node, 1))
@@ -74,7 +76,7 @@ class CompressorSystem:
                               + rotor.shaft_polar_inertia)
         # Newmark bookkeeping: X = (theta, q); z = (mechanism unknowns, q'')
         self.accel_index = np.concatenate(([I_THETA], N_UNKNOWNS + np.arange(self.ndof)))
-        self.equation_rows = np.concatenate(([11], N_UNKNOWNS + np.arange(self.ndof)))
+        self.equation_rows = np.concatenate(([ROW_TORQUE], N_UNKNOWNS + np.arange(self.ndof)))
         clearance = min(bb.clearance for bb in self.bearings)
         span = params.shaft.upper_bearing_z - params.shaft.lower_bearing_z
         scale = np.empty(1 + self.ndof)
@@ -152,7 +154,7 @@ class CompressorSystem:
         """Tangent stiffness and damping of the right-hand side, -d rhs / dX and -d rhs / dV."""
         kt = self._tangent_stiffness.copy()      # shaft stiffness, built once
         ct = self._tangent_damping + v[0] * self._tangent_gyro
-        h = 1e-6 * self.motor.synchronous_speed
+        h = MOTOR_SLOPE_STEP * self.motor.synchronous_speed
         if not self.inputs.use_torque_input:
             ct[0, 0] = -(self.motor.torque(v[0] + h) - self.motor.torque(v[0] - h)) / (2.0 * h)
         q, dq = x[1:], v[1:]
