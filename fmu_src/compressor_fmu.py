@@ -47,6 +47,7 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
         for var in outputs():
             self.register_output(var, lambda n=var.name: self._out[n])
         self._model = None
+        self._set_inputs = {}   # the input values of the chosen parameter set, once the model is built
         self._failure = None
         self._tolerance = None
         self._start_time = 0.0
@@ -63,12 +64,18 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             params = params.with_values(changes)
         except ParameterError as exc:
             raise ParameterError([_fmu_name(p, self._parameters) for p in exc.problems], source=exc.source) from exc
-        return CompressorModel(params, t0=self._start_time)
+        model = CompressorModel(params, t0=self._start_time)
+        self._set_inputs = dict(vars(model.inputs))   # the chosen set's own input values
+        return model
 
     def _apply_inputs(self):
+        """FMU inputs (and the two use_*_input parameters, same names) onto the model; one still at
+        its start value (table1's) takes the chosen parameter set's own value, as an unchanged FMU
+        parameter does: a set's preload is not replaced by table1's."""
         inp = self._model.inputs
-        for field in fields(inp):   # the FMU inputs and the two use_*_input parameters, same names
-            setattr(inp, field.name, self._values[field.name])
+        for field in fields(inp):
+            value = self._values[field.name]
+            setattr(inp, field.name, self._set_inputs[field.name] if value == self._starts[field.name] else value)
 
     def setup_experiment(self, start_time, stop_time, tolerance):
         # the host's tolerance, when it gives one, sets the corrector tolerance (fmpy passes the

@@ -236,6 +236,20 @@ def test_parameter_set_may_be_the_users_own_file(fmu_path, tmp_path):
     assert not np.allclose(fmu["upper_x"], simulate(PARAMS, t_end=0.005, output_interval=1e-3)["upper_x"])
 
 
+def test_a_parameter_sets_own_preload_holds_until_the_host_sets_the_input(fmu_path, tmp_path):
+    from compressor.parameters import models_dir
+    mine = tmp_path / "preload60.toml"
+    mine.write_text((models_dir() / "table1.toml").read_text().replace('preload_x = "85 N"', 'preload_x = "60 N"'))
+    fmu = simulate_fmu(fmu_path, stop_time=0.003, output_interval=1e-3, start_values={"parameter_set": str(mine)})
+    lib = simulate(load_parameters(mine), t_end=0.003, output_interval=1e-3)
+    np.testing.assert_allclose(fmu["upper_x"], lib["upper_x"], rtol=1e-12, atol=1e-18)
+    # set by the host, the input wins over the set's value
+    pushed = simulate_fmu(fmu_path, stop_time=0.003, output_interval=1e-3,
+                          start_values={"parameter_set": str(mine), "preload_x": 100.0})
+    lib100 = simulate(load_parameters(mine).replace(operation__preload_x=100.0), t_end=0.003, output_interval=1e-3)
+    np.testing.assert_allclose(pushed["upper_x"], lib100["upper_x"], rtol=1e-12, atol=1e-18)
+
+
 def test_a_nan_communication_time_is_refused(fmu_path):
     from fmpy.fmi1 import FMICallException
     fmu, vrs = instance(fmu_path)

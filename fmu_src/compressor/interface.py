@@ -4,7 +4,6 @@ Used by the FMU adapter (to register variables) and by build_fmu.py (to write un
 definitions and the model structure into modelDescription.xml). Names here are public: keep them.
 """
 from dataclasses import dataclass
-import math
 
 from .loads import GasCycle
 from .model import OUTPUT_NAMES
@@ -30,7 +29,7 @@ class Variable:
 def inputs(base):
     """The FMU inputs; start values from the table1 `Parameters` base: its preload, its suction
     pressure, and the mean torque its gas cycle needs (indicated work per revolution / 2 pi)."""
-    mean_torque = GasCycle.from_parameters(base).indicated_work() / (2.0 * math.pi)
+    mean_torque = GasCycle.from_parameters(base).mean_torque()
     return (
         Variable("crank_torque", "input", "Real", "N.m",
                  "Motor torque on the shaft; drives the crank when use_torque_input is true", mean_torque),

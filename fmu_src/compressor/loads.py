@@ -13,6 +13,8 @@ pressure. The net gas force on the piston is -(p - p_shell) A_p along X (toward 
 """
 import math
 
+import numpy as np
+
 from .mechanism import piston_area
 
 
@@ -97,10 +99,15 @@ class GasCycle:
         return -(pressure - self.p_shell) * self.area
 
     def indicated_work(self, samples=3600):
-        """Work done on the gas per revolution (J), the closed integral of p dV."""
-        work = 0.0
-        step = 2.0 * math.pi / samples
-        for i in range(samples):
-            t0, t1 = i * step, (i + 1) * step
-            work -= 0.5 * (self.pressure(t0) + self.pressure(t1)) * (self.volume(t1) - self.volume(t0))
-        return work
+        """Work done on the gas per revolution (J), the closed integral of p dV by the trapezoidal
+        rule on `samples` crank-angle intervals (3600: 0.1 deg, ~1e-6 relative)."""
+        theta = np.linspace(0.0, 2.0 * math.pi, samples + 1)
+        volume = self.volume_at(self.rc * np.cos(theta) + np.sqrt(self.l ** 2 - (self.rc * np.sin(theta)) ** 2))
+        compressing = theta % (2.0 * math.pi) >= math.pi   # as pressure(theta)
+        p = np.where(compressing, self.ps * (self.v_max / volume) ** self.n, self.pd * (self.v_clear / volume) ** self.n)
+        p = np.clip(p, self.ps, self.pd)
+        return float(-np.sum(0.5 * (p[:-1] + p[1:]) * np.diff(volume)))
+
+    def mean_torque(self):
+        """Mean shaft torque the gas cycle takes (N m): indicated work per revolution / 2 pi."""
+        return self.indicated_work() / (2.0 * math.pi)

@@ -8,6 +8,7 @@ before it is packed into the FMU, otherwise on first use. The library's file nam
 of the source and flags, so a stale binary is never loaded.
 """
 import ctypes
+from dataclasses import fields
 import hashlib
 import os
 from pathlib import Path
@@ -21,7 +22,7 @@ import numpy as np
 from .errors import ConvergenceError, InputError, MetalContactError
 from .bearings import STIFFNESS_STEP
 from .integrator import EASY_ITERATIONS, NewmarkState
-from .system import MOTOR_SLOPE_STEP
+from .system import MOTOR_SLOPE_STEP, Inputs
 
 SOURCE = Path(__file__).with_name("newmark_kernel.c")
 CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared")   # no -ffast-math: IEEE results and NaN checks
@@ -39,7 +40,7 @@ CONFIG_KEYS = (
     "newmark_gamma", "newmark_beta", "min_step", "max_step", "tolerance", "max_iterations", "heun",
     "tangent_refresh", "step_growth", "easy_iterations", "stiffness_step", "motor_slope_step",
 )
-INPUT_KEYS = ("crank_torque", "gas_pressure", "preload_x", "preload_y", "use_torque_input", "use_pressure_input")
+INPUT_KEYS = tuple(f.name for f in fields(Inputs))   # crank_torque .. use_pressure_input, the C order
 S_T, S_H, S_STEPS, S_REJECTED, S_ITER, S_TAN_STEP, S_HAS_TAN, S_T_TAN = range(8)
 S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS = 8, 9, 10, 11, 13, 15
 S_LAST_T, S_LAST_THETA, S_STEP_HMIN, S_STEP_PMAX = 17, 18, 19, 21

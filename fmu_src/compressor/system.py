@@ -64,7 +64,9 @@ class CompressorSystem:
             for side in BEARING_NAMES)
         self.motor = InductionMotor.from_parameters(params)
         self.gas = GasCycle.from_parameters(params)
-        self.inputs = Inputs(crank_torque=0.0, gas_pressure=params.gas.suction_pressure,
+        # the set's own input values until told otherwise: the torque its gas cycle needs on average,
+        # its suction pressure, its preload
+        self.inputs = Inputs(crank_torque=self.gas.mean_torque(), gas_pressure=params.gas.suction_pressure,
                              preload_x=params.operation.preload_x, preload_y=params.operation.preload_y)
         self.ndof = rotor.ndof
         self.size = N_UNKNOWNS + self.ndof
