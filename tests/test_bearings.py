@@ -159,6 +159,17 @@ def test_velocity_jacobian_is_exact_and_position_jacobian_consistent(model):
             assert -(fp[i] - fm[i]) / (2 * dx) == pytest.approx(k[i, j], rel=1e-3, abs=1e-3 * np.abs(k).max())
 
 
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_position_jacobian_near_contact_steps_inward(side):
+    # 5 pm from the contact film on either side: a step outward of 1e-6 c (15 pm) would reach it
+    b = JournalBearing(8e-3, 8e-3, C, MU, "short", "dynamic", 0.1e-6, "upper")
+    x = side * (C - 0.1e-6 - 5e-12)
+    k, _ = b.jacobian(x, 0.0, 0.0, 0.0, W)
+    dx = 1e-12
+    fp, fm = b.force(x + dx, 0.0, 0.0, 0.0, W), b.force(x - dx, 0.0, 0.0, 0.0, W)
+    assert -(fp[0] - fm[0]) / (2 * dx) == pytest.approx(k[0, 0], rel=1e-3)   # central differences
+
+
 def test_film_outputs_are_consistent():
     b = bearing("short")
     f = b.film(6e-6, 8e-6, 0.0, 0.0, W)

@@ -300,8 +300,9 @@ class JournalBearing:
         """Stiffness K = -dF/dr and damping C = -dF/dv of the film (N/m, N s/m), 2x2 arrays.
 
         F = B(r) W with W = v - (omega/2) z x r, so dF/dv = B exactly (the region boundary carries
-        zero pressure, or is fixed); dF/dr by forward differences of F (a chord tangent for the
-        integrator: its accuracy sets the convergence rate, not the result).
+        zero pressure, or is fixed); dF/dr by forward differences of F, a coordinate stepped back
+        toward the centre where the forward step would reach the contact film (a chord tangent
+        for the integrator: its accuracy sets the convergence rate, not the result).
         """
         eps, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
         brr, brt, btr, btt = self._force_matrix(eps, wr, wt)
@@ -312,12 +313,13 @@ class JournalBearing:
         b11 = sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt
         damping = np.array([[-b00, -b01], [-b10, -b11]])
         f0 = _force_xy((brr, brt, btr, btt), wr, wt, cr, sr)
-        step = STIFFNESS_STEP * self.clearance
-        if eps + 1e-6 >= 1.0:
-            step = -step  # stay inside the clearance
         stiffness = np.empty((2, 2))
-        for j, (dx, dy) in enumerate(((step, 0.0), (0.0, step))):
-            fp = self.force(x + dx, y + dy, vx, vy, omega)
+        forward = STIFFNESS_STEP * self.clearance
+        for j, r in enumerate((x, y)):
+            dx, dy = (forward, 0.0) if j == 0 else (0.0, forward)
+            outward_into_contact = r > 0.0 and self.clearance - math.hypot(x + dx, y + dy) <= self.contact_thickness
+            step = -forward if outward_into_contact else forward
+            fp = self.force(x + (step if j == 0 else 0.0), y + (step if j == 1 else 0.0), vx, vy, omega)
             stiffness[0, j] = -(fp[0] - f0[0]) / step
             stiffness[1, j] = -(fp[1] - f0[1]) / step
         return stiffness, damping

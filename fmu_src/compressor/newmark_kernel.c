@@ -326,10 +326,11 @@ static int bearing_jacobian(const Bearing *b, double x, double y, double vx, dou
     c[2] = -(cr * sr * (brr - btt) + cr * cr * btr - sr * sr * brt);
     c[3] = -(sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt);
     force_xy(m, &p, &f0x, &f0y);
-    double step = b->stiffness_step * b->clearance;   /* as bearings.JournalBearing.jacobian */
-    if (p.eps + 1e-6 >= 1.0) step = -step;
-    for (int j = 0; j < 2; j++) {
-        double fx, fy;
+    double forward = b->stiffness_step * b->clearance;
+    for (int j = 0; j < 2; j++) {   /* as bearings.JournalBearing.jacobian: back where forward meets contact */
+        double fx, fy, r = j == 0 ? x : y;
+        double e = hypot(x + (j == 0 ? forward : 0.0), y + (j == 1 ? forward : 0.0));
+        double step = r > 0.0 && b->clearance - e <= b->contact ? -forward : forward;
         if (!bearing_force(b, x + (j == 0 ? step : 0.0), y + (j == 1 ? step : 0.0), vx, vy, omega,
                            &fx, &fy, fail)) return 0;
         k[j] = -(fx - f0x) / step;
