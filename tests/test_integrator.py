@@ -55,12 +55,18 @@ def test_non_converging_steps_are_rejected_and_the_result_stays_accurate():
     p = Oscillator(k=1e6, tangent=False)
     control = StepControl(initial_step=5e-3, min_step=1e-7, max_step=5e-3, tolerance=1e-10, max_iterations=30)
     integ = NewmarkIntegrator(p, control)
-    state = integ.advance(integ.initial_state(0.0, np.array([1.0]), np.array([0.0])), 0.01)
+    times = [0.0]
+    state = integ.advance(integ.initial_state(0.0, np.array([1.0]), np.array([0.0])), 0.01,
+                          on_step=lambda s: times.append(s.t))
     assert state.rejected >= 2
     assert state.h < 2e-3
     reference = run(Oscillator(k=1e6), 1e-6, 0.01)[0].x[0]
     assert state.x[0] == pytest.approx(reference, abs=0.05)
     assert state.x[0] == pytest.approx(math.cos(1000 * 0.01), abs=0.05)
+    # sharper: the average-acceleration rule turns (x, v / w) by exactly 2 atan(w h / 2) a step
+    # (Hughes, The Finite Element Method, 9.1), over the steps actually taken
+    turned = sum(2.0 * math.atan(1000.0 * h / 2.0) for h in np.diff(times))
+    assert state.x[0] == pytest.approx(math.cos(turned), abs=1e-8)
 
 
 def test_a_step_that_never_converges_is_a_clear_error():

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from compressor.loads import GasCycle
+from compressor.loads import GasCycle, InductionMotor
 from compressor.model import OUTPUT_NAMES
 from compressor.parameters import load_parameters
 from compressor.simulation import simulate
@@ -32,6 +32,14 @@ def test_orbits_stay_inside_the_clearance_and_speed_settles_near_the_papers(run)
         assert np.all(run[f"{b}_h_min"] > 0.0)
     rpm = run.revolutions[-1]["mean_speed"] * 60 / (2 * math.pi)
     assert rpm == pytest.approx(2990.0, rel=0.02)   # paper: 2990 rpm; our motor curve: 2-pole, 50 Hz
+    # and where the motor curve meets the mean torque the gas cycle takes (Kloss curve, indicated
+    # work / 2 pi): the speed ripple makes the mean of T(omega) differ from T(mean omega) by ~1e-4
+    motor, mean_torque = InductionMotor.from_parameters(PARAMS), GasCycle.from_parameters(PARAMS).mean_torque()
+    lo, hi = 0.5 * motor.synchronous_speed, motor.synchronous_speed
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if motor.torque(mid) > mean_torque else (lo, mid)
+    assert run.revolutions[-1]["mean_speed"] == pytest.approx(lo, rel=1e-3)
 
 
 def test_motor_energy_per_revolution_equals_the_indicated_work(run):

@@ -214,9 +214,13 @@ def _check_consistency(v):
         if 2.0 * v[f"bearings.{side}_radius"] < v["shaft.diameter"] * 0.5:
             problems.append(f"bearings.{side}_radius is implausibly small for the shaft diameter")
     gamma, beta = v["integrator.newmark_gamma"], v["integrator.newmark_beta"]
-    if gamma < 0.5 or beta < 0.25 * (gamma + 0.5) ** 2 - 1e-15:
-        problems.append("integrator: Newmark needs gamma >= 1/2 and beta >= (gamma + 1/2)^2 / 4 to be "
-                        f"unconditionally stable (got gamma={gamma}, beta={beta})")
+    # unconditional stability needs 2 beta >= gamma >= 1/2; the rule kept here is the stricter
+    # beta >= (gamma + 1/2)^2 / 4, which also damps the highest frequencies most for a given gamma
+    # (Hughes, The Finite Element Method, 9.1): spurious film-mode oscillation is what it prevents
+    if gamma < 0.5 or beta < 0.25 * (gamma + 0.5) ** 2:
+        problems.append("integrator: Newmark here needs gamma >= 1/2 and beta >= (gamma + 1/2)^2 / 4: "
+                        "unconditionally stable with the most high-frequency damping "
+                        f"(got gamma={gamma}, beta={beta})")
     if v["integrator.step_growth"] < 1.0:
         problems.append(f"integrator.step_growth must be >= 1, got {v['integrator.step_growth']}")
     if not v["integrator.min_step"] <= v["integrator.initial_step"] <= v["integrator.max_step"]:
