@@ -54,6 +54,9 @@ def test_the_papers_observations_hold(run):
     rev = run.revolutions[-1]
     m = (run.time >= rev["t_start"]) & (run.time <= rev["t_end"])
     angle = (np.degrees(run["crank_angle"][m]) + 180.0) % 360.0 - 180.0   # degrees after TDC
+    # the paper's qualitative claims (section 4, the README's claims table), as the paper states
+    # them; this model gives 12x, h_min 30 deg after TDC and 30 deg after the pressure peak, and
+    # models/crosscheck holds those numbers to 0.2..1 %
     # maximum film pressure more than 6x the cylinder pressure
     assert run["upper_p_max"][m].max() > 6.0 * run["cylinder_pressure"][m].max()
     # minimum film thickness just after top dead centre, after the pressure peak (a delay)

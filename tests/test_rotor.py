@@ -57,6 +57,8 @@ def test_compressor_shaft_mesh_is_converged():
     params = load_parameters("table1")
     coarse = shaft_from_parameters(params)
     fine = shaft_from_parameters(params.replace(shaft__max_element_length=5e-3))
+    # 5e7 N/m: the order of the films' direct stiffness at the 85 N preload (upper bearing at
+    # 313 rad/s: k_xx = 3.6e7, k_yy = 1.1e7 N/m from JournalBearing.jacobian)
     springs = lambda s: {s.rotor.dof(n, d): 5e7 for n in (s.lower_node, s.upper_node) for d in (0, 1)}
     fc, _ = coarse.rotor.natural_frequencies(313.0, support_stiffness=springs(coarse), count=6)
     ff, _ = fine.rotor.natural_frequencies(313.0, support_stiffness=springs(fine), count=6)
@@ -77,7 +79,7 @@ def test_disks_add_mass_and_gyroscopic_coupling():
 def test_campbell_forward_whirl_rises_and_backward_falls_with_speed():
     params = load_parameters("table1")
     shaft = shaft_from_parameters(params)
-    springs = {shaft.rotor.dof(n, d): 5e7 for n in (shaft.lower_node, shaft.upper_node) for d in (0, 1)}
+    springs = {shaft.rotor.dof(n, d): 5e7 for n in (shaft.lower_node, shaft.upper_node) for d in (0, 1)}  # as above
     table = shaft.rotor.campbell([0.0, 300.0, 600.0], support_stiffness=springs)
     assert table.shape[0] == 3
     backward, forward = table[:, 0], table[:, 1]   # first pair of modes: the split grows with speed
