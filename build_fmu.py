@@ -3,14 +3,20 @@ compressor_system.ssp (models/compressor_system.ssd with the three FMUs).
 
 pythonfmu packs each adapter with the library and models/; then its modelDescription.xml is
 completed so that it validates (units, unit definitions, model structure, generation tool), which
-pythonfmu's own XML does not.
+pythonfmu's own XML does not, and pythonfmu's binaries are replaced by the project's own FMI 2.0
+binary (fmu_src/fmi2/: loads in any host, finds its Python itself; README, deployment), compiled
+here with this build's GUID and this Python's facts. It needs a C compiler and Python's headers.
 
     python build_fmu.py [--dest DIR]
 """
 import argparse
+import json
+import os
 from pathlib import Path
 import shutil
+import subprocess
 import sys
+import sysconfig
 import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
@@ -31,6 +37,39 @@ FMUS = {  # FMU name -> (adapter script, its variable table, carries the compile
     "cylinder": ("cylinder_fmu.py", cylinder_variables, False),
 }
 SYSTEM = "compressor_system"
+FMI2_SOURCES = ROOT / "fmu_src" / "fmi2"
+CORE_FILE = "python_core.so"   # the Python core beside the FMI binary, in binaries/linux64/
+PLATFORM = "linux64"
+
+
+def python_runtime():
+    """The Python the FMU records for hosts without one: major.minor, executable, shared libpython."""
+    library = os.path.join(sysconfig.get_config_var("LIBDIR") or "", sysconfig.get_config_var("INSTSONAME") or "")
+    return {"PYTHON_VERSION": f"{sys.version_info.major}.{sys.version_info.minor}",
+            "PYTHON_EXECUTABLE": sys.executable, "PYTHON_LIBRARY": library}
+
+
+def _compile(args):
+    try:
+        run = subprocess.run([*native.c_compiler(), *args], capture_output=True, text=True)
+    except (OSError, native.KernelUnavailable) as exc:
+        raise SystemExit(f"build_fmu.py needs a C compiler for the FMU's binary: {exc}") from exc
+    if run.returncode != 0:
+        raise SystemExit(f"compiling the FMU's binary failed: {run.stderr.strip()[:3000]}")
+
+
+def build_native_binaries(guid, folder):
+    """Compile the FMI 2.0 binary (fmi2_entry.c with `guid` and this Python) and the Python core
+    (python_core.c, against this Python's headers, not linked to libpython) into `folder`."""
+    folder = Path(folder)
+    facts = {"FMU_GUID": guid, "CORE_FILE": CORE_FILE, **python_runtime()}
+    (folder / "fmu_build.h").write_text("/* written by build_fmu.py */\n" + "".join(
+        f"#define {key} {json.dumps(value)}\n" for key, value in facts.items()))
+    flags = ["-O2", "-std=c11", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wno-format-truncation", "-I", str(FMI2_SOURCES)]
+    entry, core = folder / "entry.so", folder / CORE_FILE
+    _compile([*flags, "-I", str(folder), "-o", str(entry), str(FMI2_SOURCES / "fmi2_entry.c"), "-ldl", "-lpthread"])
+    _compile([*flags, "-I", sysconfig.get_paths()["include"], "-o", str(core), str(FMI2_SOURCES / "python_core.c")])
+    return entry, core
 
 
 def _complete_model_description(xml_bytes, variables):
@@ -95,15 +134,22 @@ def build_one(name, dest=ROOT):
         for toml in (ROOT / "models").glob("*.toml"):
             shutil.copy2(toml, models)
         FmuBuilder.build_FMU(ROOT / "fmu_src" / script, dest=raw,
-                             project_files=[package, models, ROOT / "fmu_src" / "fmu_guard.py"],
+                             project_files=[package, models, ROOT / "fmu_src" / "fmu_guard.py",
+                                            ROOT / "fmu_src" / "fmu_runtime.py"],
                              canGetAndSetFMUstate=True, canSerializeFMUstate=True,
                              needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
         with zipfile.ZipFile(raw) as zin, zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as zout:
+            guid = ET.fromstring(zin.read("modelDescription.xml")).get("guid")
+            entry, core = build_native_binaries(guid, tmp)
             for item in zin.infolist():
+                if item.filename.startswith("binaries/"):   # pythonfmu's binaries: replaced by ours
+                    continue
                 data = zin.read(item.filename)
                 if item.filename == "modelDescription.xml":
                     data = _complete_model_description(data, variables())
                 zout.writestr(item, data)
+            zout.write(entry, f"binaries/{PLATFORM}/{name}.so")
+            zout.write(core, f"binaries/{PLATFORM}/{CORE_FILE}")
     return target
 
 

@@ -5,14 +5,17 @@ exitInitializationMode from the bundled parameter set named by `parameter_set`, 
 FMU parameter whose value differs from its start value. Each doStep integrates the library model
 with internal adaptive Newmark steps to the end of the communication step, inputs held constant.
 
-Nothing here raises out of pythonfmu's calls (see `fmu_guard`): a failure is logged in its own
-category with the value in the message, the step returns Discard, and the last valid outputs and
-state stay in place.
+Nothing here raises (see `fmu_guard`): a failure is logged in its own category with the value in
+the message. A failed initialisation is fmi2Error. A step that cannot be done (contact, no
+convergence, a bad input) is fmi2Discard with the last valid outputs and state in place; one after
+which that state could not be restored is fmi2Error. The saved FMU state has a fixed size: it holds
+the revolution in progress, not the completed ones (the FMU does not output them).
 """
 from dataclasses import fields
 import math
 
 from pythonfmu.default_experiment import DefaultExperiment
+from pythonfmu.enums import Fmi2Status
 
 from compressor import __version__
 from compressor.errors import InputError, ParameterError
@@ -93,15 +96,17 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             self._model.reset()
             self._out = self._model.outputs()
             self._failure = None
-        except Exception as exc:  # never out of pythonfmu: it would be fmi2Fatal
+        except Exception as exc:   # reported, never raised: fmi2Error with the reason logged
             self._failure = str(exc)
             self.report(exc, "initialization")
+            return False
+        return True
 
     # ------------------------------------------------------------------ stepping
     def do_step(self, current_time, step_size):
         if self._model is None or self._failure:
-            self.log_error(f"doStep refused: the instance did not initialise ({self._failure or 'not initialised'})")
-            return False
+            self.log_error(f"doStep refused: the instance is unusable ({self._failure or 'not initialised'})")
+            return Fmi2Status.error
         saved = None
         try:
             saved = self._model.snapshot()
@@ -121,27 +126,38 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             except Exception as restore:  # keep going: the report below says what failed first
                 self._failure = f"could not restore the state after a failed step: {restore}"
             self.report(exc, f"doStep from t = {current_time!r} s, step {step_size!r} s")
-            return False
+            return Fmi2Status.error if self._failure else False
 
     # ------------------------------------------------------------------ whole-state save/restore
     def _get_fmu_state(self):
         return {"values": dict(self._values), "out": dict(self._out), "failure": self._failure,
-                "model": self._model.get_state() if self._model is not None else None,
+                "model": self._model.get_state(with_history=False) if self._model is not None else None,
                 "start_time": self._start_time, "tolerance": self._tolerance}
 
     def _set_fmu_state(self, state):
+        """Restore a state of `_get_fmu_state`; one that does not fit this FMU is refused (False,
+        logged) and the current state stays."""
         try:
-            # the model depends on the parameters and the tolerance, not on the (continuous) inputs
-            rebuild = (self._model is None or state["tolerance"] != self._tolerance
-                       or any(state["values"][v.name] != self._values[v.name] for v in self._parameters))
-            self._values = dict(state["values"])
+            values, out = dict(state["values"]), dict(state["out"])
+            if set(values) != set(self._values) or set(out) != set(self._out):
+                raise InputError("the state's variables are not this FMU's")
+            kept = (self._values, self._start_time, self._tolerance)
+            self._values = values
             self._start_time, self._tolerance = state["start_time"], state["tolerance"]
-            if state["model"] is not None:
-                if rebuild:
-                    self._model = self._build_model()
-                self._model.set_state(state["model"])
-            self._out = dict(state["out"])
-            self._failure = state["failure"]
+            try:
+                # the model depends on the parameters and the tolerance, not on the (continuous) inputs
+                model = self._model
+                if state["model"] is not None:
+                    if (model is None or self._tolerance != kept[2]
+                            or any(values[v.name] != kept[0][v.name] for v in self._parameters)):
+                        model = self._build_model()
+                    model.set_state(state["model"])
+            except Exception:
+                self._values, self._start_time, self._tolerance = kept
+                raise
+            self._model, self._out, self._failure = model, out, state["failure"]
+            return True
         except Exception as exc:
-            self._failure = f"could not restore the FMU state: {exc}"
-            self.report(exc, "setFMUstate")
+            self.report(exc if isinstance(exc, InputError) else InputError(f"not a state of this FMU: {exc!r}"),
+                        "setFMUstate")
+            return False

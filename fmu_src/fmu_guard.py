@@ -1,9 +1,11 @@
 """Base of the project's pythonfmu slaves: failures are logged and reported, never raised.
 
-pythonfmu's binary maps a False return of do_step to fmi2Discard and any exception to fmi2Fatal
-(after which the host crashes in fmi2Terminate), and it passes log messages to the host's logger as
-a printf format. Slaves built on `GuardedSlave` log every failure with status Error in its own
-category, with '%' escaped, and return False (Discard) instead of raising.
+The FMU's own binary (fmi2/, see fmu_runtime.py) maps a slave method's result to the FMI status:
+None or True is fmi2OK; False from do_step is fmi2Discard (nothing was done, the instance is
+unchanged: the host may retry with a smaller step or other inputs), False elsewhere and
+Fmi2Status.error are fmi2Error (the instance is unusable). Slaves built on `GuardedSlave` log every
+failure with status Error in its own category and return such a result instead of raising.
+Messages reach the host as data (never as a printf format).
 """
 from pathlib import Path
 
@@ -67,10 +69,10 @@ class GuardedSlave(Fmi2Slave):
                                     getter=getter))
 
     def log_error(self, message, category="logStatusError"):
-        self.log(str(message).replace("%", "%%"), Fmi2Status.error, category)
+        self.log(str(message), Fmi2Status.error, category)
 
     def log_warning(self, message, category="logStatusWarning"):
-        self.log(str(message).replace("%", "%%"), Fmi2Status.warning, category)
+        self.log(str(message), Fmi2Status.warning, category)
 
     def report(self, exc, where):
         """Log an exception with the category of its kind; non-model exceptions as internal errors."""
@@ -97,7 +99,6 @@ class FeedthroughSlave(GuardedSlave):
             else:
                 self.register_value(var)
         self._object = None
-        self._failure = None
         self._last = 0.0
 
     def _output(self):
@@ -116,13 +117,11 @@ class FeedthroughSlave(GuardedSlave):
                 {var.key: self._values[var.name] for var in self._table if var.key})
             self._object = self.build(params)
         except Exception as exc:
-            self._failure = str(exc)
             self.report(exc, "initialization")
+            return False
+        return True
 
     def do_step(self, current_time, step_size):
-        if self._failure or self._object is None:
-            self.log_error(f"doStep refused: the instance did not initialise ({self._failure})")
-            return False
         try:
             self.check(self._object)
         except InputError as exc:

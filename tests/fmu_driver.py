@@ -4,13 +4,14 @@ Tests that must survive a crash of the FMU run this in a subprocess:
     python fmu_driver.py FMU '{"start": {...}, "inputs": {...}, "steps": N, "step": h}'
 "start" values are set before initialisation, "inputs" after it, before the first doStep.
 """
+from ctypes import byref
 import json
-import os
 import sys
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+from fmpy.logging import addLoggerProxy
 from fmpy.simulation import apply_start_values
 
 
@@ -27,6 +28,7 @@ def run(path, settings):
     callbacks.logger = fmi2CallbackLoggerTYPE(logger)
     callbacks.allocateMemory = defaultCallbacks.allocateMemory
     callbacks.freeMemory = defaultCallbacks.freeMemory
+    addLoggerProxy(byref(callbacks))   # the logger is variadic: fmpy's proxy formats the message
     report = {"init": 0, "steps_done": 0, "step_status": 0}
     fmu.instantiate(callbacks=callbacks, loggingOn=True)
     apply_start_values(fmu, md, settings.get("start", {}))
@@ -51,7 +53,7 @@ def run(path, settings):
     report["outputs"] = dict(zip(names, fmu.getReal([vrs[n] for n in names])))
     report["time"] = t
     fmu.terminate()
-    fmu.fmi2FreeInstance(fmu.component)   # freeInstance without fmpy's dlclose: see the README (pythonfmu)
+    fmu.freeInstance()
     report["log"] = log
     report["freed"] = True
     return report
@@ -59,5 +61,3 @@ def run(path, settings):
 
 if __name__ == "__main__":
     print(json.dumps(run(sys.argv[1], json.loads(sys.argv[2]))))
-    sys.stdout.flush()
-    os._exit(0)   # skip finalization: pythonfmu binaries can abort the interpreter at exit (fmpy_host)

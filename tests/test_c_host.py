@@ -1,40 +1,71 @@
-"""compressor.fmu in a non-Python host (a C program): what a pythonfmu FMU needs there.
+"""compressor.fmu in a non-Python host (a C program standing for OMSimulator, Dymola, Simulink).
 
-pythonfmu's binary calls into libpython without linking it, so a C host must preload libpython;
-numpy and the library then come from that interpreter's site-packages. Results must equal fmpy's.
+The FMU's own binary finds and starts the Python recorded at build time, so a C host needs no
+preparation: from a clean environment (no LD_PRELOAD, no PYTHONPATH, no virtual environment) it
+loads, runs, frees and exits 0, and its outputs equal fmpy's bit for bit.
 """
 import os
 from pathlib import Path
 import subprocess
-import sysconfig
 import zipfile
 
 import numpy as np
+import pytest
 from fmpy import read_model_description, simulate_fmu
 
 HOST_SOURCE = Path(__file__).resolve().parents[1] / "examples" / "c_host" / "fmi2_host.c"
-LIBPYTHON = os.path.join(sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("INSTSONAME"))
+CLEAN_ENV = {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", "/root")}
+NAMES = ["crank_speed", "upper_x", "upper_h_min_step"]
 
 
-def test_c_host_needs_libpython_and_then_matches_fmpy(fmu_path, tmp_path):
-    host = tmp_path / "fmi2_host"
-    subprocess.run(["cc", "-O1", "-o", str(host), str(HOST_SOURCE), "-ldl"], check=True)
-    unzipped = tmp_path / "fmu"
-    zipfile.ZipFile(fmu_path).extractall(unzipped)
+@pytest.fixture(scope="module")
+def host(tmp_path_factory):
+    path = tmp_path_factory.mktemp("host") / "fmi2_host"
+    subprocess.run(["cc", "-O1", "-o", str(path), str(HOST_SOURCE), "-ldl"], check=True)
+    return path
+
+
+def _command(host, fmu_path, folder, stop="0.05", step="0.001", guid=None):
+    zipfile.ZipFile(fmu_path).extractall(folder)
     md = read_model_description(fmu_path)
-    names = ["crank_speed", "upper_x", "upper_h_min_step"]
     vrs = {v.name: v.valueReference for v in md.modelVariables}
-    cmd = [str(host), str(unzipped), md.coSimulation.modelIdentifier, md.guid, "0.004", "0.001"] + \
-          [str(vrs[n]) for n in names]
-    bare = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    assert bare.returncode == 3 and "undefined symbol" in bare.stderr
-    env = dict(os.environ, LD_PRELOAD=LIBPYTHON)
-    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=env)
+    return [str(host), str(folder), md.coSimulation.modelIdentifier, guid or md.guid, stop, step] + \
+        [str(vrs[n]) for n in NAMES]
+
+
+def test_c_host_from_a_clean_environment_matches_fmpy(host, fmu_path, tmp_path):
+    done = subprocess.run(_command(host, fmu_path, tmp_path / "fmu"), capture_output=True, text=True,
+                          timeout=300, env=CLEAN_ENV)
+    assert done.returncode == 0, done.stderr[-3000:]
     rows = np.array([[float(v) for v in line.split(",")] for line in done.stdout.split()])
-    assert rows.shape == (4, 1 + len(names)), done.stderr[-2000:]
-    ref = simulate_fmu(fmu_path, stop_time=0.004, output_interval=0.001)
-    for k, name in enumerate(names, start=1):
+    ref = simulate_fmu(fmu_path, stop_time=0.05, output_interval=0.001)
+    assert rows.shape == (50, 1 + len(NAMES))
+    for k, name in enumerate(NAMES, start=1):
         np.testing.assert_array_equal(rows[:, k], ref[name][1:])
-    # Known, documented limitation: pythonfmu finalises the interpreter in fmi2FreeInstance, and
-    # numpy's bundled libgfortran then aborts in its exit handler: the results above are complete.
-    assert done.returncode in (0, -6), done.stderr[-2000:]
+
+
+def test_c_host_is_told_what_python_is_missing(host, fmu_path, tmp_path):
+    """A Python that is not there: fmi2Instantiate returns NULL after saying how to point the FMU at one."""
+    env = dict(CLEAN_ENV, COMPRESSOR_FMU_PYTHON=str(tmp_path / "no-python"))
+    done = subprocess.run(_command(host, fmu_path, tmp_path / "fmu"), capture_output=True, text=True,
+                          timeout=60, env=env)
+    assert done.returncode == 4, done.stderr   # the host's "fmi2Instantiate failed"
+    assert "does not run as a Python interpreter" in done.stderr and "COMPRESSOR_FMU_PYTHON" in done.stderr
+
+
+def test_c_host_gets_a_python_without_numpy_refused(host, fmu_path, tmp_path):
+    """A Python of the right version without numpy (a fresh virtual environment without its
+    site-packages): refused at instantiation with the reason, no crash."""
+    venv = tmp_path / "bare"
+    subprocess.run([os.environ.get("PYTHON", "python"), "-m", "venv", "--without-pip", str(venv)], check=True)
+    env = dict(CLEAN_ENV, COMPRESSOR_FMU_PYTHON=str(venv / "bin" / "python"))
+    done = subprocess.run(_command(host, fmu_path, tmp_path / "fmu"), capture_output=True, text=True,
+                          timeout=60, env=env)
+    assert done.returncode == 4, done.stderr
+    assert "has no numpy" in done.stderr
+
+
+def test_c_host_with_a_wrong_guid_is_refused(host, fmu_path, tmp_path):
+    done = subprocess.run(_command(host, fmu_path, tmp_path / "fmu", guid="{not-this-fmu}"), capture_output=True,
+                          text=True, timeout=60, env=CLEAN_ENV)
+    assert done.returncode == 4 and "does not match this FMU's" in done.stderr, done.stderr

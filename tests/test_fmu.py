@@ -186,31 +186,50 @@ def probe(fmu_path, settings, env=None):
     return report
 
 
-BAD_INPUTS = [
-    ({"inputs": {"gas_pressure": float("nan"), "use_pressure_input": True}}, "logInput", "gas_pressure is not finite"),
-    ({"inputs": {"crank_torque": float("inf")}}, "logInput", "crank_torque is not finite"),
-    ({"start": {"upper_clearance": -1e-6}}, "logParameter", "upper_clearance (bearings.upper_clearance: must be >0"),
-    ({"start": {"parameter_set": "nosuch"}}, "logParameter", "no parameter set 'nosuch'"),
-    ({"start": {"bearing_model": "medium"}}, "logParameter", "bearing_model (bearings.model: must be one of"),
+BAD_PARAMETERS = [   # refused when the model is built: exitInitializationMode returns fmi2Error
+    ({"start": {"upper_clearance": -1e-6}}, "upper_clearance (bearings.upper_clearance: must be >0"),
+    ({"start": {"parameter_set": "nosuch"}}, "no parameter set 'nosuch'"),
+    ({"start": {"bearing_model": "medium"}}, "bearing_model (bearings.model: must be one of"),
+]
+BAD_STEPS = [   # refused by doStep with fmi2Discard: the instance keeps its last valid state
+    ({"start": {"use_pressure_input": True}, "inputs": {"gas_pressure": float("nan")}}, "logInput",
+     "gas_pressure is not finite"),
+    ({"start": {"use_torque_input": True}, "inputs": {"crank_torque": float("inf")}}, "logInput",
+     "crank_torque is not finite"),
     ({"inputs": {"preload_x": 1e6}}, "logContact", "eccentricity ratio"),
     ({"start": {"use_torque_input": True}, "inputs": {"crank_torque": 1e5}, "steps": 40},
      "logConvergence", "step rejected down to"),
 ]
 
 
-@pytest.mark.parametrize("settings,category,text", BAD_INPUTS)
-def test_bad_input_is_a_clear_discard_and_the_host_survives(fmu_path, settings, category, text):
+@pytest.mark.parametrize("settings,text", BAD_PARAMETERS)
+def test_a_failed_initialisation_is_an_fmi_error_with_its_reason(fmu_path, settings, text):
     report = probe(fmu_path, {"steps": 3, **settings})
-    assert report["init"] == 0                      # exitInitializationMode never fails fatally
+    assert report["init"] == 3 and report["step_status"] == 3 and report["steps_done"] == 0
+    errors = [msg for status, cat, msg in report["log"] if status == 3 and cat == "logParameter"]
+    assert any(text in msg for msg in errors), report["log"]
+    assert any("fmi2DoStep is not allowed in error" in msg for _, _, msg in report["log"])
+
+
+@pytest.mark.parametrize("settings,category,text", BAD_STEPS)
+def test_a_step_that_cannot_proceed_is_a_discard_and_the_host_survives(fmu_path, settings, category, text):
+    report = probe(fmu_path, {"steps": 3, **settings})
+    assert report["init"] == 0
     assert report["step_status"] == 2               # fmi2Discard
     errors = [entry for entry in report["log"] if entry[0] == 3]
     assert any(cat == category and text in msg for _, cat, msg in errors), report["log"]
     assert all(math.isfinite(v) for v in report["outputs"].values())   # last valid outputs kept
 
 
-def test_percent_in_a_message_reaches_the_host_escaped(fmu_path):
-    report = probe(fmu_path, {"start": {"parameter_set": "100%"}, "steps": 1})
-    assert any("'100%%'" in msg for _, _, msg in report["log"])   # printf-safe: '%%' prints as '%'
+def test_an_unused_input_may_be_nan(fmu_path):
+    """crank_torque drives nothing while use_torque_input is false: a NaN there does not block the step."""
+    report = probe(fmu_path, {"inputs": {"crank_torque": float("nan")}, "steps": 2})
+    assert report["step_status"] == 0 and report["steps_done"] == 2
+
+
+def test_a_message_reaches_the_host_as_data_not_as_a_format(fmu_path):
+    report = probe(fmu_path, {"start": {"parameter_set": "100%d %s"}, "steps": 1})
+    assert any("'100%d %s'" in msg for _, _, msg in report["log"]), report["log"]
 
 
 def test_communication_steps_from_1e5_to_0p1_s_agree(fmu_path):

@@ -109,14 +109,17 @@ def probe(fmu, settings):
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-@pytest.mark.parametrize("name,settings,category,text", [
-    ("motor", {"inputs": {"shaft_speed": float("nan")}, "outputs": ["torque"]}, "logInput", "shaft_speed is not finite"),
-    ("motor", {"start": {"breakdown_slip": 1.5}, "outputs": ["torque"]}, "logParameter", "motor.breakdown_slip"),
-    ("cylinder", {"inputs": {"piston_position": float("inf")}, "outputs": ["gas_pressure"]}, "logInput", "must be finite"),
+@pytest.mark.parametrize("name,settings,category,text,init,step", [   # a bad parameter: fmi2Error at
+    # initialisation (the instance is unusable); a bad input: fmi2Discard at the step
+    ("motor", {"inputs": {"shaft_speed": float("nan")}, "outputs": ["torque"]}, "logInput", "shaft_speed is not finite",
+     0, 2),
+    ("motor", {"start": {"breakdown_slip": 1.5}, "outputs": ["torque"]}, "logParameter", "motor.breakdown_slip", 3, 3),
+    ("cylinder", {"inputs": {"piston_position": float("inf")}, "outputs": ["gas_pressure"]}, "logInput",
+     "must be finite", 0, 2),
     ("cylinder", {"start": {"discharge_pressure": 0.5e5}, "outputs": ["gas_pressure"]}, "logParameter",
-     "discharge_pressure must exceed"),
+     "discharge_pressure must exceed", 3, 3),
 ])
-def test_companion_fmus_report_bad_input_and_survive(system_dir, name, settings, category, text):
+def test_companion_fmus_report_bad_input_and_survive(system_dir, name, settings, category, text, init, step):
     report = probe(str(system_dir / f"{name}.fmu"), {"steps": 2, **settings})
-    assert report["step_status"] == 2 and report["freed"]
+    assert report["init"] == init and report["step_status"] == step and report["freed"]
     assert any(cat == category and text in msg for status, cat, msg in report["log"] if status == 3), report["log"]

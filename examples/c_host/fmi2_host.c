@@ -1,6 +1,8 @@
 /* A minimal FMI 2.0 co-simulation host in C: loads an unzipped FMU, runs it with a fixed
  * communication step and prints chosen Real outputs as CSV. It stands for the non-Python tools
- * (OMSimulator, Dymola, Simulink) that load compressor.fmu, to show what a pythonfmu FMU needs there.
+ * (OMSimulator, Dymola, Simulink) that load compressor.fmu: the FMU needs no preparation of the
+ * host's environment. Communication points are start + k h (as fmpy takes them), so the outputs
+ * equal fmpy's bit for bit.
  *
  *   cc -o fmi2_host fmi2_host.c -ldl
  *   ./fmi2_host UNZIPPED_DIR MODEL_IDENTIFIER GUID STOP_TIME STEP VR [VR ...]
@@ -63,7 +65,7 @@ int main(int argc, char **argv) {
     if (setup(c, 0, 0.0, 0.0, 0, 0.0) > 1 || enter(c) > 1 || exit_init(c) > 1) { fprintf(stderr, "initialisation failed\n"); return 5; }
     int status = 0;
     for (long k = 0; k * h < stop - 1e-12; k++) {
-        status = do_step(c, k * h, h, 1);
+        status = do_step(c, k * h, (k + 1) * h - k * h, 1);
         if (status > 1) { fprintf(stderr, "fmi2DoStep returned %d\n", status); break; }
         get_real(c, vr, (size_t)n, value);
         printf("%.9g", (k + 1) * h);

@@ -66,9 +66,10 @@ class RevolutionTracker:
             self.p_max[k] = max(self.p_max[k], p_max)
             self.radius[k] = max(self.radius[k], r)
 
-    def to_dict(self):
+    def to_dict(self, with_rows=True):
+        """Plain JSON types; without the completed rows, the size does not grow with the run."""
         finite = lambda v: None if math.isinf(v) else v   # strict JSON has no Infinity
-        return {"theta0": self.theta0, "rows": [list(r) for r in self.rows], "index": self.index,
+        return {"theta0": self.theta0, "rows": [list(r) for r in self.rows] if with_rows else [], "index": self.index,
                 "t_start": self.t_start, "h_min": [finite(v) for v in self.h_min], "p_max": list(self.p_max),
                 "radius": list(self.radius), "last": list(self.last)}
 
@@ -210,23 +211,26 @@ class CompressorModel:
         for key, value in inputs.items():
             setattr(self.inputs, key, value)
 
-    def get_state(self):
-        """The whole internal state (integrator, step size, history, inputs) as plain JSON types."""
+    def get_state(self, with_history=True):
+        """The whole internal state (integrator, step size, revolution tracker, inputs) as plain JSON
+        types; with_history adds the completed revolutions, whose number grows with the run."""
         inp = self.inputs
-        return {"integrator": self.state.to_dict(), "tracker": self.tracker.to_dict(),
+        return {"integrator": self.state.to_dict(), "tracker": self.tracker.to_dict(with_history),
                 "step_h_min": list(self._step_h_min), "step_p_max": list(self._step_p_max),
                 "inputs": dict(vars(inp)), "t0": self.t0}
 
     def set_state(self, d):
+        """Restore a `get_state`; a state that does not fit raises and changes nothing."""
         state = NewmarkState.from_dict(d["integrator"])
         if len(state.x) != 1 + self.system.ndof:
             raise InputError(f"the saved state has {len(state.x) - 1} shaft DOFs, this model "
                              f"{self.system.ndof}: it was saved with another shaft mesh")
-        self.state = state
-        self.tracker = RevolutionTracker.from_dict(d["tracker"])
-        self._step_h_min = list(d["step_h_min"])
-        self._step_p_max = list(d["step_p_max"])
-        for key, value in d["inputs"].items():
+        tracker = RevolutionTracker.from_dict(d["tracker"])
+        step_h_min, step_p_max = [float(v) for v in d["step_h_min"]], [float(v) for v in d["step_p_max"]]
+        inputs, t0 = dict(d["inputs"]), float(d["t0"])
+        if set(inputs) != set(vars(self.inputs)):
+            raise InputError(f"the saved state's inputs {sorted(inputs)} are not this model's")
+        self.state, self.tracker, self._step_h_min, self._step_p_max, self.t0 = state, tracker, step_h_min, step_p_max, t0
+        for key, value in inputs.items():
             setattr(self.inputs, key, value)
-        self.t0 = d["t0"]
 

@@ -71,15 +71,21 @@ def _user_cache():
     return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "compressor-fmu"
 
 
+def c_compiler():
+    """The C compiler command: $CC (may carry arguments), else cc or gcc."""
+    compiler = shlex.split(os.environ.get("CC", "")) or [shutil.which("cc") or shutil.which("gcc")]
+    if compiler[0] is None:
+        raise KernelUnavailable("no C compiler (cc or gcc) found to build the native kernel")
+    return compiler
+
+
 def build_kernel(dest_dir=None, prune=True):
     """Compile the kernel with the system C compiler ($CC, else cc or gcc) into dest_dir (default:
     the package) and return its path; with prune, binaries of earlier sources there are removed
     (not in the user cache, which several installed versions may share). The file is written under
     a temporary name and renamed, so parallel builds are safe."""
     dest = Path(dest_dir) if dest_dir is not None else SOURCE.parent
-    compiler = shlex.split(os.environ.get("CC", "")) or [shutil.which("cc") or shutil.which("gcc")]
-    if compiler[0] is None:
-        raise KernelUnavailable("no C compiler (cc or gcc) found to build the native kernel")
+    compiler = c_compiler()
     dest.mkdir(parents=True, exist_ok=True)
     target = dest / library_name()
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=dest)

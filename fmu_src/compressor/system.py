@@ -40,8 +40,11 @@ class Inputs:
     use_pressure_input: bool = False
 
     def check(self):
-        """Raise InputError naming the first non-finite or non-physical input."""
-        for name in ("crank_torque", "gas_pressure", "preload_x", "preload_y"):
+        """Raise InputError naming the first non-finite or non-physical input in use (crank_torque
+        only with use_torque_input, gas_pressure only with use_pressure_input)."""
+        in_use = (("crank_torque", self.use_torque_input), ("gas_pressure", self.use_pressure_input),
+                  ("preload_x", True), ("preload_y", True))
+        for name in (name for name, used in in_use if used):
             value = getattr(self, name)
             if not math.isfinite(value):
                 raise InputError(f"input {name} is not finite ({value!r})")

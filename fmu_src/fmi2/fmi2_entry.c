@@ -1,0 +1,749 @@
+/* FMI 2.0 co-simulation entry points of the project's FMUs: the binary a host loads.
+ *
+ * It has no link to Python, so any FMI host (a C tool, a Python process) can load it. Each entry
+ * point checks its arguments and the instance's state, logs what is wrong and returns fmi2Error;
+ * then it calls one function of the Python core (core_api.h) and maps its result by map_status.
+ * The Python runtime is the only process-wide state: the one already running in the process (a
+ * Python host, same major.minor required), else the interpreter recorded at build time (or named
+ * by $COMPRESSOR_FMU_PYTHON, or found again on PATH), loaded once and never finalised, so that
+ * nothing runs at process exit. Messages reach the host's logger as data ("%s"), never as formats.
+ *
+ * fmu_build.h (written by build_fmu.py) gives FMU_GUID, PYTHON_VERSION ("3.11"), PYTHON_EXECUTABLE
+ * and PYTHON_LIBRARY of the build, and CORE_FILE, the core's file name beside this binary.
+ */
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <errno.h>
+#include <limits.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "core_api.h"
+#include "fmu_build.h"
+
+/* ------------------------------------------------------------------ FMI 2.0 types (the standard's) */
+typedef void *fmi2Component;
+typedef void *fmi2ComponentEnvironment;
+typedef void *fmi2FMUstate;
+typedef unsigned int fmi2ValueReference;
+typedef double fmi2Real;
+typedef int fmi2Integer;
+typedef int fmi2Boolean;
+typedef char fmi2Char;
+typedef const fmi2Char *fmi2String;
+typedef char fmi2Byte;
+typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
+typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
+typedef enum { fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated } fmi2StatusKind;
+typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+typedef void *(*fmi2CallbackAllocateMemory)(size_t, size_t);
+typedef void (*fmi2CallbackFreeMemory)(void *);
+typedef void (*fmi2StepFinished)(fmi2ComponentEnvironment, fmi2Status);
+typedef struct {
+    const fmi2CallbackLogger logger;
+    const fmi2CallbackAllocateMemory allocateMemory;
+    const fmi2CallbackFreeMemory freeMemory;
+    const fmi2StepFinished stepFinished;
+    const fmi2ComponentEnvironment componentEnvironment;
+} fmi2CallbackFunctions;
+#define fmi2True 1
+#define fmi2False 0
+#define EXPORT __attribute__((visibility("default")))
+
+/* ------------------------------------------------------------------ instances */
+typedef enum {
+    INSTANTIATED = 1, INITIALIZATION = 2, STEPPING = 4, TERMINATED = 8, FAILED = 16
+} mode;
+static const char *MODE_NAMES[] = {"", "instantiated", "initialization mode", "", "step mode",
+                                   "", "", "", "terminated", "", "", "", "", "", "", "", "error"};
+
+#define INSTANCE_MAGIC 0x434d5052u  /* "CMPR": a pointer the host hands back is one of ours */
+#define STATE_MAGIC 0x53544154u
+
+typedef struct {
+    uint32_t magic;
+    char *name;
+    char *resources;          /* the resources folder as a path */
+    int visible;
+    int logging_on;
+    fmi2CallbackLogger logger;
+    fmi2ComponentEnvironment env;
+    const core_api *core;
+    void *slave;
+    const core_variable *vars;
+    size_t nvars;
+    mode mode;
+} instance;
+
+typedef struct {
+    uint32_t magic;
+    mode mode;                /* the instance's mode when the state was taken */
+    void *core_state;
+} saved_state;
+
+static void log_message(instance *c, fmi2Status status, const char *category, const char *message) {
+    if (!c || !c->logger) return;
+    if (status == fmi2OK && !c->logging_on) return;  /* warnings and errors always reach the host */
+    c->logger(c->env, c->name, status, category, "%s", message);
+}
+
+static void log_error(instance *c, const char *format, ...) {
+    char text[2048];
+    va_list args;
+    va_start(args, format);
+    vsnprintf(text, sizeof text, format, args);
+    va_end(args);
+    log_message(c, fmi2Error, "logStatusError", text);
+}
+
+static void core_log(void *env, int status, const char *category, const char *message) {
+    log_message((instance *)env, (fmi2Status)status, category, message);
+}
+
+/* the core's result as the FMI status; an error leaves the instance unusable */
+static fmi2Status map_status(instance *c, core_result result) {
+    switch (result) {
+    case CORE_OK: return fmi2OK;
+    case CORE_WARNING: return fmi2Warning;
+    case CORE_DISCARD: return fmi2Discard;
+    default: c->mode = FAILED; return fmi2Error;
+    }
+}
+
+/* the instance behind a component handle, if it is in one of the allowed modes */
+static instance *checked(fmi2Component component, const char *function, int allowed) {
+    instance *c = (instance *)component;
+    if (!c || c->magic != INSTANCE_MAGIC) return NULL;
+    if (!(c->mode & allowed)) {
+        log_error(c, "%s is not allowed in %s", function, MODE_NAMES[c->mode]);
+        return NULL;
+    }
+    if (!c->slave) {   /* a reset whose new model could not be opened */
+        log_error(c, "%s: the instance has no model since a failed fmi2Reset; free it", function);
+        return NULL;
+    }
+    return c;
+}
+
+static int null_arguments(instance *c, const char *function, size_t n, const void *vr, const void *values) {
+    if (n > 0 && (!vr || !values)) {
+        log_error(c, "%s: NULL value-reference or value array for %zu values", function, n);
+        return 1;
+    }
+    return 0;
+}
+
+static const core_variable *find_variable(const instance *c, fmi2ValueReference vr) {
+    size_t lo = 0, hi = c->nvars;
+    while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        if (c->vars[mid].vr == vr) return &c->vars[mid];
+        if (c->vars[mid].vr < vr) lo = mid + 1; else hi = mid;
+    }
+    return NULL;
+}
+
+static const char *TYPE_NAMES[] = {"Real", "Integer", "Boolean", "String"};
+
+/* every value reference known and of the function's type */
+static int bad_references(instance *c, const char *function, int type, const fmi2ValueReference *vr, size_t n) {
+    for (size_t i = 0; i < n; i++) {
+        const core_variable *v = find_variable(c, vr[i]);
+        if (!v) { log_error(c, "%s: unknown value reference %u", function, vr[i]); return 1; }
+        if (v->type != type) {
+            log_error(c, "%s: value reference %u is a %s variable, not %s", function, vr[i],
+                      TYPE_NAMES[v->type], TYPE_NAMES[type]);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* what may be set in the instance's mode: parameters before the end of initialisation, tunable
+ * parameters and inputs later; outputs, calculated parameters and the independent variable never */
+static int not_settable(instance *c, const char *function, const fmi2ValueReference *vr, size_t n) {
+    for (size_t i = 0; i < n; i++) {
+        const core_variable *v = find_variable(c, vr[i]);
+        int ok;
+        if (v->causality == CAUSALITY_INPUT) ok = 1;
+        else if (v->causality == CAUSALITY_PARAMETER && v->variability != VARIABILITY_CONSTANT)
+            ok = v->variability == VARIABILITY_TUNABLE || (c->mode & (INSTANTIATED | INITIALIZATION));
+        else ok = 0;
+        if (!ok) {
+            const char *what = v->causality == CAUSALITY_PARAMETER ? "a fixed parameter" :
+                               v->causality == CAUSALITY_OUTPUT ? "an output" : "not settable";
+            log_error(c, "%s: value reference %u is %s and cannot be set in %s", function, vr[i], what,
+                      MODE_NAMES[c->mode]);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------------ resource location */
+static int hex_value(char ch) {
+    if (ch >= '0' && ch <= '9') return ch - '0';
+    if (ch >= 'a' && ch <= 'f') return ch - 'a' + 10;
+    if (ch >= 'A' && ch <= 'F') return ch - 'A' + 10;
+    return -1;
+}
+
+/* The path of a resource location: file:///abs, file:/abs, file://localhost/abs (percent-encoded
+ * or not), or a plain absolute path; it must name an existing folder. 0, or 1 with the reason. */
+static int resource_path(const char *uri, char *path, size_t size, char *why, size_t why_size) {
+    const char *p = uri;
+    if (!uri) { snprintf(why, why_size, "no resource location given"); return 1; }
+    if (strncmp(p, "file:", 5) == 0) {
+        p += 5;
+        if (strncmp(p, "//", 2) == 0) {          /* an authority: empty or localhost only */
+            p += 2;
+            if (strncmp(p, "localhost/", 10) == 0) p += 9;
+            else if (*p != '/') {
+                snprintf(why, why_size, "resource location %s names a remote host; only local files are supported", uri);
+                return 1;
+            }
+        }
+    }
+    if (*p != '/') { snprintf(why, why_size, "resource location %s is not an absolute file URI", uri); return 1; }
+    size_t k = 0;
+    for (; *p && k + 1 < size; p++) {
+        if (*p == '%') {
+            int hi = hex_value(p[1]), lo = hi < 0 ? -1 : hex_value(p[2]);
+            if (lo < 0) { snprintf(why, why_size, "resource location %s has a bad percent-escape", uri); return 1; }
+            path[k++] = (char)(hi * 16 + lo);
+            p += 2;
+        } else path[k++] = *p;
+    }
+    if (*p) { snprintf(why, why_size, "resource location %s is too long", uri); return 1; }
+    while (k > 1 && path[k - 1] == '/') k--;
+    path[k] = '\0';
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        snprintf(why, why_size, "resource location %s is not an existing folder (%s)", uri, path);
+        return 1;
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------------ the Python runtime (process-wide) */
+static pthread_mutex_t runtime_lock = PTHREAD_MUTEX_INITIALIZER;
+static const core_api *runtime_core = NULL;   /* this binary's core, once a runtime runs */
+
+static int is_file(const char *path) {
+    struct stat st;
+    return path && *path && stat(path, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+/* Ask the Python executable `program` for its major.minor version and its shared libpython. */
+static int query_python(const char *program, char *version, size_t vsize, char *library, size_t lsize) {
+    static const char *code =
+        "import os, sys, sysconfig\n"
+        "print('%d.%d' % sys.version_info[:2])\n"
+        "print(os.path.join(sysconfig.get_config_var('LIBDIR') or '', sysconfig.get_config_var('INSTSONAME') or ''))\n";
+    int fd[2];
+    if (pipe(fd) != 0) return 1;
+    pid_t pid = fork();
+    if (pid < 0) { close(fd[0]); close(fd[1]); return 1; }
+    if (pid == 0) {
+        dup2(fd[1], 1);
+        close(fd[0]);
+        close(fd[1]);
+        execl(program, program, "-I", "-c", code, (char *)NULL);
+        _exit(127);
+    }
+    close(fd[1]);
+    char out[PATH_MAX + 64] = {0};
+    size_t got = 0;
+    ssize_t r;
+    while (got + 1 < sizeof out && (r = read(fd[0], out + got, sizeof out - 1 - got)) > 0) got += (size_t)r;
+    close(fd[0]);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return 1;
+    char *line2 = strchr(out, '\n');
+    if (!line2) return 1;
+    *line2++ = '\0';
+    char *end = strchr(line2, '\n');
+    if (end) *end = '\0';
+    snprintf(version, vsize, "%s", out);
+    snprintf(library, lsize, "%s", line2);
+    return 0;
+}
+
+/* The first python3.X (this build's version) or python3 on PATH. */
+static int python_on_path(char *found, size_t size) {
+    const char *path = getenv("PATH");
+    const char *names[] = {"python" PYTHON_VERSION, "python3"};
+    if (!path) return 1;
+    for (int n = 0; n < 2; n++) {
+        const char *p = path;
+        while (*p) {
+            const char *colon = strchr(p, ':');
+            size_t len = colon ? (size_t)(colon - p) : strlen(p);
+            snprintf(found, size, "%.*s/%s", (int)len, p, names[n]);
+            if (len && access(found, X_OK) == 0) return 0;
+            p += len + (colon ? 1 : 0);
+        }
+    }
+    return 1;
+}
+
+/* The directory of this binary, for the core beside it. */
+static int own_directory(char *dir, size_t size) {
+    Dl_info info;
+    if (!dladdr((void *)&own_directory, &info) || !info.dli_fname) return 1;
+    snprintf(dir, size, "%s", info.dli_fname);
+    char *slash = strrchr(dir, '/');
+    if (!slash) return 1;
+    *slash = '\0';
+    return 0;
+}
+
+static const core_api *open_core(char *why, size_t why_size) {
+    char dir[PATH_MAX], file[PATH_MAX + 64];
+    if (own_directory(dir, sizeof dir)) { snprintf(why, why_size, "cannot locate the FMU's binary folder"); return NULL; }
+    snprintf(file, sizeof file, "%s/%s", dir, CORE_FILE);
+    void *lib = dlopen(file, RTLD_NOW | RTLD_LOCAL);
+    if (!lib) { snprintf(why, why_size, "cannot load the FMU's Python core %s: %s", file, dlerror()); return NULL; }
+    core_api_function get = (core_api_function)dlsym(lib, CORE_API_SYMBOL);
+    const core_api *api = get ? get() : NULL;
+    if (!api || api->version != CORE_API_VERSION) {
+        snprintf(why, why_size, "%s is not this FMU's Python core (interface version)", file);
+        return NULL;   /* left loaded: unloading a library that touched Python is not safe */
+    }
+    return api;
+}
+
+#define HOW_TO_POINT "set COMPRESSOR_FMU_PYTHON to a Python " PYTHON_VERSION \
+    " executable (shared libpython, with numpy installed) before starting the host"
+
+/* The core with a running Python runtime: the process's own, or one this binary starts. */
+static const core_api *runtime(char *why, size_t why_size) {
+    pthread_mutex_lock(&runtime_lock);
+    const core_api *core = runtime_core;
+    if (core) { pthread_mutex_unlock(&runtime_lock); return core; }
+    int (*is_initialized)(void) = (int (*)(void))dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    if (is_initialized && is_initialized()) {          /* a Python host: use its interpreter */
+        const char *(*get_version)(void) = (const char *(*)(void))dlsym(RTLD_DEFAULT, "Py_GetVersion");
+        const char *running = get_version ? get_version() : "?";
+        size_t len = strlen(PYTHON_VERSION);
+        if (strncmp(running, PYTHON_VERSION, len) != 0 || (running[len] != '.' && running[len] != ' ')) {
+            snprintf(why, why_size, "this process already runs Python %.20s, but this FMU is built for Python %s: "
+                     "one process cannot hold two Python versions; run the FMU in a host process without "
+                     "Python or with Python %s, or rebuild the FMU with this process's Python",
+                     running, PYTHON_VERSION, PYTHON_VERSION);
+            pthread_mutex_unlock(&runtime_lock);
+            return NULL;
+        }
+        core = open_core(why, why_size);
+    } else {                                           /* a C host: load and start a Python */
+        char program[PATH_MAX], version[64] = "", library[PATH_MAX] = "";
+        const char *chosen = getenv("COMPRESSOR_FMU_PYTHON");
+        if (chosen && *chosen) {
+            snprintf(program, sizeof program, "%s", chosen);
+            if (query_python(program, version, sizeof version, library, sizeof library)) {
+                snprintf(why, why_size, "COMPRESSOR_FMU_PYTHON=%s does not run as a Python interpreter; %s",
+                         chosen, HOW_TO_POINT);
+                goto fail;
+            }
+        } else if (is_file(PYTHON_EXECUTABLE) && is_file(PYTHON_LIBRARY)) {
+            snprintf(program, sizeof program, "%s", PYTHON_EXECUTABLE);
+            snprintf(version, sizeof version, "%s", PYTHON_VERSION);
+            snprintf(library, sizeof library, "%s", PYTHON_LIBRARY);
+        } else if (python_on_path(program, sizeof program) == 0) {
+            if (query_python(program, version, sizeof version, library, sizeof library)) {
+                snprintf(why, why_size, "the Python this FMU was built with (%s) is not on this machine, and %s "
+                         "does not run; %s", PYTHON_EXECUTABLE, program, HOW_TO_POINT);
+                goto fail;
+            }
+        } else {
+            snprintf(why, why_size, "the Python this FMU was built with (%s, libpython %s) is not on this machine "
+                     "and no python%s or python3 is on PATH; %s", PYTHON_EXECUTABLE, PYTHON_LIBRARY,
+                     PYTHON_VERSION, HOW_TO_POINT);
+            goto fail;
+        }
+        if (strcmp(version, PYTHON_VERSION) != 0) {
+            snprintf(why, why_size, "%s is Python %s, but this FMU is built for Python %s; %s", program, version,
+                     PYTHON_VERSION, HOW_TO_POINT);
+            goto fail;
+        }
+        if (!is_file(library)) {
+            snprintf(why, why_size, "%s (Python %s) has no shared libpython (%s): it cannot be embedded; %s",
+                     program, version, library, HOW_TO_POINT);
+            goto fail;
+        }
+        if (!dlopen(library, RTLD_NOW | RTLD_GLOBAL)) {  /* global: numpy's extensions need its symbols */
+            snprintf(why, why_size, "cannot load %s: %s; %s", library, dlerror(), HOW_TO_POINT);
+            goto fail;
+        }
+        core = open_core(why, why_size);
+        if (core && core->start(program, why, why_size)) core = NULL;
+    }
+    runtime_core = core;
+fail:
+    pthread_mutex_unlock(&runtime_lock);
+    return runtime_core;
+}
+
+/* ------------------------------------------------------------------ inquiry */
+EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
+EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
+
+EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component component, fmi2Boolean loggingOn, size_t nCategories,
+                                      const fmi2String categories[]) {
+    instance *c = checked(component, "fmi2SetDebugLogging", INSTANTIATED | INITIALIZATION | STEPPING | TERMINATED | FAILED);
+    if (!c) return fmi2Error;
+    if (nCategories > 0 && !categories) { log_error(c, "fmi2SetDebugLogging: NULL category array"); return fmi2Error; }
+    c->logging_on = loggingOn != fmi2False;
+    return fmi2OK;
+}
+
+/* ------------------------------------------------------------------ creation and destruction */
+static void release(instance *c) {
+    if (c->slave) c->core->free_slave(c->slave);
+    c->slave = NULL;
+    c->magic = 0;
+    free(c->name);
+    free(c->resources);
+    free(c);
+}
+
+static int open_slave(instance *c) {
+    c->slave = c->core->instantiate(c->resources, c->name, c->visible, core_log, c);
+    if (!c->slave) return 1;
+    if (c->core->variables(c->slave, &c->vars, &c->nvars)) {
+        log_error(c, "the FMU's model has no readable variable table");
+        return 1;
+    }
+    c->mode = INSTANTIATED;
+    return 0;
+}
+
+EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                                     fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                                     fmi2Boolean visible, fmi2Boolean loggingOn) {
+    if (!functions || !functions->logger) return NULL;   /* nobody to tell */
+    instance probe = {INSTANCE_MAGIC, (char *)(instanceName ? instanceName : "?"), NULL, 0, 1,
+                      functions->logger, functions->componentEnvironment, NULL, NULL, NULL, 0, INSTANTIATED};
+    char path[PATH_MAX], why[4096];
+    if (!instanceName || !*instanceName) { log_error(&probe, "fmi2Instantiate: no instance name"); return NULL; }
+    if (fmuType != fmi2CoSimulation) {
+        log_error(&probe, "fmi2Instantiate: this FMU supports co-simulation only, not model exchange");
+        return NULL;
+    }
+    if (!fmuGUID || strcmp(fmuGUID, FMU_GUID) != 0) {
+        log_error(&probe, "fmi2Instantiate: GUID %s does not match this FMU's %s (modelDescription.xml of another build?)",
+                  fmuGUID ? fmuGUID : "(null)", FMU_GUID);
+        return NULL;
+    }
+    if (resource_path(fmuResourceLocation, path, sizeof path, why, sizeof why)) {
+        log_error(&probe, "fmi2Instantiate: %s", why);
+        return NULL;
+    }
+    const core_api *core = runtime(why, sizeof why);
+    if (!core) { log_error(&probe, "fmi2Instantiate: %s", why); return NULL; }
+    instance *c = calloc(1, sizeof *c);
+    if (!c) { log_error(&probe, "fmi2Instantiate: out of memory"); return NULL; }
+    c->magic = INSTANCE_MAGIC;
+    c->name = strdup(instanceName);
+    c->resources = strdup(path);
+    c->visible = visible != fmi2False;
+    c->logging_on = loggingOn != fmi2False;
+    c->logger = functions->logger;
+    c->env = functions->componentEnvironment;
+    c->core = core;
+    if (!c->name || !c->resources || open_slave(c)) {
+        release(c);
+        return NULL;
+    }
+    return c;
+}
+
+EXPORT void fmi2FreeInstance(fmi2Component component) {
+    instance *c = (instance *)component;
+    if (!c || c->magic != INSTANCE_MAGIC) return;
+    release(c);
+}
+
+EXPORT fmi2Status fmi2Reset(fmi2Component component) {
+    instance *c = checked(component, "fmi2Reset", INSTANTIATED | INITIALIZATION | STEPPING | TERMINATED | FAILED);
+    if (!c) return fmi2Error;
+    c->core->free_slave(c->slave);
+    c->slave = NULL;
+    c->vars = NULL;
+    c->nvars = 0;
+    c->mode = FAILED;
+    return open_slave(c) ? fmi2Error : fmi2OK;
+}
+
+/* ------------------------------------------------------------------ initialisation, stepping, end */
+EXPORT fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                                      fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+    instance *c = checked(component, "fmi2SetupExperiment", INSTANTIATED);
+    if (!c) return fmi2Error;
+    return map_status(c, c->core->setup(c->slave, startTime, stopTimeDefined != fmi2False, stopTime,
+                                        toleranceDefined != fmi2False, tolerance));
+}
+
+EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component component) {
+    instance *c = checked(component, "fmi2EnterInitializationMode", INSTANTIATED);
+    if (!c) return fmi2Error;
+    fmi2Status status = map_status(c, c->core->enter_initialization(c->slave));
+    if (status <= fmi2Warning) c->mode = INITIALIZATION;
+    return status;
+}
+
+EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component component) {
+    instance *c = checked(component, "fmi2ExitInitializationMode", INITIALIZATION);
+    if (!c) return fmi2Error;
+    core_result result = c->core->exit_initialization(c->slave);
+    if (result == CORE_DISCARD) result = CORE_ERROR;   /* an initialisation cannot be retried */
+    fmi2Status status = map_status(c, result);
+    if (status <= fmi2Warning) c->mode = STEPPING;
+    return status;
+}
+
+EXPORT fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoint,
+                             fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    (void)noSetFMUStatePriorToCurrentPoint;
+    instance *c = checked(component, "fmi2DoStep", STEPPING);
+    if (!c) return fmi2Error;
+    return map_status(c, c->core->do_step(c->slave, currentCommunicationPoint, communicationStepSize));
+}
+
+EXPORT fmi2Status fmi2CancelStep(fmi2Component component) {
+    instance *c = checked(component, "fmi2CancelStep", STEPPING);
+    if (!c) return fmi2Error;
+    log_error(c, "fmi2CancelStep: doStep is never asynchronous here, there is no step to cancel");
+    return fmi2Error;
+}
+
+EXPORT fmi2Status fmi2Terminate(fmi2Component component) {
+    instance *c = checked(component, "fmi2Terminate", STEPPING | FAILED);
+    if (!c) return fmi2Error;
+    if (c->mode == FAILED) return fmi2OK;   /* nothing to finish: the failure was reported */
+    fmi2Status status = map_status(c, c->core->terminate(c->slave));
+    if (status <= fmi2Warning) c->mode = TERMINATED;
+    return status;
+}
+
+/* ------------------------------------------------------------------ values */
+#define READABLE (INSTANTIATED | INITIALIZATION | STEPPING | TERMINATED | FAILED)
+#define WRITABLE (INSTANTIATED | INITIALIZATION | STEPPING)
+
+static fmi2Status get_values(fmi2Component component, const char *function, int type,
+                             const fmi2ValueReference vr[], size_t nvr, void *values) {
+    instance *c = checked(component, function, READABLE);
+    if (!c || null_arguments(c, function, nvr, vr, values) || bad_references(c, function, type, vr, nvr))
+        return fmi2Error;
+    if (nvr == 0) return fmi2OK;
+    core_result result = c->core->get(c->slave, type, vr, nvr, values);
+    if (result == CORE_ERROR) { log_error(c, "%s failed", function); return fmi2Error; }  /* instance intact */
+    return map_status(c, result);
+}
+
+static fmi2Status set_values(fmi2Component component, const char *function, int type,
+                             const fmi2ValueReference vr[], size_t nvr, const void *values) {
+    instance *c = checked(component, function, WRITABLE);
+    if (!c || null_arguments(c, function, nvr, vr, values) || bad_references(c, function, type, vr, nvr)
+        || not_settable(c, function, vr, nvr))
+        return fmi2Error;
+    if (nvr == 0) return fmi2OK;
+    core_result result = c->core->set(c->slave, type, vr, nvr, values);
+    if (result == CORE_ERROR) return fmi2Error;   /* a refused value: logged, the instance intact */
+    return map_status(c, result);
+}
+
+EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    return get_values(c, "fmi2GetReal", CORE_REAL, vr, nvr, value);
+}
+EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
+    return get_values(c, "fmi2GetInteger", CORE_INTEGER, vr, nvr, value);
+}
+EXPORT fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
+    return get_values(c, "fmi2GetBoolean", CORE_BOOLEAN, vr, nvr, value);
+}
+EXPORT fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
+    return get_values(c, "fmi2GetString", CORE_STRING, vr, nvr, (void *)value);
+}
+EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    return set_values(c, "fmi2SetReal", CORE_REAL, vr, nvr, value);
+}
+EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
+    return set_values(c, "fmi2SetInteger", CORE_INTEGER, vr, nvr, value);
+}
+EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
+    return set_values(c, "fmi2SetBoolean", CORE_BOOLEAN, vr, nvr, value);
+}
+EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
+    if (value) for (size_t i = 0; i < nvr; i++) if (!value[i]) {
+        log_error((instance *)c, "fmi2SetString: NULL string for value reference %u", vr ? vr[i] : 0u);
+        return fmi2Error;
+    }
+    return set_values(c, "fmi2SetString", CORE_STRING, vr, nvr, (const void *)value);
+}
+
+/* ------------------------------------------------------------------ state */
+#define STATEFUL (INSTANTIATED | INITIALIZATION | STEPPING | TERMINATED)
+
+static saved_state *checked_state(instance *c, const char *function, fmi2FMUstate state) {
+    saved_state *s = (saved_state *)state;
+    if (!s || s->magic != STATE_MAGIC) { log_error(c, "%s: not an FMU state of this FMU", function); return NULL; }
+    return s;
+}
+
+EXPORT fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
+    instance *c = checked(component, "fmi2GetFMUstate", STATEFUL);
+    if (!c) return fmi2Error;
+    if (!FMUstate) { log_error(c, "fmi2GetFMUstate: NULL state pointer"); return fmi2Error; }
+    saved_state *s = (*FMUstate && ((saved_state *)*FMUstate)->magic == STATE_MAGIC) ? *FMUstate : NULL;
+    void *taken = NULL;
+    core_result result = c->core->get_state(c->slave, &taken);
+    if (result >= CORE_DISCARD) { log_error(c, "fmi2GetFMUstate failed"); return fmi2Error; }
+    if (!s) {   /* a new state; an existing one given back is overwritten (the standard's reuse) */
+        s = calloc(1, sizeof *s);
+        if (!s) { c->core->free_state(taken); log_error(c, "fmi2GetFMUstate: out of memory"); return fmi2Error; }
+        s->magic = STATE_MAGIC;
+    } else {
+        c->core->free_state(s->core_state);
+    }
+    s->mode = c->mode;
+    s->core_state = taken;
+    *FMUstate = s;
+    return fmi2OK;
+}
+
+EXPORT fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate FMUstate) {
+    instance *c = checked(component, "fmi2SetFMUstate", STATEFUL | FAILED);
+    if (!c) return fmi2Error;
+    saved_state *s = checked_state(c, "fmi2SetFMUstate", FMUstate);
+    if (!s) return fmi2Error;
+    core_result result = c->core->set_state(c->slave, s->core_state);
+    if (result >= CORE_DISCARD) return fmi2Error;   /* refused: logged, the current state stays */
+    c->mode = s->mode;
+    return fmi2OK;
+}
+
+EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
+    instance *c = checked(component, "fmi2FreeFMUstate", STATEFUL | FAILED);
+    if (!c) return fmi2Error;
+    if (!FMUstate || !*FMUstate) return fmi2OK;
+    saved_state *s = checked_state(c, "fmi2FreeFMUstate", *FMUstate);
+    if (!s) return fmi2Error;
+    c->core->free_state(s->core_state);
+    s->magic = 0;
+    free(s);
+    *FMUstate = NULL;
+    return fmi2OK;
+}
+
+/* serialized: a header (magic, mode) then the core's bytes */
+typedef struct { uint32_t magic; uint32_t mode; } serial_header;
+
+EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component component, fmi2FMUstate FMUstate, size_t *size) {
+    instance *c = checked(component, "fmi2SerializedFMUstateSize", STATEFUL | FAILED);
+    if (!c) return fmi2Error;
+    saved_state *s = checked_state(c, "fmi2SerializedFMUstateSize", FMUstate);
+    const char *bytes;
+    size_t n;
+    if (!s || !size) return fmi2Error;
+    if (c->core->serialize(c->slave, s->core_state, &bytes, &n) >= CORE_DISCARD) return fmi2Error;
+    *size = sizeof(serial_header) + n;
+    return fmi2OK;
+}
+
+EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate FMUstate, fmi2Byte serializedState[],
+                                        size_t size) {
+    instance *c = checked(component, "fmi2SerializeFMUstate", STATEFUL | FAILED);
+    if (!c) return fmi2Error;
+    saved_state *s = checked_state(c, "fmi2SerializeFMUstate", FMUstate);
+    const char *bytes;
+    size_t n;
+    if (!s || !serializedState) return fmi2Error;
+    if (c->core->serialize(c->slave, s->core_state, &bytes, &n) >= CORE_DISCARD) return fmi2Error;
+    if (size < sizeof(serial_header) + n) {
+        log_error(c, "fmi2SerializeFMUstate: buffer of %zu bytes, the state needs %zu", size, sizeof(serial_header) + n);
+        return fmi2Error;
+    }
+    serial_header header = {STATE_MAGIC, (uint32_t)s->mode};
+    memcpy(serializedState, &header, sizeof header);
+    memcpy(serializedState + sizeof header, bytes, n);
+    return fmi2OK;
+}
+
+EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte serializedState[], size_t size,
+                                          fmi2FMUstate *FMUstate) {
+    instance *c = checked(component, "fmi2DeSerializeFMUstate", STATEFUL | FAILED);
+    if (!c) return fmi2Error;
+    serial_header header;
+    if (!serializedState || !FMUstate || size < sizeof header) {
+        log_error(c, "fmi2DeSerializeFMUstate: no state bytes (%zu bytes)", size);
+        return fmi2Error;
+    }
+    memcpy(&header, serializedState, sizeof header);
+    if (header.magic != STATE_MAGIC || !(header.mode & STATEFUL) || (header.mode & (header.mode - 1))) {
+        log_error(c, "fmi2DeSerializeFMUstate: these %zu bytes are not a serialized state of this FMU", size);
+        return fmi2Error;
+    }
+    void *taken = NULL;
+    if (c->core->deserialize(c->slave, serializedState + sizeof header, size - sizeof header, &taken) >= CORE_DISCARD)
+        return fmi2Error;
+    saved_state *s = calloc(1, sizeof *s);
+    if (!s) { c->core->free_state(taken); log_error(c, "fmi2DeSerializeFMUstate: out of memory"); return fmi2Error; }
+    s->magic = STATE_MAGIC;
+    s->mode = (mode)header.mode;
+    s->core_state = taken;
+    *FMUstate = s;
+    return fmi2OK;
+}
+
+/* ------------------------------------------------------------------ not provided (capability flags false) */
+static fmi2Status unsupported(fmi2Component component, const char *function) {
+    instance *c = (instance *)component;
+    if (c && c->magic == INSTANCE_MAGIC) log_error(c, "%s is not provided by this FMU (see its capability flags)", function);
+    return fmi2Error;
+}
+
+EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
+                                               const fmi2ValueReference z[], size_t nz, const fmi2Real dv[],
+                                               fmi2Real dz[]) {
+    (void)u; (void)nu; (void)z; (void)nz; (void)dv; (void)dz;
+    return unsupported(c, "fmi2GetDirectionalDerivative");
+}
+EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                              const fmi2Integer order[], const fmi2Real value[]) {
+    (void)vr; (void)nvr; (void)order; (void)value;
+    return unsupported(c, "fmi2SetRealInputDerivatives");
+}
+EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                               const fmi2Integer order[], fmi2Real value[]) {
+    (void)vr; (void)nvr; (void)order; (void)value;
+    return unsupported(c, "fmi2GetRealOutputDerivatives");
+}
+EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetStatus (doStep is synchronous)");
+}
+EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetRealStatus (doStep is synchronous)");
+}
+EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetIntegerStatus (doStep is synchronous)");
+}
+EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetBooleanStatus (doStep is synchronous)");
+}
+EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
+    (void)s; (void)value;
+    return unsupported(c, "fmi2GetStringStatus (doStep is synchronous)");
+}

@@ -1,0 +1,227 @@
+"""The Python side of the FMU's own native binary (fmi2/python_core.c): opens this FMU's pythonfmu
+slave and answers the core's calls with plain status codes, never an exception.
+
+python_core.c runs this file afresh at every fmi2Instantiate (it is not imported, so no copy of it
+from another FMU is ever reused) and calls `open_slave`. Python keeps modules per process: the
+library code this FMU carries in its resources folder is imported once and shared by the later
+instances of the same code; code of another build (or from a folder the host has since deleted)
+is replaced only when no live instance uses it, and refused otherwise.
+
+Status codes are core_api.h's: 0 OK, 1 Warning, 2 Discard (not done, retry possible),
+3 Error (the instance is unusable).
+"""
+import hashlib
+import importlib
+import importlib.util
+import inspect
+from pathlib import Path
+import sys
+import types
+
+OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
+TYPES = ("Real", "Integer", "Boolean", "String")   # core_type order
+CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local", "independent")
+VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
+NOT_OURS = {"pythonfmu", "fmu_runtime"}   # pythonfmu is a dependency, used as the host has it
+REGISTRY = "_compressor_fmu_code"         # sys.modules entry: where this process's FMU code came from
+
+
+def _project_modules(resources):
+    """Top-level module names this FMU carries: its packages and modules, not pythonfmu's."""
+    names = {p.stem for p in resources.glob("*.py")}
+    names |= {p.parent.name for p in resources.glob("*/__init__.py")}
+    return sorted(names - NOT_OURS)
+
+
+def _files(folder, name):
+    """The source files of module `name` in `folder` (a package: its .py and .c files)."""
+    package = folder / name
+    if package.is_dir():
+        return sorted(f for pattern in ("*.py", "*.c") for f in package.rglob(pattern) if "__pycache__" not in f.parts)
+    return [folder / f"{name}.py"]
+
+
+def _digest(folder, names):
+    """A hash of the sources of `names` in `folder`; None if any is missing (a deleted folder)."""
+    h = hashlib.sha256()
+    for name in names:
+        for f in _files(folder, name):
+            try:
+                h.update(f.relative_to(folder).as_posix().encode() + b"\0" + f.read_bytes())
+            except OSError:
+                return None
+    return h.hexdigest()
+
+
+def _loaded_folder(names):
+    """The folder the already imported project modules came from (None: none is imported)."""
+    for name in names:
+        module = sys.modules.get(name)
+        origin = getattr(module, "__file__", None)
+        if origin:
+            path = Path(origin)
+            return path.parent.parent if path.name == "__init__.py" else path.parent
+    return None
+
+
+def _registry():
+    reg = sys.modules.get(REGISTRY)
+    if reg is None:
+        reg = sys.modules[REGISTRY] = types.ModuleType(REGISTRY)
+        reg.folder, reg.digest, reg.live, reg.by_fmu = None, None, 0, False
+    return reg
+
+
+def _use_code(resources, names):
+    """Make `names` importable from this FMU's resources, reusing identical code already loaded."""
+    reg = _registry()
+    digest = _digest(resources, names)
+    loaded = _loaded_folder(names)
+    if loaded is not None:
+        same = (reg.digest if reg.by_fmu and reg.folder == loaded else _digest(loaded, names)) == digest
+        if same:
+            return
+        if reg.live > 0 or not reg.by_fmu:
+            raise RuntimeError(
+                f"this process already runs other code of {', '.join(names)} (from {loaded}; "
+                f"{reg.live} live instance(s) of another build of this FMU)" if reg.by_fmu else
+                f"this process imported {', '.join(names)} from {loaded}, which differs from this FMU's build; "
+                "run this FMU in its own process, or import the same version")
+        for name in list(sys.modules):   # an earlier FMU's code nobody uses: replace it
+            if name.split(".")[0] in names:
+                del sys.modules[name]
+        if str(reg.folder) in sys.path:
+            sys.path.remove(str(reg.folder))
+    if str(resources) not in sys.path:
+        sys.path.insert(0, str(resources))
+    importlib.invalidate_caches()
+    reg.folder, reg.digest, reg.by_fmu = resources, digest, True
+
+
+def _slave_class(module_name):
+    """The pythonfmu slave class the FMU's module defines."""
+    from pythonfmu import Fmi2Slave
+    module = importlib.import_module(module_name)
+    found = [c for _, c in inspect.getmembers(module, inspect.isclass)
+             if issubclass(c, Fmi2Slave) and c.__module__ == module.__name__ and not inspect.isabstract(c)]
+    if len(found) != 1:
+        raise RuntimeError(f"{module_name} defines {len(found)} pythonfmu slave classes, expected one")
+    return found[0]
+
+
+def open_slave(resources, instance_name, visible):
+    """The Bridge over a new slave of the FMU in `resources` (a folder path); raises with the reason."""
+    if importlib.util.find_spec("numpy") is None:
+        raise RuntimeError(f"Python {sys.version.split()[0]} at {sys.executable or sys.prefix} has no numpy: install "
+                           f"it there ('{sys.executable or 'python'} -m pip install numpy') or point the FMU at a Python "
+                           "that has it with COMPRESSOR_FMU_PYTHON=/path/to/python")
+    resources = Path(resources)
+    module_name = (resources / "slavemodule.txt").read_text().strip()
+    _use_code(resources, _project_modules(resources))
+    slave = _slave_class(module_name)(instance_name=instance_name, resources=str(resources), visible=bool(visible))
+    return Bridge(slave)
+
+
+def _status(value, false_means):
+    """A slave method's return as a status: None/True OK, False `false_means`, or its Fmi2Status."""
+    if value is None or value is True:
+        return OK
+    if value is False:
+        return false_means
+    return int(value)
+
+
+class Bridge:
+    """The slave as python_core.c calls it: statuses, value lists and log tuples."""
+
+    def __init__(self, slave):
+        self.slave = slave
+        self.queue = slave.log_queue
+        self._registry = _registry()
+        self._registry.live += 1
+        self._getters = {}
+
+    # -------------------------------------------------------------- plumbing
+    def drain(self):
+        """The queued log messages as (status, category, text), and an empty queue."""
+        items = [(int(m.status), str(m.category), str(m.msg)) for m in self.queue]
+        del self.queue[:]
+        return items
+
+    def _call(self, where, method, *args, false_means=ERROR):
+        try:
+            return _status(method(*args), false_means)
+        except Exception as exc:   # the slave should not raise; if it does, the instance is unusable
+            self._error(where, exc)
+            return ERROR
+
+    def _error(self, where, exc):
+        from pythonfmu.enums import Fmi2Status
+        self.slave.log(f"{where}: internal error ({type(exc).__name__}): {exc}", Fmi2Status.error, "logStatusError")
+
+    def variables(self):
+        """(value reference, type, causality, variability) of every variable, by value reference."""
+        table = []
+        for vr, var in sorted(self.slave.vars.items()):
+            causality = var.causality.name if var.causality is not None else "local"
+            variability = var.variability.name if var.variability is not None else "continuous"
+            table.append((vr, TYPES.index(type(var).__name__), CAUSALITIES.index(causality),
+                          VARIABILITIES.index(variability)))
+        return table
+
+    # -------------------------------------------------------------- the FMI calls
+    def setup(self, start, stop, tolerance):
+        return self._call("fmi2SetupExperiment", self.slave.setup_experiment, start, stop, tolerance)
+
+    def enter(self):
+        return self._call("fmi2EnterInitializationMode", self.slave.enter_initialization_mode)
+
+    def exit(self):
+        return self._call("fmi2ExitInitializationMode", self.slave.exit_initialization_mode)
+
+    def do_step(self, t, h):
+        return self._call("fmi2DoStep", self.slave.do_step, t, h, false_means=DISCARD)
+
+    def terminate(self):
+        return self._call("fmi2Terminate", self.slave.terminate)
+
+    @property
+    def get_real(self):
+        return self.slave.get_real
+
+    @property
+    def get_integer(self):
+        return self.slave.get_integer
+
+    @property
+    def get_boolean(self):
+        return self.slave.get_boolean
+
+    @property
+    def get_string(self):
+        return self.slave.get_string
+
+    def set(self, type_code, vrs, values):
+        setter = getattr(self.slave, f"set_{TYPES[type_code].lower()}")
+        return self._call("fmi2Set" + TYPES[type_code], setter, vrs, values)
+
+    def get_state(self):
+        return self.slave._get_fmu_state()
+
+    def set_state(self, state):
+        return self._call("fmi2SetFMUstate", self.slave._set_fmu_state, state)
+
+    def to_bytes(self, state):
+        return self.slave._fmu_state_to_bytes(state)
+
+    def from_bytes(self, data):
+        """The state in `data`, or None (logged) for bytes that are not one of this FMU's states."""
+        try:
+            return self.slave._fmu_state_from_bytes(bytes(data))
+        except Exception as exc:
+            self._error("fmi2DeSerializeFMUstate: the bytes are not a state of this FMU", exc)
+            return None
+
+    def free(self):
+        self._registry.live -= 1
+        self.slave = None
