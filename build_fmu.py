@@ -72,6 +72,11 @@ def build_native_binaries(guid, folder):
     return entry, core
 
 
+def _indices(numbers):
+    """A dependencies attribute: the variable indices in ascending order."""
+    return " ".join(str(i) for i in sorted(numbers))
+
+
 def _complete_model_description(xml_bytes, variables):
     """Units, descriptions, variabilities and model structure for pythonfmu's XML."""
     root = ET.fromstring(xml_bytes)
@@ -80,6 +85,7 @@ def _complete_model_description(xml_bytes, variables):
     index_of = {sv.get("name"): i for i, sv in enumerate(root.find("ModelVariables"), start=1)}
     used_units = set()
     outputs = []
+    parameters = [index_of[v.name] for v in variables if v.kind == "parameter"]   # initial = exact
     for index, sv in enumerate(root.find("ModelVariables"), start=1):
         var = by_name[sv.get("name")]
         sv.set("description", var.description)
@@ -91,7 +97,8 @@ def _complete_model_description(xml_bytes, variables):
             sv.set("variability", "fixed")
             sv.set("initial", "exact")
         if var.kind == "output":
-            outputs.append((index, " ".join(str(index_of[n]) for n in var.depends_on)))
+            outputs.append((index, _indices(index_of[n] for n in var.depends_on),
+                            _indices([*parameters, *(index_of[n] for n in var.initial_depends_on)])))
     unit_defs = ET.Element("UnitDefinitions")
     for name in sorted(used_units):
         unit = ET.SubElement(unit_defs, "Unit", name=name)
@@ -103,11 +110,11 @@ def _complete_model_description(xml_bytes, variables):
     for child in list(structure):
         structure.remove(child)
     outs = ET.SubElement(structure, "Outputs")
-    for index, depends in outputs:  # "": no direct feedthrough, the output changes only in doStep
+    for index, depends, _ in outputs:  # "": no direct feedthrough, the output changes only in doStep
         ET.SubElement(outs, "Unknown", index=str(index), dependencies=depends)
     initial = ET.SubElement(structure, "InitialUnknowns")
-    for index, _ in outputs:
-        ET.SubElement(initial, "Unknown", index=str(index))
+    for index, _, depends in outputs:   # the parameters and the inputs the initial value depends on
+        ET.SubElement(initial, "Unknown", index=str(index), dependencies=depends)
     ET.indent(root)
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 

@@ -36,8 +36,9 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
 
     def do_step(self, current_time, step_size):
         ok = super().do_step(current_time, step_size)
-        x = self._values["piston_position"]
-        if ok and not self._object.v_clear <= self._object.volume_at(x) <= self._object.v_max:
+        x, gas = self._values["piston_position"], self._object
+        slack = 1e-12 * gas.swept   # the rounding of rc + l - x at the stroke ends (its start value): inside
+        if ok and not gas.v_clear - slack <= gas.volume_at(x) <= gas.v_max + slack:
             self.log_warning(f"t = {current_time:.9g} s: piston_position {x!r} m lies outside the stroke; "
                              "the volume is clamped to it", "logInput")
         return ok

@@ -41,61 +41,69 @@ def _files(folder, name):
     return [folder / f"{name}.py"]
 
 
-def _digest(folder, names):
-    """A hash of the sources of `names` in `folder`; None if any is missing (a deleted folder)."""
+def _digest(folder, name):
+    """A hash of the sources of module `name` in `folder`; None if any is missing (a deleted folder)."""
     h = hashlib.sha256()
-    for name in names:
-        for f in _files(folder, name):
-            try:
-                h.update(f.relative_to(folder).as_posix().encode() + b"\0" + f.read_bytes())
-            except OSError:
-                return None
+    for f in _files(folder, name):
+        try:
+            h.update(f.relative_to(folder).as_posix().encode() + b"\0" + f.read_bytes())
+        except OSError:
+            return None
     return h.hexdigest()
 
 
-def _loaded_folder(names):
-    """The folder the already imported project modules came from (None: none is imported)."""
-    for name in names:
-        module = sys.modules.get(name)
-        origin = getattr(module, "__file__", None)
-        if origin:
-            path = Path(origin)
-            return path.parent.parent if path.name == "__init__.py" else path.parent
-    return None
+def _loaded_folder(name):
+    """The folder module `name` (imported) came from, or None."""
+    origin = getattr(sys.modules.get(name), "__file__", None)
+    if not origin:
+        return None
+    path = Path(origin)
+    return path.parent.parent if path.name == "__init__.py" else path.parent
 
 
 def _registry():
+    """Process-wide: the digests of the modules FMUs imported, by (name, folder), and the live
+    instances per resources folder."""
     reg = sys.modules.get(REGISTRY)
     if reg is None:
         reg = sys.modules[REGISTRY] = types.ModuleType(REGISTRY)
-        reg.folder, reg.digest, reg.live, reg.by_fmu = None, None, 0, False
+        reg.digests, reg.live = {}, {}
     return reg
 
 
 def _use_code(resources, names):
-    """Make `names` importable from this FMU's resources, reusing identical code already loaded."""
+    """Make `names` importable from this FMU's resources; identical code already imported (from a
+    folder that still exists) is shared, other code is replaced when no instance uses it."""
     reg = _registry()
-    digest = _digest(resources, names)
-    loaded = _loaded_folder(names)
-    if loaded is not None:
-        same = (reg.digest if reg.by_fmu and reg.folder == loaded else _digest(loaded, names)) == digest
-        if same:
-            return
-        if reg.live > 0 or not reg.by_fmu:
-            raise RuntimeError(
-                f"this process already runs other code of {', '.join(names)} (from {loaded}; "
-                f"{reg.live} live instance(s) of another build of this FMU)" if reg.by_fmu else
-                f"this process imported {', '.join(names)} from {loaded}, which differs from this FMU's build; "
-                "run this FMU in its own process, or import the same version")
-        for name in list(sys.modules):   # an earlier FMU's code nobody uses: replace it
-            if name.split(".")[0] in names:
-                del sys.modules[name]
-        if str(reg.folder) in sys.path:
-            sys.path.remove(str(reg.folder))
+    wanted = {name: _digest(resources, name) for name in names}
+    stale = []
+    for name in names:
+        folder = _loaded_folder(name)
+        if folder is None:
+            continue
+        current = reg.digests.get((name, folder)) if folder.is_dir() else None
+        if current is None and folder.is_dir():
+            current = _digest(folder, name)
+        if current != wanted[name]:
+            stale.append((name, folder))
+    if stale:
+        foreign = [f"{name} from {folder}" for name, folder in stale if (name, folder) not in reg.digests]
+        if foreign:
+            raise RuntimeError(f"this process imported {', '.join(foreign)}, which differs from this FMU's build: "
+                               "run this FMU in its own process, or import the same version")
+        if any(reg.live.values()):
+            raise RuntimeError(f"another build of this FMU is in use in this process ({', '.join(str(f) for f in reg.live)}): "
+                               "free its instances first, or run this one in its own process")
+        ours = {name for name, _ in reg.digests}
+        for module in list(sys.modules):   # earlier FMUs' code nobody uses any more: replace it
+            if module.split(".")[0] in ours:
+                del sys.modules[module]
+        reg.digests.clear()
     if str(resources) not in sys.path:
         sys.path.insert(0, str(resources))
     importlib.invalidate_caches()
-    reg.folder, reg.digest, reg.by_fmu = resources, digest, True
+    for name in names:
+        reg.digests.setdefault((name, resources), wanted[name])
 
 
 def _slave_class(module_name):
@@ -119,7 +127,7 @@ def open_slave(resources, instance_name, visible):
     module_name = (resources / "slavemodule.txt").read_text().strip()
     _use_code(resources, _project_modules(resources))
     slave = _slave_class(module_name)(instance_name=instance_name, resources=str(resources), visible=bool(visible))
-    return Bridge(slave)
+    return Bridge(slave, resources)
 
 
 def _status(value, false_means):
@@ -134,12 +142,12 @@ def _status(value, false_means):
 class Bridge:
     """The slave as python_core.c calls it: statuses, value lists and log tuples."""
 
-    def __init__(self, slave):
+    def __init__(self, slave, resources):
         self.slave = slave
         self.queue = slave.log_queue
-        self._registry = _registry()
-        self._registry.live += 1
-        self._getters = {}
+        self._resources = resources
+        live = _registry().live
+        live[resources] = live.get(resources, 0) + 1
 
     # -------------------------------------------------------------- plumbing
     def drain(self):
@@ -223,5 +231,11 @@ class Bridge:
             return None
 
     def free(self):
-        self._registry.live -= 1
+        """Forget the slave; the last instance of a folder takes it off sys.path."""
+        live = _registry().live
+        live[self._resources] -= 1
+        if not live[self._resources]:
+            del live[self._resources]
+            if str(self._resources) in sys.path:
+                sys.path.remove(str(self._resources))
         self.slave = None

@@ -14,7 +14,8 @@ from .parameters import load_parameters
 class Variable:
     """One FMU variable: name, kind ('input' | 'parameter' | 'output'), type ('Real' | 'Boolean' | 'String'),
     unit (Real only), description, start value, for parameters the parameter-set key it stands for,
-    for outputs the inputs it depends on directly (feedthrough)."""
+    for outputs the inputs it depends on directly in step mode (feedthrough), and the inputs its
+    value after initialisation depends on (besides every parameter)."""
 
     name: str
     kind: str
@@ -24,6 +25,7 @@ class Variable:
     start: object = None
     key: str = ""
     depends_on: tuple = ()
+    initial_depends_on: tuple = ()
 
 
 def inputs(base):
@@ -108,6 +110,17 @@ _OUTPUT_TEXT = {
 }
 
 
+# The inputs each output's initial value depends on: the initial state puts the journals at their
+# preload equilibrium (`CompressorSystem.initial_conditions`), crank angle and speed are parameters,
+# and the initial accelerations and reactions solve the system with every input in use.
+_ALL_INPUTS = ("crank_torque", "gas_pressure", "preload_x", "preload_y")
+_INITIAL_INPUTS = {
+    "crank_angle": (), "crank_angle_total": (), "crank_speed": (),
+    "gas_force": ("gas_pressure",), "cylinder_pressure": ("gas_pressure",), "applied_torque": ("crank_torque",),
+    "piston_side_force": _ALL_INPUTS, "crank_pin_force_x": _ALL_INPUTS, "crank_pin_force_y": _ALL_INPUTS,
+}
+
+
 def outputs():
     """The FMU outputs, in the model's OUTPUT_NAMES order."""
     found = []
@@ -119,7 +132,8 @@ def outputs():
             unit, text = _BEARING_TEXT[what]
             text = text.format(b=bearing)
             text = text[0].upper() + text[1:]
-        found.append(Variable(name, "output", "Real", unit, text))
+        found.append(Variable(name, "output", "Real", unit, text,
+                              initial_depends_on=_INITIAL_INPUTS.get(name, ("preload_x", "preload_y"))))
     return tuple(found)
 
 
@@ -155,7 +169,7 @@ def motor_variables(models=None):
             ("breakdown_slip", "1", "motor.breakdown_slip", "Slip at breakdown torque"),
         ), base),
         Variable("torque", "output", "Real", "N.m", "Motor torque on the shaft at shaft_speed",
-                 depends_on=("shaft_speed",)),
+                 depends_on=("shaft_speed",), initial_depends_on=("shaft_speed",)),
     )
 
 
@@ -177,5 +191,6 @@ def cylinder_variables(models=None):
             ("piston_diameter", "m", "mechanism.piston_diameter", "Piston diameter"),
         ), base),
         Variable("gas_pressure", "output", "Real", "Pa", "Absolute cylinder pressure",
-                 depends_on=("piston_position", "piston_velocity")),
+                 depends_on=("piston_position", "piston_velocity"),
+                 initial_depends_on=("piston_position", "piston_velocity")),
     )

@@ -9,6 +9,7 @@ of the source and flags, so a stale binary is never loaded.
 """
 import ctypes
 from dataclasses import fields
+import functools
 import hashlib
 import os
 from pathlib import Path
@@ -61,10 +62,15 @@ class KernelUnavailable(RuntimeError):
     """The compiled kernel could not be built or loaded here (the Python integrator still works)."""
 
 
+@functools.cache
 def library_name():
-    """File name of the compiled kernel for this source and these flags."""
+    """File name of the compiled kernel for this source and these flags (read once, at import: the
+    package's folder may be an FMU's that the host deletes while the module stays imported)."""
     digest = hashlib.sha256(SOURCE.read_bytes() + " ".join(CFLAGS).encode()).hexdigest()[:16]
     return f"newmark_kernel-{digest}.so"
+
+
+library_name()   # now, while the source is surely there
 
 
 def _user_cache():
