@@ -32,8 +32,6 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 FMU = ROOT / "compressor.fmu"
-sys.path.insert(0, str(ROOT / "examples"))
-from fmpy_host import exit_now, keep_fmu_libraries_loaded  # noqa: E402
 
 
 def machine():
@@ -101,7 +99,7 @@ def fmu_loop(model, t_end, read_outputs, step=1e-3):
             fmu.getReal(outs)
     wall = time.perf_counter() - start
     fmu.terminate()
-    fmu.fmi2FreeInstance(fmu.component)
+    fmu.freeInstance()
     return wall
 
 
@@ -121,7 +119,7 @@ def startup(repeats=3):
         fmu.exitInitializationMode()
         times.append(time.perf_counter() - start)
         fmu.terminate()
-        fmu.fmi2FreeInstance(fmu.component)
+        fmu.freeInstance()
     return min(times), max(times)
 
 
@@ -225,7 +223,6 @@ def main(argv=None):
     parser.add_argument("--scipy-budget", type=float, default=120.0, help="wall seconds per solve_ivp run")
     parser.add_argument("--json", help="also write the figures to this JSON file")
     args = parser.parse_args(argv)
-    keep_fmu_libraries_loaded()
     sys.path.insert(0, str(ROOT / "fmu_src"))
     figures = {"machine": machine()}
     print(f"machine: {figures['machine']}")
@@ -300,4 +297,3 @@ def main(argv=None):
 
 if __name__ == "__main__":
     main()
-    exit_now(0)   # pythonfmu binaries can abort the interpreter at exit (fmpy_host)

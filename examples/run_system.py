@@ -25,7 +25,6 @@ from fmpy.util import write_csv  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from cosim_master import RECORDED, CompressorSystem, last_revolution  # noqa: E402
-from fmpy_host import exit_now, keep_fmu_libraries_loaded  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY_STEPS = (1e-5, 3e-5, 1e-4, 3e-4, 1e-3)
@@ -66,7 +65,6 @@ def main(argv=None):
     parser.add_argument("--study", action="store_true")
     parser.add_argument("--out", default="out/system")
     args = parser.parse_args(argv)
-    keep_fmu_libraries_loaded()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     alone = standalone(args.stop)
@@ -108,4 +106,3 @@ def main(argv=None):
 
 if __name__ == "__main__":
     main()
-    exit_now(0)   # pythonfmu binaries can abort the interpreter at exit (fmpy_host)

@@ -8,21 +8,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "examples"))
 import build_fmu  # noqa: E402
-from fmpy_host import exit_now, keep_fmu_libraries_loaded  # noqa: E402
-
-# pythonfmu binaries can make the interpreter abort at exit, after the run (fmpy_host): keep them
-# loaded, and leave the test process with pytest's own exit status once it has reported
-keep_fmu_libraries_loaded()
-_EXIT = {"status": 0}
-
-
-def pytest_sessionfinish(session, exitstatus):
-    _EXIT["status"] = int(exitstatus)
-
-
-@pytest.hookimpl(trylast=True)
-def pytest_unconfigure(config):
-    exit_now(_EXIT["status"])
 
 
 @pytest.fixture(scope="session")

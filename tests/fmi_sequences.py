@@ -187,16 +187,16 @@ def state_size_over_time(h):
         h.call("fmi2SerializedFMUstateSize", state, byref(size))
         sizes[str(stop)] = size.value
         h.call("fmi2FreeFMUstate", byref(state))
+    h.end()
     h.statuses = sorted(set(h.statuses), key=str)
     h.values = sizes
-    h.end()
 
 
 def two_builds(h, other_path):
     """This build, another build of the same FMU while this one is freed, this one again; then the
     other while this one lives: refused. `values` holds each run's final upper_x."""
     other = Host(other_path)
-    other.log = h.log
+    other.log, other.statuses = h.log, h.statuses
     runs = []
     for host in (h, other, h):
         host.init()

@@ -17,8 +17,6 @@ sys.path.insert(0, str(HERE.parent))
 sys.path.insert(0, str(HERE))
 import build_fmu  # noqa: E402
 from reference_check import CASES, REFERENCES, case_files, run_case  # noqa: E402
-sys.path.insert(0, str(HERE.parent / "examples"))
-from fmpy_host import exit_now, keep_fmu_libraries_loaded  # noqa: E402
 
 
 def main(argv=None):
@@ -27,7 +25,6 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if not args.confirm:
         parser.error("references are only regenerated with --confirm")
-    keep_fmu_libraries_loaded()
     with tempfile.TemporaryDirectory() as tmp:
         build_fmu.build_system(tmp)
         for case in CASES:
@@ -40,4 +37,3 @@ def main(argv=None):
 
 if __name__ == "__main__":
     main()
-    exit_now(0)   # pythonfmu binaries can abort the interpreter at exit (fmpy_host)
