@@ -2,56 +2,96 @@
 
 Outputs are sampled every 0.2 ms (the default experiment's 1 ms, fmpy's cap of 1000 rows, gives
 only 20 points per revolution: too coarse for an orbit); the extremes over each sample are in the
-*_h_min_step and *_p_max_step outputs either way.
+*_h_min_step and *_p_max_step outputs either way. Works from any folder: the FMU is found next to
+this repository's build (`python build_fmu.py`) unless --fmu names one.
 
-    python examples/run_default_experiment.py [--fmu compressor.fmu] [--out out]
+    python examples/run_default_experiment.py [--fmu PATH] [--parameter-set NAME_OR_PATH] [--out DIR]
+                                              [--stop-time S]
 """
 import argparse
 import math
 from pathlib import Path
 import sys
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from fmpy import read_model_description, simulate_fmu  # noqa: E402
-from fmpy.util import write_csv  # noqa: E402
+import numpy as np
+from fmpy import read_model_description, simulate_fmu
+from fmpy.util import write_csv
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from fmpy_host import exit_now, keep_fmu_libraries_loaded  # noqa: E402
+from plotting import RPM, UM, Orbit, degrees_after_tdc, last_revolution, orbit_panel, save  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+
+from compressor.parameters import load_parameters  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+OUTPUT_INTERVAL = 2e-4   # s
+
+
+def find_fmu(path):
+    """The FMU to run: `path` if given, else compressor.fmu of this repository, else of the current folder."""
+    candidates = [Path(path)] if path else [ROOT / "compressor.fmu", Path.cwd() / "compressor.fmu"]
+    for candidate in candidates:
+        if candidate.is_file():
+            return candidate.resolve()
+    raise SystemExit(f"no FMU at {' or '.join(str(c) for c in candidates)}: build it with "
+                     f"`python {ROOT / 'build_fmu.py'}` or pass --fmu PATH")
+
+
+def parameter_set_value(name_or_path):
+    """The FMU's `parameter_set` string: a bundled name as is, a file as its absolute path."""
+    return str(Path(name_or_path).resolve()) if Path(name_or_path).suffix == ".toml" else name_or_path
+
+
+def plot_orbits(result, params, label, path):
+    """Orbits of the last BDC-to-BDC revolution: upper, lower, and the lower bearing zoomed."""
+    last = last_revolution(result["crank_angle_total"])
+    angle = degrees_after_tdc(result["crank_angle"][last])
+    rpm = np.mean(result["crank_speed"][last]) * RPM
+    b = params.bearings
+    fig, axes = plt.subplots(1, 3, figsize=(18, 7.4), layout="constrained")
+    for ax, bearing, zoom in zip(axes, ("upper", "lower", "lower"), (False, False, True)):
+        clearance = getattr(b, f"{bearing}_clearance")
+        orbit = Orbit(result[f"{bearing}_x"][last], result[f"{bearing}_y"][last], angle,
+                      result[f"{bearing}_h_min_step"][last], clearance,
+                      f"{b.model}, c = {clearance * UM:.0f} µm, {rpm:.0f} rpm")
+        orbit_panel(ax, [orbit], ["C0"], f"{bearing} bearing{' (zoomed)' if zoom else ''}", zoom=zoom)
+    t = result["time"][last]
+    fig.suptitle(f"{label}: journal orbits over the last revolution (t = {t[0]:.3f}..{t[-1]:.3f} s), "
+                 f"{b.model} bearings, {b.region} film region, {rpm:.0f} rpm")
+    return save(fig, path)
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--fmu", default="compressor.fmu")
-    parser.add_argument("--out", default="out")
+    parser.add_argument("--fmu", help="compressor.fmu to run (default: the repository's build)")
+    parser.add_argument("--parameter-set", default="table1",
+                        help="a bundled parameter set's name or the path of a .toml file (default: table1)")
+    parser.add_argument("--out", default="out", help="output folder (default: ./out)")
+    parser.add_argument("--stop-time", type=float, help="simulated time (s; default: the FMU's default experiment)")
     args = parser.parse_args(argv)
+    fmu = find_fmu(args.fmu)
+    params = load_parameters(args.parameter_set)   # reports a bad set here, with every problem in it
     keep_fmu_libraries_loaded()
-    out = Path(args.out)
+    out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    md = read_model_description(args.fmu)
-    result = simulate_fmu(args.fmu, output_interval=2e-4)
-    write_csv(str(out / "compressor_default.csv"), result)
-    clearance = {v.name: float(v.start) for v in md.modelVariables if v.name.endswith("_clearance")}
-    t = result["time"]
-    speed = result["crank_speed"]
-    last = t > t[-1] - 2 * math.pi / speed[-1]
-    fig, axes = plt.subplots(1, 2, figsize=(11, 5))
-    for ax, bearing in zip(axes, ("upper", "lower")):
-        c = clearance[f"{bearing}_clearance"] * 1e6
-        ax.plot(result[f"{bearing}_x"][last] * 1e6, result[f"{bearing}_y"][last] * 1e6)
-        ax.add_patch(plt.Circle((0, 0), c, fill=False, ls="--", color="grey"))
-        ax.set(title=f"{bearing} bearing orbit, last revolution", xlabel="x (um)", ylabel="y (um)",
-               xlim=(-1.1 * c, 1.1 * c), ylim=(-1.1 * c, 1.1 * c), aspect="equal")
-    fig.tight_layout()
-    fig.savefig(out / "orbits.png", dpi=100)
-    print(f"{out / 'compressor_default.csv'}: {len(t)} rows, t = {t[0]:g}..{t[-1]:g} s")
-    print(f"{out / 'orbits.png'}")
+    md = read_model_description(str(fmu))
+    stop = args.stop_time if args.stop_time is not None else md.defaultExperiment.stopTime
+    result = simulate_fmu(str(fmu), stop_time=stop, output_interval=OUTPUT_INTERVAL,
+                          start_values={"parameter_set": parameter_set_value(args.parameter_set)})
+    csv_path = out / "compressor_default.csv"
+    write_csv(str(csv_path), result)
+    png_path = plot_orbits(result, params, f"{fmu.name}, parameter set {params.name}", out / "orbits.png")
+    t, speed = result["time"], result["crank_speed"]
+    last = last_revolution(result["crank_angle_total"])
+    print(f"{fmu}: parameter set {args.parameter_set}, {params.bearings.model} bearings, t = {t[0]:g}..{t[-1]:g} s")
     print(f"mean speed (last revolution) {np.mean(speed[last]) * 60 / (2 * math.pi):.1f} rpm")
     for b in ("upper", "lower"):
         print(f"{b}: min film {np.min(result[f'{b}_h_min_step'][last]) * 1e6:.3f} um, "
               f"max film pressure {np.max(result[f'{b}_p_max_step'][last]) / 1e6:.2f} MPa, "
               f"max orbit radius {np.max(np.hypot(result[f'{b}_x'], result[f'{b}_y'])[last]) * 1e6:.2f} um")
+    print(f"wrote {csv_path} ({len(t)} rows)")
+    print(f"wrote {png_path}")
 
 
 if __name__ == "__main__":

@@ -26,6 +26,9 @@ from fmpy.util import write_csv  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from cosim_master import RECORDED, CompressorSystem, last_revolution  # noqa: E402
 from fmpy_host import exit_now, keep_fmu_libraries_loaded  # noqa: E402
+from plotting import UM, save  # noqa: E402
+
+from compressor.parameters import load_parameters  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY_STEPS = (1e-5, 3e-5, 1e-4, 3e-4, 1e-3)
@@ -67,7 +70,7 @@ def main(argv=None):
     parser.add_argument("--out", default="out/system")
     args = parser.parse_args(argv)
     keep_fmu_libraries_loaded()
-    out = Path(args.out)
+    out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     alone = standalone(args.stop)
     master, rejected = coupled(args.stop, args.step)
@@ -88,13 +91,20 @@ def main(argv=None):
         axes[1].plot(res["time"], res[prefix + "upper_h_min_step"] * 1e6, label=label)
         late = res["time"] > args.stop - 0.021
         axes[2].plot(res[prefix + "upper_x"][late] * 1e6, res[prefix + "upper_y"][late] * 1e6, label=label)
+    bearings = load_parameters("table1").bearings   # the FMUs' default set
+    clearance = bearings.upper_clearance * UM
+    axes[2].add_patch(plt.Circle((0.0, 0.0), clearance, fill=False, ls="--", color="0.35"))
+    axes[2].text(0.0, -clearance, f"clearance {clearance:.0f} µm", ha="center", va="bottom", fontsize=8, color="0.35")
     axes[0].set(xlabel="time (s)", ylabel="speed (rpm)")
-    axes[1].set(xlabel="time (s)", ylabel="upper min film over step (um)")
-    axes[2].set(xlabel="x (um)", ylabel="y (um)", aspect="equal", title="upper orbit, last revolution")
+    axes[1].set(xlabel="time (s)", ylabel="upper min film over step (µm)")
+    axes[2].set(xlabel="x (µm)", ylabel="y (µm)", aspect="equal", xlim=(-1.1 * clearance, 1.1 * clearance),
+                ylim=(-1.1 * clearance, 1.1 * clearance),
+                title=f"upper orbit, last revolution (table1: {bearings.model}, c = {clearance:.0f} µm)")
     for ax in axes:
         ax.legend()
+        ax.grid(True, alpha=0.35)
     fig.tight_layout()
-    fig.savefig(out / "system.png", dpi=100)
+    written = [out / "standalone.csv", out / "master.csv", out / "ssp.csv", save(fig, out / "system.png")]
     if args.study:
         lines = ["| communication step | h_min error | p_max error | mean speed error | rejected |", "|---|---|---|---|---|"]
         for step in STUDY_STEPS:
@@ -103,7 +113,9 @@ def main(argv=None):
             lines.append(f"| {step:g} s | {e['upper_h_min'] * 100:+.3f} % | {e['upper_p_max'] * 100:+.2f} % | "
                          f"{e['mean_speed'] * 100:+.4f} % | {rej} |")
         (out / "communication_step_study.md").write_text("\n".join(lines) + "\n")
+        written.append(out / "communication_step_study.md")
         print("\n".join(lines))
+    print(f"wrote {', '.join(p.name for p in written)} to {out}")
 
 
 if __name__ == "__main__":
