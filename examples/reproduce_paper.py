@@ -23,8 +23,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import plotting  # noqa: E402  (selects the Agg backend before pyplot is imported)
-from plotting import RPM, UM, Orbit, angle_axis, caption, degrees_after_tdc, last_revolution, orbit_panel, save  # noqa: E402
+from plotting import RPM, UM, Orbit, angle_axis, caption, degrees_after_tdc, last_revolution, orbit_panel, save  # noqa: E402 (Agg backend)
 import matplotlib.pyplot as plt  # noqa: E402
 
 from compressor.parameters import load_parameters  # noqa: E402

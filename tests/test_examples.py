@@ -1,0 +1,119 @@
+"""The example scripts run from any folder, write the files they say they wrote, and what they write is
+physically sound: geometric identities of the film (h_min = c - e), the case's clearance being the one
+simulated, and top dead centre where the gas cycle puts it (the discharge valve closes there).
+
+Each script runs in its own process, from a temporary folder, with short runs.
+"""
+import csv
+import math
+import os
+from pathlib import Path
+import re
+import subprocess
+import sys
+
+import numpy as np
+from PIL import Image
+
+from compressor.parameters import load_parameters
+import reproduce_paper   # examples/ is on the path (conftest)
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLES = ROOT / "examples"
+
+
+def run_script(name, args, cwd, check=True):
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT / "fmu_src"), env.get("PYTHONPATH")) if p)
+    proc = subprocess.run([sys.executable, str(EXAMPLES / name), *map(str, args)], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=300)
+    if check:
+        assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
+    return proc
+
+
+def read_csv(path):
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    return {k: np.array([float(r[i]) for r in rows[1:]]) for i, k in enumerate(rows[0])}, rows
+
+
+def test_reproduce_paper_from_another_folder(tmp_path):
+    cwd = tmp_path / "elsewhere"
+    cwd.mkdir()
+    out = tmp_path / "paper"
+    proc = run_script("reproduce_paper.py", ["--out", out, "--revolutions", 2], cwd)
+    # it says where it wrote, and wrote exactly that
+    m = re.search(r"wrote (\d+) files to (.+):\n((?:  .+\n)+)", proc.stdout)
+    assert m and Path(m.group(2)) == out.resolve()
+    names = [line.strip() for line in m.group(3).splitlines()]
+    assert len(names) == int(m.group(1))
+    cases = reproduce_paper.CASES
+    expected = {f"{reproduce_paper.case_name(*c)}_last_revolution.csv" for c in cases} | {
+        "revolution_summary.csv", "claims.md", "fig4_orbits.png", "fig5_forces_film.png", "fig6_max_pressure.png",
+        "fig7_short_vs_long.png"}
+    assert set(names) == expected and all((out / n).is_file() for n in names)
+    assert not list(cwd.iterdir())          # nothing written into the current folder
+    for png in out.glob("*.png"):
+        assert min(Image.open(png).info["dpi"]) >= 149.9
+    # the summary: per-revolution extremes of each case inside its clearance, and h_min = c - e_max
+    # (film thickness c (1 - eps) at the largest eccentricity: both extremes come from the same steps;
+    # to the 9 significant digits the CSV holds)
+    with open(out / "revolution_summary.csv", newline="") as fh:
+        rows = {r["case"]: r for r in csv.DictReader(fh)}
+    for model, clearance in cases:
+        r = rows[reproduce_paper.case_name(model, clearance)]
+        for b in ("upper", "lower"):
+            h, e = float(r[f"{b}_h_min"]), float(r[f"{b}_max_orbit_radius"])
+            assert 0.0 < h < clearance
+            assert math.isclose(h + e, clearance, rel_tol=1e-8)
+    # the reference case's revolution: crank angle -180..180 deg in time order, TDC at 0 where the
+    # ideal discharge valve closes (cylinder at discharge pressure before, re-expanding after)
+    data, _ = read_csv(out / f"{reproduce_paper.case_name(*reproduce_paper.REFERENCE)}_last_revolution.csv")
+    deg = data["crank_angle_deg"]
+    assert deg[0] < -179.0 and deg[-1] > 179.0 and np.all(np.diff(deg) > 0.0)
+    pd = load_parameters("table1").gas.discharge_pressure
+    before, after = data["cylinder_pressure"][deg < 0.0][-1], data["cylinder_pressure"][deg > 10.0][0]
+    assert math.isclose(before, pd, rel_tol=1e-9) and after < 0.9 * pd
+    claims = (out / "claims.md").read_text().splitlines()
+    assert len(claims) == 2 + 7
+    assert "kHz" in proc.stdout and "bending mode" in proc.stdout
+
+
+def test_run_default_experiment_takes_parameter_set_and_out(tmp_path, fmu_path):
+    # a user's own parameter set: table1 with 12 um clearances, given by a path relative to the cwd
+    cwd = tmp_path / "elsewhere"
+    cwd.mkdir()
+    text = (ROOT / "models" / "table1.toml").read_text()
+    own = text.replace('upper_clearance = "15 um"', 'upper_clearance = "12 um"').replace(
+        'lower_clearance = "15 um"', 'lower_clearance = "11 um"')
+    assert own != text
+    (cwd / "mine.toml").write_text(own)
+    out = tmp_path / "results"
+    proc = run_script("run_default_experiment.py",
+                      ["--fmu", fmu_path, "--parameter-set", "mine.toml", "--out", out, "--stop-time", 0.1], cwd)
+    written = [Path(p.split(" (")[0]) for p in re.findall(r"^wrote (.+)$", proc.stdout, re.M)]
+    assert written == [out.resolve() / "compressor_default.csv", out.resolve() / "orbits.png"]
+    assert all(p.is_file() for p in written) and not list(cwd.glob("*.csv"))
+    assert min(Image.open(written[1]).info["dpi"]) >= 149.9
+    data, _ = read_csv(written[0])
+    assert math.isclose(data["time"][-1], 0.1, rel_tol=1e-9)
+    # the FMU ran the set's clearances: e / eps = c at every sample (eccentricity is e / c)
+    for b, c in (("upper", 12e-6), ("lower", 11e-6)):
+        eps = data[f"{b}_eccentricity"]
+        moving = eps > 0.1
+        assert np.count_nonzero(moving) > 100
+        np.testing.assert_allclose(np.hypot(data[f"{b}_x"], data[f"{b}_y"])[moving] / eps[moving], c, rtol=1e-9)
+        h = data[f"{b}_h_min_step"][1:]
+        assert np.all((h > 0.0) & (h < c))
+
+
+def test_run_default_experiment_reports_a_missing_fmu_and_a_bad_set(tmp_path):
+    proc = run_script("run_default_experiment.py", ["--fmu", tmp_path / "none.fmu"], tmp_path, check=False)
+    assert proc.returncode != 0 and "no FMU at" in proc.stderr and "build_fmu.py" in proc.stderr
+    fmu = tmp_path / "compressor.fmu"
+    fmu.write_bytes(b"")
+    proc = run_script("run_default_experiment.py", ["--fmu", fmu, "--parameter-set", "no_such_set"], tmp_path,
+                      check=False)
+    assert proc.returncode != 0 and "no parameter set 'no_such_set'" in proc.stderr
+    assert not (tmp_path / "out").exists()
