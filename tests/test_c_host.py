@@ -7,6 +7,7 @@ loads, runs, frees and exits 0, and its outputs equal fmpy's bit for bit.
 import os
 from pathlib import Path
 import subprocess
+import sys
 import zipfile
 
 import numpy as np
@@ -69,3 +70,19 @@ def test_c_host_with_a_wrong_guid_is_refused(host, fmu_path, tmp_path):
     done = subprocess.run(_command(host, fmu_path, tmp_path / "fmu", guid="{not-this-fmu}"), capture_output=True,
                           text=True, timeout=60, env=CLEAN_ENV)
     assert done.returncode == 4 and "does not match this FMU's" in done.stderr, done.stderr
+
+
+def test_a_host_running_another_python_version_is_refused(host, fmu_path, tmp_path):
+    """A process that already runs another Python (here a stand-in exporting Py_IsInitialized and
+    Py_GetVersion of a 3.12): one process cannot hold two Pythons, so fmi2Instantiate refuses."""
+    other = tmp_path / "other_python.c"
+    other.write_text('int Py_IsInitialized(void) { return 1; }\n'
+                     'const char *Py_GetVersion(void) { return "3.12.1 (main) [GCC]"; }\n')
+    library = tmp_path / "libother_python.so"
+    subprocess.run(["cc", "-shared", "-fPIC", "-o", str(library), str(other)], check=True)
+    env = dict(CLEAN_ENV, LD_PRELOAD=str(library))
+    done = subprocess.run(_command(host, fmu_path, tmp_path / "fmu"), capture_output=True, text=True,
+                          timeout=60, env=env)
+    assert done.returncode == 4, done.stderr
+    assert "already runs Python 3.12.1" in done.stderr
+    assert f"built for Python {sys.version_info.major}.{sys.version_info.minor}" in done.stderr
