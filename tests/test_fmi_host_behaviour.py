@@ -204,3 +204,12 @@ def test_thirty_two_host_processes_exit_with_their_own_status(fmu_path, system_d
         if done.returncode != 0:
             failures.append((cmd[1:4], str(cwd), done.returncode, done.stderr[-500:]))
     assert failures == []
+
+
+def test_fmpy_simulate_with_a_bad_bearing_model_exits_non_zero_with_the_reason(fmu_path, tmp_path):
+    done = subprocess.run([str(Path(sys.executable).with_name("fmpy")), "simulate", fmu_path, "--start-values",
+                           "bearing_model", "Long", "--output-file", str(tmp_path / "g.csv")],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode != 0
+    assert "[ERROR] initialization: table1: bearing_model (bearings.model: must be one of" in done.stdout
+    assert "got 'Long'" in done.stdout and not (tmp_path / "g.csv").exists()
