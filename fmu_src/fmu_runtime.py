@@ -193,22 +193,6 @@ class Bridge:
     def terminate(self):
         return self._call("fmi2Terminate", self.slave.terminate)
 
-    @property
-    def get_real(self):
-        return self.slave.get_real
-
-    @property
-    def get_integer(self):
-        return self.slave.get_integer
-
-    @property
-    def get_boolean(self):
-        return self.slave.get_boolean
-
-    @property
-    def get_string(self):
-        return self.slave.get_string
-
     def set(self, type_code, vrs, values):
         setter = getattr(self.slave, f"set_{TYPES[type_code].lower()}")
         return self._call("fmi2Set" + TYPES[type_code], setter, vrs, values)

@@ -19,7 +19,7 @@ typedef struct {
     PyObject *bridge;
     PyObject *queue;      /* the slave's log queue (a list), drained after every call */
     PyObject *strings;    /* the strings of the last getString, alive until the next */
-    PyObject *getters[4]; /* bound methods get_real .. get_string */
+    PyObject *getters[4]; /* the slave's bound methods get_real .. get_string, called directly */
     core_logger log;
     void *env;
     core_variable *vars;
@@ -172,9 +172,11 @@ static void *instantiate(const char *resources, const char *instance_name, int v
     s->bridge = PyObject_CallFunction(open, "ssi", resources, instance_name, visible);
     if (!s->bridge) goto error;
     s->queue = PyObject_GetAttrString(s->bridge, "queue");
-    for (int k = 0; k < 4 && s->queue; k++)
-        if (!(s->getters[k] = PyObject_GetAttrString(s->bridge, GETTERS[k]))) goto error;
-    if (!s->queue || read_variables(s)) goto error;
+    PyObject *model = s->queue ? PyObject_GetAttrString(s->bridge, "slave") : NULL;   /* the getters: its own */
+    for (int k = 0; k < 4 && model; k++)
+        if (!(s->getters[k] = PyObject_GetAttrString(model, GETTERS[k]))) { Py_DECREF(model); goto error; }
+    Py_XDECREF(model);
+    if (!model || read_variables(s)) goto error;
     drain(s);
     Py_XDECREF(source);
     Py_XDECREF(code);
