@@ -1,0 +1,210 @@
+"""Finite-length journal bearing: the 2-D Reynolds equation solved on the unwrapped film.
+
+Frame and signs as in bearings.py: film angle phi from the maximum film in the direction of
+rotation, h = c (1 + eps cos phi), the journal's motion enters through the effective squeeze
+velocity W = v - (omega / 2) z x r with components (W_r, W_t) along and across the line of centres.
+With Z = z / R (axial, -L/D <= Z <= L/D) and H = h / c the Reynolds equation (paper eq. 12) reads
+
+    d/dphi (H^3 dP/dphi) + d/dZ (H^3 dP/dZ) = W_r cos phi + W_t sin phi,   p = (12 mu R^2 / c^3) P,
+
+with ambient pressure P = 0 at both bearing ends Z = +-L/D. It is linear in W, so the pressure is
+positively homogeneous of degree 1 in W under either cavitation condition:
+
+* ``"dynamic"`` (Gumbel): the periodic solution with negative pressure clipped, the finite-length
+  analogue of the dynamic half-Sommerfeld condition of bearings.py;
+* ``"reynolds"`` (Swift-Stieber, as Raimondi & Boyd): the film starts at the maximum-film line with
+  ambient pressure there (P = 0 at phi = 0 and 2 pi) and P >= 0 everywhere with the equation
+  holding where P > 0 (P = 0 and dP/dn = 0 at film rupture): the complementarity problem, solved by
+  projected successive over-relaxation (PSOR, Cryer's method) from the clipped linear solution.
+
+Discretisation: finite volumes, second order, on a mapped circumferential grid
+phi = xi + beta sin xi (uniform in xi, nodes crowded toward the minimum film at phi = pi, beta < 1
+growing with eps) times a uniform axial grid on the half width 0 <= Z <= L/D (symmetric in Z: zero
+gradient at the mid-plane). The linear periodic problem is solved directly: the axial operator is
+diagonalised by the discrete cosine modes cos((k + 1/2) pi j / M), leaving one periodic tridiagonal
+system per mode.
+
+Force on the journal per unit W (dimensionless; times 12 mu R^4 / c^3 |W| gives N):
+f_r = int int P cos phi dphi dZ, f_t = int int P sin phi dphi dZ (over the whole width).
+"""
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from .errors import InputError
+
+REGIONS = ("dynamic", "reynolds")
+# grid of the direct solve used by the tables and the plots: circumferential cells, axial cells on
+# the half width (tests/test_reynolds.py: forces converge at second order; at this grid they are
+# within ~1e-3 of the extrapolated limit up to eps = 0.95)
+N_CIRC, N_AXIAL = 160, 16
+# PSOR stops when the largest change of a sweep is below this fraction of the largest pressure
+# (the error is then ~change / (1 - spectral radius), ~1e-8 here)
+PSOR_TOLERANCE = 1e-10
+PSOR_MAX_SWEEPS = 20000
+
+
+@dataclass(frozen=True)
+class FilmSolution:
+    """Dimensionless pressure field of one state (p = 12 mu R^2 / c^3 * pressure).
+
+    phi : film angles of the circumferential nodes (rad, from the maximum film), shape N.
+    z : axial node positions Z = z / R on the half width, 0 .. L/D, shape M + 1.
+    pressure : P at the nodes, shape N x (M + 1), zero at Z = L/D.
+    force_r, force_t : int int P (cos phi, sin phi) dphi dZ over the whole width.
+    p_max, phi_p_max : largest P (on the mid-plane) and its film angle (rad).
+    sweeps : PSOR sweeps used (0 for the direct dynamic solve).
+    """
+
+    phi: np.ndarray
+    z: np.ndarray
+    pressure: np.ndarray
+    force_r: float
+    force_t: float
+    p_max: float
+    phi_p_max: float
+    sweeps: int
+
+
+def grid_stretch(eps):
+    """beta of the circumferential mapping phi = xi + beta sin xi (node density 1 / (1 + beta cos xi))."""
+    return 0.9 * eps
+
+
+class ReynoldsGrid:
+    """Discrete operator of one eccentricity and width on an n_circ x n_axial grid, with the two
+    linear basis solutions P_c (right-hand side cos phi) and P_s (sin phi).
+
+    length_ratio : L / D (the half width in Z = z / R).
+    periodic : True for the full-film (Gumbel) problem, False for P = 0 at phi = 0 (Reynolds).
+    """
+
+    def __init__(self, eps, length_ratio, n_circ=N_CIRC, n_axial=N_AXIAL, periodic=True):
+        if not (0.0 <= eps < 1.0):
+            raise InputError(f"Reynolds solver: eccentricity ratio must be in [0, 1), got {eps!r}")
+        if not (length_ratio > 0.0 and math.isfinite(length_ratio)):
+            raise InputError(f"Reynolds solver: L/D must be a finite number > 0, got {length_ratio!r}")
+        n, m = int(n_circ), int(n_axial)
+        self.eps, self.length_ratio, self.n, self.m, self.periodic = eps, length_ratio, n, m, periodic
+        beta = grid_stretch(eps)
+        self.dxi = 2.0 * math.pi / n
+        xi = self.dxi * np.arange(n)
+        self.phi = xi + beta * np.sin(xi)
+        self.dphi_dxi = 1.0 + beta * np.cos(xi)
+        xi_half = xi + 0.5 * self.dxi                     # cell faces i + 1/2
+        h_half = 1.0 + eps * np.cos(xi_half + beta * np.sin(xi_half))
+        self.a_face = h_half ** 3 / (1.0 + beta * np.cos(xi_half))   # H^3 / phi' at the faces
+        self.h3 = (1.0 + eps * np.cos(self.phi)) ** 3
+        self.b_node = self.dphi_dxi * self.h3                         # phi' H^3 at the nodes
+        self.dz = length_ratio / m
+        self.z = self.dz * np.arange(m + 1)
+        # axial modes cos(theta_k j), j = 0..m-1 (zero gradient at j = 0, zero at j = m)
+        theta = (np.arange(m) + 0.5) * math.pi / m
+        self.modes = np.cos(np.outer(np.arange(m), theta))            # [j, k]
+        self.mode_eigen = -4.0 * np.sin(0.5 * theta) ** 2 / self.dz ** 2
+        self.rhs_c = self.dphi_dxi * np.cos(self.phi)
+        self.rhs_s = self.dphi_dxi * np.sin(self.phi)
+        self.basis_c, self.basis_s = self._linear_solutions()
+
+    def _linear_solutions(self):
+        """P_c, P_s (N x (M + 1)): the linear problem for the right-hand sides cos phi, sin phi."""
+        n, m, d2 = self.n, self.m, self.dxi ** 2
+        a_plus, a_minus = self.a_face, np.roll(self.a_face, 1)
+        ring = np.zeros((n, n))
+        idx = np.arange(n)
+        ring[idx, idx] = -(a_plus + a_minus) / d2
+        ring[idx, (idx + 1) % n] += a_plus / d2
+        ring[idx, (idx - 1) % n] += a_minus / d2
+        weights = np.linalg.solve(self.modes, np.ones(m))             # constant in Z = sum of modes
+        keep = idx if self.periodic else idx[1:]                      # Reynolds: P = 0 at phi = 0
+        systems = ring[np.ix_(keep, keep)][None, :, :] + self.mode_eigen[:, None, None] * np.diag(self.b_node[keep])[None]
+        rhs = np.stack((self.rhs_c[keep], self.rhs_s[keep]), axis=1)  # (n_keep, 2)
+        amplitudes = np.linalg.solve(systems, weights[:, None, None] * rhs[None])   # (m, n_keep, 2)
+        field = np.einsum("jk,kic->cij", self.modes, amplitudes)     # (2, n_keep, m)
+        out = np.zeros((2, n, m + 1))
+        out[:, keep, :m] = field
+        return out[0], out[1]
+
+    def linear(self, wr, wt):
+        """The linear (uncavitated) pressure for W = (wr, wt)."""
+        return wr * self.basis_c + wt * self.basis_s
+
+    # ------------------------------------------------------------------ integrals of a field
+    def forces(self, p):
+        """(f_r, f_t) = int int P (cos phi, sin phi) dphi dZ over the whole width."""
+        axial = self.dz * (p[:, 0] + 2.0 * p[:, 1:-1].sum(axis=1) + p[:, -1])   # 2 x trapezoid on the half
+        weight = axial * self.dphi_dxi * self.dxi
+        return float(np.dot(weight, np.cos(self.phi))), float(np.dot(weight, np.sin(self.phi)))
+
+    def peak(self, p):
+        """Largest P on the mid-plane and its film angle: the vertex of the parabola (in xi) through
+        the largest node and its two neighbours."""
+        mid = p[:, 0]
+        i = int(np.argmax(mid))
+        top = float(mid[i])
+        if top <= 0.0:
+            return 0.0, 0.0
+        lo, hi = float(mid[(i - 1) % self.n]), float(mid[(i + 1) % self.n])
+        curv = lo - 2.0 * top + hi
+        shift = min(max(0.5 * (lo - hi) / curv, -0.5), 0.5) if curv < 0.0 else 0.0
+        xi = self.dxi * (i + shift)
+        return top + 0.25 * (hi - lo) * shift, float((xi + grid_stretch(self.eps) * math.sin(xi)) % (2 * math.pi))
+
+    # ------------------------------------------------------------------ complementarity (Reynolds)
+    def psor(self, wr, wt, guess=None):
+        """Swift-Stieber pressure by projected SOR (red-black), from `guess` or the clipped linear
+        solution; returns (P, sweeps)."""
+        n, m = self.n, self.m
+        d2, z2 = self.dxi ** 2, self.dz ** 2
+        a_plus, a_minus = self.a_face[:, None], np.roll(self.a_face, 1)[:, None]
+        b = self.b_node[:, None]
+        diag = -(a_plus + a_minus) / d2 - 2.0 * b / z2
+        rhs = (wr * self.rhs_c + wt * self.rhs_s)[:, None] * np.ones((1, m))
+        p = np.maximum(self.linear(wr, wt) if guess is None else guess, 0.0).copy()
+        p[0, :] = 0.0
+        p[:, m] = 0.0
+        # over-relaxation from the Jacobi spectral radius of the lowest mode (coefficients at their mean)
+        am, bm = float(np.mean(self.a_face)), float(np.mean(self.b_node))
+        low = am * 4.0 * math.sin(0.25 * self.dxi) ** 2 / d2 + bm * 4.0 * math.sin(0.25 * math.pi / m) ** 2 / z2
+        rho = max(0.0, 1.0 - low / (2.0 * am / d2 + 2.0 * bm / z2))
+        omega = 2.0 / (1.0 + math.sqrt(1.0 - rho * rho))
+        ii, jj = np.meshgrid(np.arange(n), np.arange(m), indexing="ij")
+        colours = [((ii + jj) % 2 == c) & (ii > 0) for c in (0, 1)]
+        scale = max(float(np.max(np.abs(rhs))), 1e-300)
+        for sweep in range(1, PSOR_MAX_SWEEPS + 1):
+            change = 0.0
+            for mask in colours:
+                q = p[:, :m]
+                up = np.roll(p, -1, axis=0)[:, :m]
+                down = np.roll(p, 1, axis=0)[:, :m]
+                side = np.concatenate((p[:, 1:2], p[:, :m - 1]), axis=1) + p[:, 1:m + 1]
+                gs = (rhs - (a_plus * up + a_minus * down) / d2 - b * side / z2) / diag
+                new = np.maximum(q + omega * (gs - q), 0.0)
+                delta = np.abs(new - q)[mask]
+                change = max(change, float(delta.max()) if delta.size else 0.0)
+                q[mask] = new[mask]
+            top = float(p.max())
+            if change <= PSOR_TOLERANCE * max(top, 1e-300 * scale):
+                return p, sweep
+        raise InputError(f"Reynolds solver: PSOR did not converge in {PSOR_MAX_SWEEPS} sweeps "
+                         f"(eps {self.eps}, L/D {self.length_ratio})")
+
+    def solve(self, wr, wt, region="dynamic", guess=None):
+        """`FilmSolution` for W = (wr, wt) under the cavitation condition `region`."""
+        if region == "dynamic":
+            p, sweeps = np.maximum(self.linear(wr, wt), 0.0), 0
+        else:
+            p, sweeps = self.psor(wr, wt, guess)
+        fr, ft = self.forces(p)
+        top, where = self.peak(p)
+        return FilmSolution(self.phi, self.z, p, fr, ft, top, where, sweeps)
+
+
+def solve(eps, wr, wt, length_ratio, region="dynamic", n_circ=N_CIRC, n_axial=N_AXIAL):
+    """Dimensionless film of one state: eccentricity eps, squeeze velocity (wr, wt) (any unit; P
+    carries it), L / D; `region` "dynamic" (Gumbel) or "reynolds" (Swift-Stieber)."""
+    if region not in REGIONS:
+        raise InputError(f"Reynolds solver: region must be one of {REGIONS}, got {region!r}")
+    grid = ReynoldsGrid(eps, length_ratio, n_circ, n_axial, periodic=(region == "dynamic"))
+    return grid.solve(wr, wt, region)
