@@ -22,6 +22,10 @@ W_r, W_t being the components of W along and across the line of centres.
 
 * ``"short"`` (Ocvirk): the circumferential term is dropped,
   p = 6 mu (L^2/4 - z^2) (-(W_r cos phi + W_t sin phi)) / h^3.
+* ``"finite"``: the whole equation at the bearing's L/D, solved by reynolds.py and read from the
+  impedance tables of film_tables.py (force and p_max are |W| times tabulated functions of eps
+  and the direction of W); regions ``"dynamic"`` (Gumbel: the periodic solution, negative
+  pressure clipped) and ``"reynolds"`` (Swift-Stieber, film from the maximum-film line).
 * ``"long"`` (Sommerfeld): the axial term is dropped; the periodic (full-Sommerfeld) solution,
   referenced to ambient pressure at the maximum film (phi = 0), is
   p = (12 mu R^2 / c^3) [W_r A_s - W_t (A_c + 3 eps A_1 / (2 + eps^2))],
@@ -43,13 +47,16 @@ import math
 
 import numpy as np
 
+from . import film_tables, reynolds
 from .errors import InputError, MetalContactError, ParameterError
 
-BEARING_MODELS = ("short", "long")
+BEARING_MODELS = ("short", "long", "finite")
 # forward-difference step of the film stiffness, as a fraction of the clearance: the force is
 # smooth on that scale (e/c changes by 1e-6) and the difference keeps ~10 digits
 STIFFNESS_STEP = 1e-6
-FILM_REGIONS = ("dynamic", "fixed")
+FILM_REGIONS = ("dynamic", "fixed", "reynolds")
+# cavitation conditions each model has
+MODEL_REGIONS = {"short": ("dynamic", "fixed"), "long": ("dynamic", "fixed"), "finite": reynolds.REGIONS}
 TWO_PI = 2.0 * math.pi
 
 
@@ -137,8 +144,9 @@ class JournalBearing:
     length : bearing width L (m).
     clearance : radial clearance c (m).
     viscosity : dynamic viscosity of the oil mu (Pa.s).
-    model : ``"short"`` (Ocvirk) or ``"long"`` (Sommerfeld).
-    region : half-Sommerfeld variant, ``"dynamic"`` (default) or ``"fixed"`` (the paper's).
+    model : ``"short"`` (Ocvirk), ``"long"`` (Sommerfeld) or ``"finite"`` (2-D Reynolds, L/D in [0.1, 2]).
+    region : cavitation condition, ``"dynamic"`` (default; half-Sommerfeld / Gumbel), ``"fixed"``
+        (the paper's 0..pi; short and long) or ``"reynolds"`` (Swift-Stieber; finite).
     contact_thickness : minimum film thickness (m) below which the film counts as metal contact.
     name : used in error messages.
     """
@@ -153,6 +161,11 @@ class JournalBearing:
             problems.append(f"{name}.model must be one of {BEARING_MODELS}, got {model!r}")
         if region not in FILM_REGIONS:
             problems.append(f"{name}.region must be one of {FILM_REGIONS}, got {region!r}")
+        elif model in MODEL_REGIONS and region not in MODEL_REGIONS[model]:
+            problems.append(f"{name}.region {region!r} does not apply to the {model} model "
+                            f"(it has {MODEL_REGIONS[model]})")
+        if model == "finite" and not problems:
+            problems += film_tables.check_ratio(length / (2.0 * radius), name)
         if problems:
             raise ParameterError(problems, source=name)
         self.radius = float(radius)
@@ -163,6 +176,12 @@ class JournalBearing:
         self.region = region
         self.contact_thickness = float(contact_thickness)
         self.name = name
+        self.table = film_tables.table_for(self.length_ratio, region) if model == "finite" else None
+
+    @property
+    def length_ratio(self):
+        """L / D."""
+        return self.length / (2.0 * self.radius)
 
     # ------------------------------------------------------------------ geometry of the state
     def _polar(self, x, y, vx, vy, omega):
@@ -263,8 +282,21 @@ class JournalBearing:
         return x
 
     # ------------------------------------------------------------------ forces
+    def _finite_force_matrix(self, eps, wr, wt):
+        """B = dF/dW of the tabulated finite film: F = |W| f(eps, alpha) with alpha the direction of
+        W, so dF/dW_r = f cos alpha - f' sin alpha, dF/dW_t = f sin alpha + f' cos alpha (f' = df/dalpha)
+        and B W = F exactly (homogeneity of degree 1)."""
+        alpha = math.atan2(wt, wr)
+        value, slope = film_tables.evaluate(self.table, eps, alpha)
+        k = 12.0 * self.viscosity * self.radius ** 4 / self.clearance ** 3
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        fr, ft, dfr, dft = k * value[0], k * value[1], k * slope[0], k * slope[1]
+        return (fr * ca - dfr * sa, fr * sa + dfr * ca, ft * ca - dft * sa, ft * sa + dft * ca)
+
     def _force_matrix(self, eps, wr, wt):
         """2x2 matrix B with (F_r, F_t) = B (W_r, W_t) on the region for this W (N s/m)."""
+        if self.model == "finite":
+            return self._finite_force_matrix(eps, wr, wt)
         a, b = self._region(eps, wr, wt)
         one, cos1, cos2, sin1, sincos, sin2 = film_integrals(eps, a, b)
         if self.model == "short":
@@ -345,6 +377,11 @@ class JournalBearing:
 
     def _p_max(self, eps, wr, wt):
         """Maximum pressure (Pa) and its film angle."""
+        if self.model == "finite":
+            amp = math.hypot(wr, wt)
+            value, _ = film_tables.evaluate(self.table, eps, math.atan2(wt, wr))
+            scale = 12.0 * self.viscosity * self.radius ** 2 / self.clearance ** 3
+            return max(scale * amp * value[2], 0.0), math.atan2(value[4], value[3]) % TWO_PI
         a, b = self._region(eps, wr, wt)
         if b - a <= 0.0:
             return 0.0, 0.0
@@ -408,6 +445,8 @@ class JournalBearing:
         positions (m, shape n_axial) and the pressure (Pa, shape n_axial x n_circ).
         """
         eps, att, _, _, wr, wt = self._polar(x, y, vx, vy, omega)
+        if self.model == "finite":
+            return self._finite_pressure(eps, att, wr, wt, n_circ, n_axial)
         phi = np.linspace(0.0, TWO_PI, n_circ)
         z = np.linspace(-0.5 * self.length, 0.5 * self.length, n_axial)
         mid = self._pressure_profile(eps, wr, wt, phi)
@@ -416,6 +455,19 @@ class JournalBearing:
         else:
             shape = np.ones_like(z)
         return (att + math.pi + phi) % TWO_PI, z, shape[:, None] * mid[None, :]
+
+    def _finite_pressure(self, eps, att, wr, wt, n_circ, n_axial):
+        """The finite film by a direct solve (reynolds.py's grid), linearly resampled on the plot grid."""
+        s = reynolds.solve(eps, wr, wt, self.length_ratio, self.region)
+        scale = 12.0 * self.viscosity * self.radius ** 2 / self.clearance ** 3
+        phi = np.linspace(0.0, TWO_PI, n_circ)
+        z = np.linspace(-0.5 * self.length, 0.5 * self.length, n_axial)
+        ring_phi = np.append(s.phi, TWO_PI)
+        ring = np.vstack((s.pressure, s.pressure[:1]))          # periodic in phi
+        along = np.array([np.interp(phi, ring_phi, ring[:, j]) for j in range(ring.shape[1])])   # (M + 1, n_circ)
+        depth = np.abs(z) / self.radius                          # symmetric in z
+        p = np.array([np.interp(d, s.z, along[:, k]) for k in range(n_circ) for d in depth]).reshape(n_circ, n_axial).T
+        return (att + math.pi + phi) % TWO_PI, z, scale * p
 
     # ------------------------------------------------------------------ static equilibrium
     def static_load(self, eps, omega):

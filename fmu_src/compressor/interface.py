@@ -43,9 +43,10 @@ def inputs(base):
 
 # FMU parameter -> parameter-set key; the start value is the bundled table1 value
 _PARAMETER_KEYS = (
-    ("bearing_model", "String", "", "bearings.model", "Fluid-film theory: 'short' (Ocvirk) or 'long' (Sommerfeld)"),
+    ("bearing_model", "String", "", "bearings.model", "Fluid-film theory: 'short' (Ocvirk), 'long' (Sommerfeld) or 'finite' (2-D Reynolds at the bearing's L/D)"),
     ("film_region", "String", "", "bearings.region",
-     "Half-Sommerfeld region: 'dynamic' (positive pressure of wedge + squeeze) or 'fixed' (0..pi, the paper's)"),
+     "Cavitation condition: 'dynamic' (positive pressure of wedge + squeeze; Gumbel for finite), "
+     "'fixed' (0..pi, the paper's; short and long) or 'reynolds' (Swift-Stieber; finite)"),
     ("upper_clearance", "Real", "m", "bearings.upper_clearance", "Radial clearance of the upper bearing"),
     ("lower_clearance", "Real", "m", "bearings.lower_clearance", "Radial clearance of the lower bearing"),
     ("oil_viscosity", "Real", "Pa.s", "bearings.viscosity", "Dynamic viscosity of the oil"),

@@ -207,6 +207,8 @@ class NativeKernel:
     """The kernel set up for one `CompressorSystem` and `StepControl`."""
 
     def __init__(self, system, control):
+        if any(b.model == "finite" for b in system.bearings):
+            raise KernelUnavailable("the finite bearing model is not in the kernel yet")
         self.lib = load_library()
         self.system = system
         self.control = control

@@ -10,7 +10,9 @@ import math
 from pathlib import Path
 import tomllib
 
+from .bearings import BEARING_MODELS, FILM_REGIONS, MODEL_REGIONS
 from .errors import ParameterError
+from .film_tables import check_ratio
 from .units import parse_quantity
 
 
@@ -61,8 +63,8 @@ SCHEMA = {
         "unbalance_phase": ("angle", "any"),
     },
     "bearings": {
-        "model": ("text", ("short", "long")),
-        "region": ("text", ("dynamic", "fixed")),
+        "model": ("text", BEARING_MODELS),
+        "region": ("text", FILM_REGIONS),
         "viscosity": ("viscosity", ">0"),
         "contact_film_thickness": ("length", ">=0"),
         "upper_radius": ("length", ">0"),
@@ -213,6 +215,14 @@ def _check_consistency(v):
     for side in ("upper", "lower"):
         if 2.0 * v[f"bearings.{side}_radius"] < v["shaft.diameter"] * 0.5:
             problems.append(f"bearings.{side}_radius is implausibly small for the shaft diameter")
+    model, region = v["bearings.model"], v["bearings.region"]
+    if region not in MODEL_REGIONS[model]:
+        problems.append(f"bearings.region {region!r} does not apply to the {model} model "
+                        f"(it has {list(MODEL_REGIONS[model])})")
+    if model == "finite":
+        for side in ("upper", "lower"):
+            problems += check_ratio(v[f"bearings.{side}_length"] / (2.0 * v[f"bearings.{side}_radius"]),
+                                    f"bearings.{side}")
     gamma, beta = v["integrator.newmark_gamma"], v["integrator.newmark_beta"]
     # unconditional stability needs 2 beta >= gamma >= 1/2; the rule kept here is the stricter
     # beta >= (gamma + 1/2)^2 / 4, which also damps the highest frequencies most for a given gamma

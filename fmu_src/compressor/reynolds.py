@@ -40,8 +40,8 @@ REGIONS = ("dynamic", "reynolds")
 # within ~1e-3 of the extrapolated limit up to eps = 0.95)
 N_CIRC, N_AXIAL = 160, 16
 # PSOR stops when the largest change of a sweep is below this fraction of the largest pressure
-# (the error is then ~change / (1 - spectral radius), ~1e-8 here)
-PSOR_TOLERANCE = 1e-10
+# (the error is then ~change / (1 - spectral radius), ~1e-7 here)
+PSOR_TOLERANCE = 1e-9
 PSOR_MAX_SWEEPS = 20000
 
 
@@ -108,22 +108,21 @@ class ReynoldsGrid:
         self.basis_c, self.basis_s = self._linear_solutions()
 
     def _linear_solutions(self):
-        """P_c, P_s (N x (M + 1)): the linear problem for the right-hand sides cos phi, sin phi."""
+        """P_c, P_s (N x (M + 1)): the linear problem for the right-hand sides cos phi, sin phi,
+        one (periodic) tridiagonal system in phi per axial mode."""
         n, m, d2 = self.n, self.m, self.dxi ** 2
-        a_plus, a_minus = self.a_face, np.roll(self.a_face, 1)
-        ring = np.zeros((n, n))
-        idx = np.arange(n)
-        ring[idx, idx] = -(a_plus + a_minus) / d2
-        ring[idx, (idx + 1) % n] += a_plus / d2
-        ring[idx, (idx - 1) % n] += a_minus / d2
-        weights = np.linalg.solve(self.modes, np.ones(m))             # constant in Z = sum of modes
-        keep = idx if self.periodic else idx[1:]                      # Reynolds: P = 0 at phi = 0
-        systems = ring[np.ix_(keep, keep)][None, :, :] + self.mode_eigen[:, None, None] * np.diag(self.b_node[keep])[None]
-        rhs = np.stack((self.rhs_c[keep], self.rhs_s[keep]), axis=1)  # (n_keep, 2)
-        amplitudes = np.linalg.solve(systems, weights[:, None, None] * rhs[None])   # (m, n_keep, 2)
-        field = np.einsum("jk,kic->cij", self.modes, amplitudes)     # (2, n_keep, m)
+        upper, lower = self.a_face / d2, np.roll(self.a_face, 1) / d2   # couplings to i + 1, i - 1
+        diag = -(upper + lower)[None, :] + self.mode_eigen[:, None] * self.b_node[None, :]   # (m, n)
+        weights = np.linalg.solve(self.modes, np.ones(m))                 # constant in Z = sum of modes
+        rhs = weights[:, None, None] * np.stack((self.rhs_c, self.rhs_s), axis=1)[None]   # (m, n, 2)
+        if self.periodic:
+            amplitudes = _cyclic_tridiagonal(lower, diag, upper, rhs)
+        else:   # Reynolds: P = 0 at phi = 0, unknowns 1..n-1
+            amplitudes = np.zeros_like(rhs)
+            amplitudes[:, 1:] = _tridiagonal(lower[1:], diag[:, 1:], upper[1:], rhs[:, 1:])
+        field = np.einsum("jk,kic->cij", self.modes, amplitudes)         # (2, n, m)
         out = np.zeros((2, n, m + 1))
-        out[:, keep, :m] = field
+        out[:, :, :m] = field
         return out[0], out[1]
 
     def linear(self, wr, wt):
@@ -151,6 +150,10 @@ class ReynoldsGrid:
         xi = self.dxi * (i + shift)
         return top + 0.25 * (hi - lo) * shift, float((xi + grid_stretch(self.eps) * math.sin(xi)) % (2 * math.pi))
 
+    def summary(self, p):
+        """(f_r, f_t, p_max, phi_p_max) of a field."""
+        return (*self.forces(p), *self.peak(p))
+
     # ------------------------------------------------------------------ complementarity (Reynolds)
     def psor(self, wr, wt, guess=None):
         """Swift-Stieber pressure by projected SOR (red-black), from `guess` or the clipped linear
@@ -169,23 +172,23 @@ class ReynoldsGrid:
         low = am * 4.0 * math.sin(0.25 * self.dxi) ** 2 / d2 + bm * 4.0 * math.sin(0.25 * math.pi / m) ** 2 / z2
         rho = max(0.0, 1.0 - low / (2.0 * am / d2 + 2.0 * bm / z2))
         omega = 2.0 / (1.0 + math.sqrt(1.0 - rho * rho))
+        # Gauss-Seidel value at a node: rhs' - (c_up P[i+1] + c_down P[i-1] + c_side (P[j+1] + P[j-1]))
+        c_up, c_down, c_side = a_plus / (d2 * diag), a_minus / (d2 * diag), b / (z2 * diag)
+        rhs = rhs / diag
         ii, jj = np.meshgrid(np.arange(n), np.arange(m), indexing="ij")
         colours = [((ii + jj) % 2 == c) & (ii > 0) for c in (0, 1)]
-        scale = max(float(np.max(np.abs(rhs))), 1e-300)
         for sweep in range(1, PSOR_MAX_SWEEPS + 1):
             change = 0.0
             for mask in colours:
                 q = p[:, :m]
-                up = np.roll(p, -1, axis=0)[:, :m]
-                down = np.roll(p, 1, axis=0)[:, :m]
-                side = np.concatenate((p[:, 1:2], p[:, :m - 1]), axis=1) + p[:, 1:m + 1]
-                gs = (rhs - (a_plus * up + a_minus * down) / d2 - b * side / z2) / diag
-                new = np.maximum(q + omega * (gs - q), 0.0)
-                delta = np.abs(new - q)[mask]
-                change = max(change, float(delta.max()) if delta.size else 0.0)
-                q[mask] = new[mask]
-            top = float(p.max())
-            if change <= PSOR_TOLERANCE * max(top, 1e-300 * scale):
+                side = p[:, 1:m + 1].copy()
+                side[:, 1:] += p[:, :m - 1]
+                side[:, 0] += p[:, 1]                      # mirror at the mid-plane
+                gs = rhs - c_up * np.roll(q, -1, axis=0) - c_down * np.roll(q, 1, axis=0) - c_side * side
+                new = np.where(mask, np.maximum(q + omega * (gs - q), 0.0), q)
+                change = max(change, float(np.max(np.abs(new - q))))
+                p[:, :m] = new
+            if change <= PSOR_TOLERANCE * float(p.max()):
                 return p, sweep
         raise InputError(f"Reynolds solver: PSOR did not converge in {PSOR_MAX_SWEEPS} sweeps "
                          f"(eps {self.eps}, L/D {self.length_ratio})")
@@ -199,6 +202,41 @@ class ReynoldsGrid:
         fr, ft = self.forces(p)
         top, where = self.peak(p)
         return FilmSolution(self.phi, self.z, p, fr, ft, top, where, sweeps)
+
+
+def _tridiagonal(lower, diag, upper, rhs):
+    """Thomas algorithm for a batch: row i reads lower[i] x[i-1] + diag[:, i] x[i] + upper[i] x[i+1]
+    (lower[0] and upper[-1] unused); diag (batch, n), rhs (batch, n, k). Diagonally dominant here."""
+    n = diag.shape[1]
+    c_prime = np.empty(diag.shape)
+    d_prime = np.empty(rhs.shape)
+    c_prime[:, 0] = upper[0] / diag[:, 0]
+    d_prime[:, 0] = rhs[:, 0] / diag[:, 0, None]
+    for i in range(1, n):
+        denom = diag[:, i] - lower[i] * c_prime[:, i - 1]
+        c_prime[:, i] = upper[i] / denom
+        d_prime[:, i] = (rhs[:, i] - lower[i] * d_prime[:, i - 1]) / denom[:, None]
+    x = np.empty(rhs.shape)
+    x[:, -1] = d_prime[:, -1]
+    for i in range(n - 2, -1, -1):
+        x[:, i] = d_prime[:, i] - c_prime[:, i, None] * x[:, i + 1]
+    return x
+
+
+def _cyclic_tridiagonal(lower, diag, upper, rhs):
+    """Periodic tridiagonal batch (lower[0] couples row 0 to x[n-1], upper[-1] row n-1 to x[0]) by
+    Sherman-Morrison on the Thomas algorithm."""
+    gamma = -diag[:, 0]
+    modified = diag.copy()
+    modified[:, 0] -= gamma
+    modified[:, -1] -= upper[-1] * lower[0] / gamma
+    u = np.zeros(diag.shape + (1,))
+    u[:, 0, 0] = gamma
+    u[:, -1, 0] = upper[-1]
+    both = _tridiagonal(lower, modified, upper, np.concatenate((rhs, u), axis=2))
+    y, z = both[:, :, :-1], both[:, :, -1:]
+    factor = (y[:, 0] + lower[0] * y[:, -1] / gamma[:, None]) / (1.0 + z[:, 0] + lower[0] * z[:, -1] / gamma[:, None])
+    return y - factor[:, None, :] * z
 
 
 def solve(eps, wr, wt, length_ratio, region="dynamic", n_circ=N_CIRC, n_axial=N_AXIAL):

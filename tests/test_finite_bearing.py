@@ -1,0 +1,152 @@
+"""The finite-length bearing model (bearings.py model="finite"): impedance tables against the direct
+Reynolds solve, exact damping, equilibrium, errors.
+
+The reference for the tables is the solver of reynolds.py (tests/test_reynolds.py checks it against
+Raimondi & Boyd and the short/long limits): the table model must reproduce it at states it was not
+built at, squeeze and whirl included.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from compressor import film_tables, reynolds
+from compressor.bearings import JournalBearing
+from compressor.errors import MetalContactError, ParameterError
+
+R, L, C, MU, W = 8e-3, 8e-3, 15e-6, 0.005, 313.0
+
+
+def finite(region="dynamic", length=L):
+    return JournalBearing(R, length, C, MU, "finite", region, 0.1e-6, "upper")
+
+
+def random_states(count, seed):
+    """(x, y, vx, vy, omega): eccentricity 0..0.99, squeeze velocities up to ~omega c, whirl both ways."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        eps, att = rng.uniform(0.0, 0.99), rng.uniform(0.0, 2 * math.pi)
+        vx, vy = rng.normal(0.0, 3e-3, 2)
+        out.append((eps * C * math.cos(att), eps * C * math.sin(att), vx, vy, rng.uniform(-50.0, 330.0)))
+    return out
+
+
+def direct(bearing, state):
+    """Force (N) and p_max (Pa) of the direct Reynolds solve at a journal state."""
+    eps, _, cr, sr, wr, wt = bearing._polar(*state)
+    s = reynolds.solve(eps, wr, wt, bearing.length_ratio, bearing.region)
+    k = 12.0 * MU * R ** 4 / C ** 3
+    fx, fy = k * (s.force_r * cr - s.force_t * sr), k * (s.force_r * sr + s.force_t * cr)
+    return fx, fy, 12.0 * MU * R ** 2 / C ** 3 * s.p_max
+
+
+def table_errors(region, count, seed):
+    b = finite(region)
+    force, peak = [], []
+    for state in random_states(count, seed):
+        fx, fy, p_max = direct(b, state)
+        gx, gy = b.force(*state)
+        force.append(math.hypot(gx - fx, gy - fy) / math.hypot(fx, fy))
+        peak.append(abs(b.film(*state).p_max - p_max) / p_max)
+    return np.array(force), np.array(peak)
+
+
+def test_dynamic_table_matches_the_direct_solve_at_random_states():
+    force, peak = table_errors("dynamic", 80, seed=11)
+    # measured: force 1.0e-3 max (median 4e-5), p_max 1.2e-3 max (README)
+    assert force.max() < 3e-3 and np.median(force) < 3e-4, (force.max(), np.median(force))
+    assert peak.max() < 3e-3 and np.median(peak) < 3e-4, (peak.max(), np.median(peak))
+
+
+@pytest.mark.slow
+def test_reynolds_table_matches_the_direct_solve_at_random_states():
+    # the Reynolds table is coarser (54 x 48 nodes: a PSOR solve each, ~90 s to build)
+    force, peak = table_errors("reynolds", 60, seed=12)
+    assert force.max() < 1e-2 and np.median(force) < 1e-3, (force.max(), np.median(force))
+    assert peak.max() < 1e-2 and np.median(peak) < 1e-3, (peak.max(), np.median(peak))
+
+
+def test_damping_is_the_exact_velocity_derivative_and_stiffness_consistent():
+    b = finite()
+    for state in [(6e-6, 4e-6, 2e-3, -1e-3, W), (-1.1e-5, 3e-6, -1e-3, 4e-3, W), (2e-6, -1e-6, 1e-3, 1e-3, 0.0)]:
+        k, c = b.jacobian(*state)
+        for j in range(2):
+            dv = 1e-6 * max(abs(state[2 + j]), 1e-3)
+            sp, sm = list(state), list(state)
+            sp[2 + j] += dv
+            sm[2 + j] -= dv
+            fp, fm = b.force(*sp), b.force(*sm)
+            for i in range(2):
+                assert -(fp[i] - fm[i]) / (2 * dv) == pytest.approx(c[i, j], rel=1e-5, abs=1e-7 * np.abs(c).max())
+            dx = 1e-10
+            sp, sm = list(state), list(state)
+            sp[j] += dx
+            sm[j] -= dx
+            fp, fm = b.force(*sp), b.force(*sm)
+            for i in range(2):
+                assert -(fp[i] - fm[i]) / (2 * dx) == pytest.approx(k[i, j], rel=1e-3, abs=1e-3 * np.abs(k).max())
+
+
+def test_force_is_homogeneous_in_the_squeeze_velocity_and_damps_pure_squeeze():
+    b = finite()
+    x, y, vx, vy = 7e-6, -3e-6, 1e-3, 2e-3
+    f1 = b.force(x, y, vx, vy, 0.0)
+    f3 = b.force(x, y, 3 * vx, 3 * vy, 0.0)
+    assert f3 == pytest.approx((3 * f1[0], 3 * f1[1]), rel=1e-12)
+    assert f1[0] * vx + f1[1] * vy < 0.0
+
+
+def test_finite_lies_between_short_and_long_and_tends_to_short_when_narrow():
+    # at any L/D the finite film carries less than both closed forms (each drops a term that
+    # relieves the pressure); at L/D = 0.1 it is within 5 % of the short bearing at eps = 0.6
+    for ratio in (0.1, 0.5, 1.0):
+        length = 2 * R * ratio
+        fin = math.hypot(*finite(length=length).force(0.6 * C, 0.0, 0.0, 0.0, W))
+        short = math.hypot(*JournalBearing(R, length, C, MU, "short").force(0.6 * C, 0.0, 0.0, 0.0, W))
+        long_ = math.hypot(*JournalBearing(R, length, C, MU, "long").force(0.6 * C, 0.0, 0.0, 0.0, W))
+        assert fin < short and fin < long_
+        if ratio == 0.1:
+            assert fin == pytest.approx(short, rel=0.05)
+
+
+def test_equilibrium_carries_the_load():
+    b = finite()
+    for load in [(85.0, 0.0), (-300.0, 450.0)]:
+        x, y = b.equilibrium(*load, W)
+        fx, fy = b.force(x, y, 0.0, 0.0, W)
+        assert (fx, fy) == pytest.approx((-load[0], -load[1]), rel=1e-8, abs=1e-8)
+
+
+def test_pressure_field_and_film_outputs_agree():
+    b = finite()
+    state = (6e-6, 8e-6, 1e-3, -2e-3, W)
+    f = b.film(*state)
+    angle, z, p = b.pressure(*state, n_circ=2001, n_axial=21)
+    assert p.shape == (21, 2001) and p.min() >= 0.0
+    assert p.max() == pytest.approx(f.p_max, rel=3e-3)
+    assert (angle[np.argmax(p.max(axis=0))] - f.angle_p_max + math.pi) % (2 * math.pi) - math.pi == pytest.approx(0.0, abs=0.02)
+    assert np.allclose(p[[0, -1]], 0.0)   # ambient at both ends
+
+
+def test_contact_and_bad_parameters_are_clear_errors():
+    b = finite()
+    with pytest.raises(MetalContactError, match="below the contact thickness"):
+        b.force(C - 0.05e-6, 0.0, 0.0, 0.0, W)
+    with pytest.raises(ParameterError, match=r"L/D = 3 outside the finite model's range \[0.1, 2"):
+        JournalBearing(R, 6 * R, C, MU, "finite")
+    with pytest.raises(ParameterError, match="region 'fixed' does not apply to the finite model"):
+        JournalBearing(R, L, C, MU, "finite", "fixed")
+    with pytest.raises(ParameterError, match="region 'reynolds' does not apply to the short model"):
+        JournalBearing(R, L, C, MU, "short", "reynolds")
+
+
+def test_tables_are_cached_on_disk_and_read_back_identical(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setattr(film_tables, "_LOADED", {})
+    first = film_tables.table_for(0.37, "dynamic")
+    files = list((tmp_path / "compressor-fmu" / "film-tables").iterdir())
+    assert len(files) == 1 and "LD0.37" in files[0].name
+    monkeypatch.setattr(film_tables, "_LOADED", {})
+    again = film_tables.table_for(0.37, "dynamic")
+    assert again is not first and np.array_equal(again.values, first.values)
