@@ -22,6 +22,7 @@ VARIANTS = {   # name -> parameter changes; each runs the same algorithm both wa
     "short dynamic": {},
     "long dynamic": {"bearings__model": "long"},
     "long fixed": {"bearings__model": "long", "bearings__region": "fixed"},
+    "finite dynamic": {"bearings__model": "finite"},
     "short fixed heun": {"bearings__region": "fixed", "integrator__predictor": "heun",
                          "integrator__max_step": 2e-5},
     "tangent reuse": {"integrator__tangent_refresh": 3},
@@ -40,8 +41,9 @@ def states(count, seed=1):
             for e, a, (vx, vy), w in zip(eps, angle, vel, omega)]
 
 
-@pytest.mark.parametrize("model", ["short", "long"])
-@pytest.mark.parametrize("region", ["dynamic", "fixed"])
+@pytest.mark.parametrize("model, region", [
+    ("short", "dynamic"), ("short", "fixed"), ("long", "dynamic"), ("long", "fixed"), ("finite", "dynamic"),
+    pytest.param("finite", "reynolds", marks=pytest.mark.slow)])   # its table takes ~90 s to build
 def test_film_force_tangents_and_extremes_equal_the_python_bearing(model, region):
     brg = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, model, region, 0.1e-6, "upper")
     for st in states(200):
@@ -239,3 +241,12 @@ def test_a_state_of_another_mesh_or_with_a_nan_is_refused_by_both_engines():
         model.set_state(state)
         with pytest.raises(InputError, match="upper: journal"):
             model.advance_to(1e-3)
+
+
+def test_many_film_evaluations_in_one_call_equal_single_ones():
+    brg = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, "finite", "dynamic", 0.1e-6, "upper")
+    sts = states(20, seed=4)
+    many = native.bearing_values_many(brg, sts)
+    for row, st in zip(many, sts):
+        fx, fy, k, c, h_min, p_max = native.bearing_values(brg, *st)
+        assert np.array_equal(row, np.concatenate(([fx, fy], k.ravel(), c.ravel(), [h_min, p_max])))

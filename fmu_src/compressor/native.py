@@ -34,7 +34,7 @@ CONFIG_KEYS = (
     "synchronous_speed", "breakdown_torque", "breakdown_slip", "suction_pressure", "discharge_pressure",
     "shell_pressure", "polytropic_exponent", "clearance_volume", "max_volume", "unbalance", "unbalance_phase",
     *[f"{b}_{k}" for b in ("upper", "lower")
-      for k in ("radius", "length", "clearance", "viscosity", "contact", "is_long", "is_fixed")],
+      for k in ("radius", "length", "clearance", "viscosity", "contact", "is_long", "is_fixed", "is_finite")],
     "upper_x_dof", "upper_y_dof", "lower_x_dof", "lower_y_dof",
     "crank_x_dof", "crank_y_dof", "crank_rot_x_dof", "crank_rot_y_dof", "motor_x_dof", "motor_y_dof",
     "newmark_gamma", "newmark_beta", "min_step", "max_step", "tolerance", "max_iterations", "heun",
@@ -143,7 +143,9 @@ def load_library():
     lib.cf_new.restype = ptr
     lib.cf_new.argtypes = [ptr, i32, ptr, ptr, ptr, ptr, ptr]
     lib.cf_free.argtypes = [ptr]
-    lib.cf_bearing.argtypes = [ptr, dbl, dbl, dbl, dbl, dbl, ptr, ptr]
+    lib.cf_bearing.argtypes = [ptr, ptr, ptr, dbl, dbl, dbl, dbl, dbl, ptr, ptr]
+    lib.cf_bearing_many.argtypes = [ptr, ptr, ptr, ptr, i32, ptr, ptr]
+    lib.cf_set_table.argtypes = [ptr, i32, ptr, ptr]
     lib.cf_equations.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr, ptr]
     lib.cf_solve.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr]
     lib.cf_state_size.argtypes = [ptr]
@@ -164,9 +166,19 @@ def _ptr(array):
 
 
 def bearing_config(bearing):
-    """The 7 configuration values of a `JournalBearing`."""
+    """The 8 configuration values of a `JournalBearing`."""
     return [bearing.radius, bearing.length, bearing.clearance, bearing.viscosity, bearing.contact_thickness,
-            float(bearing.model == "long"), float(bearing.region == "fixed")]
+            float(bearing.model == "long"), float(bearing.region == "fixed"), float(bearing.model == "finite")]
+
+
+def table_arrays(bearing):
+    """(values, dims) of a finite bearing's impedance table as the kernel reads them (contiguous
+    float64; dims = n_u, n_alpha, du, dalpha), else (None, None)."""
+    table = bearing.table
+    if table is None:
+        return None, None
+    values = np.ascontiguousarray(table.values, float)
+    return values, np.array([table.n_u, table.n_alpha, table.du, table.dalpha], float)
 
 
 def bearing_values(bearing, x, y, vx, vy, omega):
@@ -174,10 +186,26 @@ def bearing_values(bearing, x, y, vx, vy, omega):
     lib = load_library()
     cfg = np.array(bearing_config(bearing) + [STIFFNESS_STEP], float)
     out, fail = np.zeros(12), np.zeros(FAIL_SIZE)
-    kind = lib.cf_bearing(_ptr(cfg), x, y, vx, vy, omega, _ptr(out), _ptr(fail))
+    values, dims = table_arrays(bearing)
+    kind = lib.cf_bearing(_ptr(cfg), None if values is None else _ptr(values), None if dims is None else _ptr(dims),
+                          x, y, vx, vy, omega, _ptr(out), _ptr(fail))
     if kind:
         raise _failure(fail, (bearing.name, bearing.name))
     return out[0], out[1], out[2:6].reshape(2, 2), out[6:10].reshape(2, 2), out[10], out[11]
+
+
+def bearing_values_many(bearing, states):
+    """bearing_values at each row (x, y, vx, vy, omega) of `states` in one kernel call: an array of
+    12 values per state (fx, fy, K row-major, C row-major, h_min, p_max)."""
+    lib = load_library()
+    cfg = np.array(bearing_config(bearing) + [STIFFNESS_STEP], float)
+    states = np.ascontiguousarray(states, float).reshape(-1, 5)
+    out, fail = np.zeros((len(states), 12)), np.zeros(FAIL_SIZE)
+    values, dims = table_arrays(bearing)
+    if lib.cf_bearing_many(_ptr(cfg), None if values is None else _ptr(values), None if dims is None else _ptr(dims),
+                           _ptr(states), len(states), _ptr(out), _ptr(fail)):
+        raise _failure(fail, (bearing.name, bearing.name))
+    return out
 
 
 def _failure(fail, names, control=None):
@@ -207,8 +235,6 @@ class NativeKernel:
     """The kernel set up for one `CompressorSystem` and `StepControl`."""
 
     def __init__(self, system, control):
-        if any(b.model == "finite" for b in system.bearings):
-            raise KernelUnavailable("the finite bearing model is not in the kernel yet")
         self.lib = load_library()
         self.system = system
         self.control = control
@@ -243,6 +269,10 @@ class NativeKernel:
             raise KernelUnavailable("the kernel refused the configuration")
         self._ctx = ctypes.c_void_p(ctx)
         self._free = self.lib.cf_free
+        self._tables = [table_arrays(b) for b in sysm.bearings]   # kept alive: the kernel reads them
+        for which, (values, dims) in enumerate(self._tables):
+            if values is not None:
+                self.lib.cf_set_table(self._ctx, which, _ptr(values), _ptr(dims))
         self.n = 1 + sysm.ndof
         self.nz = sysm.size
         self.size = self.lib.cf_state_size(self._ctx)

@@ -32,10 +32,21 @@ enum { OK = 0, F_ECCENTRICITY = 1, F_CONTACT = 2, F_NOT_CONVERGED = 3, F_NONFINI
 /* return codes of cf_advance */
 enum { DONE = 0, ROWS_FULL = 1, FAILED = 2 };
 
+/* impedance table of the finite bearing (film_tables.FilmTable): values[(iu * (n_alpha + PAD) + ia) * NQ + q],
+ * padded by one node before and two after on both axes; owned by Python */
+#define TABLE_PAD 3
+#define TABLE_NQ 5    /* (1 - eps)^2 f_r, (1 - eps)^2 f_t, (1 - eps)^2 g, cos phi_p, sin phi_p */
+typedef struct {
+    const double *values;
+    int n_u, n_alpha;
+    double du, dalpha;
+} Table;
+
 typedef struct {
     double radius, length, clearance, viscosity, contact;
-    int is_long, is_fixed;
+    int is_long, is_fixed, is_finite;
     double stiffness_step;   /* bearings.STIFFNESS_STEP */
+    Table table;             /* is_finite only */
 } Bearing;
 
 typedef struct {
@@ -52,9 +63,9 @@ enum {
     C_NDOF, C_RC, C_ROD, C_HP, C_AREA, C_MP, C_MCR, C_LA, C_ICR, C_MC, C_EC, C_POLAR,
     C_W_SYNC, C_T_BREAK, C_S_BREAK, C_PS, C_PD, C_P_SHELL, C_N_POLY, C_V_CLEAR, C_V_MAX,
     C_UNBALANCE, C_UNB_PHASE,
-    C_B0, /* 7 per bearing: radius, length, clearance, viscosity, contact, is_long, is_fixed */
-    C_B1 = C_B0 + 7,
-    C_DOF = C_B1 + 7, /* upper x, upper y, lower x, lower y, crank x, y, rot_x, rot_y, motor x, y */
+    C_B0, /* 8 per bearing: radius, length, clearance, viscosity, contact, is_long, is_fixed, is_finite */
+    C_B1 = C_B0 + 8,
+    C_DOF = C_B1 + 8, /* upper x, upper y, lower x, lower y, crank x, y, rot_x, rot_y, motor x, y */
     C_GAMMA = C_DOF + 10, C_BETA, C_MIN_STEP, C_MAX_STEP, C_TOL, C_MAX_ITER, C_HEUN, C_REFRESH,
     C_GROWTH, C_EASY_ITER, C_STIFF_STEP, C_SLOPE_STEP, C_COUNT
 };
@@ -267,10 +278,73 @@ static void long_boundary(double eps, double kk, double kappa, double phi, const
     out[1] = -kk * (f[1] + kappa * f[0]);
 }
 
+/* Catmull-Rom weights of the 4 nodes around t and their derivatives (film_tables._weights) */
+static void cubic_weights(double t, double w[4], double dw[4])
+{
+    double t2 = t * t, t3 = t2 * t;
+    w[0] = -0.5 * t3 + t2 - 0.5 * t; w[1] = 1.5 * t3 - 2.5 * t2 + 1.0;
+    w[2] = -1.5 * t3 + 2.0 * t2 + 0.5 * t; w[3] = 0.5 * t3 - 0.5 * t2;
+    dw[0] = -1.5 * t2 + 2.0 * t - 0.5; dw[1] = 4.5 * t2 - 5.0 * t;
+    dw[2] = -4.5 * t2 + 4.0 * t + 0.5; dw[3] = 1.5 * t2 - t;
+}
+
+/* table quantities q0 .. q0 + nq - 1 at (eps, alpha) and their alpha derivatives, the first three
+ * unscaled (film_tables.evaluate): bicubic convolution, linear in u = -ln(1 - eps) past the last node */
+static void table_eval(const Table *tb, double eps, double alpha, int q0, int nq, double *val, double *dval)
+{
+    double u = -log1p(-eps), u_end = (tb->n_u - 1) * tb->du;
+    double beyond = u > u_end ? u - u_end : 0.0;
+    double x = (u < u_end ? u : u_end) / tb->du;
+    int iu = (int)x;
+    if (iu > tb->n_u - 2) iu = tb->n_u - 2;
+    double a = pymod(alpha / tb->dalpha, (double)tb->n_alpha);
+    int ia = (int)a;
+    if (ia > tb->n_alpha - 1) ia = tb->n_alpha - 1;
+    double wu[4], dwu[4], wa[4], dwa[4];
+    cubic_weights(x - iu, wu, dwu);
+    cubic_weights(a - ia, wa, dwa);
+    int row = (tb->n_alpha + TABLE_PAD) * TABLE_NQ;
+    double unscale = 1.0 / ((1.0 - eps) * (1.0 - eps));
+    for (int q = q0; q < q0 + nq; q++) {
+        double v = 0.0, dv = 0.0, vu = 0.0, dvu = 0.0;
+        for (int k = 0; k < 4; k++) {
+            const double *col = tb->values + (size_t)iu * row + (size_t)(ia + k) * TABLE_NQ + q;
+            double along = 0.0, along_u = 0.0;
+            for (int r = 0; r < 4; r++) {
+                along += wu[r] * col[(size_t)r * row];
+                along_u += dwu[r] * col[(size_t)r * row];
+            }
+            v += wa[k] * along; dv += dwa[k] * along;
+            vu += wa[k] * along_u; dvu += dwa[k] * along_u;
+        }
+        dv /= tb->dalpha;
+        if (beyond > 0.0) {
+            v += beyond * vu / tb->du;
+            dv += beyond * dvu / (tb->du * tb->dalpha);
+        }
+        if (q < 3) { v *= unscale; dv *= unscale; }
+        val[q - q0] = v;
+        if (dval) dval[q - q0] = dv;
+    }
+}
+
+/* B = dF/dW of the tabulated finite film (bearings.JournalBearing._finite_force_matrix) */
+static void finite_force_matrix(const Bearing *b, double eps, double wr, double wt, double m[4])
+{
+    double alpha = atan2(wt, wr), v[2], dv[2];
+    table_eval(&b->table, eps, alpha, 0, 2, v, dv);
+    double k = 12.0 * b->viscosity * pow(b->radius, 4) / (b->clearance * b->clearance * b->clearance);
+    double ca = cos(alpha), sa = sin(alpha);
+    double fr = k * v[0], ft = k * v[1], dfr = k * dv[0], dft = k * dv[1];
+    m[0] = fr * ca - dfr * sa; m[1] = fr * sa + dfr * ca;
+    m[2] = ft * ca - dft * sa; m[3] = ft * sa + dft * ca;
+}
+
 /* 2x2 matrix B (brr, brt, btr, btt) with (F_r, F_t) = B (W_r, W_t), N s/m */
 static void force_matrix(const Bearing *b, double eps, double wr, double wt, double m[4])
 {
     double a, bb, fa[5], fb[5], f[6];
+    if (b->is_finite) { finite_force_matrix(b, eps, wr, wt, m); return; }
     region(b, eps, wr, wt, &a, &bb);
     antiderivatives(eps, a, fa);   /* film_integrals(eps, a, bb), keeping both ends for the long bearing */
     antiderivatives(eps, bb, fb);
@@ -342,6 +416,13 @@ static int bearing_jacobian(const Bearing *b, double x, double y, double vx, dou
 static double p_max_of(const Bearing *b, double eps, double wr, double wt)
 {
     double a, bb;
+    if (b->is_finite) {
+        double v;
+        table_eval(&b->table, eps, atan2(wt, wr), 2, 1, &v, NULL);
+        double p = 12.0 * b->viscosity * b->radius * b->radius / (b->clearance * b->clearance * b->clearance)
+                   * hypot(wr, wt) * v;
+        return p > 0.0 ? p : 0.0;
+    }
     region(b, eps, wr, wt, &a, &bb);
     if (bb - a <= 0.0) return 0.0;
     if (b->is_long) {
@@ -403,8 +484,16 @@ static int film(const Bearing *b, double x, double y, double vx, double vy, doub
 static void bearing_from(const double *bp, double stiffness_step, Bearing *b)
 {
     b->radius = bp[0]; b->length = bp[1]; b->clearance = bp[2]; b->viscosity = bp[3];
-    b->contact = bp[4]; b->is_long = bp[5] != 0.0; b->is_fixed = bp[6] != 0.0;
+    b->contact = bp[4]; b->is_long = bp[5] != 0.0; b->is_fixed = bp[6] != 0.0; b->is_finite = bp[7] != 0.0;
     b->stiffness_step = stiffness_step;
+    b->table.values = NULL;
+}
+
+/* the table of a finite bearing: values (Python's array, kept alive there), dims = n_u, n_alpha, du, dalpha */
+static void table_from(const double *values, const double *dims, Table *t)
+{
+    t->values = values;
+    t->n_u = (int)dims[0]; t->n_alpha = (int)dims[1]; t->du = dims[2]; t->dalpha = dims[3];
 }
 
 /* the failure record for Python: kind, bearing, eps, film, contact, change, then (cf_advance only)
@@ -417,20 +506,35 @@ static void fail_out(const Failure *f, double *out)
     out[5] = f->change;
 }
 
-/* bp: the 7 bearing values and the stiffness step; out: fx, fy, K (4), C (4), h_min, p_max;
- * returns 0 or the failure kind */
-int cf_bearing(const double *bp, double x, double y, double vx, double vy, double omega, double *out,
-               double *fail)
+/* bp: the 8 bearing values and the stiffness step; table, dims: the finite bearing's table (else
+ * NULL); out: fx, fy, K (4), C (4), h_min, p_max; returns 0 or the failure kind */
+int cf_bearing(const double *bp, const double *table, const double *dims, double x, double y, double vx,
+               double vy, double omega, double *out, double *fail)
 {
     Bearing b;
     Failure f = {0};
     double o[5];
-    bearing_from(bp, bp[7], &b);
+    bearing_from(bp, bp[8], &b);
+    if (b.is_finite) table_from(table, dims, &b.table);
     if (!film(&b, x, y, vx, vy, omega, 1, o, &f) || !bearing_jacobian(&b, x, y, vx, vy, omega, &out[2], &out[6], &f)) {
         fail_out(&f, fail);
         return f.kind;
     }
     out[0] = o[0]; out[1] = o[1]; out[10] = o[3]; out[11] = o[4];
+    return 0;
+}
+
+/* cf_bearing at n states (x, y, vx, vy, omega each) into out (12 values each): many film
+ * evaluations without a ctypes call each (tests, and the benchmark of one evaluation); returns 0 or
+ * the first failure kind */
+int cf_bearing_many(const double *bp, const double *table, const double *dims, const double *states, int n,
+                    double *out, double *fail)
+{
+    for (int i = 0; i < n; i++) {
+        const double *s = states + 5 * i;
+        int kind = cf_bearing(bp, table, dims, s[0], s[1], s[2], s[3], s[4], out + 12 * i, fail);
+        if (kind) return kind;
+    }
     return 0;
 }
 
@@ -814,6 +918,13 @@ Ctx *cf_new(const double *cfg, int count, const double *mass, const double *stif
         c->row_limit[k] = k > 0 && c->row_limit[k - 1] > last ? c->row_limit[k - 1] : last;
     }
     return c;
+}
+
+/* hand the kernel the impedance table of finite bearing `which` (0 upper, 1 lower); Python keeps
+ * the array alive as long as the context */
+void cf_set_table(Ctx *c, int which, const double *values, const double *dims)
+{
+    table_from(values, dims, &c->brg[which].table);
 }
 
 void cf_free(Ctx *c)
