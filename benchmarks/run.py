@@ -14,7 +14,10 @@ Prints, side by side from one run on this machine:
 - the same equations by scipy.integrate.solve_ivp (Radau, BDF, LSODA), evaluated by the same
   compiled kernel (its assembly and LU: only the integrator differs), with their error and the time
   ratio to ours over the same interval;
-- start-up: fmi2Instantiate to the end of fmi2ExitInitializationMode;
+- start-up: fmi2Instantiate to the end of fmi2ExitInitializationMode (finite bearing: with a cold and
+  a warm table cache);
+- one film evaluation with its tangents (force, stiffness, damping, h_min, p_max) in the kernel, per
+  bearing model, and the finite model's table memory and build time per L/D;
 - peak resident memory of a process simulating 1 s and --memory-long s through the FMU.
 Needs compressor.fmu built (python build_fmu.py).
 """
@@ -26,6 +29,7 @@ from pathlib import Path
 import platform
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -125,15 +129,39 @@ def startup(repeats=3):
     return min(times), max(times)
 
 
-def startup_fresh():
-    """Start-up in a fresh process: the first instantiation also imports numpy and the library."""
+def startup_fresh(model="short", cache=None):
+    """Start-up in a fresh process: the first instantiation also imports numpy and the library (and,
+    for the finite bearing, reads its tables from the cache folder `cache`, or computes them there)."""
     code = ("import time; from fmpy import extract, read_model_description; from fmpy.fmi2 import FMU2Slave; "
             f"md = read_model_description({str(FMU)!r}); d = extract({str(FMU)!r}); "
             "f = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, "
-            "instanceName='s'); t0 = time.perf_counter(); f.instantiate(); f.setupExperiment(startTime=0.0); "
+            "instanceName='s'); vr = next(v.valueReference for v in md.modelVariables if v.name == 'bearing_model'); "
+            f"t0 = time.perf_counter(); f.instantiate(); f.setString([vr], [{model!r}]); f.setupExperiment(startTime=0.0); "
             "f.enterInitializationMode(); f.exitInitializationMode(); print(time.perf_counter() - t0)")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    env = dict(os.environ, **({"XDG_CACHE_HOME": str(cache)} if cache else {}))
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
     return float(done.stdout.strip().splitlines()[-1])
+
+
+def film_evaluation_us(model, count=20000, repeats=5):
+    """Best us per film evaluation with tangents in the kernel over `count` random journal states."""
+    from compressor import native
+    from compressor.bearings import JournalBearing
+    rng = np.random.default_rng(1)
+    eps, att = rng.uniform(0.02, 0.97, count), rng.uniform(0.0, 2 * math.pi, count)
+    states = np.column_stack((eps * 15e-6 * np.cos(att), eps * 15e-6 * np.sin(att),
+                              rng.normal(0.0, 5e-3, (count, 2)), rng.uniform(0.0, 330.0, count)))
+    bearing = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, model, "dynamic", 0.1e-6, "upper")
+    return min(timed(native.bearing_values_many, bearing, states)[0] for _ in range(repeats)) / count * 1e6
+
+
+def table_figures(ratio=0.5):
+    """Per L/D: table memory (MiB) and build time (s) of the dynamic table; memory of the Reynolds one."""
+    from compressor import film_tables
+    build, table = timed(film_tables.build_table, ratio, "dynamic")
+    n_u, n_alpha = film_tables.TABLE_NODES["reynolds"]
+    reynolds_bytes = (n_u + film_tables.PAD) * (n_alpha + film_tables.PAD) * len(film_tables.QUANTITIES) * 8
+    return table.nbytes / 2 ** 20, build, reynolds_bytes / 2 ** 20
 
 
 def peak_memory(t_end):
@@ -222,6 +250,7 @@ def main(argv=None):
     parser.add_argument("--memory-long", type=float, default=10.0)
     parser.add_argument("--repeats", type=int, default=5, help="runs of library and FMU, best taken")
     parser.add_argument("--skip-scipy", action="store_true")
+    parser.add_argument("--models", nargs="+", default=["short", "long", "finite"], help="bearing models to run")
     parser.add_argument("--scipy-budget", type=float, default=120.0, help="wall seconds per solve_ivp run")
     parser.add_argument("--json", help="also write the figures to this JSON file")
     args = parser.parse_args(argv)
@@ -231,7 +260,7 @@ def main(argv=None):
     print(f"machine: {figures['machine']}")
     print(f"\n{'case':<28}{'wall (s)':>10}{'RTF':>8}{'h_min err':>11}{'p_max err':>11}")
     reference_revs = {}
-    for model in ("short", "long"):
+    for model in args.models:
         wall_ref, ref = library_run(model, min(args.t_end, 0.2), integrator__max_step=2e-6,
                                     integrator__initial_step=1e-6, integrator__tolerance=1e-10)
         reference_revs[model] = per_revolution(ref.revolutions)
@@ -264,6 +293,15 @@ def main(argv=None):
               f"   overhead {wall_step / wall_lib - 1:+.1%}")
         print(f"{'  fmi loop: + getReal(all)':<28}{wall_read:>10.2f}{wall_read / args.t_end:>8.2f}{'':>22}"
               f"   overhead {wall_read / wall_lib - 1:+.1%}")
+    if "short" in figures and "finite" in figures:
+        print(f"RTF through the FMU, finite / short: {figures['finite']['fmu_rtf'] / figures['short']['fmu_rtf']:.2f}")
+    evaluation = {m: film_evaluation_us(m) for m in ("short", "long", "finite")}
+    figures["film_evaluation_us"] = evaluation
+    print("\none film evaluation with tangents in the kernel (us): "
+          + ", ".join(f"{m} {t:.2f}" for m, t in evaluation.items()))
+    mib, build, reynolds_mib = table_figures()
+    figures["finite_tables"] = {"dynamic_mib": mib, "dynamic_build_s": build, "reynolds_mib": reynolds_mib}
+    print(f"finite tables per L/D: dynamic {mib:.2f} MiB (built in {build:.2f} s), reynolds {reynolds_mib:.2f} MiB")
     if not args.skip_scipy:
         t_s = args.scipy_t_end
         wall_ours, ours = min((library_run("short", t_s) for _ in range(3)), key=lambda r: r[0])
@@ -291,6 +329,10 @@ def main(argv=None):
     figures["startup"] = [fast, slow, fresh]
     print(f"\nstart-up (instantiate .. exitInitializationMode): {fresh:.3f} s in a fresh process (imports "
           f"numpy and the library), {fast:.3f}..{slow:.3f} s for further instances in the same process")
+    with tempfile.TemporaryDirectory() as cache:
+        cold, warm = startup_fresh("finite", cache), startup_fresh("finite", cache)
+    figures["startup_finite"] = [cold, warm]
+    print(f"start-up with finite bearings, fresh process: {cold:.3f} s with a cold table cache, {warm:.3f} s warm")
     m1, mlong = peak_memory(1.0), peak_memory(args.memory_long)
     figures["memory_mib"] = [m1, mlong]
     print(f"peak RSS through the FMU: {m1:.0f} MiB for 1 s, {mlong:.0f} MiB for {args.memory_long:g} s")

@@ -99,22 +99,28 @@ def compare(result, ref, stop_time=None, skip_revolutions=1):
     return problems
 
 
+COMPRESSOR_SIGNALS = ("crank_angle_total", "crank_speed", "upper_x", "upper_y", "lower_x", "lower_y",
+                      "upper_force_x", "upper_h_min_step", "upper_p_max_step", "lower_h_min_step")
 CASES = {  # case -> signals kept in its reference (time first, at most 10)
-    "compressor": ("crank_angle_total", "crank_speed", "upper_x", "upper_y", "lower_x", "lower_y",
-                   "upper_force_x", "upper_h_min_step", "upper_p_max_step", "lower_h_min_step"),
+    "compressor": COMPRESSOR_SIGNALS,
+    "finite": COMPRESSOR_SIGNALS,
     "system": ("crank_angle_total", "crank_speed", "upper_x", "upper_y", "upper_h_min_step", "upper_p_max_step",
                "gas_force", "applied_torque", "cylinder_pressure"),
 }
+
+
+# compressor.fmu cases: parameters that differ from the FMU's start values
+CASE_PARAMETERS = {"compressor": {}, "finite": {"bearing_model": "finite"}}
 
 
 def run_case(case, fmu_dir, opts, inputs=None, start_values=None, stop_time=None):
     """Simulate a cross-check case with the FMUs in fmu_dir, as its .opt says (stop_time may shorten it)."""
     stop = opts["StopTime"] if stop_time is None else stop_time
     names = CASES[case]
-    if case == "compressor":
+    if case in CASE_PARAMETERS:
         return simulate_fmu(str(Path(fmu_dir) / "compressor.fmu"), start_time=opts["StartTime"], stop_time=stop,
-                            output_interval=opts["StepSize"], relative_tolerance=opts["RelTol"],
-                            input=inputs, output=list(names), start_values=start_values or {})
+                            output_interval=opts["StepSize"], relative_tolerance=opts["RelTol"], input=inputs,
+                            output=list(names), start_values={**CASE_PARAMETERS[case], **(start_values or {})})
     system = CompressorSystem(*(str(Path(fmu_dir) / f"{n}.fmu") for n in ("compressor", "motor", "cylinder")))
     try:
         return system.run(stop, opts["StepSize"], names=names)

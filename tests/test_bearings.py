@@ -5,6 +5,9 @@ Lubrication, ch. 16: W = mu w R L^3 / (4 c^2) eps / (1 - eps^2)^2 sqrt(16 eps^2 
 tan psi = pi sqrt(1 - eps^2) / (4 eps); long bearing (half-Sommerfeld), Hamrock ch. 10:
 F_r = -6 mu w R^3 L / c^2 * 2 eps^2 / ((2 + eps^2)(1 - eps^2)),
 F_t =  6 mu w R^3 L / c^2 * pi eps / ((2 + eps^2) sqrt(1 - eps^2)), tan psi = pi sqrt(1-eps^2) / (2 eps).
+Friction torque: Petroff, T = 2 pi mu w R^3 L / c for the concentric journal (e.g. Hamrock ch. 10); at
+eccentricity the Couette part 2 pi mu w R^3 L / (c sqrt(1 - eps^2)) plus e F_t / 2 (Hamrock; the form
+of Raimondi & Boyd's friction variable).
 """
 import math
 
@@ -195,3 +198,18 @@ def test_metal_contact_and_bad_input_are_clear_errors():
         JournalBearing(R, L, C, MU, model="medium")
     with pytest.raises(InputError, match="steady load needs omega > 0"):
         b.equilibrium(85.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("model", ["short", "long"])
+def test_friction_torque_is_petroffs_when_concentric_and_the_closed_form_at_eccentricity(model):
+    b = bearing(model)
+    petroff = 2 * math.pi * MU * W * R ** 3 * L / C
+    assert b.film(0.0, 0.0, 0.0, 0.0, W).friction_torque == pytest.approx(petroff, rel=1e-12)
+    assert b.loads(0.0, 0.0, 0.0, 0.0, -W)[2] == pytest.approx(-petroff, rel=1e-12)   # always against the rotation
+    for eps in (0.3, 0.6, 0.9):
+        if model == "short":   # Ocvirk: F_t = pi mu w R L^3 eps / (4 c^2 (1 - eps^2)^1.5)
+            f_t = math.pi * MU * W * R * L ** 3 * eps / (4 * C ** 2 * (1 - eps ** 2) ** 1.5)
+        else:                  # half-Sommerfeld long bearing (Hamrock)
+            f_t = 6 * MU * W * R ** 3 * L / C ** 2 * math.pi * eps / ((2 + eps ** 2) * math.sqrt(1 - eps ** 2))
+        expected = petroff / math.sqrt(1 - eps ** 2) + 0.5 * eps * C * f_t
+        assert b.film(eps * C, 0.0, 0.0, 0.0, W).friction_torque == pytest.approx(expected, rel=1e-9)

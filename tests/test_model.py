@@ -42,12 +42,15 @@ def test_orbits_stay_inside_the_clearance_and_speed_settles_near_the_papers(run)
     assert run.revolutions[-1]["mean_speed"] == pytest.approx(lo, rel=1e-3)
 
 
-def test_motor_energy_per_revolution_equals_the_indicated_work(run):
-    # periodic state: kinetic energy returns, so input work = gas work (+ film losses, not modelled in the torque)
+def test_motor_energy_per_revolution_equals_the_indicated_work_plus_the_film_friction(run):
+    # periodic state: kinetic energy returns, so input work = gas work + the films' viscous losses
     rev = run.revolutions[-1]
     m = (run.time >= rev["t_start"]) & (run.time <= rev["t_end"])
     energy = np.trapezoid(run["applied_torque"][m] * run["crank_speed"][m], run.time[m])
-    assert energy == pytest.approx(GasCycle.from_parameters(PARAMS).indicated_work(), rel=5e-3)
+    friction = np.trapezoid((run["upper_friction_torque"][m] + run["lower_friction_torque"][m])
+                            * run["crank_speed"][m], run.time[m])
+    assert 0.02 < friction / energy < 0.06    # Petroff's estimate: ~2 x 2.7e-3 N m of ~0.23 N m
+    assert energy == pytest.approx(GasCycle.from_parameters(PARAMS).indicated_work() + friction, rel=5e-3)
 
 
 def test_the_papers_observations_hold(run):

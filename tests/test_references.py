@@ -14,6 +14,13 @@ def test_compressor_default_experiment_matches_its_reference(fmu_path):
     assert not problems, "\n".join(problems)
 
 
+def test_finite_bearing_default_experiment_matches_its_reference(fmu_path):
+    opts, inputs = case_files("finite")
+    result = run_case("finite", Path(fmu_path).parent, opts, inputs)
+    problems = compare(result, reference("finite"))
+    assert not problems, "\n".join(problems)
+
+
 def test_system_matches_its_reference(system_dir):
     opts, inputs = case_files("system")
     problems = compare(run_case("system", system_dir, opts, inputs), reference("system"))

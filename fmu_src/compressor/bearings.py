@@ -38,7 +38,16 @@ Half-Sommerfeld conditions: the force is the integral of the pressure over the p
   is what clipping negative pressure means; it equals the fixed half for a steady load.
 
 All film integrals are closed-form (Sommerfeld substitution), so forces are exact for both
-theories and regions. Contact model: a minimum film thinner than `contact_thickness` (the
+theories and regions.
+
+Viscous friction torque on the journal, resisting its rotation (every model): the shear
+mu omega R / h + (h / 2R) dp/dphi of the journal surface integrated over it. The Couette part is
+taken over the whole film, cavitated or not (as Raimondi & Boyd), and the pressure part
+integrates by parts to e F_t / 2 with F_t the film force across the line of centres:
+
+    T = 2 pi mu omega R^3 L / (c sqrt(1 - eps^2)) + e F_t / 2.
+
+Left out: the shear of the journal's translation (~|v| / (omega R) ~ 2e-3 of T here). Contact model: a minimum film thinner than `contact_thickness` (the
 combined surface roughness, below which the film cannot separate the surfaces) or eccentricity
 reaching 1 raises `MetalContactError`; the model has no asperity-contact forces.
 """
@@ -69,6 +78,7 @@ class FilmState:
     attitude : absolute angle of the line of centres, from X toward Y (rad).
     h_min : minimum film thickness (m), at the absolute angle ``angle_h_min`` (rad).
     p_max : maximum film pressure (Pa), at the absolute angle ``angle_p_max`` (rad).
+    friction_torque : viscous torque of the film on the journal, against omega (N m).
     """
 
     fx: float
@@ -79,6 +89,7 @@ class FilmState:
     p_max: float
     angle_p_max: float
     angle_h_min: float
+    friction_torque: float = 0.0
 
 
 def _sommerfeld_angle(eps, phi):
@@ -328,6 +339,20 @@ class JournalBearing:
         eps, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
         return _force_xy(self._force_matrix(eps, wr, wt), wr, wt, cr, sr)
 
+    def _friction(self, eps, omega, matrix, wr, wt):
+        """Friction torque (N m, against omega) from the force matrix of the state (see the module)."""
+        couette = TWO_PI * self.viscosity * omega * self.radius ** 3 * self.length / (
+            self.clearance * math.sqrt(1.0 - eps * eps))
+        f_t = matrix[2] * wr + matrix[3] * wt
+        return couette + 0.5 * eps * self.clearance * f_t
+
+    def loads(self, x, y, vx, vy, omega):
+        """Film force (fx, fy) in N and the friction torque on the journal (N m, against omega)."""
+        eps, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
+        matrix = self._force_matrix(eps, wr, wt)
+        fx, fy = _force_xy(matrix, wr, wt, cr, sr)
+        return fx, fy, self._friction(eps, omega, matrix, wr, wt)
+
     def jacobian(self, x, y, vx, vy, omega):
         """Stiffness K = -dF/dr and damping C = -dF/dv of the film (N/m, N s/m), 2x2 arrays.
 
@@ -425,7 +450,8 @@ class JournalBearing:
     def film(self, x, y, vx, vy, omega):
         """Forces, eccentricity, attitude, minimum film and maximum pressure: a `FilmState`."""
         eps, att, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
-        fx, fy = _force_xy(self._force_matrix(eps, wr, wt), wr, wt, cr, sr)
+        matrix = self._force_matrix(eps, wr, wt)
+        fx, fy = _force_xy(matrix, wr, wt, cr, sr)
         p_max, phi_p = self._p_max(eps, wr, wt)
         return FilmState(
             fx=fx,
@@ -436,6 +462,7 @@ class JournalBearing:
             p_max=p_max,
             angle_p_max=(att + math.pi + phi_p) % TWO_PI,
             angle_h_min=att % TWO_PI,
+            friction_torque=self._friction(eps, omega, matrix, wr, wt),
         )
 
     def pressure(self, x, y, vx, vy, omega, n_circ=181, n_axial=21):

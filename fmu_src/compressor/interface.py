@@ -88,6 +88,7 @@ _BEARING_TEXT = {
     "p_max": ("Pa", "maximum film pressure in the {b} bearing"),
     "h_min_step": ("m", "smallest {b} film thickness over the last communication step"),
     "p_max_step": ("Pa", "largest {b} film pressure over the last communication step"),
+    "friction_torque": ("N.m", "viscous friction torque of the {b} film on the journal, against the rotation"),
 }
 _OUTPUT_TEXT = {
     "crank_angle": ("rad", "Crank angle in [0, 2 pi), 0 at top dead centre, turning from X to Y"),

@@ -10,7 +10,8 @@ read `outputs()`. Output names are the FMU's output variable names (SI units):
     _force_x/_y (N, film force on the journal), _h_min (m), _p_max (Pa),
     _h_min_step/_p_max_step (extremes over the last advance), gas_force (N, on the piston along X),
     piston_side_force (N, cylinder wall on piston along Y), crank_pin_force_x/_y (N, rod on crank
-    pin), applied_torque (N m), cylinder_pressure (Pa).
+    pin), applied_torque (N m), cylinder_pressure (Pa), {upper,lower}_friction_torque (N m, viscous
+    torque of the film on the journal, against the rotation).
 """
 import math
 import warnings
@@ -28,6 +29,7 @@ OUTPUT_NAMES = (
     *[f"{b}_{o}" for b in BEARING_NAMES for o in BEARING_OUTPUTS],
     "gas_force", "piston_side_force", "crank_pin_force_x", "crank_pin_force_y",
     "applied_torque", "cylinder_pressure",
+    *[f"{b}_friction_torque" for b in BEARING_NAMES],   # added later: appended, the order above is public
 )
 _BEARING_KEYS = tuple(tuple(f"{b}_{o}" for o in BEARING_OUTPUTS) for b in BEARING_NAMES)
 SUMMARY_NAMES = ("revolution", "t_start", "t_end", "mean_speed",
@@ -120,7 +122,7 @@ class CompressorModel:
 
     def _state_values(self, state):
         """(piston position, velocity, rod angle, cylinder pressure, shaft torque, per bearing
-        (fx, fy, eccentricity, h_min, p_max)) at `state` with the current inputs, SI units."""
+        (fx, fy, eccentricity, h_min, p_max, friction torque)) at `state` with the current inputs, SI units."""
         if self.kernel is not None:
             values = self.kernel.outputs(state)
         else:
@@ -130,7 +132,7 @@ class CompressorModel:
             films = [brg.film(q[i], q[j], dq[i], dq[j], omega)
                      for brg, (i, j) in zip(sysm.bearings, sysm.journal_dofs)]
             values = (kin.xb, kin.dxb, kin.alpha, sysm.cylinder_pressure(kin), sysm.torque(omega),
-                      [(f.fx, f.fy, f.eccentricity, f.h_min, f.p_max) for f in films])
+                      [(f.fx, f.fy, f.eccentricity, f.h_min, f.p_max, f.friction_torque) for f in films])
         self._films_at = (state, values[5])
         return values
 
@@ -178,8 +180,10 @@ class CompressorModel:
             "crank_tilt_x": cs.beta, "crank_tilt_y": cs.gamma,
         }
         q = s.x[1:]
-        for k, (keys, (fx, fy, eps, h_min, p_max), (i, j)) in enumerate(zip(_BEARING_KEYS, films, sysm.journal_dofs)):
+        for k, (keys, (fx, fy, eps, h_min, p_max, friction), (i, j), b) in enumerate(
+                zip(_BEARING_KEYS, films, sysm.journal_dofs, BEARING_NAMES)):
             out.update(zip(keys, (q[i], q[j], eps, fx, fy, h_min, p_max, self._step_h_min[k], self._step_p_max[k])))
+            out[f"{b}_friction_torque"] = friction
         z = s.z
         out.update({
             "gas_force": sysm.gas.force(pressure), "piston_side_force": z[I_N],

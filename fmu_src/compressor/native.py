@@ -45,7 +45,7 @@ S_T, S_H, S_STEPS, S_REJECTED, S_ITER, S_TAN_STEP, S_HAS_TAN, S_T_TAN = range(8)
 S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS = 8, 9, 10, 11, 13, 15
 S_LAST_T, S_LAST_THETA, S_STEP_HMIN, S_STEP_PMAX = 17, 18, 19, 21
 S_TAN_DATA, HEADER = 23, 41   # tangent data (18 values), then the arrays X, V, a, z, X_tan, V_tan
-ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE = 10, 15, 9
+ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE = 10, 17, 9
 LAYOUT = (len(CONFIG_KEYS), CONFIG_KEYS.index("upper_radius"), CONFIG_KEYS.index("lower_radius"),
           CONFIG_KEYS.index("upper_x_dof"), CONFIG_KEYS.index("newmark_gamma"), len(INPUT_KEYS),
           S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS, S_LAST_T, S_LAST_THETA,
@@ -330,12 +330,12 @@ class NativeKernel:
 
     def outputs(self, state):
         """(piston position m, velocity m/s, rod angle rad, cylinder pressure Pa, shaft torque N m,
-        [(fx N, fy N, eccentricity, h_min m, p_max Pa) per bearing]) at a `NewmarkState`."""
+        [(fx N, fy N, eccentricity, h_min m, p_max Pa, friction torque N m) per bearing]) at a `NewmarkState`."""
         x, v = self._vectors(state.x, state.v)
         if self.lib.cf_outputs(self._ctx, self._inputs(), _ptr(x), _ptr(v), self._p_out, self._p_fail):
             raise _failure(self._fail, self._names)
         values = self._out.tolist()
-        return (*values[:5], [tuple(values[5:10]), tuple(values[10:15])])
+        return (*values[:5], [(*values[5:10], values[15]), (*values[10:15], values[16])])
 
     # ------------------------------------------------------------------ state buffer
     def _pack(self, s, inputs):

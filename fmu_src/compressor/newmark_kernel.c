@@ -83,7 +83,7 @@ enum { S_T, S_H, S_STEPS, S_REJECTED, S_ITER, S_TAN_STEP, S_HAS_TAN, S_T_TAN,
        S_TAN_DATA = S_STEP_PMAX + 2, S_ARRAYS = S_TAN_DATA + 18 };
 #define TAN_SIZE 18
 #define ROW_SIZE 10    /* revolution row: index, t_start, t_end, mean speed, (h_min, p_max, radius) x 2 */
-#define OUTPUT_SIZE 15 /* cf_outputs */
+#define OUTPUT_SIZE 17 /* cf_outputs */
 
 typedef struct {
     int ndof, n, nz;
@@ -375,6 +375,27 @@ static void force_xy(const double m[4], const Polar *p, double *fx, double *fy)
     *fy = fr * p->sr + ft * p->cr;
 }
 
+/* viscous friction torque on the journal, against omega (bearings.JournalBearing._friction) */
+static double friction_torque(const Bearing *b, const Polar *p, const double m[4], double omega)
+{
+    double couette = TWO_PI * b->viscosity * omega * pow(b->radius, 3) * b->length
+                     / (b->clearance * sqrt(1.0 - p->eps * p->eps));
+    return couette + 0.5 * p->eps * b->clearance * (m[2] * p->wr + m[3] * p->wt);
+}
+
+/* film force and friction torque (bearings.JournalBearing.loads) */
+static int bearing_loads(const Bearing *b, double x, double y, double vx, double vy, double omega,
+                         double *fx, double *fy, double *torque, Failure *fail)
+{
+    Polar p;
+    double m[4];
+    if (!polar(b, x, y, vx, vy, omega, &p, fail)) return 0;
+    force_matrix(b, p.eps, p.wr, p.wt, m);
+    force_xy(m, &p, fx, fy);
+    *torque = friction_torque(b, &p, m, omega);
+    return 1;
+}
+
 static int bearing_force(const Bearing *b, double x, double y, double vx, double vy, double omega,
                          double *fx, double *fy, Failure *fail)
 {
@@ -463,9 +484,10 @@ static double p_max_of(const Bearing *b, double eps, double wr, double wt)
 }
 
 /* film results at a journal state (bearings.JournalBearing.film): fx, fy (N), eccentricity,
- * h_min (m), p_max (Pa); with forces = 0 only h_min and p_max, the rest left as they are */
+ * h_min (m), p_max (Pa), and into *torque (unless NULL) the friction torque (N m); with forces = 0
+ * only h_min and p_max, the rest left as they are */
 static int film(const Bearing *b, double x, double y, double vx, double vy, double omega, int forces,
-                double o[5], Failure *fail)
+                double o[5], double *torque, Failure *fail)
 {
     Polar p;
     if (!polar(b, x, y, vx, vy, omega, &p, fail)) return 0;
@@ -474,6 +496,7 @@ static int film(const Bearing *b, double x, double y, double vx, double vy, doub
         force_matrix(b, p.eps, p.wr, p.wt, m);
         force_xy(m, &p, &o[0], &o[1]);
         o[2] = p.eps;
+        if (torque) *torque = friction_torque(b, &p, m, omega);
     }
     o[3] = b->clearance * (1.0 - p.eps);
     o[4] = p_max_of(b, p.eps, p.wr, p.wt);
@@ -516,7 +539,7 @@ int cf_bearing(const double *bp, const double *table, const double *dims, double
     double o[5];
     bearing_from(bp, bp[8], &b);
     if (b.is_finite) table_from(table, dims, &b.table);
-    if (!film(&b, x, y, vx, vy, omega, 1, o, &f) || !bearing_jacobian(&b, x, y, vx, vy, omega, &out[2], &out[6], &f)) {
+    if (!film(&b, x, y, vx, vy, omega, 1, o, NULL, &f) || !bearing_jacobian(&b, x, y, vx, vy, omega, &out[2], &out[6], &f)) {
         fail_out(&f, fail);
         return f.kind;
     }
@@ -714,13 +737,14 @@ static int equations(Ctx *c, const double *x, const double *v)
     mechanism_rows(c, &s, &k, gas_force, shaft_torque(c, s.dtheta));
     for (int b = 0; b < 2; b++) {
         int i = c->jdof[b][0], j = c->jdof[b][1];
-        double fx, fy;
-        if (!bearing_force(&c->brg[b], q[i], q[j], dq[i], dq[j], v[0], &fx, &fy, &c->fail)) {
+        double fx, fy, friction;
+        if (!bearing_loads(&c->brg[b], q[i], q[j], dq[i], dq[j], v[0], &fx, &fy, &friction, &c->fail)) {
             c->fail.bearing = b;
             return 0;
         }
         c->rhs[i] += fx + c->inputs[IN_PRE_X];
         c->rhs[j] += fy + c->inputs[IN_PRE_Y];
+        c->rhs[nd + I_TORQUE_ROW] -= friction;   /* against the rotation; left out of the chord, as in Python */
     }
     double phase = s.theta + c->cfg[C_UNB_PHASE], w2 = c->cfg[C_UNBALANCE] * s.dtheta * s.dtheta;
     c->rhs[c->mdof[0]] += w2 * cos(phase);
@@ -1085,7 +1109,7 @@ static int on_step(Ctx *c, double *s, double *rows, int *n_rows)
     for (int b = 0; b < 2; b++) {
         int i = 1 + c->jdof[b][0], j = 1 + c->jdof[b][1];
         double o[5];
-        if (!film(&c->brg[b], x[i], x[j], v[i], v[j], v[0], 0, o, &c->fail)) {
+        if (!film(&c->brg[b], x[i], x[j], v[i], v[j], v[0], 0, o, NULL, &c->fail)) {
             c->fail.bearing = b;
             return 0;
         }
@@ -1182,7 +1206,8 @@ int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *ro
 
 /* ------------------------------------------------------------------ outputs (model.CompressorModel.outputs) */
 /* out: piston position and velocity, rod angle, cylinder pressure, shaft torque, then per bearing
- * fx, fy, eccentricity, h_min, p_max (OUTPUT_SIZE values); returns 0 or the failure kind */
+ * fx, fy, eccentricity, h_min, p_max, then the two friction torques (OUTPUT_SIZE values); returns 0
+ * or the failure kind */
 
 int cf_outputs(Ctx *c, const double *inputs, const double *x, const double *v, double *out, double *fail)
 {
@@ -1196,7 +1221,7 @@ int cf_outputs(Ctx *c, const double *inputs, const double *x, const double *v, d
     out[4] = shaft_torque(c, s.dtheta);
     for (int b = 0; b < 2; b++) {
         int i = 1 + c->jdof[b][0], j = 1 + c->jdof[b][1];
-        if (!film(&c->brg[b], x[i], x[j], v[i], v[j], v[0], 1, out + 5 + 5 * b, &c->fail)) {
+        if (!film(&c->brg[b], x[i], x[j], v[i], v[j], v[0], 1, out + 5 + 5 * b, out + 15 + b, &c->fail)) {
             c->fail.bearing = b;
             fail_out(&c->fail, fail);
             return c->fail.kind;

@@ -7,8 +7,8 @@ mechanism rows, and its four equations receive the pin force and moment of the r
 nodes receive the film forces; the shaft's bearing housings are fixed, so the node displacement
 at a bearing is the journal orbit. Newmark DOFs are X = (theta, q).
 
-Loads: crank torque (motor curve or input), cylinder pressure (ideal cycle or input), preload at
-each journal (N), and the motor-rotor unbalance m e theta'^2 rotating with the crank (its tangential
+Loads: crank torque (motor curve or input) less the bearings' viscous friction torque, cylinder
+pressure (ideal cycle or input), preload at each journal (N), and the motor-rotor unbalance m e theta'^2 rotating with the crank (its tangential
 part m e theta'' and the torque it takes are left out: ~2 % of the 1.8 N unbalance force).
 """
 from dataclasses import dataclass
@@ -120,9 +120,10 @@ class CompressorSystem:
                           dq[cd[0]], dq[cd[1]], dq[cd[2]], dq[cd[3]])
 
     def films(self, x, v):
-        """Film forces (fx, fy) on each journal, in BEARING_NAMES order."""
+        """Film force (fx, fy) on each journal and its friction torque (N m, against the rotation),
+        in BEARING_NAMES order."""
         q, dq, omega = x[1:], v[1:], v[0]
-        return [brg.force(q[i], q[j], dq[i], dq[j], omega) for brg, (i, j) in zip(self.bearings, self.journal_dofs)]
+        return [brg.loads(q[i], q[j], dq[i], dq[j], omega) for brg, (i, j) in zip(self.bearings, self.journal_dofs)]
 
     # ------------------------------------------------------------------ integrator interface
     def equations(self, t, x, v):
@@ -131,8 +132,10 @@ class CompressorSystem:
         s = self.crank_state(x, v)
         kin = self.mechanism.kinematics(s)
         gas_force = self.gas.force(self.cylinder_pressure(kin))
+        films = self.films(x, v)
+        friction = sum(f[2] for f in films)   # its tangent (~2e-4 of the motor slope) stays out of the chord
         a_mm, a_mc, rhs_m, c_cm, rhs_c = self.mechanism.rows(
-            s, kin, gas_force, self.torque(s.dtheta), self.polar_inertia)
+            s, kin, gas_force, self.torque(s.dtheta) - friction, self.polar_inertia)
         a = self._base.copy()      # shaft mass block, built once
         rhs = np.empty(self.size)
         a[:n0, :n0] = a_mm
@@ -142,7 +145,7 @@ class CompressorSystem:
         q, dq = x[1:], v[1:]
         fe = -(self._damp @ dq) - s.dtheta * (self._gyro @ dq) - self._stiff @ q
         fe[self.crank_dofs] += rhs_c
-        for (i, j), (fx, fy) in zip(self.journal_dofs, self.films(x, v)):
+        for (i, j), (fx, fy, _) in zip(self.journal_dofs, films):
             fe[i] += fx + self.inputs.preload_x
             fe[j] += fy + self.inputs.preload_y
         mu = self.params.motor_rotor
