@@ -7,6 +7,8 @@ Fig. 5: upper-bearing film forces and minimum film thickness against crank angle
 Fig. 6: maximum film pressure against crank angle (with the cylinder pressure).
 Fig. 7: short against long bearing: (a) film forces, (b) minimum film thickness.
 Each case runs from the initial conditions; the last full revolution is shown (periodic state).
+The finite-length bearing (2-D Reynolds at the paper's L/D = 0.5) runs beside short and long at
+15 um; models.md compares the three per revolution.
 """
 import argparse
 import csv
@@ -24,10 +26,11 @@ from compressor.simulation import simulate  # noqa: E402
 
 CASES = {  # name -> (bearing model, clearance m)
     "short_15um": ("short", 15e-6), "short_12um": ("short", 12e-6), "short_10um": ("short", 10e-6),
-    "long_15um": ("long", 15e-6),
+    "long_15um": ("long", 15e-6), "finite_15um": ("finite", 15e-6),
 }
 SIGNALS = ("crank_angle", "cylinder_pressure", "upper_x", "upper_y", "lower_x", "lower_y",
-           "upper_force_x", "upper_force_y", "upper_h_min", "upper_p_max", "lower_h_min", "lower_p_max")
+           "upper_force_x", "upper_force_y", "upper_h_min", "upper_p_max", "lower_h_min", "lower_p_max",
+           "lower_force_x", "lower_force_y")
 
 
 def run_case(args):
@@ -80,6 +83,29 @@ def claims(runs):
          f"short {np.mean(s['upper_h_min'][mid]) * 1e6:.2f} um, long {np.mean(lg['upper_h_min'][mid]) * 1e6:.2f} um",
          thicker),
     ]
+
+
+def model_table(runs, lasts):
+    """Markdown table short / long / finite (15 um) of the last revolution, per bearing, and the
+    finite model's verdict on the paper's ~20 % short-vs-long difference of the minimum film."""
+    names = ("short_15um", "long_15um", "finite_15um")
+    lines = ["| per revolution | " + " | ".join(n.split("_")[0] for n in names) + " |", "|---|---|---|---|"]
+    for b in ("upper", "lower"):
+        peak = {n: np.hypot(runs[n][f"{b}_force_x"], runs[n][f"{b}_force_y"]).max() for n in names}
+        for label, values in (("h_min (um)", {n: lasts[n][f"{b}_h_min"] * 1e6 for n in names}),
+                              ("p_max (MPa)", {n: lasts[n][f"{b}_p_max"] / 1e6 for n in names}),
+                              ("orbit radius (um)", {n: lasts[n][f"{b}_max_orbit_radius"] * 1e6 for n in names}),
+                              ("peak film force (N)", peak)):
+            fin = values["finite_15um"]
+            cells = [f"{values[n]:.3g} ({values[n] / fin - 1:+.0%})" if n != "finite_15um" else f"{fin:.3g}"
+                     for n in names]
+            lines.append(f"| {b} {label} | " + " | ".join(cells) + " |")
+    h = {n: lasts[n]["upper_h_min"] for n in names}
+    lines.append("")
+    lines.append(f"Upper minimum film: long/short {h['long_15um'] / h['short_15um'] - 1:+.0%} (the paper: ~20 %); "
+                 f"against the finite film at L/D = 0.5, short {h['short_15um'] / h['finite_15um'] - 1:+.0%}, "
+                 f"long {h['long_15um'] / h['finite_15um'] - 1:+.0%}.")
+    return lines
 
 
 def plot(runs, out):
@@ -149,6 +175,9 @@ def main(argv=None):
     lines += [f"| {c} | {o} | {'yes' if h else 'no'} |" for c, o, h in rows]
     (out / "claims.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+    table = model_table(runs, {name: last for name, _, last in results})
+    (out / "models.md").write_text("\n".join(table) + "\n")
+    print("\n" + "\n".join(table))
 
 
 if __name__ == "__main__":
