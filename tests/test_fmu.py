@@ -66,6 +66,28 @@ def test_fmu_equals_library(fmu_path):
         np.testing.assert_allclose(fmu[name], lib[name], rtol=1e-12, atol=1e-18)
 
 
+def test_finite_bearing_fmu_equals_library(fmu_path):
+    fmu = simulate_fmu(fmu_path, stop_time=0.02, output_interval=2e-4, start_values={"bearing_model": "finite"})
+    lib = simulate(PARAMS.replace(bearings__model="finite"), t_end=0.02, output_interval=2e-4)
+    for name in ("upper_x", "lower_force_y", "upper_h_min_step", "upper_friction_torque"):
+        np.testing.assert_allclose(fmu[name], lib[name], rtol=1e-12, atol=1e-18)
+
+
+def test_finite_bearing_runs_after_the_folder_of_an_earlier_fmu_is_gone(fmu_path):
+    # fmpy extracts each run to a temporary folder and removes it, while the library modules stay
+    # imported from the first one (README: two builds in one process): nothing of the library may
+    # read its own files later. In a fresh process, which imports the library from the FMU.
+    code = ("import sys; sys.path.insert(0, sys.argv[2]); from fmpy_host import exit_now, keep_fmu_libraries_loaded; "
+            "keep_fmu_libraries_loaded(); from fmpy import simulate_fmu; "
+            "simulate_fmu(sys.argv[1], stop_time=0.002); "
+            "r = simulate_fmu(sys.argv[1], stop_time=0.01, start_values={'bearing_model': 'finite'}); "
+            "print(r['time'][-1]); exit_now(0)")
+    done = subprocess.run([sys.executable, "-c", code, fmu_path, str(ROOT / "examples")], capture_output=True,
+                          text=True, timeout=300, env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"})
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert float(done.stdout.strip().splitlines()[-1]) == pytest.approx(0.01)
+
+
 def run_with_pressure(fmu_path, pressure):
     signals = np.array([(0.0, pressure), (1.0, pressure)], dtype=[("time", float), ("gas_pressure", float)])
     return simulate_fmu(fmu_path, stop_time=0.08, output_interval=1e-4, input=signals,

@@ -156,6 +156,11 @@ def _source_digest():
     return hashlib.sha256(text).hexdigest()[:12]
 
 
+# read at import: inside an FMU the package folder may be gone by the time a table is first asked
+# for (a host that removes an extracted FMU keeps its imported modules: README, two builds)
+SOURCE_DIGEST = _source_digest()
+
+
 def cache_dir():
     return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "compressor-fmu" / "film-tables"
 
@@ -163,7 +168,7 @@ def cache_dir():
 def cache_path(ratio, region, n_circ=reynolds.N_CIRC, n_axial=reynolds.N_AXIAL):
     n_u, n_alpha = TABLE_NODES[region]
     return cache_dir() / (f"finite-{region}-LD{ratio_key(ratio):.6g}-{n_circ}x{n_axial}-{n_u}x{n_alpha}-"
-                          f"{_source_digest()}.npz")
+                          f"{SOURCE_DIGEST}.npz")
 
 
 _LOADED = {}

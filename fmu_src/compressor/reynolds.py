@@ -37,7 +37,7 @@ from .errors import InputError
 REGIONS = ("dynamic", "reynolds")
 # grid of the direct solve used by the tables and the plots: circumferential cells, axial cells on
 # the half width (tests/test_reynolds.py: forces converge at second order; at this grid they are
-# within ~1e-3 of the extrapolated limit up to eps = 0.95)
+# within 1.2e-3 (eps 0.6), 2e-3 (0.95), 4e-3 (0.99) of the Richardson-extrapolated limit, L/D 0.5)
 N_CIRC, N_AXIAL = 160, 16
 # PSOR stops when the largest change of a sweep is below this fraction of the largest pressure
 # (the error is then ~change / (1 - spectral radius), ~1e-7 here)
