@@ -492,8 +492,10 @@ class JournalBearing:
         ring_phi = np.append(s.phi, TWO_PI)
         ring = np.vstack((s.pressure, s.pressure[:1]))          # periodic in phi
         along = np.array([np.interp(phi, ring_phi, ring[:, j]) for j in range(ring.shape[1])])   # (M + 1, n_circ)
-        depth = np.abs(z) / self.radius                          # symmetric in z
-        p = np.array([np.interp(d, s.z, along[:, k]) for k in range(n_circ) for d in depth]).reshape(n_circ, n_axial).T
+        depth = np.abs(z) / self.radius / (s.z[1] - s.z[0])     # in axial cells from the mid-plane
+        j = np.minimum(depth.astype(int), len(s.z) - 2)
+        w = (depth - j)[:, None]
+        p = (1.0 - w) * along[j] + w * along[j + 1]
         return (att + math.pi + phi) % TWO_PI, z, scale * p
 
     # ------------------------------------------------------------------ static equilibrium

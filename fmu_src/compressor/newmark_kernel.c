@@ -1,5 +1,5 @@
 /* Compiled Newmark step of the compressor model: the same equations and algorithm as the Python
- * modules bearings.py (film forces), mechanism.py (kinematics and Newton-Euler rows), loads.py
+ * modules bearings.py and film_tables.py (film forces; the finite bearing's tables come from Python), mechanism.py (kinematics and Newton-Euler rows), loads.py
  * (motor and gas), system.py (the global matrix system, paper eq. 13) and integrator.py (Newmark
  * predictor-corrector with step rejection), ported line by line so that a whole advance runs
  * without a Python call per step. SI units throughout; every constant comes from the caller
