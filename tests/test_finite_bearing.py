@@ -41,8 +41,8 @@ def direct(bearing, state):
     return fx, fy, 12.0 * MU * R ** 2 / C ** 3 * s.p_max
 
 
-def table_errors(region, count, seed):
-    b = finite(region)
+def table_errors(region, count, seed, length=L):
+    b = finite(region, length)
     force, peak = [], []
     for state in random_states(count, seed):
         fx, fy, p_max = direct(b, state)
@@ -57,6 +57,12 @@ def test_dynamic_table_matches_the_direct_solve_at_random_states():
     # measured: force 1.0e-3 max (median 4e-5), p_max 1.2e-3 max (README)
     assert force.max() < 3e-3 and np.median(force) < 3e-4, (force.max(), np.median(force))
     assert peak.max() < 3e-3 and np.median(peak) < 3e-4, (peak.max(), np.median(peak))
+
+
+@pytest.mark.parametrize("ratio", [0.1, 2.0])
+def test_tables_at_the_ends_of_the_l_over_d_range_match_the_direct_solve(ratio):
+    force, peak = table_errors("dynamic", 20, seed=13, length=2 * R * ratio)
+    assert force.max() < 3e-3 and peak.max() < 5e-3, (force.max(), peak.max())
 
 
 @pytest.mark.slow

@@ -32,7 +32,7 @@ import math
 
 import numpy as np
 
-from .errors import InputError
+from .errors import ConvergenceError, InputError
 
 REGIONS = ("dynamic", "reynolds")
 # grid of the direct solve used by the tables and the plots: circumferential cells, axial cells on
@@ -190,7 +190,7 @@ class ReynoldsGrid:
                 p[:, :m] = new
             if change <= PSOR_TOLERANCE * float(p.max()):
                 return p, sweep
-        raise InputError(f"Reynolds solver: PSOR did not converge in {PSOR_MAX_SWEEPS} sweeps "
+        raise ConvergenceError(f"Reynolds solver: PSOR did not converge in {PSOR_MAX_SWEEPS} sweeps "
                          f"(eps {self.eps}, L/D {self.length_ratio})")
 
     def solve(self, wr, wt, region="dynamic", guess=None):
