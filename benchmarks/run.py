@@ -8,7 +8,8 @@ Prints, side by side from one run on this machine:
   default engine) and with the Python integrator (the reference, over --python-t-end), and of
   compressor.fmu driven by fmpy, for the short (default) and the long bearing, best of --repeats
   runs taken alternately; FMU overhead = FMU time / library time (both native), through fmpy's
-  simulate_fmu and through a bare FMI loop (doStep only; doStep + getReal of all outputs);
+  simulate_fmu and through a bare FMI loop (doStep only; doStep + getReal of all outputs); the FMU's
+  RTF of the bearing models alternated in each repeat, for their ratios;
 - accuracy: per-revolution minimum film thickness and maximum film pressure (upper bearing) against
   a tight reference run (steps <= 2 us, corrector tolerance 1e-10);
 - the same equations by scipy.integrate.solve_ivp (Radau, BDF, LSODA), evaluated by the same
@@ -293,8 +294,16 @@ def main(argv=None):
               f"   overhead {wall_step / wall_lib - 1:+.1%}")
         print(f"{'  fmi loop: + getReal(all)':<28}{wall_read:>10.2f}{wall_read / args.t_end:>8.2f}{'':>22}"
               f"   overhead {wall_read / wall_lib - 1:+.1%}")
-    if "short" in figures and "finite" in figures:
-        print(f"RTF through the FMU, finite / short: {figures['finite']['fmu_rtf'] / figures['short']['fmu_rtf']:.2f}")
+    # the models one after the other in each repeat: the load of this shared machine changes between
+    # the blocks above, so their ratios are taken here, side by side
+    side = {m: [] for m in args.models}
+    for _ in range(args.repeats):
+        for m in args.models:
+            side[m].append(fmu_run(m, args.t_end))
+    best = {m: min(w) / args.t_end for m, w in side.items()}
+    figures["fmu_rtf_side_by_side"] = best
+    print("\nRTF through the FMU, models alternated: " + ", ".join(f"{m} {r:.2f}" for m, r in best.items())
+          + "".join(f"; {m} / short {best[m] / best['short']:.2f}" for m in best if m != "short" and "short" in best))
     evaluation = {m: film_evaluation_us(m) for m in ("short", "long", "finite")}
     figures["film_evaluation_us"] = evaluation
     print("\none film evaluation with tangents in the kernel (us): "

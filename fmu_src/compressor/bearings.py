@@ -37,8 +37,8 @@ Half-Sommerfeld conditions: the force is the integral of the pressure over the p
 * ``"dynamic"``: the arc where the pressure of wedge plus squeeze is actually positive, which
   is what clipping negative pressure means; it equals the fixed half for a steady load.
 
-All film integrals are closed-form (Sommerfeld substitution), so forces are exact for both
-theories and regions.
+All short and long film integrals are closed-form (Sommerfeld substitution), so their forces are
+exact for both theories and regions.
 
 Viscous friction torque on the journal, resisting its rotation (every model): the shear
 mu omega R / h + (h / 2R) dp/dphi of the journal surface integrated over it. The Couette part is
@@ -47,9 +47,11 @@ integrates by parts to e F_t / 2 with F_t the film force across the line of cent
 
     T = 2 pi mu omega R^3 L / (c sqrt(1 - eps^2)) + e F_t / 2.
 
-Left out: the shear of the journal's translation (~|v| / (omega R) ~ 2e-3 of T here). Contact model: a minimum film thinner than `contact_thickness` (the
-combined surface roughness, below which the film cannot separate the surfaces) or eccentricity
-reaching 1 raises `MetalContactError`; the model has no asperity-contact forces.
+Left out: the shear of the journal's translation (~|v| / (omega R) ~ 2e-3 of T here).
+
+Contact model: a minimum film thinner than `contact_thickness` (the combined surface roughness,
+below which the film cannot separate the surfaces) or eccentricity reaching 1 raises
+`MetalContactError`; the model has no asperity-contact forces.
 """
 from dataclasses import dataclass
 import math
@@ -89,7 +91,7 @@ class FilmState:
     p_max: float
     angle_p_max: float
     angle_h_min: float
-    friction_torque: float = 0.0
+    friction_torque: float
 
 
 def _sommerfeld_angle(eps, phi):
