@@ -214,6 +214,8 @@ BAD_INPUTS = [
     ({"start": {"upper_clearance": -1e-6}}, "logParameter", "upper_clearance (bearings.upper_clearance: must be >0"),
     ({"start": {"parameter_set": "nosuch"}}, "logParameter", "no parameter set 'nosuch'"),
     ({"start": {"bearing_model": "medium"}}, "logParameter", "bearing_model (bearings.model: must be one of"),
+    ({"start": {"bearing_model": "finite", "film_region": "fixed"}}, "logParameter",
+     "film_region (bearings.region: 'fixed' does not apply to the finite model"),
     ({"inputs": {"preload_x": 1e6}}, "logContact", "eccentricity ratio"),
     ({"start": {"use_torque_input": True}, "inputs": {"crank_torque": 1e5}, "steps": 40},
      "logConvergence", "step rejected down to"),

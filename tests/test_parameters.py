@@ -77,9 +77,9 @@ def test_the_finite_model_is_accepted_with_its_regions_and_its_l_over_d_range():
     p = load_parameters("table1")
     assert p.replace(bearings__model="finite").bearings.model == "finite"
     assert p.replace(bearings__model="finite", bearings__region="reynolds").bearings.region == "reynolds"
-    with pytest.raises(ParameterError, match="bearings.region 'fixed' does not apply to the finite model"):
+    with pytest.raises(ParameterError, match="bearings.region: 'fixed' does not apply to the finite model"):
         p.replace(bearings__model="finite", bearings__region="fixed")
-    with pytest.raises(ParameterError, match="bearings.region 'reynolds' does not apply to the short model"):
+    with pytest.raises(ParameterError, match="bearings.region: 'reynolds' does not apply to the short model"):
         p.replace(bearings__region="reynolds")
-    with pytest.raises(ParameterError, match=r"bearings.lower: L/D = 2.5 outside the finite model's range"):
+    with pytest.raises(ParameterError, match=r"bearings.lower_length \(with lower_radius\): L/D = 2.5 outside the finite model's range"):
         p.replace(bearings__model="finite", bearings__lower_length=40e-3)

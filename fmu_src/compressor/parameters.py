@@ -217,12 +217,12 @@ def _check_consistency(v):
             problems.append(f"bearings.{side}_radius is implausibly small for the shaft diameter")
     model, region = v["bearings.model"], v["bearings.region"]
     if region not in MODEL_REGIONS[model]:
-        problems.append(f"bearings.region {region!r} does not apply to the {model} model "
+        problems.append(f"bearings.region: {region!r} does not apply to the {model} model "
                         f"(it has {list(MODEL_REGIONS[model])})")
     if model == "finite":
         for side in ("upper", "lower"):
             problems += check_ratio(v[f"bearings.{side}_length"] / (2.0 * v[f"bearings.{side}_radius"]),
-                                    f"bearings.{side}")
+                                    f"bearings.{side}_length (with {side}_radius)")
     gamma, beta = v["integrator.newmark_gamma"], v["integrator.newmark_beta"]
     # unconditional stability needs 2 beta >= gamma >= 1/2; the rule kept here is the stricter
     # beta >= (gamma + 1/2)^2 / 4, which also damps the highest frequencies most for a given gamma
