@@ -43,7 +43,7 @@ def states(count, seed=1):
 
 @pytest.mark.parametrize("model, region", [
     ("short", "dynamic"), ("short", "fixed"), ("long", "dynamic"), ("long", "fixed"), ("finite", "dynamic"),
-    pytest.param("finite", "reynolds", marks=pytest.mark.slow)])   # its table takes ~90 s to build
+    pytest.param("finite", "reynolds", marks=pytest.mark.slow)])   # its table takes ~70 s to build
 def test_film_force_tangents_and_extremes_equal_the_python_bearing(model, region):
     brg = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, model, region, 0.1e-6, "upper")
     for st in states(200):

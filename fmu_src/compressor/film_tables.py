@@ -31,9 +31,10 @@ from .errors import ParameterError
 
 EPS_MAX = 0.995          # last table node: films down to 0.5 % of the clearance (contact at 0.7 % in table1)
 # nodes (in u = -ln(1 - eps) from 0 to -ln(1 - EPS_MAX), in alpha over 2 pi) per cavitation condition:
-# the dynamic table costs 2 linear solves per eccentricity (~3 s in all), the Reynolds one a PSOR
-# solve per node (~30 ms each, ~80 s in all on a cold cache); interpolation errors in the README
-TABLE_NODES = {"dynamic": (107, 96), "reynolds": (54, 48)}
+# the dynamic table costs 2 linear solves per eccentricity (0.5 s in all), the Reynolds one a PSOR
+# solve per node (batched per eccentricity, ~70 s in all on a cold cache); interpolation errors in
+# the README and tests/test_finite_bearing.py
+TABLE_NODES = {"dynamic": (107, 96), "reynolds": (54, 96)}
 RATIO_RANGE = (0.1, 2.0)  # L/D the tables are made for
 QUANTITIES = ("f_r", "f_t", "g", "cos_phi_p", "sin_phi_p")
 PAD = 3                  # padding nodes per axis: 1 before, 2 after (the 4-point stencil never wraps)
@@ -107,12 +108,9 @@ def _node_values(ratio, region, eps, alphas, n_circ, n_axial):
     if region == "dynamic":   # all directions at once: the clipped sums of the two basis solutions
         fields = np.maximum(np.cos(alphas)[:, None, None] * grid.basis_c + np.sin(alphas)[:, None, None] * grid.basis_s, 0.0)
         solutions = [grid.summary(p) for p in fields]
-    else:
-        solutions, guess = [], None
-        for alpha in alphas:   # each direction starts from the previous one's pressure
-            p, _ = grid.psor(math.cos(alpha), math.sin(alpha), guess)
-            solutions.append(grid.summary(p))
-            guess = p
+    else:                     # all directions in one batch of PSOR sweeps
+        fields, _ = grid.psor_batch(np.cos(alphas), np.sin(alphas))
+        solutions = [grid.summary(p) for p in fields]
     scale = (1.0 - eps) ** 2
     return np.array([(fr * scale, ft * scale, top * scale, math.cos(where), math.sin(where))
                      for fr, ft, top, where in solutions])

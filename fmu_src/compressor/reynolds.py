@@ -158,15 +158,24 @@ class ReynoldsGrid:
     def psor(self, wr, wt, guess=None):
         """Swift-Stieber pressure by projected SOR (red-black), from `guess` or the clipped linear
         solution; returns (P, sweeps)."""
+        fields, sweeps = self.psor_batch(np.array([wr]), np.array([wt]), None if guess is None else guess[None])
+        return fields[0], sweeps
+
+    def psor_batch(self, wr, wt, guess=None):
+        """`psor` for many squeeze velocities at once (arrays wr, wt of K values; guess K x N x
+        (M + 1) or None): every sweep works on all of them, which numpy does faster than one by one;
+        returns (P of K x N x (M + 1), sweeps until the last converged)."""
         n, m = self.n, self.m
         d2, z2 = self.dxi ** 2, self.dz ** 2
         a_plus, a_minus = self.a_face[:, None], np.roll(self.a_face, 1)[:, None]
         b = self.b_node[:, None]
         diag = -(a_plus + a_minus) / d2 - 2.0 * b / z2
-        rhs = (wr * self.rhs_c + wt * self.rhs_s)[:, None] * np.ones((1, m))
-        p = np.maximum(self.linear(wr, wt) if guess is None else guess, 0.0).copy()
-        p[0, :] = 0.0
-        p[:, m] = 0.0
+        wr, wt = np.asarray(wr, float)[:, None, None], np.asarray(wt, float)[:, None, None]
+        rhs = (wr * self.rhs_c[None, :, None] + wt * self.rhs_s[None, :, None]) * np.ones((1, 1, m))
+        start = wr * self.basis_c[None] + wt * self.basis_s[None] if guess is None else guess
+        p = np.maximum(start, 0.0)
+        p[:, 0, :] = 0.0
+        p[:, :, m] = 0.0
         # over-relaxation from the Jacobi spectral radius of the lowest mode (coefficients at their mean)
         am, bm = float(np.mean(self.a_face)), float(np.mean(self.b_node))
         low = am * 4.0 * math.sin(0.25 * self.dxi) ** 2 / d2 + bm * 4.0 * math.sin(0.25 * math.pi / m) ** 2 / z2
@@ -177,21 +186,27 @@ class ReynoldsGrid:
         rhs = rhs / diag
         ii, jj = np.meshgrid(np.arange(n), np.arange(m), indexing="ij")
         colours = [((ii + jj) % 2 == c) & (ii > 0) for c in (0, 1)]
+        pending = np.arange(len(p))     # fields still sweeping; a converged one leaves the batch
+        work = p.copy()
         for sweep in range(1, PSOR_MAX_SWEEPS + 1):
-            change = 0.0
+            change = np.zeros(len(work))
             for mask in colours:
-                q = p[:, :m]
-                side = p[:, 1:m + 1].copy()
-                side[:, 1:] += p[:, :m - 1]
-                side[:, 0] += p[:, 1]                      # mirror at the mid-plane
-                gs = rhs - c_up * np.roll(q, -1, axis=0) - c_down * np.roll(q, 1, axis=0) - c_side * side
+                q = work[:, :, :m]
+                side = work[:, :, 1:m + 1].copy()
+                side[:, :, 1:] += work[:, :, :m - 1]
+                side[:, :, 0] += work[:, :, 1]                      # mirror at the mid-plane
+                gs = rhs - c_up * np.roll(q, -1, axis=1) - c_down * np.roll(q, 1, axis=1) - c_side * side
                 new = np.where(mask, np.maximum(q + omega * (gs - q), 0.0), q)
-                change = max(change, float(np.max(np.abs(new - q))))
-                p[:, :m] = new
-            if change <= PSOR_TOLERANCE * float(p.max()):
-                return p, sweep
+                change = np.maximum(change, np.max(np.abs(new - q), axis=(1, 2)))
+                work[:, :, :m] = new
+            done = change <= PSOR_TOLERANCE * np.max(work, axis=(1, 2))
+            if done.any():
+                p[pending[done]] = work[done]
+                pending, work, rhs = pending[~done], work[~done], rhs[~done]
+                if not len(pending):
+                    return p, sweep
         raise ConvergenceError(f"Reynolds solver: PSOR did not converge in {PSOR_MAX_SWEEPS} sweeps "
-                         f"(eps {self.eps}, L/D {self.length_ratio})")
+                               f"(eps {self.eps}, L/D {self.length_ratio})")
 
     def solve(self, wr, wt, region="dynamic", guess=None):
         """`FilmSolution` for W = (wr, wt) under the cavitation condition `region`."""
