@@ -12,6 +12,8 @@ Fig. 7: every model against the reference model at the reference clearance: film
 Each case runs from bottom dead centre; the last full revolution from BDC to BDC is shown (periodic
 state), crank angle in degrees after top dead centre. The ripples the discharge-valve opening
 excites are measured (FFT) and named after the shaft mode they ring in (captions of Figs. 5, 6).
+The finite-length bearing (2-D Reynolds at the paper's L/D = 0.5) runs beside short and long at
+15 um; models.md compares the three per revolution.
 """
 import argparse
 import csv
@@ -36,6 +38,7 @@ CASES = [
     ("short", 12e-6),
     ("short", 10e-6),
     ("long", 15e-6),
+    ("finite", 15e-6),
 ]
 REFERENCE = CASES[0]       # the paper's main results (Figs. 4-6): short bearing, Table 1's 15 um
 SIGNALS = ("crank_angle", "cylinder_pressure", "upper_x", "upper_y", "lower_x", "lower_y",
@@ -104,6 +107,29 @@ def claims(runs):
 
 
 # ---------------------------------------------------------------------- the ripples and their mode
+def model_table(runs, lasts):
+    """Markdown table short / long / finite (15 um) of the last revolution, per bearing, and the
+    finite model's verdict on the paper's ~20 % short-vs-long difference of the minimum film."""
+    names = tuple(case_name(model, REFERENCE[1]) for model in ("short", "long", "finite"))
+    lines = ["| per revolution | " + " | ".join(n.split("_")[0] for n in names) + " |", "|---|---|---|---|"]
+    for b in ("upper", "lower"):
+        peak = {n: np.hypot(runs[n][f"{b}_force_x"], runs[n][f"{b}_force_y"]).max() for n in names}
+        for label, values in (("h_min (um)", {n: lasts[n][f"{b}_h_min"] * 1e6 for n in names}),
+                              ("p_max (MPa)", {n: lasts[n][f"{b}_p_max"] / 1e6 for n in names}),
+                              ("orbit radius (um)", {n: lasts[n][f"{b}_max_orbit_radius"] * 1e6 for n in names}),
+                              ("peak film force (N)", peak)):
+            fin = values[names[2]]
+            cells = [f"{values[n]:.3g} ({values[n] / fin - 1:+.0%})" if n != names[2] else f"{fin:.3g}"
+                     for n in names]
+            lines.append(f"| {b} {label} | " + " | ".join(cells) + " |")
+    h = {n: lasts[n]["upper_h_min"] for n in names}
+    lines.append("")
+    lines.append(f"Upper minimum film: long/short {h[names[1]] / h[names[0]] - 1:+.0%} (the paper: ~20 %); "
+                 f"against the finite film at L/D = 0.5, short {h[names[0]] / h[names[2]] - 1:+.0%}, "
+                 f"long {h[names[1]] / h[names[2]] - 1:+.0%}.")
+    return lines
+
+
 def dominant_frequency(t, y, f_min):
     """Frequency (Hz) of the largest spectral peak of y(t) above f_min (uniform samples): cubic trend
     removed, Hann window, FFT zero-padded 64x so the peak is located within a fraction of 1/T."""
@@ -308,6 +334,10 @@ def main(argv=None):
     written.append(out / "claims.md")
     written[-1].write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
+    table = model_table(runs, {name: last for name, _, last in results})
+    written.append(out / "models.md")
+    written[-1].write_text("\n".join(table) + "\n")
+    print("\n" + "\n".join(table))
     print(ripple_text(ripple))
     print(f"wrote {len(written)} files to {out}:")
     for path in written:

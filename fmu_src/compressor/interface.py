@@ -45,9 +45,10 @@ def inputs(base):
 
 # FMU parameter -> parameter-set key; the start value is the bundled table1 value
 _PARAMETER_KEYS = (
-    ("bearing_model", "String", "", "bearings.model", "Fluid-film theory: 'short' (Ocvirk) or 'long' (Sommerfeld)"),
+    ("bearing_model", "String", "", "bearings.model", "Fluid-film theory: 'short' (Ocvirk), 'long' (Sommerfeld) or 'finite' (2-D Reynolds at the bearing's L/D)"),
     ("film_region", "String", "", "bearings.region",
-     "Half-Sommerfeld region: 'dynamic' (positive pressure of wedge + squeeze) or 'fixed' (0..pi, the paper's)"),
+     "Cavitation condition: 'dynamic' (positive pressure of wedge + squeeze; Gumbel for finite), "
+     "'fixed' (0..pi, the paper's; short and long) or 'reynolds' (Swift-Stieber; finite)"),
     ("upper_clearance", "Real", "m", "bearings.upper_clearance", "Radial clearance of the upper bearing"),
     ("lower_clearance", "Real", "m", "bearings.lower_clearance", "Radial clearance of the lower bearing"),
     ("oil_viscosity", "Real", "Pa.s", "bearings.viscosity", "Dynamic viscosity of the oil"),
@@ -89,6 +90,7 @@ _BEARING_TEXT = {
     "p_max": ("Pa", "maximum film pressure in the {b} bearing"),
     "h_min_step": ("m", "smallest {b} film thickness over the last communication step"),
     "p_max_step": ("Pa", "largest {b} film pressure over the last communication step"),
+    "friction_torque": ("N.m", "viscous friction torque of the {b} film on the journal, against the rotation"),
 }
 _OUTPUT_TEXT = {
     "crank_angle": ("rad", "Crank angle in [0, 2 pi), 0 at top dead centre, turning from X to Y"),

@@ -35,7 +35,7 @@ CONFIG_KEYS = (
     "synchronous_speed", "breakdown_torque", "breakdown_slip", "suction_pressure", "discharge_pressure",
     "shell_pressure", "polytropic_exponent", "clearance_volume", "max_volume", "unbalance", "unbalance_phase",
     *[f"{b}_{k}" for b in ("upper", "lower")
-      for k in ("radius", "length", "clearance", "viscosity", "contact", "is_long", "is_fixed")],
+      for k in ("radius", "length", "clearance", "viscosity", "contact", "is_long", "is_fixed", "is_finite")],
     "upper_x_dof", "upper_y_dof", "lower_x_dof", "lower_y_dof",
     "crank_x_dof", "crank_y_dof", "crank_rot_x_dof", "crank_rot_y_dof", "motor_x_dof", "motor_y_dof",
     "newmark_gamma", "newmark_beta", "min_step", "max_step", "tolerance", "max_iterations", "heun",
@@ -46,7 +46,7 @@ S_T, S_H, S_STEPS, S_REJECTED, S_ITER, S_TAN_STEP, S_HAS_TAN, S_T_TAN = range(8)
 S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS = 8, 9, 10, 11, 13, 15
 S_LAST_T, S_LAST_THETA, S_STEP_HMIN, S_STEP_PMAX = 17, 18, 19, 21
 S_TAN_DATA, HEADER = 23, 41   # tangent data (18 values), then the arrays X, V, a, z, X_tan, V_tan
-ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE = 10, 15, 9
+ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE = 10, 17, 9
 LAYOUT = (len(CONFIG_KEYS), CONFIG_KEYS.index("upper_radius"), CONFIG_KEYS.index("lower_radius"),
           CONFIG_KEYS.index("upper_x_dof"), CONFIG_KEYS.index("newmark_gamma"), len(INPUT_KEYS),
           S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS, S_LAST_T, S_LAST_THETA,
@@ -155,7 +155,9 @@ def load_library():
     lib.cf_new.restype = ptr
     lib.cf_new.argtypes = [ptr, i32, ptr, ptr, ptr, ptr, ptr]
     lib.cf_free.argtypes = [ptr]
-    lib.cf_bearing.argtypes = [ptr, dbl, dbl, dbl, dbl, dbl, ptr, ptr]
+    lib.cf_bearing.argtypes = [ptr, ptr, ptr, dbl, dbl, dbl, dbl, dbl, ptr, ptr]
+    lib.cf_bearing_many.argtypes = [ptr, ptr, ptr, ptr, i32, ptr, ptr]
+    lib.cf_set_table.argtypes = [ptr, i32, ptr, ptr]
     lib.cf_equations.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr, ptr]
     lib.cf_solve.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr]
     lib.cf_state_size.argtypes = [ptr]
@@ -176,9 +178,19 @@ def _ptr(array):
 
 
 def bearing_config(bearing):
-    """The 7 configuration values of a `JournalBearing`."""
+    """The 8 configuration values of a `JournalBearing`."""
     return [bearing.radius, bearing.length, bearing.clearance, bearing.viscosity, bearing.contact_thickness,
-            float(bearing.model == "long"), float(bearing.region == "fixed")]
+            float(bearing.model == "long"), float(bearing.region == "fixed"), float(bearing.model == "finite")]
+
+
+def table_arrays(bearing):
+    """(values, dims) of a finite bearing's impedance table as the kernel reads them (contiguous
+    float64; dims = n_u, n_alpha, du, dalpha), else (None, None)."""
+    table = bearing.table
+    if table is None:
+        return None, None
+    values = np.ascontiguousarray(table.values, float)
+    return values, np.array([table.n_u, table.n_alpha, table.du, table.dalpha], float)
 
 
 def bearing_values(bearing, x, y, vx, vy, omega):
@@ -186,10 +198,26 @@ def bearing_values(bearing, x, y, vx, vy, omega):
     lib = load_library()
     cfg = np.array(bearing_config(bearing) + [STIFFNESS_STEP], float)
     out, fail = np.zeros(12), np.zeros(FAIL_SIZE)
-    kind = lib.cf_bearing(_ptr(cfg), x, y, vx, vy, omega, _ptr(out), _ptr(fail))
+    values, dims = table_arrays(bearing)
+    kind = lib.cf_bearing(_ptr(cfg), None if values is None else _ptr(values), None if dims is None else _ptr(dims),
+                          x, y, vx, vy, omega, _ptr(out), _ptr(fail))
     if kind:
         raise _failure(fail, (bearing.name, bearing.name))
     return out[0], out[1], out[2:6].reshape(2, 2), out[6:10].reshape(2, 2), out[10], out[11]
+
+
+def bearing_values_many(bearing, states):
+    """bearing_values at each row (x, y, vx, vy, omega) of `states` in one kernel call: an array of
+    12 values per state (fx, fy, K row-major, C row-major, h_min, p_max)."""
+    lib = load_library()
+    cfg = np.array(bearing_config(bearing) + [STIFFNESS_STEP], float)
+    states = np.ascontiguousarray(states, float).reshape(-1, 5)
+    out, fail = np.zeros((len(states), 12)), np.zeros(FAIL_SIZE)
+    values, dims = table_arrays(bearing)
+    if lib.cf_bearing_many(_ptr(cfg), None if values is None else _ptr(values), None if dims is None else _ptr(dims),
+                           _ptr(states), len(states), _ptr(out), _ptr(fail)):
+        raise _failure(fail, (bearing.name, bearing.name))
+    return out
 
 
 def _failure(fail, names, control=None):
@@ -253,6 +281,10 @@ class NativeKernel:
             raise KernelUnavailable("the kernel refused the configuration")
         self._ctx = ctypes.c_void_p(ctx)
         self._free = self.lib.cf_free
+        self._tables = [table_arrays(b) for b in sysm.bearings]   # kept alive: the kernel reads them
+        for which, (values, dims) in enumerate(self._tables):
+            if values is not None:
+                self.lib.cf_set_table(self._ctx, which, _ptr(values), _ptr(dims))
         self.n = 1 + sysm.ndof
         self.nz = sysm.size
         self.size = self.lib.cf_state_size(self._ctx)
@@ -310,12 +342,12 @@ class NativeKernel:
 
     def outputs(self, state):
         """(piston position m, velocity m/s, rod angle rad, cylinder pressure Pa, shaft torque N m,
-        [(fx N, fy N, eccentricity, h_min m, p_max Pa) per bearing]) at a `NewmarkState`."""
+        [(fx N, fy N, eccentricity, h_min m, p_max Pa, friction torque N m) per bearing]) at a `NewmarkState`."""
         x, v = self._vectors(state.x, state.v)
         if self.lib.cf_outputs(self._ctx, self._inputs(), _ptr(x), _ptr(v), self._p_out, self._p_fail):
             raise _failure(self._fail, self._names)
         values = self._out.tolist()
-        return (*values[:5], [tuple(values[5:10]), tuple(values[10:15])])
+        return (*values[:5], [(*values[5:10], values[15]), (*values[10:15], values[16])])
 
     # ------------------------------------------------------------------ state buffer
     def _pack(self, s, inputs):
