@@ -50,7 +50,7 @@ def test_reproduce_paper_from_another_folder(tmp_path):
     assert len(names) == int(m.group(1))
     cases = reproduce_paper.CASES
     expected = {f"{reproduce_paper.case_name(*c)}_last_revolution.csv" for c in cases} | {
-        "revolution_summary.csv", "claims.md", "fig4_orbits.png", "fig5_forces_film.png", "fig6_max_pressure.png",
+        "revolution_summary.csv", "claims.md", "models.md", "fig4_orbits.png", "fig5_forces_film.png", "fig6_max_pressure.png",
         "fig7_short_vs_long.png"}
     assert set(names) == expected and all((out / n).is_file() for n in names)
     assert not list(cwd.iterdir())          # nothing written into the current folder

@@ -77,12 +77,11 @@ def test_finite_bearing_runs_after_the_folder_of_an_earlier_fmu_is_gone(fmu_path
     # fmpy extracts each run to a temporary folder and removes it, while the library modules stay
     # imported from the first one (README: two builds in one process): nothing of the library may
     # read its own files later. In a fresh process, which imports the library from the FMU.
-    code = ("import sys; sys.path.insert(0, sys.argv[2]); from fmpy_host import exit_now, keep_fmu_libraries_loaded; "
-            "keep_fmu_libraries_loaded(); from fmpy import simulate_fmu; "
+    code = ("import sys; from fmpy import simulate_fmu; "
             "simulate_fmu(sys.argv[1], stop_time=0.002); "
             "r = simulate_fmu(sys.argv[1], stop_time=0.01, start_values={'bearing_model': 'finite'}); "
-            "print(r['time'][-1]); exit_now(0)")
-    done = subprocess.run([sys.executable, "-c", code, fmu_path, str(ROOT / "examples")], capture_output=True,
+            "print(r['time'][-1])")
+    done = subprocess.run([sys.executable, "-c", code, fmu_path], capture_output=True,
                           text=True, timeout=300, env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"})
     assert done.returncode == 0, done.stderr[-2000:]
     assert float(done.stdout.strip().splitlines()[-1]) == pytest.approx(0.01)
