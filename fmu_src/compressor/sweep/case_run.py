@@ -1,0 +1,79 @@
+"""One case of a study: simulate it and reduce the run to its summary row (SI units).
+
+The summary is taken over the complete revolutions that start at or after the study's `settle`
+time: per bearing the minimum film thickness h_min (m), the maximum film pressure p_max (Pa) and
+the largest orbit radius (m), all three from every accepted integration step (the revolution
+tracker); the largest film force magnitude (N) from the output samples; the mean speed (rad/s,
+revolutions counted over their exact crossing times) and the mean shaft power (W, applied torque
+times speed, trapezoidal over the samples, cut at the first and last crossing time).
+A case the model refuses (metal contact, no convergence, a bad value) is a `failed` record with
+the model's message; any other exception is a bug and propagates.
+"""
+import math
+import os
+import socket
+import time
+
+import numpy as np
+
+from ..errors import CompressorError
+from ..simulation import simulate
+from ..system import BEARING_NAMES
+
+SUMMARY_COLUMNS = (
+    *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius", "max_film_force")],
+    "mean_speed", "mean_shaft_power", "revolutions",
+)
+REVOLUTION_COLUMNS = ("revolution", "t_start", "t_end", "mean_speed",
+                      *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius")])
+
+
+class NoSteadyWindow(CompressorError):
+    """No complete revolution starts after the settling time: the case ran too short."""
+
+
+def _window_mean(time_, values, t_a, t_b):
+    """Mean of a sampled signal over [t_a, t_b] by the trapezoidal rule, ends interpolated."""
+    inside = (time_ > t_a) & (time_ < t_b)
+    t = np.concatenate(([t_a], time_[inside], [t_b]))
+    v = np.concatenate(([np.interp(t_a, time_, values)], values[inside], [np.interp(t_b, time_, values)]))
+    return float(np.trapezoid(v, t) / (t_b - t_a))
+
+
+def case_summary(result, settle):
+    """(summary {SUMMARY_COLUMNS: SI value}, revolution rows) of a `SimulationResult` after `settle` (s)."""
+    revs = [r for r in result.revolutions if r["t_start"] >= settle]
+    if not revs:
+        raise NoSteadyWindow(f"no complete revolution starts after settle = {settle} s "
+                             f"(run ends at {float(result.time[-1])} s): lengthen duration")
+    t_a, t_b = revs[0]["t_start"], revs[-1]["t_end"]
+    summary = {}
+    window = (result.time >= t_a) & (result.time <= t_b)
+    for b in BEARING_NAMES:
+        summary[f"{b}_h_min"] = min(r[f"{b}_h_min"] for r in revs)
+        summary[f"{b}_p_max"] = max(r[f"{b}_p_max"] for r in revs)
+        summary[f"{b}_max_orbit_radius"] = max(r[f"{b}_max_orbit_radius"] for r in revs)
+        force = np.hypot(result[f"{b}_force_x"][window], result[f"{b}_force_y"][window])
+        summary[f"{b}_max_film_force"] = float(force.max()) if force.size else math.nan
+    summary["mean_speed"] = 2.0 * math.pi * len(revs) / (t_b - t_a)
+    power = result["applied_torque"] * result["crank_speed"]
+    summary["mean_shaft_power"] = _window_mean(result.time, power, t_a, t_b)
+    summary["revolutions"] = len(revs)
+    return summary, [[r[k] for k in REVOLUTION_COLUMNS] for r in revs]
+
+
+def run_case(study, case):
+    """The record of one case (plain JSON types): id, values, status, message, summary (empty when
+    failed), revolution rows, where and how long it ran."""
+    record = {"case_id": case.case_id, "values": dict(case.values), "status": "ok", "message": "",
+              "summary": {}, "revolutions": [],
+              "host": socket.gethostname(), "pid": os.getpid()}
+    start = time.perf_counter()
+    try:
+        params = study.base.with_values(case.values)
+        result = simulate(params, t_end=study.duration, output_interval=study.output_interval)
+        record["summary"], record["revolutions"] = case_summary(result, study.settle)
+    except CompressorError as exc:
+        record.update(status="failed", message=f"{type(exc).__name__}: {exc}")
+    record["elapsed"] = time.perf_counter() - start
+    return record

@@ -1,0 +1,153 @@
+"""Run a study's cases as tasks on Dask (dask.distributed), storing each result as it finishes.
+
+By default an in-process `LocalCluster` with one worker process per core (processes, one thread
+each: the model holds the GIL); `scheduler="tcp://host:8786"` uses an existing cluster, whose
+workers must be able to import this package (checked before any case is sent). Results are taken
+in completion order (`as_completed`) and written by this client only, so a task that Dask runs
+again after losing a worker is still stored once. A case the model refuses is a `failed` row; an
+exception of any other kind (a bug, or a case that killed its workers three times) is reported
+as an error and not stored, so the next run tries it again.
+"""
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+import importlib.util
+import os
+from pathlib import Path
+import sys
+import uuid
+
+from .case_run import run_case
+from .cases import generate_cases
+from .progress import Progress
+from .store import ResultStore
+from .study import load_study
+
+
+class WorkerSetupError(RuntimeError):
+    """The cluster's workers cannot run the model (the package is not importable there)."""
+
+
+@dataclass
+class StudyRun:
+    """What one call of `run_study` did: case counts, and the errors of cases not stored."""
+
+    out: Path
+    total: int
+    skipped: int
+    ok: int = 0
+    failed: int = 0
+    errors: list = field(default_factory=list)   # (task key, message)
+    run_id: str = ""
+
+    @property
+    def ran(self):
+        return self.ok + self.failed + len(self.errors)
+
+
+def default_workers():
+    """One worker per core this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+
+
+def prepare_worker():
+    """On a worker: import the model and load its compiled kernel once; (pid, kernel problem or "")."""
+    from ..native import KernelUnavailable, load_library
+    try:
+        load_library()
+        problem = ""
+    except KernelUnavailable as exc:
+        problem = str(exc)
+    return os.getpid(), problem
+
+
+@contextmanager
+def dask_client(scheduler=None, workers=None):
+    """A distributed Client: of the cluster at `scheduler`, waiting for `workers` of them if given,
+    or of a LocalCluster of `workers` processes (default one per core), closed on exit."""
+    from distributed import Client, LocalCluster
+    if scheduler:
+        with Client(scheduler) as client:
+            if workers:
+                client.wait_for_workers(workers)
+            yield client
+        return
+    # dashboard on a free port (":8787" may be another study's)
+    with LocalCluster(n_workers=workers or default_workers(), threads_per_worker=1, processes=True,
+                      dashboard_address=":0") as cluster, Client(cluster) as client:
+        yield client
+
+
+def check_workers(client):
+    """Every connected worker imports the package and loads the kernel; else WorkerSetupError."""
+    try:
+        answers = client.run(prepare_worker)
+    except Exception as exc:   # unpickling prepare_worker fails where `compressor` is not installed
+        raise WorkerSetupError(f"the Dask workers cannot run the model ({type(exc).__name__}: {exc}); "
+                               "install this project on every worker (pip install -e .) with the "
+                               "same Python and package versions as the client") from exc
+    return answers
+
+
+def _note(text, stream):
+    print(text, file=stream, flush=True)
+
+
+def run_study(study, out, scheduler=None, workers=None, progress=True, stream=None):
+    """Run every case of `study` (a path, a mapping as TOML gives it, or a `Study`) not yet in the
+    folder `out`, on Dask; returns a `StudyRun`. See the module and store docstrings."""
+    stream = stream if stream is not None else sys.stderr
+    study = load_study(study)
+    cases = generate_cases(study)
+    store = ResultStore(out, study, cases)
+    todo = [c for c in cases if not store.has(c.case_id)]
+    run = StudyRun(Path(out), len(cases), len(cases) - len(todo), run_id=uuid.uuid4().hex[:12])
+    _note(f"{study.name}: {len(cases)} cases, {run.skipped} already in {out}, {len(todo)} to run", stream)
+    if store.foreign:
+        _note(f"  {store.foreign} case files in {out}/cases are of values no longer in the study "
+              "(kept, not in the summary)", stream)
+    bar = Progress(len(cases), run.skipped, stream, enabled=progress)
+    try:
+        if todo:
+            _run_cases(study, todo, store, run, bar, scheduler, workers, stream)
+    finally:
+        store.write_tables()
+        bar.show(final=True)
+    for key, message in run.errors:
+        _note(f"  error, not stored (a re-run tries it again): {key}: {message}", stream)
+    return run
+
+
+def _run_cases(study, todo, store, run, bar, scheduler, workers, stream):
+    from distributed import as_completed
+    if scheduler is None:
+        from ..native import KernelUnavailable, load_library
+        try:
+            load_library()   # build the kernel here once, rather than in every worker at the same time
+        except KernelUnavailable:
+            pass             # each worker then warns and runs the Python engine
+    with dask_client(scheduler, workers) as client:
+        answers = check_workers(client)
+        where = scheduler or "a local cluster"
+        _note(f"  {len(answers)} Dask workers on {where}", stream)
+        if "dashboard" in client.scheduler_info().get("services", {}):
+            plots = "" if importlib.util.find_spec("bokeh") else " (its plots need bokeh: pip install bokeh)"
+            _note(f"  Dask dashboard: {client.dashboard_link}{plots}", stream)
+        for address, (_, problem) in answers.items():
+            if problem:
+                _note(f"  worker {address}: {problem}", stream)
+        futures = [client.submit(run_case, study, case, key=f"case-{case.case_id}", pure=False) for case in todo]
+        for future in as_completed(futures):
+            try:
+                record = future.result()
+            except Exception as exc:   # noqa: BLE001 - any failure of the task is reported, the study goes on
+                run.errors.append((future.key, f"{type(exc).__name__}: {exc}"))
+                bar.update("error")
+            else:
+                record["run_id"] = run.run_id
+                store.add(record)
+                if record["status"] == "ok":
+                    run.ok += 1
+                else:
+                    run.failed += 1
+                bar.update(record["status"])
+            future.release()
