@@ -246,3 +246,19 @@ def test_killing_the_client_and_rerunning_runs_only_the_missing_cases(tmp_path):
         assert (out / "cases" / name).read_bytes() == data
     assert not list(out.glob("cases/.*.tmp"))
     assert json.loads((out / "study.json").read_text())["keys"] == ["bearings.upper_clearance", "bearings.viscosity"]
+
+
+def test_the_plots_mark_the_failed_cases_and_are_written_at_150_dpi(small_grid_run):
+    from PIL import Image
+    from compressor.sweep import plot_study
+    from compressor.sweep.plots import StudyResults
+    _, out = small_grid_run
+    results = StudyResults(out)
+    assert results.main == ["bearings.upper_clearance", "bearings.viscosity"]
+    coords, values, failed = results.points("upper_h_min")
+    assert list(failed) == list(coords[:, 1] == 1e-5)            # the contact cases
+    assert np.isnan(values[failed]).all() and (values[~failed] > 0.1e-6).all()
+    for path in plot_study(out):
+        assert Image.open(path).info["dpi"] == pytest.approx((150, 150), abs=0.1), path
+    with pytest.raises(ParameterError, match="summary.parquet: missing"):
+        plot_study(out / "cases")
