@@ -17,7 +17,9 @@ import math
 from pathlib import Path
 
 from matplotlib.collections import PolyCollection
+from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
+from matplotlib.ticker import FormatStrFormatter
 import matplotlib.tri as mtri
 import numpy as np
 import pyarrow.parquet as pq
@@ -27,6 +29,7 @@ from ..system import BEARING_NAMES
 from ..units import UNITS
 
 DPI = 150
+LOG_SPAN = 20.0   # a listed axis spanning this factor or more is drawn on a log scale
 # unit each dimension of a varied parameter is shown in (a unit of units.UNITS), and its label
 AXIS_UNITS = {"length": "um", "viscosity": "mPa.s", "pressure": "bar", "angular_speed": "rpm", "time": "ms",
               "force": "N", "torque": "N.m", "mass": "g", "inertia": "kg.mm2", "unbalance": "g.mm",
@@ -92,6 +95,14 @@ class StudyResults:
             values.append(math.nan if bad else worst(r[quantity] for r in rows))
         return np.array(coords, float).reshape(-1, len(self.main)), np.array(values, float), np.array(failed, bool)
 
+    def log_scale(self, key):
+        """A log axis for a log range, and for a list of positive values spanning a factor >= 20."""
+        scale = self.study.get("scales", {}).get(key)
+        if scale == "list":
+            values = [r[key] for r in self.rows]
+            return min(values) > 0 and max(values) >= LOG_SPAN * min(values)
+        return scale == "log"
+
     @property
     def counts(self):
         ok = sum(r["status"] == "ok" for r in self.rows)
@@ -104,7 +115,7 @@ def _draw_map(ax, results, quantity, unit, category, title):
     shown = values / _factor(unit)
     x = _shown(coords[:, 0], dims[results.main[0]])
     ax.set_xlabel(_axis_label(results.main[0], dims[results.main[0]]))
-    ax.set_title(title, fontsize=9)
+    ax.set_title(title, fontsize=8)
     if coords.shape[1] == 1 or len(np.unique(coords[:, 1])) < 2 or len(x) < 3:
         ax.plot(x[~failed], shown[~failed], "o-", color="C0")
         ax.plot(x[failed], np.full(failed.sum(), np.nanmin(shown) if np.isfinite(shown).any() else 0.0),
@@ -113,10 +124,10 @@ def _draw_map(ax, results, quantity, unit, category, title):
         return None
     y = _shown(coords[:, 1], dims[results.main[1]])
     ax.set_ylabel(_axis_label(results.main[1], dims[results.main[1]]))
-    scales = results.study.get("scales", {})
+    log_x, log_y = results.log_scale(results.main[0]), results.log_scale(results.main[1])
     # triangulate in the axes' own scales, so that a log-spaced axis gives regular cells
-    tx = np.log(x) if scales.get(results.main[0]) == "log" else x
-    ty = np.log(y) if scales.get(results.main[1]) == "log" else y
+    tx = np.log(x) if log_x else x
+    ty = np.log(y) if log_y else y
     tri = mtri.Triangulation((tx - tx.min()) / np.ptp(tx), (ty - ty.min()) / np.ptp(ty))
     tri = mtri.Triangulation(x, y, tri.triangles)
     ok_tri = ~failed[tri.triangles].any(axis=1)
@@ -124,8 +135,13 @@ def _draw_map(ax, results, quantity, unit, category, title):
     if ok_tri.any():
         tri_ok = mtri.Triangulation(x, y, tri.triangles[ok_tri])
         z = np.where(failed, np.nanmean(shown) if np.isfinite(shown).any() else 0.0, shown)
-        filled = ax.tricontourf(tri_ok, z, levels=12, cmap="viridis")
-        lines = ax.tricontour(tri_ok, z, levels=filled.levels[::2], colors="k", linewidths=0.5)
+        finite = shown[np.isfinite(shown)]
+        if finite.min() > 0 and finite.max() >= LOG_SPAN / 2 * finite.min():   # levels by factors
+            levels = np.geomspace(finite.min(), finite.max(), 13)
+            filled = ax.tricontourf(tri_ok, z, levels=levels, cmap="viridis", norm=LogNorm())
+        else:
+            filled = ax.tricontourf(tri_ok, z, levels=12, cmap="viridis")
+        lines = ax.tricontour(tri_ok, z, levels=filled.levels[1:-1:2], colors="k", linewidths=0.5)
         ax.clabel(lines, fontsize=6, fmt="%.3g")
     if failed.any():   # hatch the cells that have a failed corner, cross the failed cases
         cells = tri.triangles[~ok_tri]
@@ -137,11 +153,15 @@ def _draw_map(ax, results, quantity, unit, category, title):
     ax.plot(x[~failed], y[~failed], ".", color="white", markersize=2, clip_on=False)
     ax.set_xlim(x.min(), x.max())
     ax.set_ylim(y.min(), y.max())
-    if scales.get(results.main[0]) == "log":
+    if log_x:
         ax.set_xscale("log")
-    if scales.get(results.main[1]) == "log":
+    if log_y:
         ax.set_yscale("log")
     return filled
+
+
+def _colorbar(fig, filled, ax, label):
+    fig.colorbar(filled, ax=ax, label=label, ticks=filled.levels[::2], format=FormatStrFormatter("%.3g"))
 
 
 def _map_figure(results, quantity):
@@ -151,11 +171,11 @@ def _map_figure(results, quantity):
     axes = fig.subplots(len(BEARING_NAMES), ncol, squeeze=False)
     for row, bearing in enumerate(BEARING_NAMES):
         for col, category in enumerate(results.categories):
-            where = f", {results.category} = {category}" if results.category else ""
+            where = f"\n{results.category} = {category}" if results.category else ""
             filled = _draw_map(axes[row, col], results, f"{bearing}_{quantity}", unit, category,
                                f"{bearing} bearing: {title}{where}")
             if filled is not None:
-                fig.colorbar(filled, ax=axes[row, col], label=f"{title} ({_label(unit)})")
+                _colorbar(fig, filled, axes[row, col], f"{title} ({_label(unit)})")
     reduced = f"; worst case over {', '.join(results.reduced)}" if results.reduced else ""
     fig.suptitle(f"{results.study['name']}: {title}{reduced}", fontsize=10)
     path = results.out / f"{quantity}_map.png"
@@ -177,7 +197,7 @@ def _summary_figure(results):
             title = f"{bearing} bearing: {title}"
         filled = _draw_map(ax, results, column, unit, category, title)
         if filled is not None:
-            fig.colorbar(filled, ax=ax, label=f"({_label(unit)})")
+            _colorbar(fig, filled, ax, f"({_label(unit)})")
     ok, failed = results.counts
     s = results.study
     where = f", {results.category} = {category}" if results.category else ""

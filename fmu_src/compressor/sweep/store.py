@@ -41,7 +41,7 @@ def study_description(study):
     """What study.json holds: keys with their dimensions, times, sampling and fingerprint."""
     return {"name": study.name, "keys": list(study.keys),
             "dimensions": {a.key: a.dimension for a in study.axes},
-            "scales": {a.key: a.scale for a in study.axes},
+            "scales": {a.key: a.scale if a.values is None else "list" for a in study.axes},
             "duration": study.duration, "settle": study.settle, "output_interval": study.output_interval,
             "sample_count": study.sample_count, "seed": study.seed, "fingerprint": study_fingerprint(study)}
 

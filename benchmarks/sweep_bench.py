@@ -1,0 +1,154 @@
+"""Benchmark of parameter sweeps on Dask (not a test): prints every figure of the README's sweep table.
+
+    PYTHONPATH=fmu_src python benchmarks/sweep_bench.py [--quick]
+
+1. throughput of 2 local workers against 1 on the same cases (target >= 1.8x), best of 3 alternating;
+2. scheduling and writing overhead per case: a study on 1 worker against the same cases run by
+   `run_case` in a plain loop in this process, as % of a 0.2 s case (target <= 5 %);
+3. what building the model costs per case (is a model cache per parameter shape worth it?);
+4. resident memory of each worker process over 500 cases (target: flat);
+5. cases per hour per core of the example study models/studies/clearance_viscosity.toml.
+Clusters are started and warmed (kernel loaded) before timing; the times include run_study's
+client connection, worker check, result files and parquet tables.
+"""
+import argparse
+import os
+from pathlib import Path
+import sys
+import tempfile
+import threading
+import time
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "fmu_src"))
+
+from distributed import Client, LocalCluster  # noqa: E402
+import psutil  # noqa: E402  (a dependency of distributed)
+
+from compressor.model import CompressorModel  # noqa: E402
+from compressor.sweep import generate_cases, load_study, run_case, run_study  # noqa: E402
+from compressor.sweep.runner import prepare_worker  # noqa: E402
+
+# a case of ~0.2 s of wall time here: 0.3 s simulated at 0.1 ms outputs (RTF ~0.65)
+CASE_STUDY = {"base": "table1", "duration": "0.3 s", "settle": "0.1 s",
+              "vary": {"bearings.upper_clearance": {"from": "10 um", "to": "16 um", "count": 4},
+                       "bearings.viscosity": {"from": "4 mPa.s", "to": "8 mPa.s", "count": 4}}}
+
+
+def cluster(workers):
+    c = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
+    with Client(c) as client:
+        client.run(prepare_worker)   # import and load the kernel before timing
+    return c
+
+
+def timed_study(spec, address):
+    with tempfile.TemporaryDirectory() as out:
+        start = time.perf_counter()
+        run = run_study(spec, out, scheduler=address, progress=False, stream=open(os.devnull, "w"))
+        wall = time.perf_counter() - start
+    assert run.ok == run.total, run
+    return wall
+
+
+def throughput_and_overhead(repeats):
+    study = load_study(CASE_STUDY)
+    cases = generate_cases(study)
+    run_case(study, cases[0])   # this process's kernel loaded
+    clusters = {n: cluster(n) for n in (1, 2)}
+    best = {"serial": float("inf"), 1: float("inf"), 2: float("inf")}
+    try:
+        for _ in range(repeats):
+            start = time.perf_counter()
+            for case in cases:
+                run_case(study, case)
+            best["serial"] = min(best["serial"], time.perf_counter() - start)
+            for n, c in clusters.items():
+                best[n] = min(best[n], timed_study(CASE_STUDY, c.scheduler_address))
+    finally:
+        for c in clusters.values():
+            c.close()
+    n = len(cases)
+    per_case = best["serial"] / n
+    overhead = (best[1] - best["serial"]) / n
+    print(f"cases: {n} of {study.duration} s simulated, {per_case:.3f} s each in a plain loop (best of {repeats})")
+    print(f"1 worker: {best[1]:.2f} s, 2 workers: {best[2]:.2f} s -> throughput ratio {best[1] / best[2]:.2f}x (target >= 1.8x)")
+    print(f"overhead per case (1 worker - plain loop): {overhead * 1e3:.1f} ms = "
+          f"{100 * overhead / 0.2:.1f} % of a 0.2 s case (target <= 5 %)")
+    return study, cases, per_case
+
+
+def model_build(study, cases, per_case):
+    """The model of a new parameter set: what a cache per parameter shape could at most save."""
+    times = []
+    for case in cases:
+        params = study.base.with_values(case.values)
+        start = time.perf_counter()
+        CompressorModel(params)
+        times.append(time.perf_counter() - start)
+    build = min(times)
+    print(f"model build per case: {build * 1e3:.2f} ms = {100 * build / per_case:.1f} % of the case "
+          "(the compiled kernel is loaded once per worker process)")
+
+
+def memory_over_cases(count):
+    spec = {"base": "table1", "duration": "0.05 s", "settle": "0.02 s",
+            "sample": {"count": count, "seed": 3},
+            "vary": {"bearings.upper_clearance": {"from": "10 um", "to": "16 um"},
+                     "bearings.viscosity": {"from": "4 mPa.s", "to": "8 mPa.s"}}}
+    c = cluster(2)
+    samples = []
+    stop = threading.Event()
+
+    def sample_memory():
+        with Client(c.scheduler_address) as client:
+            pids = client.run(os.getpid)
+            while not stop.is_set():
+                samples.append({a: psutil.Process(p).memory_info().rss for a, p in pids.items()})
+                stop.wait(0.5)
+
+    sampler = threading.Thread(target=sample_memory)
+    sampler.start()
+    try:
+        with tempfile.TemporaryDirectory() as out:
+            run_study(spec, out, scheduler=c.scheduler_address, progress=False, stream=open(os.devnull, "w"))
+            done = len(list(Path(out).glob("cases/*.json")))
+    finally:
+        stop.set()
+        sampler.join()
+        c.close()
+    mib = 2.0 ** 20
+    tenth = max(1, len(samples) // 10)
+    for address in samples[0]:
+        series = [s[address] / mib for s in samples if address in s]
+        print(f"worker {address}: RSS over {done} cases: start {series[0]:.0f} MiB, after the first tenth "
+              f"{max(series[:tenth]):.0f} MiB, max {max(series):.0f} MiB, end {series[-1]:.0f} MiB")
+
+
+def example_study():
+    path = ROOT / "models" / "studies" / "clearance_viscosity.toml"
+    study = load_study(path)
+    n = len(generate_cases(study))
+    c = cluster(2)
+    try:
+        wall = timed_study(path, c.scheduler_address)
+    finally:
+        c.close()
+    print(f"example study ({path.name}): {n} cases of {study.duration} s in {wall:.1f} s on 2 workers: "
+          f"{n / wall * 3600 / 2:.0f} cases per hour per core")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="1 repeat, 100 cases for the memory")
+    args = parser.parse_args()
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at start")
+    study, cases, per_case = throughput_and_overhead(1 if args.quick else 3)
+    model_build(study, cases, per_case)
+    memory_over_cases(100 if args.quick else 500)
+    example_study()
+    print(f"load average {os.getloadavg()[0]:.1f} at the end")
+
+
+if __name__ == "__main__":
+    main()
