@@ -12,6 +12,7 @@ Clusters are started and warmed (kernel loaded) before timing; the times include
 client connection, worker check, result files and parquet tables.
 """
 import argparse
+import logging
 import os
 from pathlib import Path
 import sys
@@ -24,6 +25,7 @@ sys.path.insert(0, str(ROOT / "fmu_src"))
 
 from distributed import Client, LocalCluster  # noqa: E402
 import psutil  # noqa: E402  (a dependency of distributed)
+import pyarrow.parquet as pq  # noqa: E402
 
 from compressor.model import CompressorModel  # noqa: E402
 from compressor.sweep import generate_cases, load_study, run_case, run_study  # noqa: E402
@@ -36,19 +38,22 @@ CASE_STUDY = {"base": "table1", "duration": "0.3 s", "settle": "0.1 s",
 
 
 def cluster(workers):
-    c = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
+    c = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                     silence_logs=logging.WARNING)
     with Client(c) as client:
         client.run(prepare_worker)   # import and load the kernel before timing
     return c
 
 
 def timed_study(spec, address):
+    """(wall time of run_study, sum of the cases' own times on the workers) of a study, in s."""
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()
         run = run_study(spec, out, scheduler=address, progress=False, stream=open(os.devnull, "w"))
         wall = time.perf_counter() - start
-    assert run.ok == run.total, run
-    return wall
+        inside = sum(pq.read_table(Path(out) / "summary.parquet", columns=["elapsed"])["elapsed"].to_pylist())
+    assert not run.errors and run.ran == run.total, run
+    return wall, inside
 
 
 def throughput_and_overhead(repeats):
@@ -56,25 +61,29 @@ def throughput_and_overhead(repeats):
     cases = generate_cases(study)
     run_case(study, cases[0])   # this process's kernel loaded
     clusters = {n: cluster(n) for n in (1, 2)}
-    best = {"serial": float("inf"), 1: float("inf"), 2: float("inf")}
+    best = {"serial": (float("inf"), 0.0), 1: (float("inf"), 0.0), 2: (float("inf"), 0.0)}
     try:
         for _ in range(repeats):
             start = time.perf_counter()
             for case in cases:
                 run_case(study, case)
-            best["serial"] = min(best["serial"], time.perf_counter() - start)
+            best["serial"] = min(best["serial"], (time.perf_counter() - start, 0.0))
             for n, c in clusters.items():
                 best[n] = min(best[n], timed_study(CASE_STUDY, c.scheduler_address))
     finally:
         for c in clusters.values():
             c.close()
     n = len(cases)
-    per_case = best["serial"] / n
-    overhead = (best[1] - best["serial"]) / n
+    per_case = best["serial"][0] / n
+    (wall1, inside1), (wall2, inside2) = best[1], best[2]
     print(f"cases: {n} of {study.duration} s simulated, {per_case:.3f} s each in a plain loop (best of {repeats})")
-    print(f"1 worker: {best[1]:.2f} s, 2 workers: {best[2]:.2f} s -> throughput ratio {best[1] / best[2]:.2f}x (target >= 1.8x)")
-    print(f"overhead per case (1 worker - plain loop): {overhead * 1e3:.1f} ms = "
-          f"{100 * overhead / 0.2:.1f} % of a 0.2 s case (target <= 5 %)")
+    print(f"1 worker: {wall1:.2f} s, 2 workers: {wall2:.2f} s -> throughput ratio {wall1 / wall2:.2f}x (target >= 1.8x); "
+          f"a case's own time on the workers: {inside1 / n:.3f} s (1 worker), {inside2 / n:.3f} s (2 workers)")
+    print(f"  ratio expected from the cases' own times alone (CPU contention): {2 * inside1 / inside2:.2f}x")
+    overhead = (wall1 - inside1) / n
+    print(f"overhead per case, 1 worker (wall - the cases' own time): {overhead * 1e3:.1f} ms = "
+          f"{100 * overhead / 0.2:.1f} % of a 0.2 s case (target <= 5 %); against the plain loop: "
+          f"{(wall1 / n - per_case) * 1e3:.1f} ms")
     return study, cases, per_case
 
 
@@ -131,7 +140,7 @@ def example_study():
     n = len(generate_cases(study))
     c = cluster(2)
     try:
-        wall = timed_study(path, c.scheduler_address)
+        wall, _ = timed_study(path, c.scheduler_address)
     finally:
         c.close()
     print(f"example study ({path.name}): {n} cases of {study.duration} s in {wall:.1f} s on 2 workers: "
@@ -142,6 +151,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="1 repeat, 100 cases for the memory")
     args = parser.parse_args()
+    logging.getLogger("distributed").setLevel(logging.WARNING)
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at start")
     study, cases, per_case = throughput_and_overhead(1 if args.quick else 3)
     model_build(study, cases, per_case)

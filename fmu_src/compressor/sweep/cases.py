@@ -10,8 +10,6 @@ import hashlib
 import itertools
 import json
 
-from scipy.stats import qmc
-
 
 @dataclass(frozen=True)
 class Case:
@@ -35,6 +33,7 @@ def case_id(fingerprint, values):
 
 def latin_hypercube(dimensions, count, seed):
     """`count` points in [0, 1)^dimensions, one in each of the `count` strata of every axis, seeded."""
+    from scipy.stats import qmc   # here: its import costs a worker ~0.3 s and tens of MiB
     return qmc.LatinHypercube(d=dimensions, rng=seed).random(count)
 
 

@@ -24,7 +24,8 @@ from ..errors import ParameterError
 from .case_run import REVOLUTION_COLUMNS, SUMMARY_COLUMNS
 from .cases import study_fingerprint
 
-TABLE_INTERVAL = 1.0   # s between rebuilds of the parquet tables while a study runs
+TABLE_INTERVAL = 1.0   # s, least time between rebuilds of the parquet tables while a study runs
+TABLE_SHARE = 0.05     # and at most this share of the client's time goes to rebuilding them
 
 
 def _atomic_write(path, data):
@@ -66,7 +67,7 @@ class ResultStore:
                 self.foreign += 1
         for stale in self.case_dir.glob(".*.tmp"):   # a write cut short by a kill
             stale.unlink(missing_ok=True)
-        self._written_at = -float("inf")
+        self._written_at, self._interval = -float("inf"), TABLE_INTERVAL
 
     def _check_same_study(self):
         path = self.root / "study.json"
@@ -83,11 +84,12 @@ class ResultStore:
         return case_id in self.records
 
     def add(self, record):
-        """Store a finished case's record (atomically) and rebuild the tables at most every second."""
+        """Store a finished case's record (atomically); rebuild the tables at most every second, and
+        less often when they grow (a rebuild of 1000 cases takes ~50 ms)."""
         path = self.case_dir / f"{record['case_id']}.json"
         _atomic_write(path, json.dumps(record).encode())
         self.records[record["case_id"]] = record
-        if time.monotonic() - self._written_at >= TABLE_INTERVAL:
+        if time.monotonic() - self._written_at >= self._interval:
             self.write_tables()
 
     def summary_table(self):
@@ -117,8 +119,10 @@ class ResultStore:
 
     def write_tables(self):
         """Rebuild summary.parquet and revolutions.parquet from the records (atomic renames)."""
+        start = time.monotonic()
         for name, table in (("summary.parquet", self.summary_table()), ("revolutions.parquet", self.revolution_table())):
             sink = pa.BufferOutputStream()
             pq.write_table(table, sink)
             _atomic_write(self.root / name, sink.getvalue().to_pybytes())
         self._written_at = time.monotonic()
+        self._interval = max(TABLE_INTERVAL, (self._written_at - start) / TABLE_SHARE)
