@@ -79,7 +79,8 @@ def throughput_and_overhead(repeats):
     print(f"cases: {n} of {study.duration} s simulated, {per_case:.3f} s each in a plain loop (best of {repeats})")
     print(f"1 worker: {wall1:.2f} s, 2 workers: {wall2:.2f} s -> throughput ratio {wall1 / wall2:.2f}x (target >= 1.8x); "
           f"a case's own time on the workers: {inside1 / n:.3f} s (1 worker), {inside2 / n:.3f} s (2 workers)")
-    print(f"  ratio expected from the cases' own times alone (CPU contention): {2 * inside1 / inside2:.2f}x")
+    print(f"  ratio the cases' own times allow (the CPU the workers got): {2 * inside1 / inside2:.2f}x; "
+          f"workers busy {100 * inside1 / wall1:.0f} % (1) and {100 * inside2 / (2 * wall2):.0f} % (2) of the wall time")
     overhead = (wall1 - inside1) / n
     print(f"overhead per case, 1 worker (wall - the cases' own time): {overhead * 1e3:.1f} ms = "
           f"{100 * overhead / 0.2:.1f} % of a 0.2 s case (target <= 5 %); against the plain loop: "
@@ -127,11 +128,11 @@ def memory_over_cases(count):
         sampler.join()
         c.close()
     mib = 2.0 ** 20
-    tenth = max(1, len(samples) // 10)
     for address in samples[0]:
         series = [s[address] / mib for s in samples if address in s]
-        print(f"worker {address}: RSS over {done} cases: start {series[0]:.0f} MiB, after the first tenth "
-              f"{max(series[:tenth]):.0f} MiB, max {max(series):.0f} MiB, end {series[-1]:.0f} MiB")
+        quarters = [series[min(len(series) - 1, len(series) * q // 4)] for q in range(5)]
+        print(f"worker {address}: RSS over {done} cases at 0, 1/4, 1/2, 3/4, all of the run: "
+              + ", ".join(f"{v:.1f}" for v in quarters) + f" MiB (max {max(series):.1f})")
 
 
 def example_study():

@@ -262,3 +262,24 @@ def test_the_plots_mark_the_failed_cases_and_are_written_at_150_dpi(small_grid_r
         assert Image.open(path).info["dpi"] == pytest.approx((150, 150), abs=0.1), path
     with pytest.raises(ParameterError, match="summary.parquet: missing"):
         plot_study(out / "cases")
+
+
+def test_workers_with_another_version_of_the_package_are_refused():
+    from compressor.sweep.case_run import code_fingerprint
+    from compressor.sweep.runner import WorkerSetupError, check_workers
+
+    class Cluster:   # stands for a Client: client.run(f) answers {worker address: f's result}
+        def __init__(self, answers):
+            self.answers = answers
+
+        def run(self, function):
+            if isinstance(self.answers, Exception):
+                raise self.answers
+            return self.answers
+
+    here = code_fingerprint()
+    assert len(check_workers(Cluster({"tcp://a:1": (1, "", here)}))) == 1
+    with pytest.raises(WorkerSetupError, match=r"another version .* tcp://b:2 \(code 000000000000\)"):
+        check_workers(Cluster({"tcp://a:1": (1, "", here), "tcp://b:2": (2, "", "000000000000")}))
+    with pytest.raises(WorkerSetupError, match="install this project on every worker"):
+        check_workers(Cluster(ModuleNotFoundError("No module named 'compressor'")))

@@ -9,8 +9,11 @@ times speed, trapezoidal over the samples, cut at the first and last crossing ti
 A case the model refuses (metal contact, no convergence, a bad value) is a `failed` record with
 the model's message; any other exception is a bug and propagates.
 """
+from functools import lru_cache
+import hashlib
 import math
 import os
+from pathlib import Path
 import socket
 import time
 
@@ -30,6 +33,17 @@ REVOLUTION_COLUMNS = ("revolution", "t_start", "t_end", "mean_speed",
 
 class NoSteadyWindow(CompressorError):
     """No complete revolution starts after the settling time: the case ran too short."""
+
+
+@lru_cache(maxsize=1)
+def code_fingerprint():
+    """12 hex digits of SHA-256 over the package's source (Python modules and the C kernel): which
+    model code computed a result, and whether a cluster's workers run the client's."""
+    package = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")) + [package / "newmark_kernel.c"]:
+        digest.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()[:12]
 
 
 def _window_mean(time_, values, t_a, t_b):
@@ -64,10 +78,10 @@ def case_summary(result, settle):
 
 def run_case(study, case):
     """The record of one case (plain JSON types): id, values, status, message, summary (empty when
-    failed), revolution rows, where and how long it ran."""
+    failed), revolution rows, where, with which code and how long it ran."""
     record = {"case_id": case.case_id, "values": dict(case.values), "status": "ok", "message": "",
               "summary": {}, "revolutions": [],
-              "host": socket.gethostname(), "pid": os.getpid()}
+              "host": socket.gethostname(), "pid": os.getpid(), "code": code_fingerprint()}
     start = time.perf_counter()
     try:
         params = study.base.with_values(case.values)

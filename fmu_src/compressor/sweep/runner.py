@@ -16,7 +16,7 @@ from pathlib import Path
 import sys
 import uuid
 
-from .case_run import run_case
+from .case_run import code_fingerprint, run_case
 from .cases import generate_cases
 from .progress import Progress
 from .store import ResultStore
@@ -50,14 +50,15 @@ def default_workers():
 
 
 def prepare_worker():
-    """On a worker: import the model and load its compiled kernel once; (pid, kernel problem or "")."""
+    """On a worker: import the model and load its compiled kernel once; (pid, kernel problem or "",
+    code fingerprint)."""
     from ..native import KernelUnavailable, load_library
     try:
         load_library()
         problem = ""
     except KernelUnavailable as exc:
         problem = str(exc)
-    return os.getpid(), problem
+    return os.getpid(), problem, code_fingerprint()
 
 
 @contextmanager
@@ -78,13 +79,19 @@ def dask_client(scheduler=None, workers=None):
 
 
 def check_workers(client):
-    """Every connected worker imports the package and loads the kernel; else WorkerSetupError."""
+    """Every connected worker imports the package, of the same source as here, and loads the
+    kernel; else WorkerSetupError. {worker address: prepare_worker's answer}."""
     try:
         answers = client.run(prepare_worker)
     except Exception as exc:   # unpickling prepare_worker fails where `compressor` is not installed
         raise WorkerSetupError(f"the Dask workers cannot run the model ({type(exc).__name__}: {exc}); "
                                "install this project on every worker (pip install -e .) with the "
                                "same Python and package versions as the client") from exc
+    here = code_fingerprint()
+    other = sorted(f"{address} (code {code})" for address, (_, _, code) in answers.items() if code != here)
+    if other:
+        raise WorkerSetupError(f"Dask workers run another version of the compressor package than this client "
+                               f"(code {here}): {', '.join(other)}; install the same version on every worker")
     return answers
 
 
@@ -102,6 +109,10 @@ def run_study(study, out, scheduler=None, workers=None, progress=True, stream=No
     todo = [c for c in cases if not store.has(c.case_id)]
     run = StudyRun(Path(out), len(cases), len(cases) - len(todo), run_id=uuid.uuid4().hex[:12])
     _note(f"{study.name}: {len(cases)} cases, {run.skipped} already in {out}, {len(todo)} to run", stream)
+    older = sum(r.get("code") != code_fingerprint() for r in store.records.values())
+    if older:
+        _note(f"  {older} of the finished cases were computed by another version of the model code "
+              f"(the record's 'code'); delete their files in {out}/cases to recompute them", stream)
     if store.foreign:
         _note(f"  {store.foreign} case files in {out}/cases are of values no longer in the study "
               "(kept, not in the summary)", stream)
@@ -132,7 +143,7 @@ def _run_cases(study, todo, store, run, bar, scheduler, workers, stream):
         if "dashboard" in client.scheduler_info().get("services", {}):
             plots = "" if importlib.util.find_spec("bokeh") else " (its plots need bokeh: pip install bokeh)"
             _note(f"  Dask dashboard: {client.dashboard_link}{plots}", stream)
-        for address, (_, problem) in answers.items():
+        for address, (_, problem, _) in answers.items():
             if problem:
                 _note(f"  worker {address}: {problem}", stream)
         futures = [client.submit(run_case, study, case, key=f"case-{case.case_id}", pure=False) for case in todo]
