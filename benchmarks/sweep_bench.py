@@ -151,7 +151,11 @@ def example_study():
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="1 repeat, 100 cases for the memory")
+    parser.add_argument("--memory-only", type=int, metavar="CASES", help="only the memory over CASES cases")
     args = parser.parse_args()
+    if args.memory_only:
+        memory_over_cases(args.memory_only)
+        return
     logging.getLogger("distributed").setLevel(logging.WARNING)
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at start")
     study, cases, per_case = throughput_and_overhead(1 if args.quick else 3)
