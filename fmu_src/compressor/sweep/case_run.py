@@ -37,11 +37,12 @@ class NoSteadyWindow(CompressorError):
 
 @lru_cache(maxsize=1)
 def code_fingerprint():
-    """12 hex digits of SHA-256 over the package's source (Python modules and the C kernel): which
-    model code computed a result, and whether a cluster's workers run the client's."""
+    """12 hex digits of SHA-256 over the code a result depends on (the model's modules, its C
+    kernel and this summary; not the sweep's files, plots and progress): which code computed a
+    result, and whether a cluster's workers run the client's."""
     package = Path(__file__).resolve().parents[1]
     digest = hashlib.sha256()
-    for path in sorted(package.rglob("*.py")) + [package / "newmark_kernel.c"]:
+    for path in sorted(package.glob("*.py")) + [package / "newmark_kernel.c", Path(__file__).resolve()]:
         digest.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()[:12]
 

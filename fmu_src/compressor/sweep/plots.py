@@ -71,7 +71,10 @@ class StudyResults:
         self.study = json.loads((self.out / "study.json").read_text())
         self.rows = pq.read_table(self.out / "summary.parquet").to_pylist()
         dims = self.study["dimensions"]
-        numeric = [k for k in self.study["keys"] if dims[k] not in ("text",)]
+        numeric = [k for k in self.study["keys"] if dims[k] != "text"]
+        if not numeric:
+            raise ParameterError(["the maps need a numeric varied parameter; this study varies only "
+                                  + ", ".join(self.study["keys"])], source=str(self.out))
         distinct = {k: len({r[k] for r in self.rows}) for k in self.study["keys"]}
         ranked = sorted(numeric, key=lambda k: -distinct[k])   # stable: file order among ties
         self.main = [k for k in ranked if distinct[k] > 1][:2] or ranked[:1]
