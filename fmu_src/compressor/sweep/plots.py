@@ -124,6 +124,8 @@ def _draw_map(ax, results, quantity, unit, category, title):
         ax.plot(x[failed], np.full(failed.sum(), np.nanmin(shown) if np.isfinite(shown).any() else 0.0),
                 "x", color="red", label="failed")
         ax.set_ylabel(f"({_label(unit)})")
+        if results.log_scale(results.main[0]):
+            ax.set_xscale("log")
         return None
     y = _shown(coords[:, 1], dims[results.main[1]])
     ax.set_ylabel(_axis_label(results.main[1], dims[results.main[1]]))

@@ -68,7 +68,8 @@ def dask_client(scheduler=None, workers=None):
     from distributed import Client, LocalCluster
     if scheduler:
         with Client(scheduler) as client:
-            if workers:
+            if workers and len(client.scheduler_info()["workers"]) < workers:
+                print(f"  waiting for {workers} Dask workers at {scheduler}", file=sys.stderr, flush=True)
                 client.wait_for_workers(workers)
             yield client
         return
