@@ -51,9 +51,10 @@ def timed_study(spec, address):
         start = time.perf_counter()
         run = run_study(spec, out, scheduler=address, progress=False, stream=open(os.devnull, "w"))
         wall = time.perf_counter() - start
-        inside = sum(pq.read_table(Path(out) / "summary.parquet", columns=["elapsed"])["elapsed"].to_pylist())
+        table = pq.read_table(Path(out) / "summary.parquet", columns=["elapsed", "cpu_time"])
+        inside, cpu = sum(table["elapsed"].to_pylist()), sum(table["cpu_time"].to_pylist())
     assert not run.errors and run.ran == run.total, run
-    return wall, inside
+    return wall, inside, cpu
 
 
 def throughput_and_overhead(repeats):
@@ -61,13 +62,13 @@ def throughput_and_overhead(repeats):
     cases = generate_cases(study)
     run_case(study, cases[0])   # this process's kernel loaded
     clusters = {n: cluster(n) for n in (1, 2)}
-    best = {"serial": (float("inf"), 0.0), 1: (float("inf"), 0.0), 2: (float("inf"), 0.0)}
+    best = {"serial": (float("inf"), 0.0, 0.0), 1: (float("inf"), 0.0, 0.0), 2: (float("inf"), 0.0, 0.0)}
     try:
         for _ in range(repeats):
             start = time.perf_counter()
             for case in cases:
                 run_case(study, case)
-            best["serial"] = min(best["serial"], (time.perf_counter() - start, 0.0))
+            best["serial"] = min(best["serial"], (time.perf_counter() - start, 0.0, 0.0))
             for n, c in clusters.items():
                 best[n] = min(best[n], timed_study(CASE_STUDY, c.scheduler_address))
     finally:
@@ -75,7 +76,7 @@ def throughput_and_overhead(repeats):
             c.close()
     n = len(cases)
     per_case = best["serial"][0] / n
-    (wall1, inside1), (wall2, inside2) = best[1], best[2]
+    (wall1, inside1, _), (wall2, inside2, _) = best[1], best[2]
     print(f"cases: {n} of {study.duration} s simulated, {per_case:.3f} s each in a plain loop (best of {repeats})")
     print(f"1 worker: {wall1:.2f} s, 2 workers: {wall2:.2f} s -> throughput ratio {wall1 / wall2:.2f}x (target >= 1.8x); "
           f"a case's own time on the workers: {inside1 / n:.3f} s (1 worker), {inside2 / n:.3f} s (2 workers)")
@@ -141,18 +142,23 @@ def example_study():
     n = len(generate_cases(study))
     c = cluster(2)
     try:
-        wall, _ = timed_study(path, c.scheduler_address)
+        wall, inside, cpu = timed_study(path, c.scheduler_address)
     finally:
         c.close()
     print(f"example study ({path.name}): {n} cases of {study.duration} s in {wall:.1f} s on 2 workers: "
-          f"{n / wall * 3600 / 2:.0f} cases per hour per core")
+          f"{n / wall * 3600 / 2:.0f} cases per hour per core; a case's own time {inside / n:.2f} s, its CPU "
+          f"time {cpu / n:.2f} s on average: {3600 * n / cpu:.0f} cases per hour per free core")
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="1 repeat, 100 cases for the memory")
     parser.add_argument("--memory-only", type=int, metavar="CASES", help="only the memory over CASES cases")
+    parser.add_argument("--example-only", action="store_true", help="only the example study")
     args = parser.parse_args()
+    if args.example_only:
+        example_study()
+        return
     if args.memory_only:
         memory_over_cases(args.memory_only)
         return

@@ -83,7 +83,7 @@ def run_case(study, case):
     record = {"case_id": case.case_id, "values": dict(case.values), "status": "ok", "message": "",
               "summary": {}, "revolutions": [],
               "host": socket.gethostname(), "pid": os.getpid(), "code": code_fingerprint()}
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.thread_time()
     try:
         params = study.base.with_values(case.values)
         result = simulate(params, t_end=study.duration, output_interval=study.output_interval)
@@ -91,4 +91,5 @@ def run_case(study, case):
     except CompressorError as exc:
         record.update(status="failed", message=f"{type(exc).__name__}: {exc}")
     record["elapsed"] = time.perf_counter() - start
+    record["cpu_time"] = time.thread_time() - cpu_start   # this thread's CPU: what a free core takes
     return record

@@ -4,7 +4,7 @@
     DIR/cases/<id>.json     one record per finished case, written to a temporary file and renamed
                             into place (atomic): a case file exists completely or not at all
     DIR/summary.parquet     one row per case: case_id, the varied values (SI), status, message,
-                            the summary columns (SI), elapsed (s), host, run_id (the run that
+                            the summary columns (SI), elapsed and cpu_time (s), host, run_id (the run that
                             computed it); rebuilt from the records, atomically
     DIR/revolutions.parquet one row per summarised revolution of every ok case
 
@@ -104,6 +104,7 @@ class ResultStore:
             columns[name] = pa.array([r["summary"].get(name) for r in rows],
                                      pa.int64() if name == "revolutions" else pa.float64())
         columns["elapsed"] = [r["elapsed"] for r in rows]
+        columns["cpu_time"] = [r.get("cpu_time") for r in rows]
         columns["host"] = [r["host"] for r in rows]
         columns["run_id"] = [r.get("run_id", "") for r in rows]
         return pa.table(columns)
