@@ -126,10 +126,14 @@ def test_the_summary_follows_the_revolutions_after_settle_and_the_energy_balance
     # modelled; test_model holds this to 0.5 % for one revolution), so mean power = W n / 2 pi
     work = GasCycle.from_parameters(params).indicated_work()
     assert summary["mean_shaft_power"] == pytest.approx(work * summary["mean_speed"] / (2 * math.pi), rel=5e-3)
-    # the largest film force carries at least the peak gas load share of the upper bearing, and
-    # is below the whole peak gas force plus the 85 N preload (statics of the crank: README)
-    peak_gas = (params.gas.discharge_pressure - params.gas.shell_pressure) * math.pi / 4 * params.mechanism.piston_diameter ** 2
-    assert 0.5 * peak_gas < summary["upper_max_film_force"] < 1.5 * peak_gas + 85.0
+    # the largest upper film force is the crank statics at the peak gas force (lever rule: the
+    # rod acts pin_offset below the crank node, beyond the upper bearing) less the 85 N preload
+    # the journal carries in +X; 10 %: piston and rod inertia near top dead centre are ~50 N
+    m, shaft = params.mechanism, params.shaft
+    peak_gas = (params.gas.discharge_pressure - params.gas.shell_pressure) * math.pi / 4 * m.piston_diameter ** 2
+    lever = (shaft.crank_z - m.pin_offset - shaft.lower_bearing_z) / (shaft.upper_bearing_z - shaft.lower_bearing_z)
+    statics = peak_gas * lever - params.operation.preload_x      # 578 N x 1.09 - 85 N = 543 N
+    assert summary["upper_max_film_force"] == pytest.approx(statics, rel=0.10)
 
 
 # ---------------------------------------------------------------------------- on Dask
@@ -167,6 +171,14 @@ def test_a_case_with_metal_contact_is_a_failed_row_and_the_others_complete(small
         assert r["message"].startswith("MetalContactError: upper: minimum film") and "metal contact" in r["message"]
         assert r["upper_h_min"] is None
     assert all(r["status"] == "ok" and r["upper_h_min"] > 0.1e-6 for r in rows if r["bearings.viscosity"] == 5e-3)
+
+
+def test_a_folder_of_another_study_is_refused_naming_what_differs(small_grid_run):
+    _, out = small_grid_run
+    with pytest.raises(ParameterError) as info:
+        run_study({**SMALL_GRID, "settle": "0.05 s"}, out, workers=1, progress=False)
+    assert "holds the results of another study" in info.value.problems[0]
+    assert [p.split(":")[0] for p in info.value.problems[1:]] == ["settle"]
 
 
 def test_a_case_without_a_complete_revolution_after_settle_is_failed_with_the_reason(tmp_path):

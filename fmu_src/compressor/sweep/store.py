@@ -38,6 +38,13 @@ def _atomic_write(path, data):
     os.replace(tmp, path)
 
 
+def _flat(fingerprint):
+    """{'duration': .., 'base.bearings.viscosity': ..} from a study fingerprint."""
+    flat = {k: v for k, v in fingerprint.items() if k != "base"}
+    flat.update({f"base.{k}": v for k, v in fingerprint.get("base", {}).items()})
+    return flat
+
+
 def study_description(study):
     """What study.json holds: keys with their dimensions, times, sampling and fingerprint."""
     return {"name": study.name, "keys": list(study.keys),
@@ -74,8 +81,10 @@ class ResultStore:
         if not path.is_file():
             return
         old, new = json.loads(path.read_text()), study_description(self.study)
-        problems = [f"{key}: {old.get(key)!r} in {path}, {new[key]!r} now"
-                    for key in ("keys", "fingerprint") if old.get(key) != new[key]]
+        problems = [] if old.get("keys") == new["keys"] else [f"varied keys: {old.get('keys')} in {path}, {new['keys']} now"]
+        before, now = _flat(old.get("fingerprint", {})), _flat(new["fingerprint"])
+        problems += [f"{key}: {before.get(key)!r} in {path}, {now.get(key)!r} now"
+                     for key in sorted(set(before) | set(now)) if before.get(key) != now.get(key)]
         if problems:
             raise ParameterError([f"{self.root} holds the results of another study; choose another --out "
                                   "or delete it"] + problems, source=str(self.study.name))
