@@ -38,6 +38,17 @@ def _atomic_write(path, data):
     os.replace(tmp, path)
 
 
+def _writer_alive(tmp):
+    """Whether the process whose pid is in the temporary file's name (_atomic_write) still runs."""
+    try:
+        os.kill(int(tmp.name.rsplit(".", 2)[-2]), 0)
+    except (ValueError, ProcessLookupError):
+        return False
+    except PermissionError:   # alive, another user's
+        return True
+    return True
+
+
 def _flat(fingerprint):
     """{'duration': .., 'base.bearings.viscosity': ..} from a study fingerprint."""
     flat = {k: v for k, v in fingerprint.items() if k != "base"}
@@ -73,7 +84,8 @@ class ResultStore:
             else:
                 self.foreign += 1
         for stale in self.case_dir.glob(".*.tmp"):   # a write cut short by a kill
-            stale.unlink(missing_ok=True)
+            if not _writer_alive(stale):
+                stale.unlink(missing_ok=True)
         self._written_at, self._interval = -float("inf"), TABLE_INTERVAL
 
     def _check_same_study(self):
