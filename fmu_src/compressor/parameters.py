@@ -145,7 +145,7 @@ class Parameters:
                 problems.append(f"{key}: unknown parameter")
                 continue
             dimension, rule = SCHEMA[section][name]
-            problems += _check_value(key, value, dimension, rule)
+            problems += check_value(key, value, dimension, rule)
             values[key] = value
         if not problems:
             problems += _check_consistency(values)
@@ -154,7 +154,7 @@ class Parameters:
         return Parameters(self.name, values)
 
 
-def _check_value(key, value, dimension, rule):
+def check_value(key, value, dimension, rule):
     """Problems with one SI value against its rule."""
     if dimension == "text":
         if value not in rule:
@@ -175,7 +175,7 @@ def _check_value(key, value, dimension, rule):
     return []
 
 
-def _convert(key, raw, dimension):
+def convert_value(key, raw, dimension):
     """SI value from the raw TOML value, or a problem string."""
     if dimension in ("text", "int"):
         return raw, None
@@ -266,11 +266,11 @@ def parse_parameters(data, name="parameters"):
                 else:
                     problems.append(f"{dotted}: missing")
                 continue
-            value, problem = _convert(dotted, raw_section[key], dimension)
+            value, problem = convert_value(dotted, raw_section[key], dimension)
             if problem:
                 problems.append(problem)
                 continue
-            found = _check_value(dotted, value, dimension, rule)
+            found = check_value(dotted, value, dimension, rule)
             if found:
                 problems += found
                 continue

@@ -23,7 +23,7 @@ import math
 import tomllib
 
 from ..errors import ParameterError
-from ..parameters import SCHEMA, Parameters, _check_value, _convert, load_parameters
+from ..parameters import SCHEMA, Parameters, check_value, convert_value, load_parameters
 
 DEFAULT_OUTPUT_INTERVAL = 1e-4   # s, simulate's default sampling
 TOP_KEYS = ("base", "duration", "settle", "output_interval", "vary", "sample", "meta")
@@ -89,7 +89,7 @@ def _time(raw, key, problems, optional_default=None):
         if optional_default is None:
             problems.append(f"{key}: missing")
         return optional_default
-    value, problem = _convert(key, raw, "time")
+    value, problem = convert_value(key, raw, "time")
     if problem:
         problems.append(problem)
         return None
@@ -98,11 +98,11 @@ def _time(raw, key, problems, optional_default=None):
 
 def _si_value(key, raw, dimension, rule, problems):
     """SI value of one written value of parameter `key`, or None with the problem recorded."""
-    value, problem = _convert(key, raw, dimension)
+    value, problem = convert_value(key, raw, dimension)
     if problem:
         problems.append(problem)
         return None
-    found = _check_value(key, value, dimension, rule)
+    found = check_value(key, value, dimension, rule)
     if found:
         problems.extend(found)
         return None
