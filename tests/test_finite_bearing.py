@@ -168,6 +168,20 @@ def test_contact_and_bad_parameters_are_clear_errors():
         JournalBearing(R, L, C, MU, "short", "reynolds")
 
 
+def test_the_film_ends_in_contact_before_the_tables_end():
+    """Past the last table node (EPS_MAX) the values are no solution of the Reynolds equation (at
+    0.999 the radial force has the wrong sign, against the direct solve): contact comes first."""
+    wide = JournalBearing(R, L, 30e-6, MU, "finite", "dynamic", 0.0, "upper")   # asks for no contact film
+    eps = 0.5 * (1.0 + film_tables.EPS_MAX)
+    with pytest.raises(MetalContactError):
+        wide.force(eps * 30e-6, 0.0, 0.0, 0.0, W)
+    inside = 0.99 * 30e-6
+    assert wide.force(inside, 0.0, 0.0, 0.0, W)[0] < 0.0   # pushes the journal back toward the centre
+    from compressor.parameters import load_parameters
+    with pytest.raises(ParameterError, match=r"contact film thickness \(0.1 um\) must be at least 0.005 of the clearance"):
+        load_parameters("table1").with_values({"bearings.model": "finite", "bearings.upper_clearance": 30e-6})
+
+
 def test_tables_are_cached_on_disk_and_read_back_identical(tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     monkeypatch.setattr(film_tables, "_LOADED", {})

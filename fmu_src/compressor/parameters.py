@@ -12,7 +12,7 @@ import tomllib
 
 from .bearings import BEARING_MODELS, FILM_REGIONS, MODEL_REGIONS
 from .errors import ParameterError
-from .film_tables import check_ratio
+from .film_tables import check_contact, check_ratio
 from .units import parse_quantity
 
 
@@ -223,6 +223,8 @@ def _check_consistency(v):
         for side in ("upper", "lower"):
             problems += check_ratio(v[f"bearings.{side}_length"] / (2.0 * v[f"bearings.{side}_radius"]),
                                     f"bearings.{side}_length (with {side}_radius)")
+            problems += check_contact(v[f"bearings.{side}_clearance"], v["bearings.contact_film_thickness"],
+                                      f"bearings.contact_film_thickness (with {side}_clearance)")
     gamma, beta = v["integrator.newmark_gamma"], v["integrator.newmark_beta"]
     # unconditional stability needs 2 beta >= gamma >= 1/2; the rule kept here is the stricter
     # beta >= (gamma + 1/2)^2 / 4, which also damps the highest frequencies most for a given gamma
