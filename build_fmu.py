@@ -31,10 +31,10 @@ from compressor import __version__  # noqa: E402
 from compressor import native  # noqa: E402
 from compressor.interface import UNITS, all_variables, cylinder_variables, motor_variables  # noqa: E402
 
-FMUS = {  # FMU name -> (adapter script, its variable table, carries the compiled Newmark kernel)
-    "compressor": ("compressor_fmu.py", all_variables, True),
-    "motor": ("motor_fmu.py", motor_variables, False),
-    "cylinder": ("cylinder_fmu.py", cylinder_variables, False),
+FMUS = {  # FMU name -> (adapter script, its variable table)
+    "compressor": ("compressor_fmu.py", all_variables),
+    "motor": ("motor_fmu.py", motor_variables),
+    "cylinder": ("cylinder_fmu.py", cylinder_variables),
 }
 SYSTEM = "compressor_system"
 FMI2_SOURCES = ROOT / "fmu_src" / "fmi2"
@@ -121,7 +121,7 @@ def _complete_model_description(xml_bytes, variables):
 
 def build_one(name, dest=ROOT):
     """Build FMU `name` (a key of FMUS) into `dest` and return its path."""
-    script, variables, with_kernel = FMUS[name]
+    script, variables = FMUS[name]
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
     target = dest / f"{name}.fmu"
@@ -130,12 +130,13 @@ def build_one(name, dest=ROOT):
         package = Path(tmp) / "compressor"
         shutil.copytree(ROOT / "fmu_src" / "compressor", package,
                         ignore=shutil.ignore_patterns("__pycache__", "newmark_kernel-*.so"))
-        if with_kernel:   # compiled here, so that the FMU never compiles at instantiation
-            try:
-                native.build_kernel(package)
-            except native.KernelUnavailable as exc:
-                print(f"WARNING: {name}.fmu without the native kernel, it will run the Python "
-                      f"integrator (~20x slower, benchmarks/run.py): {exc}", file=sys.stderr)
+        # compiled here, so that the FMU never compiles at instantiation; in every FMU, since one
+        # process shares the library among FMUs of the same code, imported from the first one
+        try:
+            native.build_kernel(package)
+        except native.KernelUnavailable as exc:
+            print(f"WARNING: {name}.fmu without the native kernel, it will run the Python "
+                  f"integrator (~20x slower, benchmarks/run.py): {exc}", file=sys.stderr)
         models = Path(tmp) / "models"   # the parameter sets only, not the test references
         models.mkdir()
         for toml in (ROOT / "models").glob("*.toml"):

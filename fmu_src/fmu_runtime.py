@@ -126,7 +126,13 @@ def open_slave(resources, instance_name, visible):
     resources = Path(resources)
     module_name = (resources / "slavemodule.txt").read_text().strip()
     _use_code(resources, _project_modules(resources))
-    slave = _slave_class(module_name)(instance_name=instance_name, resources=str(resources), visible=bool(visible))
+    try:
+        slave = _slave_class(module_name)(instance_name=instance_name, resources=str(resources), visible=bool(visible))
+    except Exception:   # the folder leaves sys.path unless an instance of it lives (the digests of
+        # modules imported from it stay: they describe what is loaded)
+        if resources not in _registry().live and str(resources) in sys.path:
+            sys.path.remove(str(resources))
+        raise
     return Bridge(slave, resources)
 
 

@@ -213,3 +213,44 @@ def test_fmpy_simulate_with_a_bad_bearing_model_exits_non_zero_with_the_reason(f
     assert done.returncode != 0
     assert "[ERROR] initialization: table1: bearing_model (bearings.model: must be one of" in done.stdout
     assert "got 'Long'" in done.stdout and not (tmp_path / "g.csv").exists()
+
+
+SHARED = """
+import sys
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+md = read_model_description(sys.argv[1])
+first = FMU2Slave(guid=md.guid, unzipDirectory=extract(sys.argv[1]), modelIdentifier=md.coSimulation.modelIdentifier)
+first.instantiate()                # alive while the compressor runs: the library is shared from its folder
+r = simulate_fmu(sys.argv[2], stop_time=0.005)
+print("rows", len(r))
+first.freeInstance()
+"""
+
+
+def test_the_compressor_keeps_its_kernel_when_a_companion_fmu_was_instantiated_first(system_dir, tmp_path):
+    """The three FMUs carry the same library; the first one's copy serves all in a process, so
+    each carries the compiled kernel (without a compiler, a missing one would be the ~20x slower
+    Python engine, with a warning)."""
+    env = dict(os.environ, CC="false", XDG_CACHE_HOME=str(tmp_path / "cache"))
+    for companion in ("cylinder", "motor"):
+        done = subprocess.run([sys.executable, "-c", SHARED, str(system_dir / f"{companion}.fmu"),
+                               str(system_dir / "compressor.fmu")], capture_output=True, text=True, timeout=300,
+                              env=env)
+        assert done.returncode == 0, done.stderr[-2000:]
+        assert "rows 6" in done.stdout and "native kernel unavailable" not in done.stdout, done.stdout[-2000:]
+
+
+def test_fmpy_stops_at_a_discarded_step_with_the_reason(fmu_path, tmp_path):
+    """A Discard tells fmpy through fmi2Terminated that the slave cannot go on as asked: it keeps
+    the results up to the last successful time (fmi2LastSuccessfulTime) and prints the reason."""
+    code = ("import sys, numpy as np; from fmpy import simulate_fmu; "
+            "signal = np.array([(0.0, 85.0), (0.004, 85.0), (0.0041, 1e6), (0.02, 1e6)], "
+            "dtype=[('time', float), ('preload_x', float)]); "
+            "r = simulate_fmu(sys.argv[1], stop_time=0.02, output_interval=1e-3, input=signal); "
+            "print('last', r['time'][-1])")
+    done = subprocess.run([sys.executable, "-c", code, fmu_path], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    # fmpy applies the input at the start of a step: the 1e6 N preload from the step at 5 ms
+    assert "[ERROR] doStep from t = 0.005 s" in done.stdout and "metal contact" in done.stdout
+    assert float(done.stdout.split("last")[-1]) == pytest.approx(0.005)

@@ -29,6 +29,7 @@ import tempfile
 import numpy as np
 
 from . import reynolds
+from .cache import user_cache
 from .errors import ParameterError
 
 EPS_MAX = 0.995          # last table node: films down to 0.5 % of the clearance (contact at 0.7 % in table1)
@@ -173,7 +174,7 @@ SOURCE_DIGEST = _source_digest()
 
 
 def cache_dir():
-    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "compressor-fmu" / "film-tables"
+    return user_cache() / "film-tables"
 
 
 def cache_path(ratio, region, n_circ=reynolds.N_CIRC, n_axial=reynolds.N_AXIAL):
@@ -207,6 +208,7 @@ def table_for(ratio, region):
             table = None                                   # unreadable: computed again below
     if table is None:
         table = build_table(*key)
+        tmp = None
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
@@ -216,5 +218,8 @@ def table_for(ratio, region):
             os.replace(tmp, path)
         except OSError:
             pass
+        finally:
+            if tmp is not None and os.path.exists(tmp):   # a write that failed midway
+                os.remove(tmp)
     _LOADED[key] = table
     return table

@@ -20,6 +20,7 @@ import tempfile
 
 import numpy as np
 
+from .cache import user_cache
 from .errors import ConvergenceError, InputError, MetalContactError
 from .bearings import STIFFNESS_STEP
 from .integrator import EASY_ITERATIONS, NewmarkState
@@ -73,10 +74,6 @@ def library_name():
 library_name()   # now, while the source is surely there
 
 
-def _user_cache():
-    return Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "compressor-fmu"
-
-
 def c_compiler():
     """The C compiler command: $CC (may carry arguments), else cc or gcc."""
     compiler = shlex.split(os.environ.get("CC", "")) or [shutil.which("cc") or shutil.which("gcc")]
@@ -126,13 +123,13 @@ def _find_or_build():
     built into the first of them that is writable; a binary that does not load here (another
     platform) is rebuilt in the user cache."""
     problems = []
-    for path in (SOURCE.parent / library_name(), _user_cache() / library_name()):
+    for path in (SOURCE.parent / library_name(), user_cache() / library_name()):
         if path.is_file():
             try:
                 return _open(path)
             except KernelUnavailable as exc:
                 problems.append(str(exc))
-    for dest, prune in ((SOURCE.parent, True), (_user_cache(), False)):
+    for dest, prune in ((SOURCE.parent, True), (user_cache(), False)):
         try:
             return _open(build_kernel(dest, prune))
         except OSError as exc:   # a read-only package folder: the user cache next

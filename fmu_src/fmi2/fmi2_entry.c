@@ -80,6 +80,8 @@ typedef struct {
     const core_variable *vars;
     size_t nvars;
     mode mode;
+    double last_time;         /* the end of the last completed step (or the start time) */
+    int discarded;            /* the last doStep was refused: fmi2Terminated reads true */
 } instance;
 
 typedef struct {
@@ -488,6 +490,7 @@ EXPORT fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toler
                                       fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
     instance *c = checked(component, "fmi2SetupExperiment", INSTANTIATED);
     if (!c) return fmi2Error;
+    c->last_time = startTime;
     return map_status(c, c->core->setup(c->slave, startTime, stopTimeDefined != fmi2False, stopTime,
                                         toleranceDefined != fmi2False, tolerance));
 }
@@ -515,7 +518,10 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicat
     (void)noSetFMUStatePriorToCurrentPoint;
     instance *c = checked(component, "fmi2DoStep", STEPPING);
     if (!c) return fmi2Error;
-    return map_status(c, c->core->do_step(c->slave, currentCommunicationPoint, communicationStepSize));
+    fmi2Status status = map_status(c, c->core->do_step(c->slave, currentCommunicationPoint, communicationStepSize));
+    c->discarded = status == fmi2Discard;
+    if (status <= fmi2Warning) c->last_time = currentCommunicationPoint + communicationStepSize;
+    return status;
 }
 
 EXPORT fmi2Status fmi2CancelStep(fmi2Component component) {
@@ -582,12 +588,15 @@ EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[],
 EXPORT fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
     return set_values(c, "fmi2SetBoolean", CORE_BOOLEAN, vr, nvr, value);
 }
-EXPORT fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
+EXPORT fmi2Status fmi2SetString(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,
+                                const fmi2String value[]) {
+    instance *c = checked(component, "fmi2SetString", WRITABLE);
+    if (!c) return fmi2Error;
     if (value) for (size_t i = 0; i < nvr; i++) if (!value[i]) {
-        log_error((instance *)c, "fmi2SetString: NULL string for value reference %u", vr ? vr[i] : 0u);
+        log_error(c, "fmi2SetString: NULL string for value reference %u", vr ? vr[i] : 0u);
         return fmi2Error;
     }
-    return set_values(c, "fmi2SetString", CORE_STRING, vr, nvr, (const void *)value);
+    return set_values(component, "fmi2SetString", CORE_STRING, vr, nvr, (const void *)value);
 }
 
 /* ------------------------------------------------------------------ state */
@@ -628,6 +637,7 @@ EXPORT fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate FMUstate
     core_result result = c->core->set_state(c->slave, s->core_state);
     if (result >= CORE_DISCARD) return fmi2Error;   /* refused: logged, the current state stays */
     c->mode = s->mode;
+    c->discarded = 0;
     return fmi2OK;
 }
 
@@ -727,23 +737,40 @@ EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueR
     (void)vr; (void)nvr; (void)order; (void)value;
     return unsupported(c, "fmi2GetRealOutputDerivatives");
 }
+/* doStep is synchronous: of the status kinds, a master may ask after a Discard for the last
+ * successful time and whether the slave wants to stop (it does: the step cannot be done as asked;
+ * a master that retries from a saved state with a smaller step or other inputs still may); any
+ * other kind cannot be given, which the standard answers with fmi2Discard */
+static fmi2Status no_status(fmi2Component component, const char *function) {
+    instance *c = checked(component, function, STEPPING | TERMINATED | FAILED);
+    if (!c) return fmi2Error;
+    log_message(c, fmi2Discard, "logStatusDiscard", "this status kind is not provided (doStep is synchronous)");
+    return fmi2Discard;
+}
+
 EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
     (void)s; (void)value;
-    return unsupported(c, "fmi2GetStatus (doStep is synchronous)");
+    return no_status(c, "fmi2GetStatus");
 }
-EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
-    (void)s; (void)value;
-    return unsupported(c, "fmi2GetRealStatus (doStep is synchronous)");
+EXPORT fmi2Status fmi2GetRealStatus(fmi2Component component, const fmi2StatusKind s, fmi2Real *value) {
+    if (s != fmi2LastSuccessfulTime || !value) return no_status(component, "fmi2GetRealStatus");
+    instance *c = checked(component, "fmi2GetRealStatus", STEPPING | TERMINATED | FAILED);
+    if (!c) return fmi2Error;
+    *value = c->last_time;
+    return fmi2OK;
 }
 EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
     (void)s; (void)value;
-    return unsupported(c, "fmi2GetIntegerStatus (doStep is synchronous)");
+    return no_status(c, "fmi2GetIntegerStatus");
 }
-EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
-    (void)s; (void)value;
-    return unsupported(c, "fmi2GetBooleanStatus (doStep is synchronous)");
+EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component component, const fmi2StatusKind s, fmi2Boolean *value) {
+    if (s != fmi2Terminated || !value) return no_status(component, "fmi2GetBooleanStatus");
+    instance *c = checked(component, "fmi2GetBooleanStatus", STEPPING | TERMINATED | FAILED);
+    if (!c) return fmi2Error;
+    *value = (c->discarded || c->mode != STEPPING) ? fmi2True : fmi2False;
+    return fmi2OK;
 }
 EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
     (void)s; (void)value;
-    return unsupported(c, "fmi2GetStringStatus (doStep is synchronous)");
+    return no_status(c, "fmi2GetStringStatus");
 }

@@ -34,21 +34,26 @@ static void say(slave *s, int status, const char *category, const char *text) {
     if (s->log) s->log(s->env, status, category, text);
 }
 
-/* the pending exception as an internal-error message */
-static void report_exception(slave *s, const char *where) {
+/* the pending Python exception as "message (TypeName)", cleared */
+static void take_exception(char *text, size_t size) {
     PyObject *type, *value, *trace;
     PyErr_Fetch(&type, &value, &trace);
     PyErr_NormalizeException(&type, &value, &trace);
-    PyObject *text = value ? PyObject_Str(value) : NULL;
-    const char *name = type ? ((PyTypeObject *)type)->tp_name : "?";
-    const char *utf8 = text ? PyUnicode_AsUTF8(text) : NULL;
-    char message[4096];
-    snprintf(message, sizeof message, "%s: internal error (%s): %s", where, name, utf8 ? utf8 : "?");
+    PyObject *str = value ? PyObject_Str(value) : NULL;
+    const char *utf8 = str ? PyUnicode_AsUTF8(str) : NULL;
+    snprintf(text, size, "%s (%s)", utf8 ? utf8 : "?", type ? ((PyTypeObject *)type)->tp_name : "?");
     PyErr_Clear();
-    Py_XDECREF(text);
+    Py_XDECREF(str);
     Py_XDECREF(type);
     Py_XDECREF(value);
     Py_XDECREF(trace);
+}
+
+/* the pending exception as an internal-error message */
+static void report_exception(slave *s, const char *where) {
+    char text[3072], message[4096];
+    take_exception(text, sizeof text);
+    snprintf(message, sizeof message, "%s: internal error: %s", where, text);
     say(s, CORE_ERROR, "logInternal", message);
 }
 
@@ -56,7 +61,7 @@ static void report_exception(slave *s, const char *where) {
 static void drain(slave *s) {
     if (!s->queue || !PyList_Check(s->queue) || PyList_GET_SIZE(s->queue) == 0) return;
     PyObject *items = PyObject_CallMethod(s->bridge, "drain", NULL);
-    if (!items) { report_exception(s, "log"); return; }
+    if (!items || !PyList_Check(items)) { Py_XDECREF(items); report_exception(s, "log"); return; }
     for (Py_ssize_t i = 0; i < PyList_GET_SIZE(items); i++) {
         PyObject *item = PyList_GET_ITEM(items, i);
         int status;
@@ -121,6 +126,7 @@ static void free_slave(void *p) {
 
 static int read_variables(slave *s) {
     PyObject *table = PyObject_CallMethod(s->bridge, "variables", NULL);
+    if (table && !PyList_Check(table)) PyErr_SetString(PyExc_TypeError, "the variable table is not a list");
     if (!table || !PyList_Check(table)) { Py_XDECREF(table); return 1; }
     s->nvars = (size_t)PyList_GET_SIZE(table);
     s->vars = calloc(s->nvars ? s->nvars : 1, sizeof *s->vars);
@@ -153,10 +159,13 @@ static void *instantiate(const char *resources, const char *instance_name, int v
     fseek(f, 0, SEEK_END);
     long size = ftell(f);
     fseek(f, 0, SEEK_SET);
-    char *text = malloc((size_t)size + 1);
+    char *text = size >= 0 ? malloc((size_t)size + 1) : NULL;
     size_t got = text ? fread(text, 1, (size_t)size, f) : 0;
     fclose(f);
-    if (!text) goto fail;
+    if (!text) {
+        say(s, CORE_ERROR, "logStatusError", "fmi2Instantiate: cannot read the FMU's fmu_runtime.py");
+        goto fail;
+    }
     text[got] = '\0';
     code = Py_CompileString(text, path, Py_file_input);
     free(text);
@@ -184,18 +193,10 @@ static void *instantiate(const char *resources, const char *instance_name, int v
     PyGILState_Release(gil);
     return s;
 error:
-    if (PyErr_Occurred()) {
-        /* open_slave's own refusals (a missing numpy, another build in the process) are its message */
-        PyObject *type, *value, *trace;
-        PyErr_Fetch(&type, &value, &trace);
-        PyErr_NormalizeException(&type, &value, &trace);
-        PyObject *str = value ? PyObject_Str(value) : NULL;
-        const char *utf8 = str ? PyUnicode_AsUTF8(str) : NULL;
-        char message[4096];
-        snprintf(message, sizeof message, "fmi2Instantiate: %s (%s)", utf8 ? utf8 : "?",
-                 type ? ((PyTypeObject *)type)->tp_name : "?");
-        PyErr_Clear();
-        Py_XDECREF(str); Py_XDECREF(type); Py_XDECREF(value); Py_XDECREF(trace);
+    if (PyErr_Occurred()) {   /* open_slave's own refusals (a missing numpy, another build) are its message */
+        char text[3072], message[4096];
+        take_exception(text, sizeof text);
+        snprintf(message, sizeof message, "fmi2Instantiate: %s", text);
         say(s, CORE_ERROR, "logStatusError", message);
     }
 fail:

@@ -129,14 +129,34 @@ def run_study(study, out, scheduler=None, workers=None, progress=True, stream=No
     return run
 
 
+def _prepare_film_tables(study, todo):
+    """The finite bearing's tables of every (L/D, region) among the cases, into the user cache
+    (a Reynolds-condition table takes ~70 s; a case whose parameters are refused is left to fail
+    in its own row)."""
+    from .. import film_tables
+    from ..errors import CompressorError
+    wanted = set()
+    for case in todo:
+        try:
+            b = study.base.with_values(case.values).bearings
+        except CompressorError:
+            continue
+        if b.model == "finite":
+            wanted |= {(getattr(b, f"{side}_length") / (2.0 * getattr(b, f"{side}_radius")), b.region)
+                       for side in ("upper", "lower")}
+    for ratio, region in sorted(wanted):
+        film_tables.table_for(ratio, region)
+
+
 def _run_cases(study, todo, store, run, bar, scheduler, workers, stream):
     from distributed import as_completed
-    if scheduler is None:
+    if scheduler is None:   # build here once what every worker would build at the same time:
         from ..native import KernelUnavailable, load_library
         try:
-            load_library()   # build the kernel here once, rather than in every worker at the same time
+            load_library()   # the kernel
         except KernelUnavailable:
             pass             # each worker then warns and runs the Python engine
+        _prepare_film_tables(study, todo)
     with dask_client(scheduler, workers) as client:
         answers = check_workers(client)
         where = scheduler or "a local cluster"
