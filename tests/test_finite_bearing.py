@@ -54,9 +54,10 @@ def table_errors(region, count, seed, length=L):
 
 def test_dynamic_table_matches_the_direct_solve_at_random_states():
     force, peak = table_errors("dynamic", 80, seed=11)
-    # measured: force 1.0e-3 max (median 4e-5), p_max 1.2e-3 max (README)
-    assert force.max() < 3e-3 and np.median(force) < 3e-4, (force.max(), np.median(force))
-    assert peak.max() < 3e-3 and np.median(peak) < 3e-4, (peak.max(), np.median(peak))
+    # measured at these 80 states: force 5.7e-4 max (median 5.5e-5), p_max 2.4e-3 max (median
+    # 1.7e-5); the bounds are ~1.5x those
+    assert force.max() < 1e-3 and np.median(force) < 1e-4, (force.max(), np.median(force))
+    assert peak.max() < 3.5e-3 and np.median(peak) < 5e-5, (peak.max(), np.median(peak))
 
 
 @pytest.mark.parametrize("ratio", [0.1, 2.0])
