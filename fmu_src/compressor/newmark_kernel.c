@@ -383,7 +383,7 @@ static double friction_torque(const Bearing *b, const Polar *p, const double m[4
     return couette + 0.5 * p->eps * b->clearance * (m[2] * p->wr + m[3] * p->wt);
 }
 
-/* film force and friction torque (bearings.JournalBearing.loads) */
+/* film force and, unless torque is NULL, friction torque (bearings.JournalBearing.loads) */
 static int bearing_loads(const Bearing *b, double x, double y, double vx, double vy, double omega,
                          double *fx, double *fy, double *torque, Failure *fail)
 {
@@ -392,19 +392,14 @@ static int bearing_loads(const Bearing *b, double x, double y, double vx, double
     if (!polar(b, x, y, vx, vy, omega, &p, fail)) return 0;
     force_matrix(b, p.eps, p.wr, p.wt, m);
     force_xy(m, &p, fx, fy);
-    *torque = friction_torque(b, &p, m, omega);
+    if (torque) *torque = friction_torque(b, &p, m, omega);
     return 1;
 }
 
 static int bearing_force(const Bearing *b, double x, double y, double vx, double vy, double omega,
                          double *fx, double *fy, Failure *fail)
 {
-    Polar p;
-    double m[4];
-    if (!polar(b, x, y, vx, vy, omega, &p, fail)) return 0;
-    force_matrix(b, p.eps, p.wr, p.wt, m);
-    force_xy(m, &p, fx, fy);
-    return 1;
+    return bearing_loads(b, x, y, vx, vy, omega, fx, fy, NULL, fail);
 }
 
 /* stiffness K = -dF/dr (forward differences) and damping C = -dF/dv, row-major 2x2 */
