@@ -36,7 +36,7 @@ def _fmu_name(problem, fmu_parameters):
 class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's modelIdentifier
     author = "compressor-fmu developers"
     description = ("Hermetic reciprocating compressor: piston-rod-crank multibody model, finite-element "
-                   "shaft and short/long journal-bearing films, Newmark predictor-corrector")
+                   "shaft and short, long or finite-length journal-bearing films, Newmark predictor-corrector")
     version = __version__
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3, tolerance=1e-6)
 
