@@ -13,6 +13,7 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, 
 from pythonfmu.enums import Fmi2Status
 
 from compressor.errors import CompressorError, ConvergenceError, InputError, MetalContactError, ParameterError
+from compressor.parameters import load_parameters
 
 _TYPES = {"Real": Real, "Boolean": Boolean, "String": String}
 _CATEGORY = {InputError: "logInput", ParameterError: "logParameter", MetalContactError: "logContact",
@@ -110,8 +111,18 @@ class FeedthroughSlave(GuardedSlave):
                 pass
         return self._last
 
+    def _set_fmu_state(self, state):
+        """pythonfmu's restore (each value through its setter), for a state of exactly this slave's
+        variables; anything else is refused (False, logged) and the current values stay (pythonfmu's
+        own would set an attribute for every unknown key)."""
+        names = {var.name for var in self.vars.values()}
+        if not isinstance(state, dict) or set(state) != names:
+            self.report(InputError("the state's variables are not this FMU's"), "setFMUstate")
+            return False
+        super()._set_fmu_state(state)
+        return True
+
     def exit_initialization_mode(self):
-        from compressor.parameters import load_parameters
         try:
             params = load_parameters("table1", models=self.models).with_values(
                 {var.key: self._values[var.name] for var in self._table if var.key})

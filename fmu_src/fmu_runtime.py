@@ -102,8 +102,9 @@ def _use_code(resources, names):
     if str(resources) not in sys.path:
         sys.path.insert(0, str(resources))
     importlib.invalidate_caches()
-    for name in names:
-        reg.digests.setdefault((name, resources), wanted[name])
+    for name in names:   # those not imported yet come from here (the slave's imports): ours to replace later
+        if name not in sys.modules:
+            reg.digests[(name, resources)] = wanted[name]
 
 
 def _slave_class(module_name):
@@ -169,9 +170,10 @@ class Bridge:
             self._error(where, exc)
             return ERROR
 
-    def _error(self, where, exc):
+    def _error(self, where, exc, what="internal error"):
         from pythonfmu.enums import Fmi2Status
-        self.slave.log(f"{where}: internal error ({type(exc).__name__}): {exc}", Fmi2Status.error, "logStatusError")
+        category = "logInternal" if what == "internal error" else "logStatusError"
+        self.slave.log(f"{where}: {what} ({type(exc).__name__}): {exc}", Fmi2Status.error, category)
 
     def variables(self):
         """(value reference, type, causality, variability) of every variable, by value reference."""
@@ -217,7 +219,7 @@ class Bridge:
         try:
             return self.slave._fmu_state_from_bytes(bytes(data))
         except Exception as exc:
-            self._error("fmi2DeSerializeFMUstate: the bytes are not a state of this FMU", exc)
+            self._error("fmi2DeSerializeFMUstate", exc, "the bytes are not a state of this FMU")
             return None
 
     def free(self):

@@ -19,6 +19,9 @@ from fmpy.fmi2 import FMU2Slave, defaultCallbacks, fmi2CallbackFunctions, fmi2Ca
 from fmpy.logging import addLoggerProxy
 
 
+HEADER = 16   # of a serialized state: magic, mode, last successful time (fmi2_entry.c serial_header)
+
+
 class Host:
     """A host that records the status of every call instead of stopping at the first failure."""
 
@@ -148,9 +151,9 @@ def bad_state_bytes(h):
     h.call("fmi2SerializedFMUstateSize", state, byref(size))
     good = create_string_buffer(size.value)
     h.call("fmi2SerializeFMUstate", state, good, size)
-    header = bytes(good.raw[:8])
+    header = bytes(good.raw[:HEADER])
     before = h.get_real(["upper_x"])
-    for payload in (b"garbage!garbage!", b"\0" * 8 + good.raw[8:], header + b"\xff\xfe{not json",
+    for payload in (b"garbage!garbage!", b"\0" * 4 + good.raw[4:], header + b"\xff\xfe{not json",
                     header + b'{"values": {}, "out": {}}'):
         restored = c_void_p()
         if h.call("fmi2DeSerializeFMUstate", _state_bytes(h, payload), len(payload), byref(restored)) == 0:
@@ -158,6 +161,31 @@ def bad_state_bytes(h):
             h.call("fmi2FreeFMUstate", byref(restored))
     h.values = {"unchanged": h.get_real(["upper_x"]) == before}
     h.call("fmi2FreeFMUstate", byref(state))
+    h.step(1e-3)
+    h.end()
+
+
+def _serialized(h):
+    """The bytes of a serialized state of the instance now."""
+    state, size = c_void_p(), c_size_t()
+    h.call("fmi2GetFMUstate", byref(state))
+    h.call("fmi2SerializedFMUstateSize", state, byref(size))
+    data = create_string_buffer(size.value)
+    h.call("fmi2SerializeFMUstate", state, data, size)
+    h.call("fmi2FreeFMUstate", byref(state))
+    return data.raw
+
+
+def foreign_state(h):
+    """A state that decodes but holds other variables (and an attribute of the slave): refused,
+    and the instance steps on."""
+    h.init()
+    h.step(0.0)
+    payload = _serialized(h)[:HEADER] + b'{"_object": 5, "unknown": 1}'
+    restored = c_void_p()
+    h.call("fmi2DeSerializeFMUstate", _state_bytes(h, payload), len(payload), byref(restored))
+    h.call("fmi2SetFMUstate", restored)
+    h.call("fmi2FreeFMUstate", byref(restored))
     h.step(1e-3)
     h.end()
 
@@ -212,7 +240,7 @@ def two_builds(h, other_path):
 
 SEQUENCES = {f.__name__: f for f in (unknown_reference_twice_then_step, wrong_types, fixed_parameter_after_initialisation,
                                      calls_out_of_order, many_errors_then_a_run, bad_state_bytes, resource_locations,
-                                     state_size_over_time, two_builds)}
+                                     state_size_over_time, two_builds, foreign_state)}
 
 if __name__ == "__main__":
     with tempfile.TemporaryDirectory(prefix="fmu with space ") as tmp:

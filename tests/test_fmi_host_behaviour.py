@@ -254,3 +254,11 @@ def test_fmpy_stops_at_a_discarded_step_with_the_reason(fmu_path, tmp_path):
     # fmpy applies the input at the start of a step: the 1e6 N preload from the step at 5 ms
     assert "[ERROR] doStep from t = 0.005 s" in done.stdout and "metal contact" in done.stdout
     assert float(done.stdout.split("last")[-1]) == pytest.approx(0.005)
+
+
+@pytest.mark.parametrize("name", ["compressor", "motor", "cylinder"])
+def test_a_decodable_state_of_other_variables_is_refused(system_dir, name):
+    report = sequence(system_dir / f"{name}.fmu", "foreign_state")
+    # init, step, (getFMUstate, size, serialize, free), deserialize, setFMUstate, free, step, terminate
+    assert report["statuses"] == INIT + [0, 0, 0, 0, 0, 0, 3, 0, 0, 0], report["log"]
+    assert any(m.startswith("setFMUstate: ") and "this FMU" in m for m in messages(report)), report["log"]

@@ -86,7 +86,8 @@ typedef struct {
 
 typedef struct {
     uint32_t magic;
-    mode mode;                /* the instance's mode when the state was taken */
+    mode mode;                /* the instance's mode and last successful time when the state was taken */
+    double last_time;
     void *core_state;
 } saved_state;
 
@@ -432,8 +433,8 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, 
                                      fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                                      fmi2Boolean visible, fmi2Boolean loggingOn) {
     if (!functions || !functions->logger) return NULL;   /* nobody to tell */
-    instance probe = {INSTANCE_MAGIC, (char *)(instanceName ? instanceName : "?"), NULL, 0, 1,
-                      functions->logger, functions->componentEnvironment, NULL, NULL, NULL, 0, INSTANTIATED};
+    instance probe = {.magic = INSTANCE_MAGIC, .name = (char *)(instanceName ? instanceName : "?"),
+                      .logger = functions->logger, .env = functions->componentEnvironment, .mode = INSTANTIATED};
     char path[PATH_MAX], why[4096];
     if (!instanceName || !*instanceName) { log_error(&probe, "fmi2Instantiate: no instance name"); return NULL; }
     if (fmuType != fmi2CoSimulation) {
@@ -482,6 +483,8 @@ EXPORT fmi2Status fmi2Reset(fmi2Component component) {
     c->vars = NULL;
     c->nvars = 0;
     c->mode = FAILED;
+    c->last_time = 0.0;
+    c->discarded = 0;
     return open_slave(c) ? fmi2Error : fmi2OK;
 }
 
@@ -624,6 +627,7 @@ EXPORT fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstat
         c->core->free_state(s->core_state);
     }
     s->mode = c->mode;
+    s->last_time = c->last_time;
     s->core_state = taken;
     *FMUstate = s;
     return fmi2OK;
@@ -637,6 +641,7 @@ EXPORT fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate FMUstate
     core_result result = c->core->set_state(c->slave, s->core_state);
     if (result >= CORE_DISCARD) return fmi2Error;   /* refused: logged, the current state stays */
     c->mode = s->mode;
+    c->last_time = s->last_time;
     c->discarded = 0;
     return fmi2OK;
 }
@@ -654,8 +659,8 @@ EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component component, fmi2FMUstate *FMUsta
     return fmi2OK;
 }
 
-/* serialized: a header (magic, mode) then the core's bytes */
-typedef struct { uint32_t magic; uint32_t mode; } serial_header;
+/* serialized: a header (magic, mode, last successful time) then the core's bytes */
+typedef struct { uint32_t magic; uint32_t mode; double last_time; } serial_header;
 
 EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component component, fmi2FMUstate FMUstate, size_t *size) {
     instance *c = checked(component, "fmi2SerializedFMUstateSize", STATEFUL | FAILED);
@@ -663,7 +668,8 @@ EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component component, fmi2FMUsta
     saved_state *s = checked_state(c, "fmi2SerializedFMUstateSize", FMUstate);
     const char *bytes;
     size_t n;
-    if (!s || !size) return fmi2Error;
+    if (!s) return fmi2Error;
+    if (!size) { log_error(c, "fmi2SerializedFMUstateSize: NULL size pointer"); return fmi2Error; }
     if (c->core->serialize(c->slave, s->core_state, &bytes, &n) >= CORE_DISCARD) return fmi2Error;
     *size = sizeof(serial_header) + n;
     return fmi2OK;
@@ -676,13 +682,14 @@ EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate FM
     saved_state *s = checked_state(c, "fmi2SerializeFMUstate", FMUstate);
     const char *bytes;
     size_t n;
-    if (!s || !serializedState) return fmi2Error;
+    if (!s) return fmi2Error;
+    if (!serializedState) { log_error(c, "fmi2SerializeFMUstate: NULL buffer"); return fmi2Error; }
     if (c->core->serialize(c->slave, s->core_state, &bytes, &n) >= CORE_DISCARD) return fmi2Error;
     if (size < sizeof(serial_header) + n) {
         log_error(c, "fmi2SerializeFMUstate: buffer of %zu bytes, the state needs %zu", size, sizeof(serial_header) + n);
         return fmi2Error;
     }
-    serial_header header = {STATE_MAGIC, (uint32_t)s->mode};
+    serial_header header = {STATE_MAGIC, (uint32_t)s->mode, s->last_time};
     memcpy(serializedState, &header, sizeof header);
     memcpy(serializedState + sizeof header, bytes, n);
     return fmi2OK;
@@ -709,6 +716,7 @@ EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byt
     if (!s) { c->core->free_state(taken); log_error(c, "fmi2DeSerializeFMUstate: out of memory"); return fmi2Error; }
     s->magic = STATE_MAGIC;
     s->mode = (mode)header.mode;
+    s->last_time = header.last_time;
     s->core_state = taken;
     *FMUstate = s;
     return fmi2OK;
