@@ -125,9 +125,10 @@ def calls_out_of_order(h):
     h.fmu.fmi2FreeInstance(h.c)
 
 
-def many_errors_then_a_run(h):
+def many_errors_then_a_run(h, count="100"):
+    """`count` refused calls (getReal of an unknown value reference), then 5 steps."""
     h.init()
-    for _ in range(100):
+    for _ in range(int(count)):
         h.get_real([9999])
     h.statuses = h.statuses[:4]
     for k in range(5):

@@ -65,8 +65,9 @@ def test_a_hundred_refused_calls_leave_the_instance_usable(fmu_path):
     report = sequence(fmu_path, "many_errors_then_a_run")
     assert len(messages(report)) == 100
     assert report["statuses"] == INIT + [0] * 7   # 5 steps, getReal, terminate
-    alone = sequence(fmu_path, "many_errors_then_a_run")   # the same run gives the same values
-    assert report["values"] == alone["values"] and 0.0 < report["values"]["upper_h_min"] < 15e-6
+    alone = sequence(fmu_path, "many_errors_then_a_run", 0)   # the same run without the refused calls
+    assert messages(alone) == [] and report["values"] == alone["values"]
+    assert 0.0 < report["values"]["upper_h_min"] < 15e-6
 
 
 def test_bad_state_bytes_are_refused_and_the_state_stays(fmu_path):

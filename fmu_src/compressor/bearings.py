@@ -190,7 +190,7 @@ class JournalBearing:
         self.contact_thickness = float(contact_thickness)
         if model == "finite":   # its tables end at EPS_MAX: contact comes no later (a parameter file
             # asking for less is refused, film_tables.check_contact)
-            self.contact_thickness = max(self.contact_thickness, (1.0 - film_tables.EPS_MAX) * self.clearance)
+            self.contact_thickness = max(self.contact_thickness, film_tables.least_contact(self.clearance))
         self.name = name
         self.table = film_tables.table_for(self.length_ratio, region) if model == "finite" else None
 

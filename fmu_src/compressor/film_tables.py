@@ -151,10 +151,15 @@ def check_ratio(ratio, name="bearing"):
     return []
 
 
+def least_contact(clearance):
+    """The thinnest contact film (m) of a finite bearing: the film at the tables' last node."""
+    return (1.0 - EPS_MAX) * clearance
+
+
 def check_contact(clearance, contact_thickness, name="bearing"):
     """Problems with a contact film for the finite model: contact must come before the tables end
     (eccentricity EPS_MAX), beyond which their values are not a solution of the Reynolds equation."""
-    least = (1.0 - EPS_MAX) * clearance
+    least = least_contact(clearance)
     if contact_thickness < least * (1.0 - 1e-12):
         return [f"{name}: the finite model's tables reach eccentricity {EPS_MAX}; the contact film thickness "
                 f"({contact_thickness * 1e6:.4g} um) must be at least {1.0 - EPS_MAX:.3g} of the clearance "

@@ -152,7 +152,6 @@ def load_library():
     lib.cf_new.restype = ptr
     lib.cf_new.argtypes = [ptr, i32, ptr, ptr, ptr, ptr, ptr]
     lib.cf_free.argtypes = [ptr]
-    lib.cf_bearing.argtypes = [ptr, ptr, ptr, dbl, dbl, dbl, dbl, dbl, ptr, ptr]
     lib.cf_bearing_many.argtypes = [ptr, ptr, ptr, ptr, i32, ptr, ptr]
     lib.cf_set_table.argtypes = [ptr, i32, ptr, ptr]
     lib.cf_equations.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr, ptr]
@@ -192,14 +191,7 @@ def table_arrays(bearing):
 
 def bearing_values(bearing, x, y, vx, vy, omega):
     """(fx, fy, K 2x2, C 2x2, h_min, p_max) of a `JournalBearing` by the kernel (for tests)."""
-    lib = load_library()
-    cfg = np.array(bearing_config(bearing) + [STIFFNESS_STEP], float)
-    out, fail = np.zeros(12), np.zeros(FAIL_SIZE)
-    values, dims = table_arrays(bearing)
-    kind = lib.cf_bearing(_ptr(cfg), None if values is None else _ptr(values), None if dims is None else _ptr(dims),
-                          x, y, vx, vy, omega, _ptr(out), _ptr(fail))
-    if kind:
-        raise _failure(fail, (bearing.name, bearing.name))
+    out = bearing_values_many(bearing, [(x, y, vx, vy, omega)])[0]
     return out[0], out[1], out[2:6].reshape(2, 2), out[6:10].reshape(2, 2), out[10], out[11]
 
 

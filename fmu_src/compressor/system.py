@@ -8,8 +8,9 @@ nodes receive the film forces; the shaft's bearing housings are fixed, so the no
 at a bearing is the journal orbit. Newmark DOFs are X = (theta, q).
 
 Loads: crank torque (motor curve or input) less the bearings' viscous friction torque, cylinder
-pressure (ideal cycle or input), preload at each journal (N), and the motor-rotor unbalance m e theta'^2 rotating with the crank (its tangential
-part m e theta'' and the torque it takes are left out: ~2 % of the 1.8 N unbalance force).
+pressure (ideal cycle or input), preload at each journal (N), and the motor-rotor unbalance
+m e theta'^2 rotating with the crank (its tangential part m e theta'' and the torque it takes are
+left out: ~2 % of the 1.8 N unbalance force).
 """
 from dataclasses import dataclass
 import math
