@@ -64,7 +64,7 @@ def timed(fn, *args, **kwargs):
     return time.perf_counter() - start, out
 
 
-def per_revolution(revs):
+def revolution_extremes(revs):
     return np.array([[r["upper_h_min"], r["upper_p_max"]] for r in revs])
 
 
@@ -253,7 +253,6 @@ def main(argv=None):
     parser.add_argument("--scipy-budget", type=float, default=120.0, help="wall seconds per solve_ivp run")
     parser.add_argument("--json", help="also write the figures to this JSON file")
     args = parser.parse_args(argv)
-    sys.path.insert(0, str(ROOT / "fmu_src"))
     figures = {"machine": machine()}
     print(f"machine: {figures['machine']}")
     print(f"\n{'case':<28}{'wall (s)':>10}{'RTF':>8}{'h_min err':>11}{'p_max err':>11}")
@@ -261,7 +260,7 @@ def main(argv=None):
     for model in args.models:
         wall_ref, ref = library_run(model, min(args.t_end, 0.2), integrator__max_step=2e-6,
                                     integrator__initial_step=1e-6, integrator__tolerance=1e-10)
-        reference_revs[model] = per_revolution(ref.revolutions)
+        reference_revs[model] = revolution_extremes(ref.revolutions)
         # library and FMU alternately, best of `repeats` each: the ratio is taken side by side
         walls_lib, walls_fmu, walls_step, walls_read = [], [], [], []
         for _ in range(args.repeats):
@@ -274,8 +273,8 @@ def main(argv=None):
         wall_step, wall_read = min(walls_step), min(walls_read)
         wall_py, py = min((library_run(model, args.python_t_end, engine="python") for _ in range(args.repeats)),
                           key=lambda r: r[0])
-        e_h, e_p = errors(per_revolution(lib.revolutions), reference_revs[model])
-        e_hp, e_pp = errors(per_revolution(py.revolutions), reference_revs[model])
+        e_h, e_p = errors(revolution_extremes(lib.revolutions), reference_revs[model])
+        e_hp, e_pp = errors(revolution_extremes(py.revolutions), reference_revs[model])
         rtf_lib, rtf_py = wall_lib / args.t_end, wall_py / args.python_t_end
         figures[model] = {"library_rtf": rtf_lib, "python_engine_rtf": rtf_py, "fmu_rtf": wall_fmu / args.t_end,
                           "fmu_overhead": wall_fmu / wall_lib, "fmu_dostep_overhead": wall_step / wall_lib,
@@ -311,7 +310,7 @@ def main(argv=None):
     if not args.skip_scipy:
         t_s = args.scipy_t_end
         wall_ours, ours = min((library_run("short", t_s) for _ in range(3)), key=lambda r: r[0])
-        e_ours = errors(per_revolution(ours.revolutions), reference_revs["short"])
+        e_ours = errors(revolution_extremes(ours.revolutions), reference_revs["short"])
         print(f"\nsolve_ivp on the same equations, 0..{t_s:g} s (errors against the reference, "
               f"first revolution skipped); ours: {wall_ours:.2f} s, h_min err {e_ours[0]:.2e}, p_max err {e_ours[1]:.2e}")
         figures["scipy"] = {"ours_wall": wall_ours, "ours_errors": e_ours}

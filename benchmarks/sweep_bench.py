@@ -1,6 +1,6 @@
 """Benchmark of parameter sweeps on Dask (not a test): prints every figure of the README's sweep table.
 
-    PYTHONPATH=fmu_src python benchmarks/sweep_bench.py [--quick]
+    python benchmarks/sweep_bench.py [--quick]
 
 1. throughput of 2 local workers against 1 on the same cases (target >= 1.8x), best of 3 alternating;
 2. scheduling and writing overhead per case: a study on 1 worker against the same cases run by
@@ -21,15 +21,14 @@ import threading
 import time
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "fmu_src"))
 
-from distributed import Client, LocalCluster  # noqa: E402
-import psutil  # noqa: E402  (a dependency of distributed)
-import pyarrow.parquet as pq  # noqa: E402
+from distributed import Client, LocalCluster
+import psutil  # a dependency of distributed
+import pyarrow.parquet as pq
 
-from compressor.model import CompressorModel  # noqa: E402
-from compressor.sweep import generate_cases, load_study, run_case, run_study  # noqa: E402
-from compressor.sweep.runner import prepare_worker  # noqa: E402
+from compressor.model import CompressorModel
+from compressor.sweep import generate_cases, load_study, run_case, run_study
+from compressor.sweep.runner import prepare_worker
 
 # a case of ~0.2 s of wall time here: 0.3 s simulated at 0.1 ms outputs (RTF ~0.65)
 CASE_STUDY = {"base": "table1", "duration": "0.3 s", "settle": "0.1 s",

@@ -20,17 +20,14 @@ import csv
 import math
 from multiprocessing import Pool
 from pathlib import Path
-import sys
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from plotting import RPM, UM, Orbit, angle_axis, caption, degrees_after_tdc, last_revolution, orbit_panel, save  # noqa: E402 (Agg backend)
-import matplotlib.pyplot as plt  # noqa: E402
-
-from compressor.parameters import load_parameters  # noqa: E402
-from compressor.simulation import simulate  # noqa: E402
-from compressor.system import CompressorSystem  # noqa: E402
+from compressor.parameters import load_parameters
+from compressor.plotting import RPM, UM, Orbit, angle_axis, caption, degrees_after_tdc, orbit_panel, plt, save
+from compressor.results import last_revolution
+from compressor.simulation import simulate
+from compressor.system import CompressorSystem
 
 # (bearing model, radial clearance m) of each case, both bearings alike; add a line to add a case
 CASES = [

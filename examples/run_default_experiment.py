@@ -11,17 +11,14 @@ this repository's build (`python build_fmu.py`) unless --fmu names one.
 import argparse
 import math
 from pathlib import Path
-import sys
 
-import numpy as np
 from fmpy import read_model_description, simulate_fmu
 from fmpy.util import write_csv
+import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from plotting import RPM, UM, Orbit, degrees_after_tdc, last_revolution, orbit_panel, save  # noqa: E402
-import matplotlib.pyplot as plt  # noqa: E402
-
-from compressor.parameters import load_parameters  # noqa: E402
+from compressor.parameters import load_parameters
+from compressor.plotting import RPM, UM, Orbit, degrees_after_tdc, orbit_panel, plt, save
+from compressor.results import last_revolution
 
 ROOT = Path(__file__).resolve().parents[1]
 OUTPUT_INTERVAL = 2e-4   # s

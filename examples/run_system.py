@@ -3,7 +3,7 @@
     python examples/run_system.py [--stop 0.2] [--step 1e-4] [--study] [--out out/system]
 
 1. compressor_system.ssp with fmpy's SSP runner (its own fixed-step Jacobi loop);
-2. the Gauss-Seidel master of examples/cosim_master.py (rollback on rejected steps);
+2. the Gauss-Seidel master of compressor_fmi.cosim_master (rollback on rejected steps);
 3. compressor.fmu alone, driven by the same motor curve and gas cycle internally.
 Writes the three results as CSV, a comparison plot, and prints the per-revolution agreement.
 --study adds the communication-step table (1e-5 .. 1e-3 s) of the README (slow: minutes).
@@ -12,22 +12,16 @@ Needs the FMUs and the SSP built first: python build_fmu.py.
 import argparse
 import math
 from pathlib import Path
-import sys
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from fmpy import simulate_fmu  # noqa: E402
-from fmpy.ssp.simulation import simulate_ssp  # noqa: E402
-from fmpy.ssp.ssd import read_ssd  # noqa: E402
-from fmpy.util import write_csv  # noqa: E402
+from fmpy import simulate_fmu
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.ssp.ssd import read_ssd
+from fmpy.util import write_csv
+import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from cosim_master import RECORDED, CompressorSystem, last_revolution  # noqa: E402
-from plotting import UM, save  # noqa: E402
-
-from compressor.parameters import load_parameters  # noqa: E402
+from compressor.parameters import load_parameters
+from compressor.plotting import UM, plt, save
+from compressor_fmi.cosim_master import RECORDED, GaussSeidelMaster, last_revolution
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY_STEPS = (1e-5, 3e-5, 1e-4, 3e-4, 1e-3)
@@ -43,7 +37,7 @@ def standalone(stop):
 
 
 def coupled(stop, step):
-    system = CompressorSystem(fmu("compressor"), fmu("motor"), fmu("cylinder"))
+    system = GaussSeidelMaster(fmu("compressor"), fmu("motor"), fmu("cylinder"))
     try:
         return system.run(stop, step), system.rejected
     finally:

@@ -1,20 +1,14 @@
-"""Shared fixtures: the FMU is built once per test session, fresh, by build_fmu.py."""
-from pathlib import Path
-import sys
-
+"""Shared fixtures: the FMUs are built once per test session, fresh, by compressor_fmi.build."""
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "examples"))
-import build_fmu  # noqa: E402
+from compressor_fmi.build import build_system
 
 
 @pytest.fixture(scope="session")
 def system_dir(tmp_path_factory):
     """Folder with compressor.fmu, motor.fmu, cylinder.fmu and compressor_system.ssp, built fresh."""
     folder = tmp_path_factory.mktemp("system")
-    build_fmu.build_system(folder)
+    build_system(folder)
     return folder
 
 

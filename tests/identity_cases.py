@@ -12,11 +12,7 @@ from fmpy import simulate_fmu
 
 from compressor.parameters import load_parameters
 from compressor.simulation import simulate
-try:
-    from compressor_fmi.cosim_master import GaussSeidelMaster
-except ImportError:
-    import sys; sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
-    from cosim_master import CompressorSystem as GaussSeidelMaster
+from compressor_fmi.cosim_master import GaussSeidelMaster
 
 STORE = Path(__file__).resolve().parent / "data" / "identity.npz"
 THEORIES = ("short", "long", "finite")

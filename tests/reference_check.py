@@ -8,16 +8,14 @@ sample to sample, which the band (re-sampled on 1000 points) cannot follow: they
 revolution only.
 """
 import csv
-import math
 from pathlib import Path
-import sys
 
 import numpy as np
 from fmpy import simulate_fmu
 from fmpy.util import read_csv, validate_result, validate_signal
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
-from cosim_master import CompressorSystem  # noqa: E402
+from compressor.results import per_revolution
+from compressor_fmi.cosim_master import GaussSeidelMaster
 
 REFERENCES = Path(__file__).resolve().parents[1] / "models" / "crosscheck"
 # per-revolution quantity -> (signal, reduction, relative tolerance)
@@ -49,15 +47,8 @@ def reference(case):
 
 def revolutions(result):
     """Per complete revolution (from crank_angle_total): {quantity: value} for SUMMARY and mean speed."""
-    theta, t = result["crank_angle_total"], result["time"]
-    turn = np.floor((theta - theta[0]) / (2 * math.pi) + 1e-12)
-    rows = []
-    for k in range(int(turn[-1])):
-        m = turn == k
-        row = {name: float(red(result[sig][m])) for name, (sig, red, _) in SUMMARY.items() if sig in result.dtype.names}
-        row["mean speed"] = float((theta[m][-1] - theta[m][0]) / (t[m][-1] - t[m][0]))
-        rows.append(row)
-    return rows
+    series = {name: result[name] for name in result.dtype.names}
+    return per_revolution(series, {name: (signal, reduce) for name, (signal, reduce, _) in SUMMARY.items()})
 
 
 def compare(result, ref, stop_time=None, skip_revolutions=1):
@@ -121,7 +112,7 @@ def run_case(case, fmu_dir, opts, inputs=None, start_values=None, stop_time=None
         return simulate_fmu(str(Path(fmu_dir) / "compressor.fmu"), start_time=opts["StartTime"], stop_time=stop,
                             output_interval=opts["StepSize"], relative_tolerance=opts["RelTol"], input=inputs,
                             output=list(names), start_values={**CASE_PARAMETERS[case], **(start_values or {})})
-    system = CompressorSystem(*(str(Path(fmu_dir) / f"{n}.fmu") for n in ("compressor", "motor", "cylinder")))
+    system = GaussSeidelMaster(*(str(Path(fmu_dir) / f"{n}.fmu") for n in ("compressor", "motor", "cylinder")))
     try:
         return system.run(stop, opts["StepSize"], names=names)
     finally:

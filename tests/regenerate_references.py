@@ -6,17 +6,12 @@ Builds the FMUs fresh, simulates every case as its .opt says and overwrites <cas
 after a deliberate change of the model, and say in the commit why the references moved.
 """
 import argparse
-from pathlib import Path
-import sys
 import tempfile
 
 from fmpy.util import write_csv
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
-sys.path.insert(0, str(HERE))
-import build_fmu  # noqa: E402
-from reference_check import CASES, REFERENCES, case_files, run_case  # noqa: E402
+from compressor_fmi.build import build_system
+from reference_check import CASES, REFERENCES, case_files, run_case
 
 
 def main(argv=None):
@@ -26,7 +21,7 @@ def main(argv=None):
     if not args.confirm:
         parser.error("references are only regenerated with --confirm")
     with tempfile.TemporaryDirectory() as tmp:
-        build_fmu.build_system(tmp)
+        build_system(tmp)
         for case in CASES:
             opts, inputs = case_files(case)
             result = run_case(case, tmp, opts, inputs)

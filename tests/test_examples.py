@@ -6,7 +6,6 @@ Each script runs in its own process, from a temporary folder, with short runs.
 """
 import csv
 import math
-import os
 from pathlib import Path
 import re
 import subprocess
@@ -16,16 +15,18 @@ import numpy as np
 from PIL import Image
 
 from compressor.parameters import load_parameters
-import reproduce_paper   # examples/ is on the path (conftest)
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
 
+# the cases reproduce_paper.py runs: Fig. 4's clearances with the short bearing, Fig. 7's long bearing
+# and the finite-length one at Table 1's 15 um, both bearings alike; the first is the reference
+PAPER_CASES = {"short_15um": 15e-6, "short_12um": 12e-6, "short_10um": 10e-6, "long_15um": 15e-6, "finite_15um": 15e-6}
+
+
 def run_script(name, args, cwd, check=True):
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT / "fmu_src"), env.get("PYTHONPATH")) if p)
-    proc = subprocess.run([sys.executable, str(EXAMPLES / name), *map(str, args)], cwd=cwd, env=env,
+    proc = subprocess.run([sys.executable, str(EXAMPLES / name), *map(str, args)], cwd=cwd,
                           capture_output=True, text=True, timeout=300)
     if check:
         assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
@@ -48,8 +49,7 @@ def test_reproduce_paper_from_another_folder(tmp_path):
     assert m and Path(m.group(2)) == out.resolve()
     names = [line.strip() for line in m.group(3).splitlines()]
     assert len(names) == int(m.group(1))
-    cases = reproduce_paper.CASES
-    expected = {f"{reproduce_paper.case_name(*c)}_last_revolution.csv" for c in cases} | {
+    expected = {f"{case}_last_revolution.csv" for case in PAPER_CASES} | {
         "revolution_summary.csv", "claims.md", "models.md", "fig4_orbits.png", "fig5_forces_film.png", "fig6_max_pressure.png",
         "fig7_short_vs_long.png"}
     assert set(names) == expected and all((out / n).is_file() for n in names)
@@ -61,15 +61,15 @@ def test_reproduce_paper_from_another_folder(tmp_path):
     # to the 9 significant digits the CSV holds)
     with open(out / "revolution_summary.csv", newline="") as fh:
         rows = {r["case"]: r for r in csv.DictReader(fh)}
-    for model, clearance in cases:
-        r = rows[reproduce_paper.case_name(model, clearance)]
+    for case, clearance in PAPER_CASES.items():
+        r = rows[case]
         for b in ("upper", "lower"):
             h, e = float(r[f"{b}_h_min"]), float(r[f"{b}_max_orbit_radius"])
             assert 0.0 < h < clearance
             assert math.isclose(h + e, clearance, rel_tol=1e-8)
     # the reference case's revolution: crank angle -180..180 deg in time order, TDC at 0 where the
     # ideal discharge valve closes (cylinder at discharge pressure before, re-expanding after)
-    data, _ = read_csv(out / f"{reproduce_paper.case_name(*reproduce_paper.REFERENCE)}_last_revolution.csv")
+    data, _ = read_csv(out / "short_15um_last_revolution.csv")
     deg = data["crank_angle_deg"]
     assert deg[0] < -179.0 and deg[-1] > 179.0 and np.all(np.diff(deg) > 0.0)
     pd = load_parameters("table1").gas.discharge_pressure

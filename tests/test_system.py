@@ -16,9 +16,9 @@ from fmpy.validation import validate_fmu
 from compressor.loads import GasCycle, InductionMotor
 from compressor.parameters import load_parameters
 
+from compressor_fmi.cosim_master import Component, GaussSeidelMaster, last_revolution
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "examples"))
-from cosim_master import Component, CompressorSystem, last_revolution  # noqa: E402
 
 PARAMS = load_parameters("table1")
 
@@ -54,7 +54,7 @@ def test_cylinder_fmu_is_the_gas_cycle_on_the_nominal_kinematics(system_dir):
 
 def test_coupled_system_agrees_with_the_standalone_compressor(system_dir):
     fmus = [str(system_dir / f"{n}.fmu") for n in ("compressor", "motor", "cylinder")]
-    system = CompressorSystem(*fmus)
+    system = GaussSeidelMaster(*fmus)
     coupled = system.run(0.1, 2e-5)
     system.free()
     alone = simulate_fmu(fmus[0], stop_time=0.1, output_interval=2e-5,
@@ -67,10 +67,10 @@ def test_coupled_system_agrees_with_the_standalone_compressor(system_dir):
 
 def test_master_retries_a_rejected_step_from_the_saved_state(system_dir):
     fmus = [str(system_dir / f"{n}.fmu") for n in ("compressor", "motor", "cylinder")]
-    reference = CompressorSystem(*fmus)
+    reference = GaussSeidelMaster(*fmus)
     expected = reference.run(0.004, 1e-3)
     reference.free()
-    system = CompressorSystem(*fmus)
+    system = GaussSeidelMaster(*fmus)
     real = system.compressor.fmu.doStep
     calls = {"n": 0}
 

@@ -20,6 +20,7 @@ from .errors import InputError
 from .integrator import NewmarkIntegrator, NewmarkState, StepControl
 from .mechanism import I_FA, I_N
 from .native import KernelUnavailable, NativeKernel
+from .results import SUMMARY_NAMES, RevolutionTracker
 from .system import BEARING_NAMES, CompressorSystem
 
 BEARING_OUTPUTS = ("x", "y", "eccentricity", "force_x", "force_y", "h_min", "p_max", "h_min_step", "p_max_step")
@@ -32,59 +33,6 @@ OUTPUT_NAMES = (
     *[f"{b}_friction_torque" for b in BEARING_NAMES],   # added later: appended, the order above is public
 )
 _BEARING_KEYS = tuple(tuple(f"{b}_{o}" for o in BEARING_OUTPUTS) for b in BEARING_NAMES)
-SUMMARY_NAMES = ("revolution", "t_start", "t_end", "mean_speed",
-                 *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius")])
-
-
-class RevolutionTracker:
-    """Per-revolution extremes from every accepted integration step (not only output samples)."""
-
-    def __init__(self, theta0, t0):
-        self.theta0 = theta0
-        self.rows = []
-        self.last = (t0, theta0)
-        self._start(0, t0)
-
-    def _start(self, index, t):
-        self.index, self.t_start = index, t
-        self.h_min = [math.inf, math.inf]
-        self.p_max = [0.0, 0.0]
-        self.radius = [0.0, 0.0]
-
-    def update(self, t, theta, extremes, orbits):
-        """Add an accepted step: extremes = [(h_min m, p_max Pa)] and orbit radii (m) per bearing."""
-        index = int(math.floor((theta - self.theta0) / (2.0 * math.pi)))
-        if index > self.index:
-            # crossing time by linear interpolation of theta between the two steps
-            t_prev, theta_prev = self.last
-            target = self.theta0 + 2.0 * math.pi * index
-            t_cross = t_prev + (t - t_prev) * (target - theta_prev) / (theta - theta_prev)
-            self.rows.append((self.index, self.t_start, t_cross, 2.0 * math.pi / (t_cross - self.t_start),
-                              *[v for k in range(2) for v in (self.h_min[k], self.p_max[k], self.radius[k])]))
-            self._start(index, t_cross)
-        self.last = (t, theta)
-        for k, ((h_min, p_max), r) in enumerate(zip(extremes, orbits)):
-            self.h_min[k] = min(self.h_min[k], h_min)
-            self.p_max[k] = max(self.p_max[k], p_max)
-            self.radius[k] = max(self.radius[k], r)
-
-    def to_dict(self, with_rows=True):
-        """Plain JSON types; without the completed rows, the size does not grow with the run."""
-        finite = lambda v: None if math.isinf(v) else v   # strict JSON has no Infinity
-        return {"theta0": self.theta0, "rows": [list(r) for r in self.rows] if with_rows else [], "index": self.index,
-                "t_start": self.t_start, "h_min": [finite(v) for v in self.h_min], "p_max": list(self.p_max),
-                "radius": list(self.radius), "last": list(self.last)}
-
-    @classmethod
-    def from_dict(cls, d):
-        tr = cls(d["theta0"], d["t_start"])
-        tr.rows = [tuple(r) for r in d["rows"]]
-        tr.index, tr.p_max, tr.radius = d["index"], list(d["p_max"]), list(d["radius"])
-        tr.h_min = [math.inf if v is None else v for v in d["h_min"]]
-        tr.last = tuple(d["last"])
-        return tr
-
-
 class CompressorModel:
     """Coupled compressor model with state; inputs in `self.system.inputs` (see `Inputs`)."""
 

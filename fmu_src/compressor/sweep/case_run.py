@@ -20,6 +20,7 @@ import time
 import numpy as np
 
 from ..errors import CompressorError
+from ..results import SUMMARY_NAMES, window_mean
 from ..simulation import simulate
 from ..system import BEARING_NAMES
 
@@ -27,8 +28,6 @@ SUMMARY_COLUMNS = (
     *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius", "max_film_force")],
     "mean_speed", "mean_shaft_power", "revolutions",
 )
-REVOLUTION_COLUMNS = ("revolution", "t_start", "t_end", "mean_speed",
-                      *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius")])
 
 
 class NoSteadyWindow(CompressorError):
@@ -45,14 +44,6 @@ def code_fingerprint():
     for path in sorted(package.glob("*.py")) + [package / "newmark_kernel.c", Path(__file__).resolve()]:
         digest.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()[:12]
-
-
-def _window_mean(time_, values, t_a, t_b):
-    """Mean of a sampled signal over [t_a, t_b] by the trapezoidal rule, ends interpolated."""
-    inside = (time_ > t_a) & (time_ < t_b)
-    t = np.concatenate(([t_a], time_[inside], [t_b]))
-    v = np.concatenate(([np.interp(t_a, time_, values)], values[inside], [np.interp(t_b, time_, values)]))
-    return float(np.trapezoid(v, t) / (t_b - t_a))
 
 
 def case_summary(result, settle):
@@ -72,9 +63,9 @@ def case_summary(result, settle):
         summary[f"{b}_max_film_force"] = float(force.max()) if force.size else math.nan
     summary["mean_speed"] = 2.0 * math.pi * len(revs) / (t_b - t_a)
     power = result["applied_torque"] * result["crank_speed"]
-    summary["mean_shaft_power"] = _window_mean(result.time, power, t_a, t_b)
+    summary["mean_shaft_power"] = window_mean(result.time, power, t_a, t_b)
     summary["revolutions"] = len(revs)
-    return summary, [[r[k] for k in REVOLUTION_COLUMNS] for r in revs]
+    return summary, [[r[k] for k in SUMMARY_NAMES] for r in revs]
 
 
 def run_case(study, case):

@@ -21,7 +21,8 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from ..errors import ParameterError
-from .case_run import REVOLUTION_COLUMNS, SUMMARY_COLUMNS
+from ..results import SUMMARY_NAMES
+from .case_run import SUMMARY_COLUMNS
 from .cases import study_fingerprint
 
 TABLE_INTERVAL = 1.0   # s, least time between rebuilds of the parquet tables while a study runs
@@ -134,7 +135,7 @@ class ResultStore:
         rows = [(c.case_id, rev) for c in self.cases if c.case_id in self.records
                 for rev in self.records[c.case_id]["revolutions"]]
         columns = {"case_id": [cid for cid, _ in rows]}
-        for i, name in enumerate(REVOLUTION_COLUMNS):
+        for i, name in enumerate(SUMMARY_NAMES):
             columns[name] = pa.array([rev[i] for _, rev in rows],
                                      pa.int64() if name == "revolution" else pa.float64())
         return pa.table(columns)

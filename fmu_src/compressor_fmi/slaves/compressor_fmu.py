@@ -5,7 +5,7 @@ exitInitializationMode from the bundled parameter set named by `parameter_set`, 
 FMU parameter whose value differs from its start value. Each doStep integrates the library model
 with internal adaptive Newmark steps to the end of the communication step, inputs held constant.
 
-Nothing here raises (see `fmu_guard`): a failure is logged in its own category with the value in
+Nothing here raises (see `compressor_fmi.guard`): a failure is logged in its own category with the value in
 the message. A failed initialisation is fmi2Error. A step that cannot be done (contact, no
 convergence, a bad input) is fmi2Discard with the last valid outputs and state in place; one after
 which that state could not be restored is fmi2Error. The saved FMU state has a fixed size: it holds
@@ -22,7 +22,7 @@ from compressor.errors import InputError, ParameterError
 from compressor.interface import inputs, outputs, parameters
 from compressor.model import CompressorModel
 from compressor.parameters import load_parameters
-from fmu_guard import GuardedSlave
+from compressor_fmi.guard import GuardedSlave
 
 
 def _fmu_name(problem, fmu_parameters):

@@ -1,7 +1,7 @@
-"""Shared drawing for the example scripts: crank-angle axes centred on top dead centre and journal
+"""Figures of runs (needs the `plot` extra, matplotlib): crank-angle axes centred on top dead centre and journal
 orbits with their clearance circles and the marks an engineer needs to read them.
 
-Conventions (README, "The model"): crank angle 0 = top dead centre (TDC), drawn from -180 to 180 deg
+Conventions (docs/model.md): crank angle 0 = top dead centre (TDC), drawn from -180 to 180 deg
 (bottom dead centre at both edges, so the load peak near TDC is not split); the shaft turns from X
 toward Y (counter-clockwise in an x-y plot); the gas force pushes the piston, and through the rod the
 crank and the shaft, toward -X. Orbits are the journal centres in their bearings. Plot lengths are
@@ -24,19 +24,6 @@ RPM = 30.0 / math.pi  # rad/s -> rpm
 def degrees_after_tdc(theta):
     """Crank angle (rad, any range) -> degrees after TDC in [-180, 180)."""
     return (np.degrees(theta) + 180.0) % 360.0 - 180.0
-
-
-def last_revolution(theta_total):
-    """Mask of the samples in the last complete revolution from BDC to BDC (crank angle -180..180 deg).
-
-    theta_total : continuous crank angle (rad) of each sample, 0 = TDC, increasing in time.
-    """
-    index = np.floor((np.asarray(theta_total) - math.pi) / (2.0 * math.pi))
-    last = index.max() - 1
-    starts_at_bdc = math.isclose((theta_total[0] - math.pi) % (2.0 * math.pi), 0.0, abs_tol=1e-9)
-    if last < index.min() + (0 if starts_at_bdc else 1):
-        raise ValueError("the run holds no complete revolution from BDC to BDC: simulate longer")
-    return index == last
 
 
 def angle_axis(ax, events=()):

@@ -1,6 +1,6 @@
 """Base of the project's pythonfmu slaves: failures are logged and reported, never raised.
 
-The FMU's own binary (fmi2/, see fmu_runtime.py) maps a slave method's result to the FMI status:
+The FMU's own binary (fmi2/, see runtime.py) maps a slave method's result to the FMI status:
 None or True is fmi2OK; False from do_step is fmi2Discard (nothing was done, the instance is
 unchanged: the host may retry with a smaller step or other inputs), False elsewhere and
 Fmi2Status.error are fmi2Error (the instance is unusable). Slaves built on `GuardedSlave` log every

@@ -1,9 +1,9 @@
-/* The FMU's Python core: CPython embedded, driving the pythonfmu slave through fmu_runtime.py.
+/* The FMU's Python core: CPython embedded, driving the pythonfmu slave through compressor_fmi/runtime.py.
  *
  * Compiled against the build Python's headers but not linked to libpython: fmi2_entry.c loads it
  * only once a Python runtime's symbols are global in the process. Every call holds the GIL
  * (PyGILState), so any host thread may call; every call drains the slave's log queue into the
- * host's logger. The Python side (fmu_runtime.Bridge) turns exceptions into logged results; an
+ * host's logger. The Python side (runtime.py's Bridge) turns exceptions into logged results; an
  * exception that still reaches this file is logged here as an internal error. Nothing here runs
  * at process exit, and the interpreter is never finalised (numpy cannot be re-initialised).
  */
@@ -14,6 +14,8 @@
 #include <string.h>
 
 #include "core_api.h"
+
+#define RUNTIME_FILE "compressor_fmi/runtime.py"   /* in the resources folder: the Python side of this core */
 
 typedef struct {
     PyObject *bridge;
@@ -140,7 +142,7 @@ static int read_variables(slave *s) {
     return bad;
 }
 
-/* fmu_runtime.py of this FMU's resources, run as a fresh module, opens the slave */
+/* RUNTIME_FILE of this FMU's resources, run as a fresh module, opens the slave */
 static void *instantiate(const char *resources, const char *instance_name, int visible, core_logger log, void *env) {
     slave *s = calloc(1, sizeof *s);
     if (!s) { log(env, CORE_ERROR, "logStatusError", "fmi2Instantiate: out of memory"); return NULL; }
@@ -148,11 +150,11 @@ static void *instantiate(const char *resources, const char *instance_name, int v
     s->env = env;
     PyGILState_STATE gil = PyGILState_Ensure();
     char path[4096];
-    snprintf(path, sizeof path, "%s/fmu_runtime.py", resources);
+    snprintf(path, sizeof path, "%s/" RUNTIME_FILE, resources);
     PyObject *source = NULL, *code = NULL, *globals = NULL, *open = NULL;
     FILE *f = fopen(path, "rb");
     if (!f) {
-        snprintf(path, sizeof path, "fmi2Instantiate: the FMU has no %s/fmu_runtime.py", resources);
+        snprintf(path, sizeof path, "fmi2Instantiate: the FMU has no %s/" RUNTIME_FILE, resources);
         say(s, CORE_ERROR, "logStatusError", path);
         goto fail;
     }
@@ -163,7 +165,7 @@ static void *instantiate(const char *resources, const char *instance_name, int v
     size_t got = text ? fread(text, 1, (size_t)size, f) : 0;
     fclose(f);
     if (!text) {
-        say(s, CORE_ERROR, "logStatusError", "fmi2Instantiate: cannot read the FMU's fmu_runtime.py");
+        say(s, CORE_ERROR, "logStatusError", "fmi2Instantiate: cannot read the FMU's " RUNTIME_FILE);
         goto fail;
     }
     text[got] = '\0';

@@ -8,12 +8,12 @@ compressor rejects (fmi2Discard: no convergence, contact) is retried from the sa
 the step, and the step grows back to H afterwards. Inputs are consistent at the start: the motor
 and cylinder are evaluated on the compressor's initial outputs before the first step.
 """
-import math
-
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
+
+from compressor.results import per_revolution
 
 RECORDED = ("crank_angle_total", "crank_speed", "piston_position", "upper_x", "upper_y", "lower_x", "lower_y",
             "upper_h_min_step", "upper_p_max_step", "lower_h_min_step", "gas_force", "applied_torque",
@@ -46,7 +46,7 @@ class Component:
         self.fmu.freeInstance()
 
 
-class CompressorSystem:
+class GaussSeidelMaster:
     """compressor.fmu driven by motor.fmu (torque from speed) and cylinder.fmu (pressure from piston motion)."""
 
     def __init__(self, compressor, motor, cylinder):
@@ -102,11 +102,9 @@ class CompressorSystem:
 
 
 def last_revolution(result):
-    """Minimum upper film, maximum upper pressure and mean speed over the last complete revolution."""
-    theta = result["crank_angle_total"]
-    turns = np.floor((theta - theta[0]) / (2 * math.pi))
-    last = turns == turns[-1] - 1
-    t = result["time"][last]
-    return {"upper_h_min": float(np.min(result["upper_h_min_step"][last])),
-            "upper_p_max": float(np.max(result["upper_p_max_step"][last])),
-            "mean_speed": float((theta[last][-1] - theta[last][0]) / (t[-1] - t[0]))}
+    """Minimum upper film, maximum upper pressure and mean speed over the last complete revolution
+    of the run (a structured array of `run`)."""
+    series = {name: result[name] for name in result.dtype.names}
+    last = per_revolution(series, {"upper_h_min": ("upper_h_min_step", np.min),
+                                   "upper_p_max": ("upper_p_max_step", np.max)})[-1]
+    return {"upper_h_min": last["upper_h_min"], "upper_p_max": last["upper_p_max"], "mean_speed": last["mean speed"]}

@@ -13,7 +13,7 @@ from compressor import __version__
 from compressor.errors import InputError
 from compressor.interface import cylinder_variables
 from compressor.loads import GasCycle
-from fmu_guard import FeedthroughSlave
+from compressor_fmi.guard import FeedthroughSlave
 
 
 class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's modelIdentifier

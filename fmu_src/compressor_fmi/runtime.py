@@ -5,13 +5,17 @@ python_core.c runs this file afresh at every fmi2Instantiate (it is not imported
 from another FMU is ever reused) and calls `open_slave`. Python keeps modules per process: the
 library code this FMU carries in its resources folder is imported once and shared by the later
 instances of the same code; code of another build (or from a folder the host has since deleted)
-is replaced only when no live instance uses it, and refused otherwise.
+is replaced only when no live instance uses it, and refused otherwise. The FMU's modules are found
+by a finder on `sys.meta_path` that serves exactly the top-level names the FMU carries from its
+resources folder, so the folder shadows nothing else of the host's.
 
 Status codes are core_api.h's: 0 OK, 1 Warning, 2 Discard (not done, retry possible),
 3 Error (the instance is unusable).
 """
 import hashlib
 import importlib
+import importlib.abc
+import importlib.machinery
 import importlib.util
 import inspect
 from pathlib import Path
@@ -22,7 +26,7 @@ OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
 TYPES = ("Real", "Integer", "Boolean", "String")   # core_type order
 CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local", "independent")
 VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
-NOT_OURS = {"pythonfmu", "fmu_runtime"}   # pythonfmu is a dependency, used as the host has it
+NOT_OURS = {"pythonfmu"}   # pythonfmu is a dependency, used as the host has it
 REGISTRY = "_compressor_fmu_code"         # sys.modules entry: where this process's FMU code came from
 
 
@@ -34,19 +38,21 @@ def _project_modules(resources):
 
 
 def _files(folder, name):
-    """The source files of module `name` in `folder` (a package: its .py and .c files)."""
+    """The source files of module `name` in `folder` (a package: its .py and .c files), relative."""
     package = folder / name
     if package.is_dir():
-        return sorted(f for pattern in ("*.py", "*.c") for f in package.rglob(pattern) if "__pycache__" not in f.parts)
-    return [folder / f"{name}.py"]
+        return sorted(f.relative_to(folder) for pattern in ("*.py", "*.c") for f in package.rglob(pattern)
+                      if "__pycache__" not in f.parts)
+    return [Path(f"{name}.py")]
 
 
-def _digest(folder, name):
-    """A hash of the sources of module `name` in `folder`; None if any is missing (a deleted folder)."""
+def _digest(folder, files):
+    """A hash of the source `files` (relative paths) in `folder`; None if any is missing (a deleted
+    folder, or a loaded package without a module this FMU carries)."""
     h = hashlib.sha256()
-    for f in _files(folder, name):
+    for f in files:
         try:
-            h.update(f.relative_to(folder).as_posix().encode() + b"\0" + f.read_bytes())
+            h.update(f.as_posix().encode() + b"\0" + (folder / f).read_bytes())
         except OSError:
             return None
     return h.hexdigest()
@@ -61,29 +67,65 @@ def _loaded_folder(name):
     return path.parent.parent if path.name == "__init__.py" else path.parent
 
 
+class FmuCodeFinder(importlib.abc.MetaPathFinder):
+    """Finds a top-level module an FMU carries in the resources folder that provides it (the most
+    recently opened first); submodules come from their package's own path."""
+
+    def __init__(self):
+        self.folders = {}   # top-level module name -> resources folders, most recent first
+
+    def find_spec(self, fullname, path=None, target=None):
+        if path is not None:
+            return None
+        for folder in self.folders.get(fullname, ()):
+            spec = importlib.machinery.PathFinder.find_spec(fullname, [str(folder)])
+            if spec is not None:
+                return spec
+        return None
+
+    def provide(self, folder, names):
+        """Serve `names` from `folder` too, ahead of the folders that served them before."""
+        for name in names:
+            folders = self.folders.setdefault(name, [])
+            if folder not in folders:
+                folders.insert(0, folder)
+
+    def withdraw(self, folder):
+        """Serve nothing more from `folder`."""
+        for name, folders in list(self.folders.items()):
+            if folder in folders:
+                folders.remove(folder)
+            if not folders:
+                del self.folders[name]
+
+
 def _registry():
-    """Process-wide: the digests of the modules FMUs imported, by (name, folder), and the live
-    instances per resources folder."""
+    """Process-wide: the digests of the modules FMUs imported, by (name, folder), the live
+    instances per resources folder, and the finder of the FMUs' code (first on sys.meta_path)."""
     reg = sys.modules.get(REGISTRY)
     if reg is None:
         reg = sys.modules[REGISTRY] = types.ModuleType(REGISTRY)
         reg.digests, reg.live = {}, {}
+        reg.finder = FmuCodeFinder()
+        sys.meta_path.insert(0, reg.finder)
     return reg
 
 
 def _use_code(resources, names):
     """Make `names` importable from this FMU's resources; identical code already imported (from a
-    folder that still exists) is shared, other code is replaced when no instance uses it."""
+    folder that still exists: the same files where this FMU carries files) is shared, other code is
+    replaced when no instance uses it."""
     reg = _registry()
-    wanted = {name: _digest(resources, name) for name in names}
+    carried = {name: _files(resources, name) for name in names}
+    wanted = {name: _digest(resources, carried[name]) for name in names}
     stale = []
     for name in names:
         folder = _loaded_folder(name)
         if folder is None:
             continue
         current = reg.digests.get((name, folder)) if folder.is_dir() else None
-        if current is None and folder.is_dir():
-            current = _digest(folder, name)
+        if current is None and folder.is_dir():   # a host's import: the same code where this FMU has code
+            current = _digest(folder, carried[name])
         if current != wanted[name]:
             stale.append((name, folder))
     if stale:
@@ -99,8 +141,7 @@ def _use_code(resources, names):
             if module.split(".")[0] in ours:
                 del sys.modules[module]
         reg.digests.clear()
-    if str(resources) not in sys.path:
-        sys.path.insert(0, str(resources))
+    reg.finder.provide(resources, names)
     importlib.invalidate_caches()
     for name in names:   # those not imported yet come from here (the slave's imports): ours to replace later
         if name not in sys.modules:
@@ -129,10 +170,10 @@ def open_slave(resources, instance_name, visible):
     _use_code(resources, _project_modules(resources))
     try:
         slave = _slave_class(module_name)(instance_name=instance_name, resources=str(resources), visible=bool(visible))
-    except Exception:   # the folder leaves sys.path unless an instance of it lives (the digests of
-        # modules imported from it stay: they describe what is loaded)
-        if resources not in _registry().live and str(resources) in sys.path:
-            sys.path.remove(str(resources))
+    except Exception:   # the folder is no longer served unless an instance of it lives (the digests
+        # of modules imported from it stay: they describe what is loaded)
+        if resources not in _registry().live:
+            _registry().finder.withdraw(resources)
         raise
     return Bridge(slave, resources)
 
@@ -223,11 +264,10 @@ class Bridge:
             return None
 
     def free(self):
-        """Forget the slave; the last instance of a folder takes it off sys.path."""
-        live = _registry().live
-        live[self._resources] -= 1
-        if not live[self._resources]:
-            del live[self._resources]
-            if str(self._resources) in sys.path:
-                sys.path.remove(str(self._resources))
+        """Forget the slave; after the last instance of a folder, its code is no longer served."""
+        reg = _registry()
+        reg.live[self._resources] -= 1
+        if not reg.live[self._resources]:
+            del reg.live[self._resources]
+            reg.finder.withdraw(self._resources)
         self.slave = None

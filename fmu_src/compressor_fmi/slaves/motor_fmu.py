@@ -10,7 +10,7 @@ from compressor import __version__
 from compressor.errors import InputError
 from compressor.interface import motor_variables
 from compressor.loads import InductionMotor
-from fmu_guard import FeedthroughSlave
+from compressor_fmi.guard import FeedthroughSlave
 
 
 class motor(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's modelIdentifier

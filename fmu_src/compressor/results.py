@@ -1,0 +1,123 @@
+"""Per-revolution reductions: of every accepted integration step (`RevolutionTracker`, the model's
+summary rows) and of sampled output series (revolution index per sample, extremes and mean speed
+per revolution, means over a window). Angles in rad, times in s, SI values.
+
+A revolution is counted from an origin angle: the run's first crank angle (revolutions of the run)
+or bottom dead centre, `BDC` = pi (crank angle 0 is top dead centre), for figures that must not
+split the load peak near TDC.
+"""
+import math
+
+import numpy as np
+
+from .system import BEARING_NAMES
+
+BDC = math.pi
+SUMMARY_NAMES = ("revolution", "t_start", "t_end", "mean_speed",
+                 *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius")])
+
+
+class RevolutionTracker:
+    """Per-revolution extremes from every accepted integration step (not only output samples)."""
+
+    def __init__(self, theta0, t0):
+        self.theta0 = theta0
+        self.rows = []
+        self.last = (t0, theta0)
+        self._start(0, t0)
+
+    def _start(self, index, t):
+        self.index, self.t_start = index, t
+        self.h_min = [math.inf, math.inf]
+        self.p_max = [0.0, 0.0]
+        self.radius = [0.0, 0.0]
+
+    def update(self, t, theta, extremes, orbits):
+        """Add an accepted step: extremes = [(h_min m, p_max Pa)] and orbit radii (m) per bearing."""
+        index = int(math.floor((theta - self.theta0) / (2.0 * math.pi)))
+        if index > self.index:
+            # crossing time by linear interpolation of theta between the two steps
+            t_prev, theta_prev = self.last
+            target = self.theta0 + 2.0 * math.pi * index
+            t_cross = t_prev + (t - t_prev) * (target - theta_prev) / (theta - theta_prev)
+            self.rows.append((self.index, self.t_start, t_cross, 2.0 * math.pi / (t_cross - self.t_start),
+                              *[v for k in range(2) for v in (self.h_min[k], self.p_max[k], self.radius[k])]))
+            self._start(index, t_cross)
+        self.last = (t, theta)
+        for k, ((h_min, p_max), r) in enumerate(zip(extremes, orbits)):
+            self.h_min[k] = min(self.h_min[k], h_min)
+            self.p_max[k] = max(self.p_max[k], p_max)
+            self.radius[k] = max(self.radius[k], r)
+
+    def to_dict(self, with_rows=True):
+        """Plain JSON types; without the completed rows, the size does not grow with the run."""
+        finite = lambda v: None if math.isinf(v) else v   # strict JSON has no Infinity
+        return {"theta0": self.theta0, "rows": [list(r) for r in self.rows] if with_rows else [], "index": self.index,
+                "t_start": self.t_start, "h_min": [finite(v) for v in self.h_min], "p_max": list(self.p_max),
+                "radius": list(self.radius), "last": list(self.last)}
+
+    @classmethod
+    def from_dict(cls, d):
+        tr = cls(d["theta0"], d["t_start"])
+        tr.rows = [tuple(r) for r in d["rows"]]
+        tr.index, tr.p_max, tr.radius = d["index"], list(d["p_max"]), list(d["radius"])
+        tr.h_min = [math.inf if v is None else v for v in d["h_min"]]
+        tr.last = tuple(d["last"])
+        return tr
+
+
+def revolution_index(theta_total, origin=None):
+    """The revolution (0, 1, ...) of each sample of the continuous crank angle `theta_total` (rad),
+    counted from `origin` (rad; default: the first sample's angle)."""
+    theta = np.asarray(theta_total, dtype=float)
+    start = theta[0] if origin is None else origin
+    return np.floor((theta - start) / (2.0 * math.pi) + 1e-12).astype(int)
+
+
+def complete_revolutions(theta_total, origin=None):
+    """Masks of the samples of each complete revolution counted from `origin` (see
+    `revolution_index`): a revolution is complete when a later one has begun and, for an origin
+    other than the run's start, the run began at or before its start."""
+    theta = np.asarray(theta_total, dtype=float)
+    index = revolution_index(theta, origin)
+    first = index.min()
+    if origin is not None and not math.isclose((theta[0] - origin) % (2.0 * math.pi), 0.0, abs_tol=1e-9):
+        first += 1   # the run began inside this revolution
+    return [index == k for k in range(first, index.max())]
+
+
+def last_revolution(theta_total, origin=BDC):
+    """Mask of the samples of the last complete revolution (default: from BDC to BDC, crank angle
+    -180..180 deg); ValueError when the run holds none."""
+    revolutions = complete_revolutions(theta_total, origin)
+    if not revolutions:
+        raise ValueError("the run holds no complete revolution from BDC to BDC: simulate longer")
+    return revolutions[-1]
+
+
+def mean_speed(time, theta_total, mask):
+    """Mean crank speed (rad/s) over the samples of `mask`: angle turned over time taken."""
+    t, theta = np.asarray(time)[mask], np.asarray(theta_total)[mask]
+    return float((theta[-1] - theta[0]) / (t[-1] - t[0]))
+
+
+def per_revolution(series, reductions, origin=None):
+    """One row per complete revolution of sampled `series` (name -> array, with "time" and
+    "crank_angle_total"): {quantity: reduce(series[signal])} for reductions = {quantity: (signal,
+    reduce)} whose signal the series has, and "mean speed"."""
+    rows = []
+    for mask in complete_revolutions(series["crank_angle_total"], origin):
+        row = {name: float(reduce(np.asarray(series[signal])[mask]))
+               for name, (signal, reduce) in reductions.items() if signal in series}
+        row["mean speed"] = mean_speed(series["time"], series["crank_angle_total"], mask)
+        rows.append(row)
+    return rows
+
+
+def window_mean(time, values, t_a, t_b):
+    """Mean of a sampled signal over [t_a, t_b] (s) by the trapezoidal rule, ends interpolated."""
+    time, values = np.asarray(time), np.asarray(values)
+    inside = (time > t_a) & (time < t_b)
+    t = np.concatenate(([t_a], time[inside], [t_b]))
+    v = np.concatenate(([np.interp(t_a, time, values)], values[inside], [np.interp(t_b, time, values)]))
+    return float(np.trapezoid(v, t) / (t_b - t_a))
