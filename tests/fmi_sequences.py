@@ -8,6 +8,7 @@ fmi2Instantiate). A crash of the FMU ends the process without a report: the test
 """
 from ctypes import byref, c_char, c_double, c_int, c_size_t, c_uint, c_void_p, create_string_buffer
 import json
+import math
 from pathlib import Path
 import sys
 import tempfile
@@ -191,6 +192,25 @@ def foreign_state(h):
     h.end()
 
 
+def nan_state(h):
+    """A serialized state of this instance with a NaN in the journal positions: refused, and the
+    instance steps on from where it was."""
+    h.init()
+    h.step(0.0)
+    data = _serialized(h)
+    state = json.loads(data[HEADER:])
+    state["model"]["integrator"]["x"][1] = math.nan
+    payload = data[:HEADER] + json.dumps(state).encode()
+    before = h.get_real(["upper_x"])
+    restored = c_void_p()
+    h.call("fmi2DeSerializeFMUstate", _state_bytes(h, payload), len(payload), byref(restored))
+    h.call("fmi2SetFMUstate", restored)
+    h.call("fmi2FreeFMUstate", byref(restored))
+    h.values = {"unchanged": h.get_real(["upper_x"]) == before}
+    h.step(1e-3)
+    h.end()
+
+
 def resource_locations(h):
     """Every legal URI form of the resources folder (this one has a space, so percent-encoding
     matters), then a missing folder and a remote host: NULL with a message, never a crash."""
@@ -241,7 +261,7 @@ def two_builds(h, other_path):
 
 SEQUENCES = {f.__name__: f for f in (unknown_reference_twice_then_step, wrong_types, fixed_parameter_after_initialisation,
                                      calls_out_of_order, many_errors_then_a_run, bad_state_bytes, resource_locations,
-                                     state_size_over_time, two_builds, foreign_state)}
+                                     state_size_over_time, two_builds, foreign_state, nan_state)}
 
 if __name__ == "__main__":
     with tempfile.TemporaryDirectory(prefix="fmu with space ") as tmp:

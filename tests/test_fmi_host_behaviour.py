@@ -263,3 +263,12 @@ def test_a_decodable_state_of_other_variables_is_refused(system_dir, name):
     # init, step, (getFMUstate, size, serialize, free), deserialize, setFMUstate, free, step, terminate
     assert report["statuses"] == INIT + [0, 0, 0, 0, 0, 0, 3, 0, 0, 0], report["log"]
     assert any(m.startswith("setFMUstate: ") and "this FMU" in m for m in messages(report)), report["log"]
+
+
+def test_a_serialized_state_with_a_nan_journal_position_is_refused(fmu_path):
+    report = sequence(fmu_path, "nan_state")
+    # init, step, (getFMUstate, size, serialize, free), get upper_x, deserialize, setFMUstate, free,
+    # get upper_x, step, terminate: refused with fmi2Error, the instance unchanged and stepping on
+    assert report["statuses"] == INIT + [0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 0], report["log"]
+    assert any("setFMUstate: " in m and "not finite in integrator.x" in m for m in messages(report)), report["log"]
+    assert report["values"]["unchanged"]

@@ -16,6 +16,8 @@ read `outputs()`. Output names are the FMU's output variable names (SI units):
 import math
 import warnings
 
+import numpy as np
+
 from .errors import InputError
 from .integrator import NewmarkIntegrator, NewmarkState, StepControl
 from .mechanism import I_FA, I_N
@@ -33,6 +35,13 @@ OUTPUT_NAMES = (
     *[f"{b}_friction_torque" for b in BEARING_NAMES],   # added later: appended, the order above is public
 )
 _BEARING_KEYS = tuple(tuple(f"{b}_{o}" for o in BEARING_OUTPUTS) for b in BEARING_NAMES)
+def _check_finite(values):
+    """InputError naming each saved-state entry ({name: number or sequence}) that is not finite."""
+    bad = [name for name, value in values.items() if not np.all(np.isfinite(np.asarray(value, dtype=float)))]
+    if bad:
+        raise InputError(f"the saved state is not finite in {', '.join(bad)}: it is not a state of this model")
+
+
 class CompressorModel:
     """Coupled compressor model with state; inputs in `self.system.inputs` (see `Inputs`)."""
 
@@ -172,13 +181,19 @@ class CompressorModel:
                 "inputs": dict(vars(inp)), "t0": self.t0}
 
     def set_state(self, d):
-        """Restore a `get_state`; a state that does not fit raises and changes nothing."""
+        """Restore a `get_state`; a state that does not fit (another mesh, a value that is not
+        finite where the run has only finite values) raises and changes nothing."""
         state = NewmarkState.from_dict(d["integrator"])
         if len(state.x) != 1 + self.system.ndof:
             raise InputError(f"the saved state has {len(state.x) - 1} shaft DOFs, this model "
                              f"{self.system.ndof}: it was saved with another shaft mesh")
         tracker = RevolutionTracker.from_dict(d["tracker"])
         step_h_min, step_p_max = [float(v) for v in d["step_h_min"]], [float(v) for v in d["step_p_max"]]
+        _check_finite({"integrator.t": state.t, "integrator.h": state.h, "integrator.x": state.x,
+                       "integrator.v": state.v, "integrator.a": state.a, "integrator.z": state.z,
+                       "tracker.theta0": tracker.theta0, "tracker.t_start": tracker.t_start,
+                       "tracker.last": tracker.last, "tracker.p_max": tracker.p_max, "tracker.radius": tracker.radius,
+                       "step_p_max": step_p_max})
         inputs, t0 = dict(d["inputs"]), float(d["t0"])
         if set(inputs) != set(vars(self.inputs)):
             raise InputError(f"the saved state's inputs {sorted(inputs)} are not this model's")
