@@ -83,3 +83,19 @@ def test_the_finite_model_is_accepted_with_its_regions_and_its_l_over_d_range():
         p.replace(bearings__region="reynolds")
     with pytest.raises(ParameterError, match=r"bearings.lower_length \(with lower_radius\): L/D = 2.5 outside the finite model's range"):
         p.replace(bearings__model="finite", bearings__lower_length=40e-3)
+
+
+@pytest.mark.parametrize("clearance, says", [
+    (1e12, "is 1.25e+14 times the journal radius 0.008 m"),       # a hostile host's value
+    (0.2e-3, "is 0.025 times the journal radius 0.008 m"),         # c / R = 2.5 %: no longer a thin film
+    (0.1e-6, "is not above bearings.contact_film_thickness 1e-07 m"),
+])
+def test_a_clearance_out_of_the_films_range_is_refused_naming_it(clearance, says):
+    with pytest.raises(ParameterError) as info:
+        load_parameters("table1").with_values({"bearings.upper_clearance": clearance})
+    assert [p for p in info.value.problems if p.startswith("bearings.upper_clearance: ") and says in p], info.value.problems
+    assert not any("lower_clearance" in p for p in info.value.problems)
+
+
+def test_the_largest_clearance_of_a_thin_film_is_accepted():
+    assert load_parameters("table1").with_values({"bearings.upper_clearance": 80e-6}).bearings.upper_clearance == 80e-6

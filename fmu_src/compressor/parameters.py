@@ -194,6 +194,26 @@ def convert_value(key, raw, dimension):
     return value, None
 
 
+# The films are thin-film (Reynolds) solutions: a radial clearance far below the journal radius.
+# Plain journal bearings have c / R ~ 1e-3 (Shigley: c / R of 0.0005 to 0.003); beyond 1e-2 the
+# lubrication approximation (film thickness << radius of curvature) no longer holds.
+MAX_CLEARANCE_RATIO = 1e-2
+
+
+def _clearance_problems(side, v):
+    """A bearing's clearance against its journal radius and the contact film."""
+    key, clearance, radius = f"bearings.{side}_clearance", v[f"bearings.{side}_clearance"], v[f"bearings.{side}_radius"]
+    problems = []
+    if clearance > MAX_CLEARANCE_RATIO * radius:
+        problems.append(f"{key}: {clearance:.4g} m is {clearance / radius:.3g} times the journal radius "
+                        f"{radius:.4g} m; the Reynolds film needs a clearance far below the radius "
+                        f"(c / R <= {MAX_CLEARANCE_RATIO:g}; journal bearings have c / R ~ 0.001)")
+    if clearance <= v["bearings.contact_film_thickness"]:
+        problems.append(f"{key}: {clearance:.4g} m is not above bearings.contact_film_thickness "
+                        f"{v['bearings.contact_film_thickness']:.4g} m: the journal would touch when centred")
+    return problems
+
+
 def _check_consistency(v):
     """Problems that involve several values (geometry that cannot be assembled)."""
     problems = []
@@ -215,6 +235,7 @@ def _check_consistency(v):
     for side in ("upper", "lower"):
         if 2.0 * v[f"bearings.{side}_radius"] < v["shaft.diameter"] * 0.5:
             problems.append(f"bearings.{side}_radius is implausibly small for the shaft diameter")
+        problems += _clearance_problems(side, v)
     model, region = v["bearings.model"], v["bearings.region"]
     if region not in MODEL_REGIONS[model]:
         problems.append(f"bearings.region: {region!r} does not apply to the {model} model "
