@@ -1,0 +1,70 @@
+"""What the build puts into an FMU: the code it imports and nothing else, and the core install
+(`pip install -e .`, no extras) that builds and runs it."""
+import json
+import os
+from pathlib import Path
+import subprocess
+import sys
+import venv
+import zipfile
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+OURS = ("compressor", "compressor_fmi")
+
+IMPORTS = """
+import json, sys
+from fmpy import simulate_fmu
+folder = sys.argv[1]
+for fmu, start in (("compressor", {"bearing_model": "finite"}), ("compressor", {"bearing_model": "long"}),
+                   ("compressor", {}), ("motor", {}), ("cylinder", {})):
+    simulate_fmu(f"{folder}/{fmu}.fmu", stop_time=0.003, start_values=start)
+print(json.dumps(sorted(m for m in sys.modules if m.split(".")[0] in ("compressor", "compressor_fmi"))))
+"""
+
+
+def _module(path):
+    """The module name of a .py file inside resources/ (package __init__ -> the package)."""
+    parts = list(Path(path).with_suffix("").parts[1:])
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+@pytest.mark.parametrize("name", ["compressor", "motor", "cylinder"])
+def test_an_fmu_carries_exactly_the_code_the_fmus_import(system_dir, name):
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    done = subprocess.run([sys.executable, "-c", IMPORTS, str(system_dir)], capture_output=True, text=True,
+                          timeout=300, env=env, cwd=system_dir)
+    assert done.returncode == 0, done.stderr[-3000:]
+    imported = set(json.loads(done.stdout.splitlines()[-1])) | {"compressor_fmi.runtime"}   # run by the binary, not imported
+    with zipfile.ZipFile(system_dir / f"{name}.fmu") as fmu:
+        carried = {_module(n) for n in fmu.namelist()
+                   if n.startswith("resources/") and n.endswith(".py") and Path(n).parts[1] in OURS}
+    assert carried == imported, f"carried, never imported: {sorted(carried - imported)}; imported, not carried: {sorted(imported - carried)}"
+
+
+@pytest.mark.skipif(os.environ.get("CI") != "true" and not os.environ.get("COMPRESSOR_FMU_INSTALL_TEST"),
+                    reason="creates a virtual environment and installs into it: CI runs it "
+                           "(or set COMPRESSOR_FMU_INSTALL_TEST=1)")
+def test_the_core_install_alone_runs_the_library_and_builds_and_runs_the_fmu(tmp_path):
+    env_dir = tmp_path / "env"
+    venv.create(env_dir, with_pip=True)
+    python = str(env_dir / "bin" / "python")
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+
+    def run(*args, cwd=tmp_path):
+        done = subprocess.run([*args], capture_output=True, text=True, timeout=900, env=env, cwd=cwd)
+        assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-3000:]
+        return done.stdout
+
+    run(python, "-m", "pip", "install", "-q", "-e", str(ROOT))
+    out = run(python, "-c", "from compressor.simulation import simulate; r = simulate(t_end=0.01, output_interval=1e-3); "
+                            "print(min(r['upper_h_min']))")
+    assert 0.0 < float(out.split()[-1]) < 15e-6
+    run(python, str(ROOT / "build_fmu.py"), "--dest", str(tmp_path))
+    out = run(str(env_dir / "bin" / "fmpy"), "simulate", str(tmp_path / "compressor.fmu"), "--stop-time", "0.01",
+              "--output-file", str(tmp_path / "run.csv"))
+    assert (tmp_path / "run.csv").read_text().count("\n") > 10
+    # the extras are not in the core install
+    missing = subprocess.run([python, "-c", "import matplotlib"], capture_output=True, text=True, env=env)
+    assert missing.returncode != 0 and "No module named 'matplotlib'" in missing.stderr
