@@ -1,7 +1,7 @@
 """Benchmarks of the compressor model: speed, accuracy, FMU overhead, start-up, memory.
 
     python benchmarks/run.py [--t-end 1.0] [--python-t-end 0.2] [--scipy-t-end 0.06] [--memory-long 10]
-                             [--skip-scipy]
+                             [--skip-scipy] [--write-docs]
 
 Prints, side by side from one run on this machine:
 - real-time factor (wall s per simulated s) of the library `simulate` with the native kernel (the
@@ -34,6 +34,8 @@ import tempfile
 import time
 
 import numpy as np
+
+import performance_page
 
 ROOT = Path(__file__).resolve().parents[1]
 FMU = ROOT / "compressor.fmu"
@@ -165,7 +167,7 @@ def table_figures(ratio=0.5):
 
 def peak_memory(t_end):
     """Peak RSS (MiB) of a fresh process simulating t_end s through the FMU, fmpy recording one
-    output (with all 34 recorded, fmpy's own result lists grow by ~15 MiB per 10 s).
+    output (with all recorded, fmpy's own result lists grow by ~15 MiB per 10 s).
 
     VmHWM of the child's own address space: getrusage's ru_maxrss would inherit the parent's peak
     through vfork + exec on Linux (measured: 178 MiB reported after the scipy runs, 45 MiB true).
@@ -252,6 +254,7 @@ def main(argv=None):
     parser.add_argument("--models", nargs="+", default=["short", "long", "finite"], help="bearing models to run")
     parser.add_argument("--scipy-budget", type=float, default=120.0, help="wall seconds per solve_ivp run")
     parser.add_argument("--json", help="also write the figures to this JSON file")
+    parser.add_argument("--write-docs", action="store_true", help="write docs/performance.md from this run")
     args = parser.parse_args(argv)
     figures = {"machine": machine()}
     print(f"machine: {figures['machine']}")
@@ -279,7 +282,8 @@ def main(argv=None):
         figures[model] = {"library_rtf": rtf_lib, "python_engine_rtf": rtf_py, "fmu_rtf": wall_fmu / args.t_end,
                           "fmu_overhead": wall_fmu / wall_lib, "fmu_dostep_overhead": wall_step / wall_lib,
                           "fmu_dostep_getreal_overhead": wall_read / wall_lib, "h_min_error": e_h, "p_max_error": e_p,
-                          "steps_per_s": lib.steps / args.t_end, "rejected": lib.rejected}
+                          "steps_per_s": lib.steps / args.t_end, "rejected": lib.rejected,
+                          "us_per_step": wall_lib / lib.steps * 1e6, "python_us_per_step": wall_py / py.steps * 1e6}
         print(f"{'library native ' + model:<28}{wall_lib:>10.2f}{rtf_lib:>8.2f}{e_h:>11.2e}{e_p:>11.2e}")
         print(f"{'library python ' + model:<28}{wall_py:>10.2f}{rtf_py:>8.2f}{e_hp:>11.2e}{e_pp:>11.2e}"
               f"   over {args.python_t_end:g} s: native is {rtf_py / rtf_lib:.1f}x faster")
@@ -313,7 +317,7 @@ def main(argv=None):
         e_ours = errors(revolution_extremes(ours.revolutions), reference_revs["short"])
         print(f"\nsolve_ivp on the same equations, 0..{t_s:g} s (errors against the reference, "
               f"first revolution skipped); ours: {wall_ours:.2f} s, h_min err {e_ours[0]:.2e}, p_max err {e_ours[1]:.2e}")
-        figures["scipy"] = {"ours_wall": wall_ours, "ours_errors": e_ours}
+        figures["scipy"], figures["scipy_t_end"] = {"ours_wall": wall_ours, "ours_errors": e_ours}, t_s
         for method in ("Radau", "BDF", "LSODA"):
             for rtol in (1e-4, 1e-6):
                 wall, ext, nfev, finished = scipy_run(method, rtol, t_s, args.scipy_budget)
@@ -339,10 +343,13 @@ def main(argv=None):
     figures["startup_finite"] = [cold, warm]
     print(f"start-up with finite bearings, fresh process: {cold:.3f} s with a cold table cache, {warm:.3f} s warm")
     m1, mlong = peak_memory(1.0), peak_memory(args.memory_long)
-    figures["memory_mib"] = [m1, mlong]
+    figures["memory_mib"], figures["memory_long_s"] = [m1, mlong], args.memory_long
     print(f"peak RSS through the FMU: {m1:.0f} MiB for 1 s, {mlong:.0f} MiB for {args.memory_long:g} s")
     if args.json:
         Path(args.json).write_text(json.dumps(figures, indent=2, default=float))
+    if args.write_docs:
+        command = "python benchmarks/run.py " + " ".join(argv if argv is not None else sys.argv[1:])
+        print(f"wrote {performance_page.write(figures, command.strip())}")
 
 
 if __name__ == "__main__":
