@@ -69,8 +69,8 @@ def test_tables_at_the_ends_of_the_l_over_d_range_match_the_direct_solve(ratio):
 @pytest.mark.slow
 def test_reynolds_table_matches_the_direct_solve_at_random_states():
     # the Reynolds table is coarser in eps (54 x 96 nodes: a PSOR solve each, ~70 s to build);
-    # measured: force 3.6e-3 max (median 1.2e-4), p_max 8.6e-3 max (median 9e-5; at 48 directions
-    # it was 2.6e-2: the peak near the rupture line is sharp in the direction of W)
+    # measured: force 3.6e-3 max (median 1.2e-4), p_max 8.6e-3 max (median 9e-5; the peak near the
+    # rupture line is sharp in the direction of W, which the table's 96 directions resolve)
     force, peak = table_errors("reynolds", 60, seed=12)
     assert force.max() < 1e-2 and np.median(force) < 1e-3, (force.max(), np.median(force))
     assert peak.max() < 2e-2 and np.median(peak) < 1e-3, (peak.max(), np.median(peak))

@@ -32,7 +32,7 @@ OUTPUT_NAMES = (
     *[f"{b}_{o}" for b in BEARING_NAMES for o in BEARING_OUTPUTS],
     "gas_force", "piston_side_force", "crank_pin_force_x", "crank_pin_force_y",
     "applied_torque", "cylinder_pressure",
-    *[f"{b}_friction_torque" for b in BEARING_NAMES],   # added later: appended, the order above is public
+    *[f"{b}_friction_torque" for b in BEARING_NAMES],   # the order is public: new outputs go at the end
 )
 _BEARING_KEYS = tuple(tuple(f"{b}_{o}" for o in BEARING_OUTPUTS) for b in BEARING_NAMES)
 def _check_finite(values):
