@@ -66,5 +66,6 @@ def test_the_core_install_alone_runs_the_library_and_builds_and_runs_the_fmu(tmp
               "--output-file", str(tmp_path / "run.csv"))
     assert (tmp_path / "run.csv").read_text().count("\n") > 10
     # the extras are not in the core install
-    missing = subprocess.run([python, "-c", "import matplotlib"], capture_output=True, text=True, env=env)
-    assert missing.returncode != 0 and "No module named 'matplotlib'" in missing.stderr
+    for extra in ("matplotlib", "scipy", "dask"):
+        missing = subprocess.run([python, "-c", f"import {extra}"], capture_output=True, text=True, env=env)
+        assert missing.returncode != 0 and f"No module named '{extra}'" in missing.stderr
