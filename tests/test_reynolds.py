@@ -109,7 +109,7 @@ def test_linear_pressure_of_a_wide_bearing_is_the_long_bearing_profile():
     grid = reynolds.ReynoldsGrid(eps, 40.0, 160, 32)
     mid = grid.linear(wr, wt)[:, 0]
     b = JournalBearing(R, 80.0 * R, C, MU, "long")
-    ref = np.array([b._long_pressure(eps, wr, wt, f) for f in grid.phi]) / (12.0 * MU * R ** 2 / C ** 3)
+    ref = np.array([b.theory.pressure_at(b, eps, wr, wt, f) for f in grid.phi]) / (12.0 * MU * R ** 2 / C ** 3)
     assert np.max(np.abs((mid - mid[0]) - ref)) < 0.03 * np.max(np.abs(ref))
 
 

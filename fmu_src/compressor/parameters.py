@@ -10,9 +10,8 @@ import math
 from pathlib import Path
 import tomllib
 
-from .bearings import BEARING_MODELS, FILM_REGIONS, MODEL_REGIONS
+from . import films
 from .errors import ParameterError
-from .film_tables import check_contact, check_ratio
 from .units import parse_quantity
 
 
@@ -63,8 +62,8 @@ SCHEMA = {
         "unbalance_phase": ("angle", "any"),
     },
     "bearings": {
-        "model": ("text", BEARING_MODELS),
-        "region": ("text", FILM_REGIONS),
+        "model": ("text", films.THEORY_NAMES),     # the registry's, as it is when checked
+        "region": ("text", films.REGION_NAMES),
         "viscosity": ("viscosity", ">0"),
         "contact_film_thickness": ("length", ">=0"),
         "upper_radius": ("length", ">0"),
@@ -216,15 +215,15 @@ def _check_consistency(v):
         if 2.0 * v[f"bearings.{side}_radius"] < v["shaft.diameter"] * 0.5:
             problems.append(f"bearings.{side}_radius is implausibly small for the shaft diameter")
     model, region = v["bearings.model"], v["bearings.region"]
-    if region not in MODEL_REGIONS[model]:
+    theory = films.get(model)
+    if region not in theory.regions:
         problems.append(f"bearings.region: {region!r} does not apply to the {model} model "
-                        f"(it has {list(MODEL_REGIONS[model])})")
-    if model == "finite":
-        for side in ("upper", "lower"):
-            problems += check_ratio(v[f"bearings.{side}_length"] / (2.0 * v[f"bearings.{side}_radius"]),
-                                    f"bearings.{side}_length (with {side}_radius)")
-            problems += check_contact(v[f"bearings.{side}_clearance"], v["bearings.contact_film_thickness"],
-                                      f"bearings.contact_film_thickness (with {side}_clearance)")
+                        f"(it has {list(theory.regions)})")
+    for side in ("upper", "lower"):
+        problems += theory.check_geometry(v[f"bearings.{side}_length"] / (2.0 * v[f"bearings.{side}_radius"]),
+                                          f"bearings.{side}_length (with {side}_radius)")
+        problems += theory.check_contact(v[f"bearings.{side}_clearance"], v["bearings.contact_film_thickness"],
+                                         f"bearings.contact_film_thickness (with {side}_clearance)")
     gamma, beta = v["integrator.newmark_gamma"], v["integrator.newmark_beta"]
     # unconditional stability needs 2 beta >= gamma >= 1/2; the rule kept here is the stricter
     # beta >= (gamma + 1/2)^2 / 4, which also damps the highest frequencies most for a given gamma

@@ -1,0 +1,74 @@
+"""Closed-form film integrals the short (Ocvirk) and long (Sommerfeld) theories share.
+
+The force of either theory integrates f(phi) / (1 + eps cos phi)^3 over an arc of the film angle
+phi (measured from the maximum film in the direction of rotation), for f among 1, cos, cos^2, sin,
+sin cos, sin^2; the long theory's pressure is such an integral from phi = 0. They are exact: the
+cosine terms by the Sommerfeld substitution, the sine terms by u = cos phi. Also shared: the
+half-Sommerfeld cut of a pressure profile to its region of positive pressure.
+"""
+import math
+
+import numpy as np
+
+TWO_PI = 2.0 * math.pi
+
+
+def _sommerfeld_angle(eps: float, phi: float) -> float:
+    """Continuous Sommerfeld variable gamma(phi): tan(gamma/2) = sqrt((1-eps)/(1+eps)) tan(phi/2)."""
+    k = math.sqrt((1.0 - eps) / (1.0 + eps))
+    half = 0.5 * phi
+    return 2.0 * (math.atan2(k * math.sin(half), math.cos(half)) + TWO_PI * round(half / TWO_PI))
+
+
+def _antiderivatives(eps: float, phi: float) -> tuple[float, float, float, float, float]:
+    """Antiderivatives at phi of f(phi) / (1 + eps cos phi)^3 for f = 1, cos, cos^2, sin, sin cos.
+
+    Cosine terms use the Sommerfeld substitution, sine terms u = cos phi; none divides by eps,
+    so they hold down to eps = 0.
+    """
+    s2 = 1.0 - eps * eps
+    s = math.sqrt(s2)
+    c, sn = math.cos(phi), math.sin(phi)
+    d = 1.0 + eps * c
+    g = _sommerfeld_angle(eps, phi)
+    sg, cg = s * sn / d, (eps + c) / d
+    s2g = 2.0 * sg * cg
+    inv_s5 = 1.0 / (s2 * s2 * s)
+    one = inv_s5 * (g - 2.0 * eps * sg + eps * eps * (0.5 * g + 0.25 * s2g))
+    cos1 = inv_s5 * ((1.0 + eps * eps) * sg - eps * (0.5 * g + 0.25 * s2g) - eps * g)
+    cos2 = inv_s5 * (0.5 * g + 0.25 * s2g - 2.0 * eps * sg + eps * eps * g)
+    sin1 = -(c + 0.5 * eps * c * c) / (d * d)
+    sincos = -(c * c) / (2.0 * d * d)
+    return one, cos1, cos2, sin1, sincos
+
+
+Integrals = tuple[float, float, float, float, float, float]   # f = 1, cos, cos^2, sin, sin cos, sin^2
+
+
+def integrals_from_zero(eps: float, phi: float) -> Integrals:
+    """film_integrals(eps, 0, phi) with the antiderivatives at 0 in closed form (one evaluation less)."""
+    one, cos1, cos2, sin1, sincos = _antiderivatives(eps, phi)
+    d0 = (1.0 + eps) ** 2
+    sin1 += (1.0 + 0.5 * eps) / d0
+    sincos += 0.5 / d0
+    return one, cos1, cos2, sin1, sincos, one - cos2
+
+
+def film_integrals(eps: float, a: float, b: float) -> Integrals:
+    """Integrals over a <= phi <= b of f / (1 + eps cos phi)^3, f in (1, cos, cos^2, sin, sin cos, sin^2)."""
+    fa = _antiderivatives(eps, a)
+    fb = _antiderivatives(eps, b)
+    one, cos1, cos2, sin1, sincos = (vb - va for va, vb in zip(fa, fb))
+    return one, cos1, cos2, sin1, sincos, one - cos2
+
+
+def on_region(p: np.ndarray, phi: np.ndarray, a: float, b: float, region: str) -> np.ndarray:
+    """The pressure profile p at film angles phi kept on the region a <= phi <= b (zero outside);
+    for the ``"dynamic"`` region also clipped to its positive part."""
+    inside = ((phi - a) % TWO_PI <= (b - a) + 1e-12) if b - a < TWO_PI else np.ones(phi.shape, bool)
+    if b - a <= 0.0:
+        inside = np.zeros(phi.shape, bool)
+    p = np.where(inside, p, 0.0)
+    if region == "dynamic":
+        p = np.maximum(p, 0.0)
+    return p
