@@ -142,6 +142,12 @@ def startup_fresh(model="short", cache=None):
     return float(done.stdout.strip().splitlines()[-1])
 
 
+def native_theories():
+    """The film theories of the registry that the kernel has (a kernel code)."""
+    from compressor import films
+    return tuple(n for n in films.names() if films.get(n).kernel_code is not None)
+
+
 def film_evaluation_us(model, count=20000, repeats=5):
     """Best us per film evaluation with tangents in the kernel over `count` random journal states."""
     from compressor import native
@@ -249,7 +255,7 @@ def main(argv=None):
     parser.add_argument("--memory-long", type=float, default=10.0)
     parser.add_argument("--repeats", type=int, default=5, help="runs of library and FMU, best taken")
     parser.add_argument("--skip-scipy", action="store_true")
-    parser.add_argument("--models", nargs="+", default=["short", "long", "finite"], help="bearing models to run")
+    parser.add_argument("--models", nargs="+", default=list(native_theories()), help="bearing models to run")
     parser.add_argument("--scipy-budget", type=float, default=120.0, help="wall seconds per solve_ivp run")
     parser.add_argument("--json", help="also write the figures to this JSON file")
     args = parser.parse_args(argv)
@@ -300,7 +306,7 @@ def main(argv=None):
     figures["fmu_rtf_side_by_side"] = best
     print("\nRTF through the FMU, models alternated: " + ", ".join(f"{m} {r:.2f}" for m, r in best.items())
           + "".join(f"; {m} / short {best[m] / best['short']:.2f}" for m in best if m != "short" and "short" in best))
-    evaluation = {m: film_evaluation_us(m) for m in ("short", "long", "finite")}
+    evaluation = {m: film_evaluation_us(m) for m in native_theories()}
     figures["film_evaluation_us"] = evaluation
     print("\none film evaluation with tangents in the kernel (us): "
           + ", ".join(f"{m} {t:.2f}" for m, t in evaluation.items()))

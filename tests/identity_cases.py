@@ -10,12 +10,13 @@ from pathlib import Path
 import numpy as np
 from fmpy import simulate_fmu
 
+from compressor import films
 from compressor.parameters import load_parameters
 from compressor.simulation import simulate
 from compressor_fmi.cosim_master import GaussSeidelMaster
 
 STORE = Path(__file__).resolve().parent / "data" / "identity.npz"
-THEORIES = ("short", "long", "finite")
+THEORIES = films.names()   # the registry's theories when this module is imported: every bundled one
 LIBRARY_END = {"native": 0.1, "python": 0.01}   # s; the Python engine is ~20x slower
 FMU_END, SYSTEM_END = 0.1, 0.02                  # s
 

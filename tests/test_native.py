@@ -11,7 +11,7 @@ import warnings
 import numpy as np
 import pytest
 
-from compressor import native
+from compressor import films, native
 from compressor.bearings import JournalBearing
 from compressor.errors import ConvergenceError, InputError, MetalContactError
 from compressor.model import CompressorModel
@@ -41,9 +41,13 @@ def states(count, seed=1):
             for e, a, (vx, vy), w in zip(eps, angle, vel, omega)]
 
 
+SLOW_FILMS = {("finite", "reynolds")}   # its table takes ~70 s to build
+
+
 @pytest.mark.parametrize("model, region", [
-    ("short", "dynamic"), ("short", "fixed"), ("long", "dynamic"), ("long", "fixed"), ("finite", "dynamic"),
-    pytest.param("finite", "reynolds", marks=pytest.mark.slow)])   # its table takes ~70 s to build
+    pytest.param(name, region, marks=[pytest.mark.slow] if (name, region) in SLOW_FILMS else [])
+    for name in films.names() for region in films.get(name).regions
+    if films.get(name).kernel_code is not None])   # every theory and region the kernel has
 def test_film_force_tangents_and_extremes_equal_the_python_bearing(model, region):
     brg = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, model, region, 0.1e-6, "upper")
     for st in states(200):

@@ -3,6 +3,7 @@ integrator's tolerance (or exactly where nothing is approximated)."""
 import numpy as np
 import pytest
 
+from compressor import films
 from compressor.bearings import JournalBearing
 from compressor.model import CompressorModel
 from compressor.parameters import load_parameters
@@ -11,7 +12,7 @@ from compressor.simulation import simulate
 PARAMS = load_parameters("table1")
 
 
-@pytest.mark.parametrize("model", ["short", "long"])
+@pytest.mark.parametrize("model", films.names())
 def test_film_extremes_equal_the_full_film_result(model):
     b = JournalBearing(8e-3, 8e-3, 15e-6, 0.005, model)
     for state in [(6e-6, 4e-6, 2e-3, -1e-3, 313.0), (-1.1e-5, 3e-6, 0.0, 4e-3, 313.0)]:

@@ -5,6 +5,7 @@ definitions and the model structure into modelDescription.xml). Names here are p
 """
 from dataclasses import dataclass
 
+from . import films
 from .loads import GasCycle
 from .model import OUTPUT_NAMES
 from .parameters import load_parameters
@@ -45,10 +46,8 @@ def inputs(base):
 
 # FMU parameter -> parameter-set key; the start value is the bundled table1 value
 _PARAMETER_KEYS = (
-    ("bearing_model", "String", "", "bearings.model", "Fluid-film theory: 'short' (Ocvirk), 'long' (Sommerfeld) or 'finite' (2-D Reynolds at the bearing's L/D)"),
-    ("film_region", "String", "", "bearings.region",
-     "Cavitation condition: 'dynamic' (positive pressure of wedge + squeeze; Gumbel for finite), "
-     "'fixed' (0..pi, the paper's; short and long) or 'reynolds' (Swift-Stieber; finite)"),
+    ("bearing_model", "String", "", "bearings.model", None),   # description: _film_texts()
+    ("film_region", "String", "", "bearings.region", None),
     ("upper_clearance", "Real", "m", "bearings.upper_clearance", "Radial clearance of the upper bearing"),
     ("lower_clearance", "Real", "m", "bearings.lower_clearance", "Radial clearance of the lower bearing"),
     ("oil_viscosity", "Real", "Pa.s", "bearings.viscosity", "Dynamic viscosity of the oil"),
@@ -64,6 +63,28 @@ _PARAMETER_KEYS = (
 )
 
 
+def _choices(items):
+    """'a', 'b' or 'c'."""
+    items = list(items)
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " or " + items[-1]
+
+
+def _and(items):
+    items = list(items)
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def _film_texts():
+    """Descriptions of bearing_model and film_region from the films registry as it is now."""
+    theories = [films.get(n) for n in films.names()]
+    model = "Fluid-film theory: " + _choices(f"'{t.name}' ({t.description})" if t.description else f"'{t.name}'"
+                                             for t in theories)
+    region = "Cavitation condition: " + _choices(
+        f"'{r}' ({films.REGION_TEXT[r]}; {_and(t.name for t in theories if r in t.regions)})"
+        for r in films.regions())
+    return {"bearings.model": model, "bearings.region": region}
+
+
 def parameters(base):
     """The FMU parameters with start values from the table1 `Parameters` base."""
     found = [
@@ -75,8 +96,9 @@ def parameters(base):
         Variable("use_pressure_input", "parameter", "Boolean", "",
                  "true: gas_pressure acts on the piston; false: the internal ideal gas cycle", False),
     ]
+    film_texts = _film_texts()
     for name, vtype, unit, key, text in _PARAMETER_KEYS:
-        found.append(Variable(name, "parameter", vtype, unit, text, base.values[key], key))
+        found.append(Variable(name, "parameter", vtype, unit, text or film_texts[key], base.values[key], key))
     return tuple(found)
 
 

@@ -16,6 +16,7 @@ read `outputs()`. Output names are the FMU's output variable names (SI units):
 import math
 import warnings
 
+from . import films
 from .errors import InputError
 from .integrator import NewmarkIntegrator, NewmarkState, StepControl
 from .mechanism import I_FA, I_N
@@ -30,8 +31,8 @@ OUTPUT_NAMES = (
     *[f"{b}_{o}" for b in BEARING_NAMES for o in BEARING_OUTPUTS],
     "gas_force", "piston_side_force", "crank_pin_force_x", "crank_pin_force_y",
     "applied_torque", "cylinder_pressure",
-    *[f"{b}_friction_torque" for b in BEARING_NAMES],   # added later: appended, the order above is public
-)
+    *[f"{b}_friction_torque" for b in BEARING_NAMES],
+)   # public: the FMU's output order; a new output goes at the end
 _BEARING_KEYS = tuple(tuple(f"{b}_{o}" for o in BEARING_OUTPUTS) for b in BEARING_NAMES)
 class CompressorModel:
     """Coupled compressor model with state; inputs in `self.system.inputs` (see `Inputs`)."""
@@ -45,6 +46,9 @@ class CompressorModel:
         self._films_at = (None, None)   # (state, its film values) of the last outputs
         if params.integrator.engine == "native":
             try:
+                problem = films.native_problem(b.model for b in self.system.bearings)
+                if problem:
+                    raise KernelUnavailable(problem)
                 self.kernel = NativeKernel(self.system, self.integrator.control)
             except KernelUnavailable as exc:
                 self.kernel_problem = f"native kernel unavailable, using the Python integrator (~20x slower, benchmarks/run.py): {exc}"

@@ -130,10 +130,10 @@ def run_study(study, out, scheduler=None, workers=None, progress=True, stream=No
 
 
 def _prepare_film_tables(study, todo):
-    """The finite bearing's tables of every (L/D, region) among the cases, into the user cache
-    (a Reynolds-condition table takes ~70 s; a case whose parameters are refused is left to fail
-    in its own row)."""
-    from .. import film_tables
+    """What the film theories precompute (`FilmTheory.table_for`: the finite theory's tables) for
+    every (theory, L/D, region) among the cases, into the user cache (a Reynolds-condition table
+    takes ~70 s; a case whose parameters are refused is left to fail in its own row)."""
+    from .. import films
     from ..errors import CompressorError
     wanted = set()
     for case in todo:
@@ -141,11 +141,10 @@ def _prepare_film_tables(study, todo):
             b = study.base.with_values(case.values).bearings
         except CompressorError:
             continue
-        if b.model == "finite":
-            wanted |= {(getattr(b, f"{side}_length") / (2.0 * getattr(b, f"{side}_radius")), b.region)
-                       for side in ("upper", "lower")}
-    for ratio, region in sorted(wanted):
-        film_tables.table_for(ratio, region)
+        wanted |= {(b.model, getattr(b, f"{side}_length") / (2.0 * getattr(b, f"{side}_radius")), b.region)
+                   for side in ("upper", "lower")}
+    for model, ratio, region in sorted(wanted):
+        films.get(model).table_for(ratio, region)
 
 
 def _run_cases(study, todo, store, run, bar, scheduler, workers, stream):
