@@ -10,7 +10,7 @@ from compressor.parameters import load_parameters
 
 PARAMS = load_parameters("table1")
 MECH = Mechanism.from_parameters(PARAMS)
-RC, L = MECH.rc, MECH.l
+RC, L = MECH.crank_radius, MECH.rod_length
 
 
 def exact_slider_crank(theta, w):
@@ -42,9 +42,9 @@ def test_fixed_crank_kinematics_are_the_exact_slider_crank(theta):
 
 def kinetic_energy(theta, w):
     x, v, _, alpha, dalpha, _ = exact_slider_crank(theta, w)
-    lb = L - MECH.la  # wrist pin to rod centre of mass
+    lb = L - MECH.rod_cm_from_crank_pin  # wrist pin to rod centre of mass
     vg = np.array([v + lb * math.sin(alpha) * dalpha, lb * math.cos(alpha) * dalpha])
-    return 0.5 * MECH.mp * v ** 2 + 0.5 * MECH.mcr * vg @ vg + 0.5 * MECH.icr * dalpha ** 2
+    return 0.5 * MECH.piston_mass * v ** 2 + 0.5 * MECH.rod_mass * vg @ vg + 0.5 * MECH.rod_inertia * dalpha ** 2
 
 
 @pytest.mark.parametrize("theta", np.linspace(0.1, 6.2, 9))
@@ -62,15 +62,16 @@ def test_fixed_crank_pin_forces_balance_piston_and_rod(theta):
     w, gas = 313.0, -450.0
     u, kin, _ = MECH.solve_rigid(theta, w, 0.0, gas_force=gas)
     _, _, a, alpha, dalpha, ddalpha = exact_slider_crank(theta, w)
-    lb = L - MECH.la
+    lb = L - MECH.rod_cm_from_crank_pin
     ag = np.array([a + lb * (math.sin(alpha) * ddalpha + math.cos(alpha) * dalpha ** 2),
                    lb * (math.cos(alpha) * ddalpha - math.sin(alpha) * dalpha ** 2)])
     # piston + rod: FA + N + gas = mp aB + mcr aG
     fa = u[I_FA:I_FA + 2]
-    assert fa[0] + gas == pytest.approx(MECH.mp * a + MECH.mcr * ag[0], rel=1e-10)
-    assert fa[1] + u[I_N] == pytest.approx(MECH.mcr * ag[1], rel=1e-9, abs=1e-9)
+    assert fa[0] + gas == pytest.approx(MECH.piston_mass * a + MECH.rod_mass * ag[0], rel=1e-10)
+    assert fa[1] + u[I_N] == pytest.approx(MECH.rod_mass * ag[1], rel=1e-9, abs=1e-9)
     # massless-rod limit: the side force is the rod force times tan(alpha)
-    light = Mechanism(RC, L, MECH.hp, MECH.area, MECH.mp, 1e-12, MECH.la, 1e-18, MECH.mc, MECH.ec)
+    light = Mechanism(RC, L, MECH.pin_offset, MECH.piston_area, MECH.piston_mass, 1e-12, MECH.rod_cm_from_crank_pin,
+                      1e-18, MECH.crank_mass, MECH.crank_cm_offset)
     u0, _, _ = light.solve_rigid(theta, 0.0, 0.0, gas_force=gas)
     assert u0[I_N] == pytest.approx(-gas * math.tan(alpha), rel=1e-6)
     assert u0[I_FB + 2] == 0.0
@@ -78,7 +79,7 @@ def test_fixed_crank_pin_forces_balance_piston_and_rod(theta):
 
 def paper_v_a(s, qdd):
     """The paper's v1, v2 (eq. 3) and a1, a2 (eq. 4) without the rod terms and crank-centre terms."""
-    rc, hp = RC, MECH.hp
+    rc, hp = RC, MECH.pin_offset
     st, ct = math.sin(s.theta), math.cos(s.theta)
     sb, cb = math.sin(s.beta), math.cos(s.beta)
     sg, cg = math.sin(s.gamma), math.cos(s.gamma)

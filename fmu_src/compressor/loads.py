@@ -11,27 +11,33 @@ p V^n = const from suction pressure at bottom dead centre until the discharge pr
 re-expansion of the clearance volume down to the suction pressure, then suction at constant
 pressure. The net gas force on the piston is -(p - p_shell) A_p along X (toward the crank).
 """
+from __future__ import annotations
+
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .mechanism import piston_area
 
+if TYPE_CHECKING:
+    from .parameters import Parameters
+
 
 class InductionMotor:
     """Kloss torque-speed curve: synchronous speed (rad/s), breakdown torque (N m), breakdown slip (1)."""
 
-    def __init__(self, synchronous_speed, breakdown_torque, breakdown_slip):
+    def __init__(self, synchronous_speed: float, breakdown_torque: float, breakdown_slip: float) -> None:
         self.synchronous_speed = synchronous_speed
         self.breakdown_torque = breakdown_torque
         self.breakdown_slip = breakdown_slip
 
     @classmethod
-    def from_parameters(cls, params):
+    def from_parameters(cls, params: Parameters) -> InductionMotor:
         m = params.motor
         return cls(m.synchronous_speed, m.breakdown_torque, m.breakdown_slip)
 
-    def torque(self, speed):
+    def torque(self, speed: float) -> float:
         """Motor torque (N m) at shaft speed `speed` (rad/s)."""
         slip = 1.0 - speed / self.synchronous_speed
         if slip == 0.0:
@@ -43,39 +49,50 @@ class GasCycle:
     """Ideal cylinder pressure p(theta) of a reciprocating compressor (Pa).
 
     crank_radius, rod_length (m); piston_area (m^2); suction, discharge and shell pressures (Pa);
-    polytropic exponent n (1); clearance volume as a fraction of the swept volume (1).
+    polytropic_exponent n (1); clearance volume as a fraction of the swept volume (1). The short
+    names rc, l, area, ps, pd, p_shell, n are read-only aliases.
     """
 
-    def __init__(self, crank_radius, rod_length, piston_area, suction_pressure, discharge_pressure,
-                 shell_pressure, polytropic_exponent, clearance_volume_ratio):
-        self.rc = crank_radius
-        self.l = rod_length
-        self.area = piston_area
-        self.ps = suction_pressure
-        self.pd = discharge_pressure
-        self.p_shell = shell_pressure
-        self.n = polytropic_exponent
-        self.swept = 2.0 * crank_radius * piston_area
-        self.v_clear = clearance_volume_ratio * self.swept
-        self.v_max = self.v_clear + self.swept
+    def __init__(self, crank_radius: float, rod_length: float, piston_area: float, suction_pressure: float,
+                 discharge_pressure: float, shell_pressure: float, polytropic_exponent: float,
+                 clearance_volume_ratio: float) -> None:
+        self.crank_radius = crank_radius
+        self.rod_length = rod_length
+        self.piston_area = piston_area
+        self.suction_pressure = suction_pressure
+        self.discharge_pressure = discharge_pressure
+        self.shell_pressure = shell_pressure
+        self.polytropic_exponent = polytropic_exponent
+        self.swept = 2.0 * crank_radius * piston_area            # swept volume (m^3)
+        self.v_clear = clearance_volume_ratio * self.swept      # clearance volume (m^3)
+        self.v_max = self.v_clear + self.swept                  # volume at bottom dead centre (m^3)
+
+    rc = property(lambda self: self.crank_radius, doc="crank_radius (m)")
+    l = property(lambda self: self.rod_length, doc="rod_length (m)")  # noqa: E741
+    area = property(lambda self: self.piston_area, doc="piston_area (m^2)")
+    ps = property(lambda self: self.suction_pressure, doc="suction_pressure (Pa)")
+    pd = property(lambda self: self.discharge_pressure, doc="discharge_pressure (Pa)")
+    p_shell = property(lambda self: self.shell_pressure, doc="shell_pressure (Pa)")
+    n = property(lambda self: self.polytropic_exponent, doc="polytropic_exponent (1)")
 
     @classmethod
-    def from_parameters(cls, params):
+    def from_parameters(cls, params: Parameters) -> GasCycle:
         m, g = params.mechanism, params.gas
         return cls(m.crank_radius, m.rod_length, piston_area(params),
                    g.suction_pressure, g.discharge_pressure, g.shell_pressure,
                    g.polytropic_exponent, g.clearance_volume_ratio)
 
-    def volume(self, theta):
+    def volume(self, theta: float) -> float:
         """Cylinder volume (m^3) at crank angle theta (rad) on the nominal kinematics."""
         s = math.sin(theta)
-        return self.volume_at(self.rc * math.cos(theta) + math.sqrt(self.l ** 2 - (self.rc * s) ** 2))
+        rc, l = self.crank_radius, self.rod_length  # noqa: E741
+        return self.volume_at(rc * math.cos(theta) + math.sqrt(l ** 2 - (rc * s) ** 2))
 
-    def volume_at(self, piston_position):
+    def volume_at(self, piston_position: float) -> float:
         """Cylinder volume (m^3) for a piston (wrist-pin) position along X (m) from the crank axis."""
-        return self.v_clear + self.area * (self.rc + self.l - piston_position)
+        return self.v_clear + self.piston_area * (self.crank_radius + self.rod_length - piston_position)
 
-    def pressure_at(self, volume, compressing):
+    def pressure_at(self, volume: float, compressing: bool) -> float:
         """Cylinder pressure (Pa) at `volume` (m^3) on the compression stroke (True) or the expansion one.
 
         Ideal valves: the suction valve closes at bottom dead centre (v_max), the discharge valve at
@@ -83,31 +100,34 @@ class GasCycle:
         a valve stays open while the pressure would pass its plateau, so p stays in [p_s, p_d] even
         where the actual stroke ends a little beyond the nominal volumes.
         """
+        ps, pd, n = self.suction_pressure, self.discharge_pressure, self.polytropic_exponent
         if compressing:  # polytropic compression, then discharge at constant pressure
-            p = self.ps * (self.v_max / volume) ** self.n
+            p = ps * (self.v_max / volume) ** n
         else:  # re-expansion of the clearance volume, then suction at constant pressure
-            p = self.pd * (self.v_clear / volume) ** self.n
-        return min(max(p, self.ps), self.pd)
+            p = pd * (self.v_clear / volume) ** n
+        return min(max(p, ps), pd)
 
-    def pressure(self, theta):
+    def pressure(self, theta: float) -> float:
         """Cylinder pressure (Pa) at crank angle theta (rad); theta in [pi, 2 pi) is the compression stroke."""
         phase = theta % (2.0 * math.pi)
         return self.pressure_at(self.volume(phase), phase >= math.pi)
 
-    def force(self, pressure):
+    def force(self, pressure: float) -> float:
         """Net gas force on the piston along X (N) for cylinder pressure `pressure` (Pa)."""
-        return -(pressure - self.p_shell) * self.area
+        return -(pressure - self.shell_pressure) * self.piston_area
 
-    def indicated_work(self, samples=3600):
+    def indicated_work(self, samples: int = 3600) -> float:
         """Work done on the gas per revolution (J), the closed integral of p dV by the trapezoidal
         rule on `samples` crank-angle intervals (3600: 0.1 deg, ~1e-6 relative)."""
         theta = np.linspace(0.0, 2.0 * math.pi, samples + 1)
-        volume = self.volume_at(self.rc * np.cos(theta) + np.sqrt(self.l ** 2 - (self.rc * np.sin(theta)) ** 2))
+        rc, l = self.crank_radius, self.rod_length  # noqa: E741
+        ps, pd, n = self.suction_pressure, self.discharge_pressure, self.polytropic_exponent
+        volume = self.volume_at(rc * np.cos(theta) + np.sqrt(l ** 2 - (rc * np.sin(theta)) ** 2))
         compressing = theta % (2.0 * math.pi) >= math.pi   # as pressure(theta)
-        p = np.where(compressing, self.ps * (self.v_max / volume) ** self.n, self.pd * (self.v_clear / volume) ** self.n)
-        p = np.clip(p, self.ps, self.pd)
+        p = np.where(compressing, ps * (self.v_max / volume) ** n, pd * (self.v_clear / volume) ** n)
+        p = np.clip(p, ps, pd)
         return float(-np.sum(0.5 * (p[:-1] + p[1:]) * np.diff(volume)))
 
-    def mean_torque(self):
+    def mean_torque(self) -> float:
         """Mean shaft torque the gas cycle takes (N m): indicated work per revolution / 2 pi."""
         return self.indicated_work() / (2.0 * math.pi)
