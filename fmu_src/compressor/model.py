@@ -13,7 +13,10 @@ read `outputs()`. Output names are the FMU's output variable names (SI units):
     pin), applied_torque (N m), cylinder_pressure (Pa), {upper,lower}_friction_torque (N m, viscous
     torque of the film on the journal, against the rotation).
 """
+from __future__ import annotations
+
 import math
+from typing import Any
 import warnings
 
 from . import films
@@ -21,8 +24,9 @@ from .errors import InputError
 from .integrator import NewmarkIntegrator, NewmarkState, StepControl
 from .mechanism import I_FA, I_N
 from .native import KernelUnavailable, NativeKernel
+from .parameters import Parameters
 from .results import SUMMARY_NAMES, RevolutionTracker
-from .system import BEARING_NAMES, CompressorSystem
+from .system import BEARING_NAMES, CompressorSystem, Inputs
 
 BEARING_OUTPUTS = ("x", "y", "eccentricity", "force_x", "force_y", "h_min", "p_max", "h_min_step", "p_max_step")
 OUTPUT_NAMES = (
@@ -37,7 +41,7 @@ _BEARING_KEYS = tuple(tuple(f"{b}_{o}" for o in BEARING_OUTPUTS) for b in BEARIN
 class CompressorModel:
     """Coupled compressor model with state; inputs in `self.system.inputs` (see `Inputs`)."""
 
-    def __init__(self, params, t0=0.0):
+    def __init__(self, params: Parameters, t0: float = 0.0) -> None:
         self.params = params
         self.system = CompressorSystem(params)
         self.integrator = NewmarkIntegrator(self.system, StepControl.from_parameters(params))
@@ -57,14 +61,14 @@ class CompressorModel:
         self.reset()
 
     @property
-    def inputs(self):
+    def inputs(self) -> Inputs:
         return self.system.inputs
 
     @property
-    def time(self):
+    def time(self) -> float:
         return self.state.t
 
-    def reset(self, t0=None):
+    def reset(self, t0: float | None = None) -> None:
         """Back to the initial conditions of the parameter set at time t0 (s)."""
         if t0 is not None:
             self.t0 = t0
@@ -107,7 +111,7 @@ class CompressorModel:
             self._step_h_min[k] = min(self._step_h_min[k], h_min)
             self._step_p_max[k] = max(self._step_p_max[k], p_max)
 
-    def advance_to(self, t_end):
+    def advance_to(self, t_end: float) -> None:
         """Integrate to t_end (s) with the current inputs held constant."""
         self.inputs.check()
         self._start_step_extremes()
@@ -117,11 +121,11 @@ class CompressorModel:
             self.state = self.integrator.advance(self.state, t_end, self._on_step)
 
     @property
-    def engine(self):
+    def engine(self) -> str:
         """The integrator in use: "native" (compiled kernel) or "python"."""
         return "native" if self.kernel is not None else "python"
 
-    def outputs(self):
+    def outputs(self) -> dict[str, float]:
         """All outputs at the current time as {name: SI value}."""
         s, sysm = self.state, self.system
         cs = sysm.crank_state(s.x, s.v)
@@ -145,12 +149,12 @@ class CompressorModel:
         })
         return out
 
-    def revolutions(self):
+    def revolutions(self) -> list[dict[str, float]]:
         """Completed revolutions as a list of dicts with the SUMMARY_NAMES keys."""
         return [dict(zip(SUMMARY_NAMES, r)) for r in self.tracker.rows]
 
     # ------------------------------------------------------------------ whole-state save/restore
-    def snapshot(self):
+    def snapshot(self) -> tuple:
         """A cheap in-memory copy of the whole state, for undoing a failed advance. Integrator states
         are never changed in place (each step makes a new one), so the current one is kept as is;
         revolution rows are only ever appended: their count is kept, not a copy."""
@@ -158,7 +162,7 @@ class CompressorModel:
         return (self.state, len(tr.rows), tr.index, tr.t_start, list(tr.h_min), list(tr.p_max),
                 list(tr.radius), tr.last, list(self._step_h_min), list(self._step_p_max), dict(vars(self.inputs)))
 
-    def restore(self, snap):
+    def restore(self, snap: tuple) -> None:
         """Back to a `snapshot` taken earlier in this run."""
         tr = self.tracker
         (self.state, rows, tr.index, tr.t_start, tr.h_min, tr.p_max, tr.radius, tr.last,
@@ -167,7 +171,7 @@ class CompressorModel:
         for key, value in inputs.items():
             setattr(self.inputs, key, value)
 
-    def get_state(self, with_history=True):
+    def get_state(self, with_history: bool = True) -> dict[str, Any]:
         """The whole internal state (integrator, step size, revolution tracker, inputs) as plain JSON
         types; with_history adds the completed revolutions, whose number grows with the run."""
         inp = self.inputs
@@ -175,7 +179,7 @@ class CompressorModel:
                 "step_h_min": list(self._step_h_min), "step_p_max": list(self._step_p_max),
                 "inputs": dict(vars(inp)), "t0": self.t0}
 
-    def set_state(self, d):
+    def set_state(self, d: dict[str, Any]) -> None:
         """Restore a `get_state`; a state that does not fit raises and changes nothing."""
         state = NewmarkState.from_dict(d["integrator"])
         if len(state.x) != 1 + self.system.ndof:

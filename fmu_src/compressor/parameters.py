@@ -5,9 +5,13 @@ A parameter file has the sections and keys of `SCHEMA`. Dimensional values carry
 problem of a file at once (unknown or missing keys, wrong or missing units, non-physical values)
 in one `ParameterError`, with the dotted key names.
 """
+from __future__ import annotations
+
 from dataclasses import dataclass
 import math
+from os import PathLike
 from pathlib import Path
+from typing import Any
 import tomllib
 
 from . import films
@@ -16,7 +20,7 @@ from .units import parse_quantity
 
 
 
-def models_dir():
+def models_dir() -> Path:
     """The bundled models/ folder: beside the package inside an FMU, at the repository root otherwise."""
     here = Path(__file__).resolve().parent
     for candidate in (here.parent / "models", here.parent.parent / "models"):
@@ -106,15 +110,14 @@ SCHEMA = {
     },
 }
 
-# keys a file may leave out, with the value then taken: added after files were in use, so that
-# those files stay valid
+# keys a file may leave out, with the value then taken
 OPTIONAL = {"integrator.engine": "native"}
 
 
 class Section:
     """Attribute access to one section of SI values (e.g. ``params.mechanism.crank_radius``)."""
 
-    def __init__(self, values):
+    def __init__(self, values: dict[str, Any]) -> None:
         self.__dict__.update(values)
 
 
@@ -123,18 +126,18 @@ class Parameters:
     """A validated parameter set in SI units; `values` maps 'section.key' to the value."""
 
     name: str
-    values: dict
+    values: dict[str, Any]
 
-    def __getattr__(self, section):
+    def __getattr__(self, section: str) -> Section:
         if section.startswith("_") or section not in SCHEMA:
             raise AttributeError(section)
         return Section({k: self.values[f"{section}.{k}"] for k in SCHEMA[section]})
 
-    def replace(self, **changes):
+    def replace(self, **changes: Any) -> Parameters:
         """A new validated set with 'section__key'=value changes (SI), e.g. bearings__upper_clearance=12e-6."""
         return self.with_values({k.replace("__", "."): v for k, v in changes.items()})
 
-    def with_values(self, changes):
+    def with_values(self, changes: dict[str, Any]) -> Parameters:
         """A new validated set with {'section.key': SI value} changes; all problems reported at once."""
         problems = []
         values = dict(self.values)
@@ -153,7 +156,7 @@ class Parameters:
         return Parameters(self.name, values)
 
 
-def check_value(key, value, dimension, rule):
+def check_value(key: str, value: Any, dimension: str, rule: Any) -> list[str]:
     """Problems with one SI value against its rule."""
     if dimension == "text":
         if value not in rule:
@@ -174,7 +177,7 @@ def check_value(key, value, dimension, rule):
     return []
 
 
-def convert_value(key, raw, dimension):
+def convert_value(key: str, raw: Any, dimension: str) -> tuple[Any, str | None]:
     """SI value from the raw TOML value, or a problem string."""
     if dimension in ("text", "int"):
         return raw, None
@@ -239,7 +242,7 @@ def _check_consistency(v):
     return problems
 
 
-def parse_parameters(data, name="parameters"):
+def parse_parameters(data: dict[str, Any], name: str = "parameters") -> Parameters:
     """Validated `Parameters` from a parsed TOML mapping; every problem reported at once."""
     problems = []
     values = {}
@@ -283,7 +286,8 @@ def parse_parameters(data, name="parameters"):
     return Parameters(name, values)
 
 
-def load_parameters(name_or_path="table1", overrides=None, models=None):
+def load_parameters(name_or_path: str | PathLike = "table1", overrides: dict[str, Any] | None = None,
+                    models: str | PathLike | None = None) -> Parameters:
     """Load a set by name (``"table1"``) from `models` (default: the bundled models/ folder) or a
     TOML file by path, then apply SI overrides."""
     path = Path(name_or_path)

@@ -1,7 +1,11 @@
 """`simulate`: run the compressor model over time and collect its outputs and revolution summary."""
+from __future__ import annotations
+
 from dataclasses import dataclass
 import csv
 import math
+from os import PathLike
+from typing import Any
 
 import numpy as np
 
@@ -14,12 +18,12 @@ class SimulationResult:
     """Time series (name -> array, SI) at the output instants, and one summary row per revolution."""
 
     time: np.ndarray
-    series: dict
-    revolutions: list
+    series: dict[str, np.ndarray]
+    revolutions: list[dict[str, float]]
     steps: int
     rejected: int
 
-    def __getitem__(self, name):
+    def __getitem__(self, name: str) -> np.ndarray:
         return self.time if name == "time" else self.series[name]
 
 
@@ -27,8 +31,9 @@ def _write_row(writer, t, out):
     writer.writerow([repr(t)] + [repr(float(out[n])) for n in OUTPUT_NAMES])
 
 
-def simulate(params="table1", t_end=1.0, output_interval=1e-4, csv_path=None, summary_csv_path=None,
-             inputs=None, keep_series=True):
+def simulate(params: Parameters | str | PathLike = "table1", t_end: float = 1.0, output_interval: float = 1e-4,
+             csv_path: str | PathLike | None = None, summary_csv_path: str | PathLike | None = None,
+             inputs: dict[str, Any] | None = None, keep_series: bool = True) -> SimulationResult:
     """Simulate the compressor from its initial conditions to t_end (s).
 
     params : a `Parameters` set or the name/path of one.
