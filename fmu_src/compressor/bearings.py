@@ -43,11 +43,11 @@ Half-Sommerfeld conditions: the force is the integral of the pressure over the p
 All short and long film integrals are closed-form (Sommerfeld substitution, films/sommerfeld.py),
 so their forces are exact for both theories and regions.
 
-Viscous friction torque on the journal, resisting its rotation (every Reynolds theory:
-FilmTheory.friction): the shear
-mu omega R / h + (h / 2R) dp/dphi of the journal surface integrated over it. The Couette part is
-taken over the whole film, cavitated or not (as Raimondi & Boyd), and the pressure part
-integrates by parts to e F_t / 2 with F_t the film force across the line of centres:
+Viscous friction torque on the journal, resisting its rotation (FilmTheory.friction, every
+Reynolds theory's): the shear mu omega R / h + (h / 2R) dp/dphi of the journal surface integrated
+over it. The Couette part is taken over the whole film, cavitated or not (as Raimondi & Boyd), and
+the pressure part integrates by parts to e F_t / 2 with F_t the film force across the line of
+centres:
 
     T = 2 pi mu omega R^3 L / (c sqrt(1 - eps^2)) + e F_t / 2.
 
