@@ -13,17 +13,22 @@ read `outputs()`. Output names are the FMU's output variable names (SI units):
     pin), applied_torque (N m), cylinder_pressure (Pa), {upper,lower}_friction_torque (N m, viscous
     torque of the film on the journal, against the rotation).
 """
+from __future__ import annotations
+
 import math
+from typing import Any
 import warnings
 
 import numpy as np
 
+from . import films
 from .errors import InputError
 from .integrator import NewmarkIntegrator, NewmarkState, StepControl
 from .mechanism import I_FA, I_N
 from .native import KernelUnavailable, NativeKernel
+from .parameters import Parameters
 from .results import SUMMARY_NAMES, RevolutionTracker
-from .system import BEARING_NAMES, CompressorSystem
+from .system import BEARING_NAMES, CompressorSystem, Inputs
 
 BEARING_OUTPUTS = ("x", "y", "eccentricity", "force_x", "force_y", "h_min", "p_max", "h_min_step", "p_max_step")
 OUTPUT_NAMES = (
@@ -32,9 +37,11 @@ OUTPUT_NAMES = (
     *[f"{b}_{o}" for b in BEARING_NAMES for o in BEARING_OUTPUTS],
     "gas_force", "piston_side_force", "crank_pin_force_x", "crank_pin_force_y",
     "applied_torque", "cylinder_pressure",
-    *[f"{b}_friction_torque" for b in BEARING_NAMES],   # the order is public: new outputs go at the end
-)
+    *[f"{b}_friction_torque" for b in BEARING_NAMES],
+)   # public: the FMU's output order; a new output goes at the end
 _BEARING_KEYS = tuple(tuple(f"{b}_{o}" for o in BEARING_OUTPUTS) for b in BEARING_NAMES)
+
+
 def _check_finite(values):
     """InputError naming each saved-state entry ({name: number or sequence}) that is not finite."""
     bad = [name for name, value in values.items() if not np.all(np.isfinite(np.asarray(value, dtype=float)))]
@@ -45,7 +52,7 @@ def _check_finite(values):
 class CompressorModel:
     """Coupled compressor model with state; inputs in `self.system.inputs` (see `Inputs`)."""
 
-    def __init__(self, params, t0=0.0):
+    def __init__(self, params: Parameters, t0: float = 0.0) -> None:
         self.params = params
         self.system = CompressorSystem(params)
         self.integrator = NewmarkIntegrator(self.system, StepControl.from_parameters(params))
@@ -54,6 +61,9 @@ class CompressorModel:
         self._films_at = (None, None)   # (state, its film values) of the last outputs
         if params.integrator.engine == "native":
             try:
+                problem = films.native_problem(b.model for b in self.system.bearings)
+                if problem:
+                    raise KernelUnavailable(problem)
                 self.kernel = NativeKernel(self.system, self.integrator.control)
             except KernelUnavailable as exc:
                 self.kernel_problem = f"native kernel unavailable, using the Python integrator (~20x slower, benchmarks/run.py): {exc}"
@@ -62,14 +72,14 @@ class CompressorModel:
         self.reset()
 
     @property
-    def inputs(self):
+    def inputs(self) -> Inputs:
         return self.system.inputs
 
     @property
-    def time(self):
+    def time(self) -> float:
         return self.state.t
 
-    def reset(self, t0=None):
+    def reset(self, t0: float | None = None) -> None:
         """Back to the initial conditions of the parameter set at time t0 (s)."""
         if t0 is not None:
             self.t0 = t0
@@ -112,7 +122,7 @@ class CompressorModel:
             self._step_h_min[k] = min(self._step_h_min[k], h_min)
             self._step_p_max[k] = max(self._step_p_max[k], p_max)
 
-    def advance_to(self, t_end):
+    def advance_to(self, t_end: float) -> None:
         """Integrate to t_end (s) with the current inputs held constant."""
         self.inputs.check()
         self._start_step_extremes()
@@ -122,11 +132,11 @@ class CompressorModel:
             self.state = self.integrator.advance(self.state, t_end, self._on_step)
 
     @property
-    def engine(self):
+    def engine(self) -> str:
         """The integrator in use: "native" (compiled kernel) or "python"."""
         return "native" if self.kernel is not None else "python"
 
-    def outputs(self):
+    def outputs(self) -> dict[str, float]:
         """All outputs at the current time as {name: SI value}."""
         s, sysm = self.state, self.system
         cs = sysm.crank_state(s.x, s.v)
@@ -150,12 +160,12 @@ class CompressorModel:
         })
         return out
 
-    def revolutions(self):
+    def revolutions(self) -> list[dict[str, float]]:
         """Completed revolutions as a list of dicts with the SUMMARY_NAMES keys."""
         return [dict(zip(SUMMARY_NAMES, r)) for r in self.tracker.rows]
 
     # ------------------------------------------------------------------ whole-state save/restore
-    def snapshot(self):
+    def snapshot(self) -> tuple:
         """A cheap in-memory copy of the whole state, for undoing a failed advance. Integrator states
         are never changed in place (each step makes a new one), so the current one is kept as is;
         revolution rows are only ever appended: their count is kept, not a copy."""
@@ -163,7 +173,7 @@ class CompressorModel:
         return (self.state, len(tr.rows), tr.index, tr.t_start, list(tr.h_min), list(tr.p_max),
                 list(tr.radius), tr.last, list(self._step_h_min), list(self._step_p_max), dict(vars(self.inputs)))
 
-    def restore(self, snap):
+    def restore(self, snap: tuple) -> None:
         """Back to a `snapshot` taken earlier in this run."""
         tr = self.tracker
         (self.state, rows, tr.index, tr.t_start, tr.h_min, tr.p_max, tr.radius, tr.last,
@@ -172,7 +182,7 @@ class CompressorModel:
         for key, value in inputs.items():
             setattr(self.inputs, key, value)
 
-    def get_state(self, with_history=True):
+    def get_state(self, with_history: bool = True) -> dict[str, Any]:
         """The whole internal state (integrator, step size, revolution tracker, inputs) as plain JSON
         types; with_history adds the completed revolutions, whose number grows with the run."""
         inp = self.inputs
@@ -180,7 +190,7 @@ class CompressorModel:
                 "step_h_min": list(self._step_h_min), "step_p_max": list(self._step_p_max),
                 "inputs": dict(vars(inp)), "t0": self.t0}
 
-    def set_state(self, d):
+    def set_state(self, d: dict[str, Any]) -> None:
         """Restore a `get_state`; a state that does not fit (another mesh, a value that is not
         finite where the run has only finite values) raises and changes nothing."""
         state = NewmarkState.from_dict(d["integrator"])

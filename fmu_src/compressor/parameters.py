@@ -5,19 +5,22 @@ A parameter file has the sections and keys of `SCHEMA`. Dimensional values carry
 problem of a file at once (unknown or missing keys, wrong or missing units, non-physical values)
 in one `ParameterError`, with the dotted key names.
 """
+from __future__ import annotations
+
 from dataclasses import dataclass
 import math
+from os import PathLike
 from pathlib import Path
+from typing import Any
 import tomllib
 
-from .bearings import BEARING_MODELS, FILM_REGIONS, MODEL_REGIONS
+from . import films
 from .errors import ParameterError
-from .film_tables import check_contact, check_ratio
 from .units import parse_quantity
 
 
 
-def models_dir():
+def models_dir() -> Path:
     """The bundled models/ folder: beside the package inside an FMU, at the repository root otherwise."""
     here = Path(__file__).resolve().parent
     for candidate in (here.parent / "models", here.parent.parent / "models"):
@@ -63,8 +66,8 @@ SCHEMA = {
         "unbalance_phase": ("angle", "any"),
     },
     "bearings": {
-        "model": ("text", BEARING_MODELS),
-        "region": ("text", FILM_REGIONS),
+        "model": ("text", films.THEORY_NAMES),     # the registry's, as it is when checked
+        "region": ("text", films.REGION_NAMES),
         "viscosity": ("viscosity", ">0"),
         "contact_film_thickness": ("length", ">=0"),
         "upper_radius": ("length", ">0"),
@@ -107,15 +110,14 @@ SCHEMA = {
     },
 }
 
-# keys a file may leave out, with the value then taken: added after files were in use, so that
-# those files stay valid
+# keys a file may leave out, with the value then taken
 OPTIONAL = {"integrator.engine": "native"}
 
 
 class Section:
     """Attribute access to one section of SI values (e.g. ``params.mechanism.crank_radius``)."""
 
-    def __init__(self, values):
+    def __init__(self, values: dict[str, Any]) -> None:
         self.__dict__.update(values)
 
 
@@ -124,18 +126,18 @@ class Parameters:
     """A validated parameter set in SI units; `values` maps 'section.key' to the value."""
 
     name: str
-    values: dict
+    values: dict[str, Any]
 
-    def __getattr__(self, section):
+    def __getattr__(self, section: str) -> Section:
         if section.startswith("_") or section not in SCHEMA:
             raise AttributeError(section)
         return Section({k: self.values[f"{section}.{k}"] for k in SCHEMA[section]})
 
-    def replace(self, **changes):
+    def replace(self, **changes: Any) -> Parameters:
         """A new validated set with 'section__key'=value changes (SI), e.g. bearings__upper_clearance=12e-6."""
         return self.with_values({k.replace("__", "."): v for k, v in changes.items()})
 
-    def with_values(self, changes):
+    def with_values(self, changes: dict[str, Any]) -> Parameters:
         """A new validated set with {'section.key': SI value} changes; all problems reported at once."""
         problems = []
         values = dict(self.values)
@@ -154,7 +156,7 @@ class Parameters:
         return Parameters(self.name, values)
 
 
-def check_value(key, value, dimension, rule):
+def check_value(key: str, value: Any, dimension: str, rule: Any) -> list[str]:
     """Problems with one SI value against its rule."""
     if dimension == "text":
         if value not in rule:
@@ -175,7 +177,7 @@ def check_value(key, value, dimension, rule):
     return []
 
 
-def convert_value(key, raw, dimension):
+def convert_value(key: str, raw: Any, dimension: str) -> tuple[Any, str | None]:
     """SI value from the raw TOML value, or a problem string."""
     if dimension in ("text", "int"):
         return raw, None
@@ -237,15 +239,15 @@ def _check_consistency(v):
             problems.append(f"bearings.{side}_radius is implausibly small for the shaft diameter")
         problems += _clearance_problems(side, v)
     model, region = v["bearings.model"], v["bearings.region"]
-    if region not in MODEL_REGIONS[model]:
+    theory = films.get(model)
+    if region not in theory.regions:
         problems.append(f"bearings.region: {region!r} does not apply to the {model} model "
-                        f"(it has {list(MODEL_REGIONS[model])})")
-    if model == "finite":
-        for side in ("upper", "lower"):
-            problems += check_ratio(v[f"bearings.{side}_length"] / (2.0 * v[f"bearings.{side}_radius"]),
-                                    f"bearings.{side}_length (with {side}_radius)")
-            problems += check_contact(v[f"bearings.{side}_clearance"], v["bearings.contact_film_thickness"],
-                                      f"bearings.contact_film_thickness (with {side}_clearance)")
+                        f"(it has {list(theory.regions)})")
+    for side in ("upper", "lower"):
+        problems += theory.check_geometry(v[f"bearings.{side}_length"] / (2.0 * v[f"bearings.{side}_radius"]),
+                                          f"bearings.{side}_length (with {side}_radius)")
+        problems += theory.check_contact(v[f"bearings.{side}_clearance"], v["bearings.contact_film_thickness"],
+                                         f"bearings.contact_film_thickness (with {side}_clearance)")
     gamma, beta = v["integrator.newmark_gamma"], v["integrator.newmark_beta"]
     # unconditional stability needs 2 beta >= gamma >= 1/2; the rule kept here is the stricter
     # beta >= (gamma + 1/2)^2 / 4, which also damps the highest frequencies most for a given gamma
@@ -261,7 +263,7 @@ def _check_consistency(v):
     return problems
 
 
-def parse_parameters(data, name="parameters"):
+def parse_parameters(data: dict[str, Any], name: str = "parameters") -> Parameters:
     """Validated `Parameters` from a parsed TOML mapping; every problem reported at once."""
     problems = []
     values = {}
@@ -305,7 +307,8 @@ def parse_parameters(data, name="parameters"):
     return Parameters(name, values)
 
 
-def load_parameters(name_or_path="table1", overrides=None, models=None):
+def load_parameters(name_or_path: str | PathLike = "table1", overrides: dict[str, Any] | None = None,
+                    models: str | PathLike | None = None) -> Parameters:
     """Load a set by name (``"table1"``) from `models` (default: the bundled models/ folder) or a
     TOML file by path, then apply SI overrides."""
     path = Path(name_or_path)
