@@ -25,7 +25,6 @@ VARIANTS = {   # name -> parameter changes; each runs the same algorithm both wa
     "finite dynamic": {"bearings__model": "finite"},
     "short fixed heun": {"bearings__region": "fixed", "integrator__predictor": "heun",
                          "integrator__max_step": 2e-5},
-    "tangent reuse": {"integrator__tangent_refresh": 3},
 }
 
 

@@ -41,14 +41,6 @@ def test_prebuilt_matrix_blocks_give_the_assembled_system():
     assert {int(i) for i, _ in changed} <= journal
 
 
-def test_reusing_the_corrector_tangent_keeps_the_per_revolution_results():
-    fresh = simulate(PARAMS, t_end=0.08, output_interval=1e-3).revolutions
-    reused = simulate(PARAMS.replace(integrator__tangent_refresh=5), t_end=0.08, output_interval=1e-3).revolutions
-    for a, b in zip(fresh[1:], reused[1:]):
-        assert b["upper_h_min"] == pytest.approx(a["upper_h_min"], rel=1e-4)
-        assert b["mean_speed"] == pytest.approx(a["mean_speed"], rel=1e-6)
-
-
 @pytest.mark.parametrize("eps", [0.0, 0.3, 0.95])
 def test_integrals_from_zero_equal_the_general_ones(eps):
     from compressor.bearings import film_integrals, integrals_from_zero

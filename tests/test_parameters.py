@@ -73,6 +73,13 @@ def test_a_file_from_before_the_engine_key_still_loads_and_a_bad_engine_is_named
         load_parameters(older)
 
 
+def test_a_file_with_the_removed_tangent_refresh_key_is_refused_naming_it(tmp_path):
+    text = (models_dir() / "table1.toml").read_text().replace('step_growth = 1.25', 'tangent_refresh = 1\nstep_growth = 1.25')
+    (tmp_path / "old.toml").write_text(text)
+    with pytest.raises(ParameterError, match=r"integrator\.tangent_refresh: unknown key"):
+        load_parameters(tmp_path / "old.toml")
+
+
 def test_the_finite_model_is_accepted_with_its_regions_and_its_l_over_d_range():
     p = load_parameters("table1")
     assert p.replace(bearings__model="finite").bearings.model == "finite"

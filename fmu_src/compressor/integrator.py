@@ -16,8 +16,7 @@ poor and the corrector cycles (measured: a 3-cycle at h = 20 us where "taylor" c
 again at the current estimate until two consecutive iterates of X agree within `tolerance`
 (scaled per DOF by `problem.scale`). Each corrector solve carries the tangent stiffness and damping
 of the right-hand side (bearings and shaft) in its matrix, A + beta h^2 Kt + gamma h Ct, evaluated
-at a predicted state and reused for `tangent_refresh` steps (sooner after a slow or rejected step):
-a chord-Newton iteration. Its fixed point is exactly the Newmark equation, but it
+once per step at the predicted state: a chord-Newton iteration. Its fixed point is exactly the Newmark equation, but it
 converges at steps where the paper's plain substitution of bearing forces diverges (that needs
 gamma h C_b / m < 1, i.e. h < ~1e-5 s for these films).
 
@@ -34,9 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# a step that converged in at most this many corrector iterations was easy: the step may grow, and
-# the tangent may be reused; after a harder one it is refreshed (chord Newton converges in 2-3 on
-# these films, measured, so 4 or more means the tangent has gone stale)
+# a step that converged in at most this many corrector iterations was easy: the step may grow
+# (chord Newton converges in 2-3 on these films, measured)
 EASY_ITERATIONS = 3
 
 from .errors import CompressorError, ConvergenceError, MetalContactError
@@ -44,11 +42,7 @@ from .errors import CompressorError, ConvergenceError, MetalContactError
 
 @dataclass
 class NewmarkState:
-    """Integrator state: time (s), Newmark DOFs X, V, a, the last solution z and the step size (s).
-
-    tangent_at = (t, x, v) where the corrector's tangent was last evaluated and tangent_step the
-    step count then: the tangent is a function of them, so a restored state reproduces it exactly.
-    """
+    """Integrator state: time (s), Newmark DOFs X, V, a, the last solution z and the step size (s)."""
 
     t: float
     x: np.ndarray
@@ -59,29 +53,22 @@ class NewmarkState:
     steps: int = 0
     rejected: int = 0
     iterations: int = 0
-    tangent_at: tuple = None
-    tangent_step: int = 0
 
     def copy(self):
         return NewmarkState(self.t, self.x.copy(), self.v.copy(), self.a.copy(), self.z.copy(),
-                            self.h, self.steps, self.rejected, self.iterations, self.tangent_at,
-                            self.tangent_step)
+                            self.h, self.steps, self.rejected, self.iterations)
 
     def to_dict(self):
-        at = None if self.tangent_at is None else [self.tangent_at[0], self.tangent_at[1].tolist(),
-                                                   self.tangent_at[2].tolist()]
         return {"t": self.t, "x": self.x.tolist(), "v": self.v.tolist(), "a": self.a.tolist(),
                 "z": self.z.tolist(), "h": self.h, "steps": self.steps, "rejected": self.rejected,
-                "iterations": self.iterations, "tangent_at": at, "tangent_step": self.tangent_step}
+                "iterations": self.iterations}
 
     @classmethod
     def from_dict(cls, d):
-        at = d["tangent_at"]
-        if at is not None:
-            at = (float(at[0]), np.array(at[1], float), np.array(at[2], float))
+        """The state of `to_dict` (a dict saved with the removed tangent keys is read too: they are ignored)."""
         return cls(float(d["t"]), np.array(d["x"], float), np.array(d["v"], float),
                    np.array(d["a"], float), np.array(d["z"], float), float(d["h"]),
-                   int(d["steps"]), int(d["rejected"]), int(d["iterations"]), at, int(d["tangent_step"]))
+                   int(d["steps"]), int(d["rejected"]), int(d["iterations"]))
 
 
 @dataclass
@@ -96,14 +83,13 @@ class StepControl:
     tolerance: float = 1e-6
     max_iterations: int = 8
     predictor: str = "taylor"
-    tangent_refresh: int = 1
     growth: float = 1.25
 
     @classmethod
     def from_parameters(cls, params):
         g = params.integrator
         return cls(g.newmark_gamma, g.newmark_beta, g.initial_step, g.min_step, g.max_step,
-                   g.tolerance, g.max_iterations, g.predictor, g.tangent_refresh, g.step_growth)
+                   g.tolerance, g.max_iterations, g.predictor, g.step_growth)
 
 
 class NewmarkIntegrator:
@@ -116,15 +102,6 @@ class NewmarkIntegrator:
         self.control = control
         self.last_failure = None
         self._chord_block = np.ix_(problem.equation_rows, problem.accel_index)
-        self._tangent = (None, None, None)  # (tangent_at, Kt, Ct): a cache, rebuilt from the state
-
-    def _tangents(self, at):
-        """Kt, Ct at the point at = (t, x, v), cached for the steps that reuse it."""
-        key, kt, ct = self._tangent
-        if key is not at:
-            kt, ct = self.problem.tangents(*at)
-            self._tangent = (at, kt, ct)
-        return kt, ct
 
     def initial_state(self, t0, x0, v0):
         """State at t0 with consistent initial accelerations from the system (paper: M^-1 Q at t0)."""
@@ -157,10 +134,7 @@ class NewmarkIntegrator:
             else:
                 a_k = s.a.copy()
             bh2, gh = c.beta * h * h, c.gamma * h
-            at, at_step = s.tangent_at, s.tangent_step
-            if at is None or s.steps - at_step >= c.tangent_refresh or s.iterations > EASY_ITERATIONS:
-                at, at_step = (t1, xp + bh2 * a_k, vp + gh * a_k), s.steps
-            kt, ct = self._tangents(at)
+            kt, ct = p.tangents(t1, xp + bh2 * a_k, vp + gh * a_k)
             chord = bh2 * kt + gh * ct
             x_k = xp + bh2 * a_k
             for it in range(1, c.max_iterations + 1):
@@ -175,7 +149,7 @@ class NewmarkIntegrator:
                 a_k, x_k = a_new, x_new
                 if change <= c.tolerance:
                     return NewmarkState(t1, x_k, vp + gh * a_k, a_k, z, s.h, s.steps + 1,
-                                        s.rejected, it, at, at_step)
+                                        s.rejected, it)
             self.last_failure = f"corrector did not converge in {c.max_iterations} iterations " \
                                 f"(last change {change:.3g} x scale) at t = {t1:.6g} s, h = {h:.3g} s"
         except MetalContactError as exc:
@@ -199,7 +173,6 @@ class NewmarkIntegrator:
                 state = state.copy()
                 state.h = 0.5 * h
                 state.rejected += 1
-                state.tangent_at = None  # retry with a fresh tangent
                 if state.h < c.min_step:
                     if isinstance(self.last_failure, CompressorError):
                         raise self.last_failure

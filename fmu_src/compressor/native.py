@@ -40,18 +40,18 @@ CONFIG_KEYS = (
     "upper_x_dof", "upper_y_dof", "lower_x_dof", "lower_y_dof",
     "crank_x_dof", "crank_y_dof", "crank_rot_x_dof", "crank_rot_y_dof", "motor_x_dof", "motor_y_dof",
     "newmark_gamma", "newmark_beta", "min_step", "max_step", "tolerance", "max_iterations", "heun",
-    "tangent_refresh", "step_growth", "easy_iterations", "stiffness_step", "motor_slope_step",
+    "step_growth", "easy_iterations", "stiffness_step", "motor_slope_step",
 )
 INPUT_KEYS = tuple(f.name for f in fields(Inputs))   # crank_torque .. use_pressure_input, the C order
-S_T, S_H, S_STEPS, S_REJECTED, S_ITER, S_TAN_STEP, S_HAS_TAN, S_T_TAN = range(8)
-S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS = 8, 9, 10, 11, 13, 15
-S_LAST_T, S_LAST_THETA, S_STEP_HMIN, S_STEP_PMAX = 17, 18, 19, 21
-S_TAN_DATA, HEADER = 23, 41   # tangent data (18 values), then the arrays X, V, a, z, X_tan, V_tan
+S_T, S_H, S_STEPS, S_REJECTED, S_ITER = range(5)
+S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS = 5, 6, 7, 8, 10, 12
+S_LAST_T, S_LAST_THETA, S_STEP_HMIN, S_STEP_PMAX = 14, 15, 16, 18
+HEADER = 20   # then the arrays X, V, a, z
 ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE = 10, 17, 9
 LAYOUT = (len(CONFIG_KEYS), CONFIG_KEYS.index("upper_radius"), CONFIG_KEYS.index("lower_radius"),
           CONFIG_KEYS.index("upper_x_dof"), CONFIG_KEYS.index("newmark_gamma"), len(INPUT_KEYS),
           S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS, S_LAST_T, S_LAST_THETA,
-          S_STEP_HMIN, S_STEP_PMAX, S_TAN_DATA, HEADER, ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE)
+          S_STEP_HMIN, S_STEP_PMAX, HEADER, ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE)
 DONE, ROWS_FULL, FAILED = 0, 1, 2
 FAILURES = {1: "eccentricity", 2: "contact", 3: "not converged", 4: "non-finite solution of the system",
             5: "singular matrix", 6: "crank pin out of reach of the connecting rod",
@@ -157,7 +157,6 @@ def load_library():
     lib.cf_equations.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr, ptr]
     lib.cf_solve.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr]
     lib.cf_state_size.argtypes = [ptr]
-    lib.cf_refresh_tangent.argtypes = [ptr, ptr, ptr, ptr]
     lib.cf_advance.argtypes = [ptr, ptr, ptr, dbl, ptr, i32, ptr, ptr]
     lib.cf_outputs.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr]
     lib.cf_layout.argtypes = [ptr]
@@ -256,7 +255,7 @@ class NativeKernel:
                        (*sysm.journal_dofs[0], *sysm.journal_dofs[1], *sysm.crank_dofs, *sysm.motor_dofs))),
             "newmark_gamma": control.gamma, "newmark_beta": control.beta, "min_step": control.min_step,
             "max_step": control.max_step, "tolerance": control.tolerance, "max_iterations": control.max_iterations,
-            "heun": float(control.predictor == "heun"), "tangent_refresh": control.tangent_refresh,
+            "heun": float(control.predictor == "heun"),
             "step_growth": control.growth, "easy_iterations": EASY_ITERATIONS, "stiffness_step": STIFFNESS_STEP,
             "motor_slope_step": MOTOR_SLOPE_STEP,
         }
@@ -277,10 +276,10 @@ class NativeKernel:
         self.n = 1 + sysm.ndof
         self.nz = sysm.size
         self.size = self.lib.cf_state_size(self._ctx)
-        ends = np.cumsum([HEADER, self.n, self.n, self.n, self.nz, self.n, self.n]).tolist()   # arrays after the header
+        ends = np.cumsum([HEADER, self.n, self.n, self.n, self.nz]).tolist()   # arrays after the header
         if ends[-1] != self.size:
             raise KernelUnavailable(f"kernel state of {self.size} values, native.py expects {ends[-1]}")
-        self._slots = {name: slice(a, b) for name, a, b in zip(("x", "v", "a", "z", "x_tan", "v_tan"), ends, ends[1:])}
+        self._slots = {name: slice(a, b) for name, a, b in zip(("x", "v", "a", "z"), ends, ends[1:])}
         self._rows = np.zeros((MAX_ROWS, ROW_SIZE))
         self._fail = np.zeros(FAIL_SIZE)
         self._in = np.zeros(len(INPUT_KEYS))
@@ -289,7 +288,6 @@ class NativeKernel:
         # addresses of the buffers that live as long as the kernel (ndarray.ctypes.data costs ~2 us)
         self._p_rows, self._p_fail, self._p_in, self._p_out = map(_ptr, (self._rows, self._fail, self._in, self._out))
         self._names = tuple(b.name for b in sysm.bearings)
-        self._cached = (None, None)    # (NewmarkState, its buffer with the tangent data)
 
     def __del__(self):
         if getattr(self, "_ctx", None):
@@ -339,25 +337,18 @@ class NativeKernel:
         return (*values[:5], [(*values[5:10], values[15]), (*values[10:15], values[16])])
 
     # ------------------------------------------------------------------ state buffer
-    def _pack(self, s, inputs):
-        """The kernel's state buffer for a `NewmarkState` (tangent data recomputed from tangent_at);
-        inputs: the address from `_inputs`."""
+    def _pack(self, s):
+        """The kernel's state buffer for a `NewmarkState`."""
         buf = np.zeros(self.size)
-        buf[:S_THETA0] = (s.t, s.h, s.steps, s.rejected, s.iterations, s.tangent_step,
-                          float(s.tangent_at is not None), s.tangent_at[0] if s.tangent_at else 0.0)
+        buf[:S_THETA0] = (s.t, s.h, s.steps, s.rejected, s.iterations)
         for name, value in (("x", s.x), ("v", s.v), ("a", s.a), ("z", s.z)):
             buf[self._slots[name]] = value
-        if s.tangent_at is not None:
-            buf[self._slots["x_tan"]], buf[self._slots["v_tan"]] = s.tangent_at[1], s.tangent_at[2]
-            if self.lib.cf_refresh_tangent(self._ctx, inputs, _ptr(buf), self._p_fail):
-                raise _failure(self._fail, self._names)
         return buf
 
     def _unpack(self, buf):
-        x, v, a, z, x_tan, v_tan = (buf[self._slots[k]] for k in ("x", "v", "a", "z", "x_tan", "v_tan"))
-        at = (float(buf[S_T_TAN]), x_tan, v_tan) if buf[S_HAS_TAN] else None
+        x, v, a, z = (buf[self._slots[k]] for k in ("x", "v", "a", "z"))
         return NewmarkState(float(buf[S_T]), x, v, a, z, float(buf[S_H]), int(buf[S_STEPS]), int(buf[S_REJECTED]),
-                            int(buf[S_ITER]), at, int(buf[S_TAN_STEP]))
+                            int(buf[S_ITER]))
 
     # ------------------------------------------------------------------ integration
     def advance(self, state, t_end, tracker, step_h_min, step_p_max):
@@ -365,8 +356,7 @@ class NativeKernel:
         (lists of 2) as the Python integrator's per-step callback does; returns the new state.
         On failure nothing is changed and the Python integrator's exception is raised."""
         inputs = self._inputs()
-        cached_state, cached_buf = self._cached
-        buf = cached_buf.copy() if cached_state is state else self._pack(state, inputs)
+        buf = self._pack(state)
         buf[S_THETA0], buf[S_REV_INDEX], buf[S_REV_T_START] = tracker.theta0, tracker.index, tracker.t_start
         buf[S_REV_HMIN:S_REV_HMIN + 2] = tracker.h_min
         buf[S_REV_PMAX:S_REV_PMAX + 2] = tracker.p_max
@@ -391,6 +381,4 @@ class NativeKernel:
         tracker.last = (float(buf[S_LAST_T]), float(buf[S_LAST_THETA]))
         step_h_min[:] = [float(v) for v in buf[S_STEP_HMIN:S_STEP_HMIN + 2]]
         step_p_max[:] = [float(v) for v in buf[S_STEP_PMAX:S_STEP_PMAX + 2]]
-        new = self._unpack(buf)
-        self._cached = (new, buf)
-        return new
+        return self._unpack(buf)

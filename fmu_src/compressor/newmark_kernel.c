@@ -66,7 +66,7 @@ enum {
     C_B0, /* 8 per bearing: radius, length, clearance, viscosity, contact, is_long, is_fixed, is_finite */
     C_B1 = C_B0 + 8,
     C_DOF = C_B1 + 8, /* upper x, upper y, lower x, lower y, crank x, y, rot_x, rot_y, motor x, y */
-    C_GAMMA = C_DOF + 10, C_BETA, C_MIN_STEP, C_MAX_STEP, C_TOL, C_MAX_ITER, C_HEUN, C_REFRESH,
+    C_GAMMA = C_DOF + 10, C_BETA, C_MIN_STEP, C_MAX_STEP, C_TOL, C_MAX_ITER, C_HEUN,
     C_GROWTH, C_EASY_ITER, C_STIFF_STEP, C_SLOPE_STEP, C_COUNT
 };
 
@@ -74,13 +74,12 @@ enum {
 enum { IN_TORQUE, IN_GAS, IN_PRE_X, IN_PRE_Y, IN_USE_TORQUE, IN_USE_GAS, IN_COUNT };
 
 /* state buffer layout: must equal native.StateLayout */
-enum { S_T, S_H, S_STEPS, S_REJECTED, S_ITER, S_TAN_STEP, S_HAS_TAN, S_T_TAN,
+enum { S_T, S_H, S_STEPS, S_REJECTED, S_ITER,
        /* tracker */
        S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX = S_REV_HMIN + 2,
        S_REV_RADIUS = S_REV_PMAX + 2, S_LAST_T = S_REV_RADIUS + 2, S_LAST_THETA,
-       S_STEP_HMIN, S_STEP_PMAX = S_STEP_HMIN + 2,
-       /* tangent data: omega, motor slope, per bearing K (2x2) and C (2x2) */
-       S_TAN_DATA = S_STEP_PMAX + 2, S_ARRAYS = S_TAN_DATA + 18 };
+       S_STEP_HMIN, S_STEP_PMAX = S_STEP_HMIN + 2, S_ARRAYS = S_STEP_PMAX + 2 };
+/* tangent data: omega, motor slope, per bearing K (2x2) and C (2x2) */
 #define TAN_SIZE 18
 #define ROW_SIZE 10    /* revolution row: index, t_start, t_end, mean speed, (h_min, p_max, radius) x 2 */
 #define OUTPUT_SIZE 17 /* cf_outputs */
@@ -961,7 +960,7 @@ int cf_layout(int *out)
 {
     const int v[] = {C_COUNT, C_B0, C_B1, C_DOF, C_GAMMA, IN_COUNT, S_THETA0, S_REV_INDEX, S_REV_T_START,
                      S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS, S_LAST_T, S_LAST_THETA, S_STEP_HMIN, S_STEP_PMAX,
-                     S_TAN_DATA, S_ARRAYS, ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE};
+                     S_ARRAYS, ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE};
     int n = (int)(sizeof(v) / sizeof(v[0]));
     if (out) memcpy(out, v, sizeof(v));
     return n;
@@ -1001,22 +1000,8 @@ int cf_solve(Ctx *c, const double *inputs, const double *x, const double *v, dou
 #define ST_V(s) ((s) + S_ARRAYS + c->n)
 #define ST_A(s) ((s) + S_ARRAYS + 2 * c->n)
 #define ST_Z(s) ((s) + S_ARRAYS + 3 * c->n)
-#define ST_XT(s) ((s) + S_ARRAYS + 3 * c->n + c->nz)
-#define ST_VT(s) ((s) + S_ARRAYS + 4 * c->n + c->nz)
 
-int cf_state_size(Ctx *c) { return S_ARRAYS + 5 * c->n + c->nz; }
-
-/* recompute the tangent data of a state from where it was taken (after a restore from Python) */
-int cf_refresh_tangent(Ctx *c, const double *inputs, double *s, double *fail)
-{
-    memcpy(c->inputs, inputs, sizeof(c->inputs));
-    memset(&c->fail, 0, sizeof(c->fail));
-    if (s[S_HAS_TAN] != 0.0 && !tangents(c, ST_XT(s), ST_VT(s), s + S_TAN_DATA)) {
-        fail_out(&c->fail, fail);
-        return c->fail.kind;
-    }
-    return 0;
-}
+int cf_state_size(Ctx *c) { return S_ARRAYS + 3 * c->n + c->nz; }
 
 /* one step of size h from state s into the state `out` (same layout); 1 if converged */
 static int try_step(Ctx *c, const double *s, double h, double *out)
@@ -1041,16 +1026,8 @@ static int try_step(Ctx *c, const double *s, double h, double *out)
     }
     double bh2 = beta * h * h, gh = gamma * h;
     double tan[TAN_SIZE];
-    int fresh = s[S_HAS_TAN] == 0.0 || s[S_STEPS] - s[S_TAN_STEP] >= g[C_REFRESH] || s[S_ITER] > g[C_EASY_ITER];
-    double t_tan = s[S_T_TAN], tan_step = s[S_TAN_STEP];
-    if (fresh) {
-        for (int i = 0; i < n; i++) { tan_x[i] = xp[i] + bh2 * a_k[i]; tan_v[i] = vp[i] + gh * a_k[i]; }
-        t_tan = t1;
-        tan_step = s[S_STEPS];
-        if (!tangents(c, tan_x, tan_v, tan)) return 0;
-    } else {
-        memcpy(tan, s + S_TAN_DATA, sizeof(tan));
-    }
+    for (int i = 0; i < n; i++) { tan_x[i] = xp[i] + bh2 * a_k[i]; tan_v[i] = vp[i] + gh * a_k[i]; }
+    if (!tangents(c, tan_x, tan_v, tan)) return 0;
     for (int i = 0; i < n; i++) x_k[i] = xp[i] + bh2 * a_k[i];
     int max_iter = (int)g[C_MAX_ITER];
     double change = 0.0;
@@ -1073,21 +1050,10 @@ static int try_step(Ctx *c, const double *s, double h, double *out)
             out[S_T] = t1;
             out[S_STEPS] = s[S_STEPS] + 1;
             out[S_ITER] = it;
-            out[S_HAS_TAN] = 1.0;
-            out[S_T_TAN] = t_tan;
-            out[S_TAN_STEP] = tan_step;
-            memcpy(out + S_TAN_DATA, tan, sizeof(tan));
             memcpy(ST_X(out), x_k, sizeof(double) * n);
             for (int i = 0; i < n; i++) ST_V(out)[i] = vp[i] + gh * a_k[i];
             memcpy(ST_A(out), a_k, sizeof(double) * n);
             z_to_python(c, ST_Z(out));
-            if (fresh) {
-                memcpy(ST_XT(out), tan_x, sizeof(double) * n);
-                memcpy(ST_VT(out), tan_v, sizeof(double) * n);
-            } else {
-                memcpy(ST_XT(out), ST_XT(s), sizeof(double) * n);
-                memcpy(ST_VT(out), ST_VT(s), sizeof(double) * n);
-            }
             return 1;
         }
     }
@@ -1171,7 +1137,6 @@ int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *ro
             h_fail = h;
             s[S_H] = 0.5 * h;
             s[S_REJECTED] += 1.0;
-            s[S_HAS_TAN] = 0.0;
             if (s[S_H] < g[C_MIN_STEP]) { code = FAILED; break; }
             continue;
         }

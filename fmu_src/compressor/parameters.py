@@ -101,7 +101,6 @@ SCHEMA = {
         "tolerance": ("1", ">0"),
         "max_iterations": ("int", ">0"),
         "predictor": ("text", ("taylor", "heun")),
-        "tangent_refresh": ("int", ">0"),
         "step_growth": ("1", ">0"),
         "engine": ("text", ("native", "python")),
     },
