@@ -1,14 +1,17 @@
-"""The compiled Newmark kernel (newmark_kernel.c): build, load and drive it through ctypes.
+"""The compiled Newmark kernel (kernel/, built as one unit from kernel/newmark_kernel.c): build,
+load and drive it through ctypes.
 
-The kernel integrates the same equations with the same algorithm as the Python modules (see the
-C file's header); `CompressorModel` uses it when `integrator.engine = "native"` and falls back to
+The kernel integrates the same equations with the same algorithm as the Python modules (see
+kernel/kernel.h); `CompressorModel` uses it when `integrator.engine = "native"` and falls back to
 the Python integrator, with a warning, when it cannot be built or loaded. It is a plain shared
 library (no Python API), compiled with the system C compiler: by build_fmu.py into the package
-before it is packed into the FMU, otherwise on first use. The library's file name carries a hash
-of the source and flags, so a stale binary is never loaded.
+before it is packed into the FMU, otherwise on first use. Every array exchanged with it is laid out
+by kernel_contract.py, which also generates the kernel's header contract.h at each build; a loaded
+kernel reports its contract as compiled and is refused if any field differs. The library's file
+name carries a hash of the sources, the generated header and the flags, so a stale binary is never
+loaded.
 """
 import ctypes
-from dataclasses import fields
 import functools
 import hashlib
 import os
@@ -20,58 +23,54 @@ import tempfile
 
 import numpy as np
 
+from . import kernel_contract as contract
 from .cache import user_cache
 from .errors import ConvergenceError, InputError, MetalContactError
 from .bearings import STIFFNESS_STEP
 from .integrator import EASY_ITERATIONS, NewmarkState
-from .system import MOTOR_SLOPE_STEP, Inputs
+from .kernel_contract import Advance, Failure
+from .system import MOTOR_SLOPE_STEP
 
-SOURCE = Path(__file__).with_name("newmark_kernel.c")
+PACKAGE = Path(__file__).parent              # where the compiled library goes
+KERNEL_DIR = PACKAGE / "kernel"
+SOURCE = KERNEL_DIR / "newmark_kernel.c"     # the unity file: includes the other parts in order
+CONTRACT_HEADER = "contract.h"               # generated into the build folder, never committed
 CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared")   # no -ffast-math: IEEE results and NaN checks
 
-# the C file's configuration, input and state layouts (enums there), in the same order
-CONFIG_KEYS = (
-    "ndof", "crank_radius", "rod_length", "pin_offset", "piston_area", "piston_mass", "rod_mass",
-    "rod_cm_from_crank_pin", "rod_inertia", "crank_mass", "crank_cm_offset", "polar_inertia",
-    "synchronous_speed", "breakdown_torque", "breakdown_slip", "suction_pressure", "discharge_pressure",
-    "shell_pressure", "polytropic_exponent", "clearance_volume", "max_volume", "unbalance", "unbalance_phase",
-    *[f"{b}_{k}" for b in ("upper", "lower")
-      for k in ("radius", "length", "clearance", "viscosity", "contact", "is_long", "is_fixed", "is_finite")],
-    "upper_x_dof", "upper_y_dof", "lower_x_dof", "lower_y_dof",
-    "crank_x_dof", "crank_y_dof", "crank_rot_x_dof", "crank_rot_y_dof", "motor_x_dof", "motor_y_dof",
-    "newmark_gamma", "newmark_beta", "min_step", "max_step", "tolerance", "max_iterations", "heun",
-    "step_growth", "easy_iterations", "stiffness_step", "motor_slope_step",
-)
-INPUT_KEYS = tuple(f.name for f in fields(Inputs))   # crank_torque .. use_pressure_input, the C order
-S_T, S_H, S_STEPS, S_REJECTED, S_ITER = range(5)
-S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS = 5, 6, 7, 8, 10, 12
-S_LAST_T, S_LAST_THETA, S_STEP_HMIN, S_STEP_PMAX = 14, 15, 16, 18
-HEADER = 20   # then the arrays X, V, a, z
-ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE = 10, 17, 9
-LAYOUT = (len(CONFIG_KEYS), CONFIG_KEYS.index("upper_radius"), CONFIG_KEYS.index("lower_radius"),
-          CONFIG_KEYS.index("upper_x_dof"), CONFIG_KEYS.index("newmark_gamma"), len(INPUT_KEYS),
-          S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS, S_LAST_T, S_LAST_THETA,
-          S_STEP_HMIN, S_STEP_PMAX, HEADER, ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE)
-DONE, ROWS_FULL, FAILED = 0, 1, 2
-FAILURES = {1: "eccentricity", 2: "contact", 3: "not converged", 4: "non-finite solution of the system",
-            5: "singular matrix", 6: "crank pin out of reach of the connecting rod",
-            7: "journal state is not finite"}
-MAX_ROWS = 64
+CONFIG, STATE, FAIL, OUTPUT, ROW, BEARING_VALUE = (contract.layout(g) for g in
+                                                    ("config", "state", "fail", "output", "row", "bearing_value"))
+INPUT_KEYS = tuple(name for name, _ in contract.INPUT)   # system.Inputs' fields, the kernel's order
+MAX_ROWS = contract.MAX_ROWS
+
+
+def theory_code(model: str) -> int:
+    """The kernel code of film theory `model` ("short", "long", "finite"): the C file that
+    computes it is chosen by this code."""
+    return contract.THEORY_CODES[model]
 
 
 class KernelUnavailable(RuntimeError):
     """The compiled kernel could not be built or loaded here (the Python integrator still works)."""
 
 
+def kernel_sources():
+    """The kernel's source files (kernel/*.c, kernel/*.h), sorted by name."""
+    return sorted(p for p in KERNEL_DIR.iterdir() if p.suffix in (".c", ".h"))
+
+
 @functools.cache
 def library_name():
-    """File name of the compiled kernel for this source and these flags (read once, at import: the
-    package's folder may be an FMU's that the host deletes while the module stays imported)."""
-    digest = hashlib.sha256(SOURCE.read_bytes() + " ".join(CFLAGS).encode()).hexdigest()[:16]
-    return f"newmark_kernel-{digest}.so"
+    """File name of the compiled kernel for these sources, this contract and these flags (read once,
+    at import: the package's folder may be an FMU's that the host deletes while the module stays
+    imported)."""
+    digest = hashlib.sha256()
+    for path in kernel_sources():
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    digest.update(contract.header().encode() + b"\0" + " ".join(CFLAGS).encode())
+    return f"newmark_kernel-{digest.hexdigest()[:16]}.so"
 
 
-library_name()   # now, while the source is surely there
+library_name()   # now, while the sources are surely there
 
 
 def c_compiler():
@@ -82,24 +81,33 @@ def c_compiler():
     return compiler
 
 
+def compile_kernel(target, header=None):
+    """Compile the kernel into the file `target` with `header` (default: `contract.header()`) as its
+    contract.h, written into a temporary build folder the compiler searches."""
+    compiler = c_compiler()
+    with tempfile.TemporaryDirectory() as build:
+        (Path(build) / CONTRACT_HEADER).write_text(contract.header() if header is None else header)
+        try:
+            run = subprocess.run([*compiler, *CFLAGS, "-I", build, "-o", str(target), str(SOURCE), "-lm"],
+                                 capture_output=True, text=True)
+        except OSError as exc:   # CC names no program
+            raise KernelUnavailable(f"cannot run the C compiler {compiler[0]!r}: {exc}") from exc
+    if run.returncode != 0:
+        raise KernelUnavailable(f"compiling {SOURCE.name} failed: {run.stderr.strip()[:2000]}")
+
+
 def build_kernel(dest_dir=None, prune=True):
     """Compile the kernel with the system C compiler ($CC, else cc or gcc) into dest_dir (default:
     the package) and return its path; with prune, binaries of earlier sources there are removed
     (not in the user cache, which several installed versions may share). The file is written under
     a temporary name and renamed, so parallel builds are safe."""
-    dest = Path(dest_dir) if dest_dir is not None else SOURCE.parent
-    compiler = c_compiler()
+    dest = Path(dest_dir) if dest_dir is not None else PACKAGE
     dest.mkdir(parents=True, exist_ok=True)
     target = dest / library_name()
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=dest)
     os.close(fd)
     try:
-        try:
-            run = subprocess.run([*compiler, *CFLAGS, "-o", tmp, str(SOURCE), "-lm"], capture_output=True, text=True)
-        except OSError as exc:   # CC names no program
-            raise KernelUnavailable(f"cannot run the C compiler {compiler[0]!r}: {exc}") from exc
-        if run.returncode != 0:
-            raise KernelUnavailable(f"compiling {SOURCE.name} failed: {run.stderr.strip()[:2000]}")
+        compile_kernel(tmp)
         os.replace(tmp, target)
     finally:
         if os.path.exists(tmp):
@@ -111,25 +119,63 @@ def build_kernel(dest_dir=None, prune=True):
     return target
 
 
-def _open(path):
+# ------------------------------------------------------------------ the ctypes boundary
+class ContractField(ctypes.Structure):
+    """One field of the kernel's contract as compiled (contract.h's ContractField)."""
+    _fields_ = [("group", ctypes.c_char_p), ("name", ctypes.c_char_p), ("offset", ctypes.c_int),
+                ("size", ctypes.c_int)]
+
+
+_ptr_t, _dbl, _int = ctypes.c_void_p, ctypes.c_double, ctypes.c_int
+_SIGNATURES = {   # name: (restype, argtypes), as in kernel/api.c; pointers are to double unless named
+    "cf_contract": (ctypes.POINTER(ContractField), [ctypes.POINTER(_int)]),
+    "cf_new": (_ptr_t, [_ptr_t, _int, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),   # config, count, M, K, D, G, scale
+    "cf_free": (None, [_ptr_t]),                                                   # kernel
+    "cf_set_table": (None, [_ptr_t, _int, _ptr_t, _ptr_t]),                        # kernel, bearing, values, dims
+    "cf_state_size": (_int, [_ptr_t]),                                             # kernel
+    "cf_bearing_many": (_int, [_ptr_t, _dbl, _ptr_t, _ptr_t, _ptr_t, _int, _ptr_t, _ptr_t]),
+    "cf_equations": (_int, [_ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),
+    "cf_solve": (_int, [_ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),
+    "cf_advance": (_int, [_ptr_t, _ptr_t, _ptr_t, _dbl, _ptr_t, _int, ctypes.POINTER(_int), _ptr_t]),
+    "cf_outputs": (_int, [_ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),
+}
+
+
+def reported_contract(lib: ctypes.CDLL) -> list:
+    """The contract a loaded kernel was compiled with: (group, name, offset, size) per field."""
+    count = _int(0)
+    table = lib.cf_contract(ctypes.byref(count))
+    return [(f.group.decode(), f.name.decode(), f.offset, f.size) for f in table[:count.value]]
+
+
+def _open(path) -> ctypes.CDLL:
+    """The kernel at `path`, its functions declared, refused if its contract differs from
+    kernel_contract.py's (the message names the first field that differs)."""
     try:
-        return ctypes.CDLL(str(path))
-    except OSError as exc:
+        lib = ctypes.CDLL(str(path))
+        for name, (restype, argtypes) in _SIGNATURES.items():
+            function = getattr(lib, name)
+            function.restype, function.argtypes = restype, argtypes
+    except (OSError, AttributeError) as exc:
         raise KernelUnavailable(f"cannot load {path}: {exc}") from exc
+    problem = contract.first_difference(reported_contract(lib))
+    if problem:
+        raise KernelUnavailable(f"{path}: its contract does not match kernel_contract.py: {problem}")
+    return lib
 
 
 def _find_or_build():
-    """The kernel loaded from beside the source (build_fmu.py puts it there) or the user cache, else
+    """The kernel loaded from the package (build_fmu.py puts it there) or the user cache, else
     built into the first of them that is writable; a binary that does not load here (another
     platform) is rebuilt in the user cache."""
     problems = []
-    for path in (SOURCE.parent / library_name(), user_cache() / library_name()):
+    for path in (PACKAGE / library_name(), user_cache() / library_name()):
         if path.is_file():
             try:
                 return _open(path)
             except KernelUnavailable as exc:
                 problems.append(str(exc))
-    for dest, prune in ((SOURCE.parent, True), (user_cache(), False)):
+    for dest, prune in ((PACKAGE, True), (user_cache(), False)):
         try:
             return _open(build_kernel(dest, prune))
         except OSError as exc:   # a read-only package folder: the user cache next
@@ -142,40 +188,24 @@ def _find_or_build():
 _LIBRARY = None
 
 
-def load_library():
+def load_library() -> ctypes.CDLL:
     """The loaded kernel (ctypes.CDLL), built on first use if no current binary exists."""
     global _LIBRARY
-    if _LIBRARY is not None:
-        return _LIBRARY
-    lib = _find_or_build()
-    ptr, dbl, i32 = ctypes.c_void_p, ctypes.c_double, ctypes.c_int
-    lib.cf_new.restype = ptr
-    lib.cf_new.argtypes = [ptr, i32, ptr, ptr, ptr, ptr, ptr]
-    lib.cf_free.argtypes = [ptr]
-    lib.cf_bearing_many.argtypes = [ptr, ptr, ptr, ptr, i32, ptr, ptr]
-    lib.cf_set_table.argtypes = [ptr, i32, ptr, ptr]
-    lib.cf_equations.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr, ptr]
-    lib.cf_solve.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr]
-    lib.cf_state_size.argtypes = [ptr]
-    lib.cf_advance.argtypes = [ptr, ptr, ptr, dbl, ptr, i32, ptr, ptr]
-    lib.cf_outputs.argtypes = [ptr, ptr, ptr, ptr, ptr, ptr]
-    lib.cf_layout.argtypes = [ptr]
-    layout = np.zeros(lib.cf_layout(None), dtype=np.intc)
-    lib.cf_layout(layout.ctypes.data)
-    if tuple(layout) != LAYOUT:
-        raise KernelUnavailable(f"kernel layout {tuple(layout)} does not match native.py's {LAYOUT}")
-    _LIBRARY = lib
-    return lib
+    if _LIBRARY is None:
+        _LIBRARY = _find_or_build()
+    return _LIBRARY
 
 
-def _ptr(array):
+def _ptr(array: np.ndarray) -> int:
     return array.ctypes.data
 
 
-def bearing_config(bearing):
-    """The 8 configuration values of a `JournalBearing`."""
-    return [bearing.radius, bearing.length, bearing.clearance, bearing.viscosity, bearing.contact_thickness,
-            float(bearing.model == "long"), float(bearing.region == "fixed"), float(bearing.model == "finite")]
+def bearing_config(bearing) -> list:
+    """The configuration block of a `JournalBearing` (kernel_contract.BEARING)."""
+    values = {"radius": bearing.radius, "length": bearing.length, "clearance": bearing.clearance,
+              "viscosity": bearing.viscosity, "contact_thickness": bearing.contact_thickness,
+              "theory": float(theory_code(bearing.model)), "region": float(contract.REGION_CODES[bearing.region])}
+    return [values[name] for name, _ in contract.BEARING]
 
 
 def table_arrays(bearing):
@@ -191,43 +221,44 @@ def table_arrays(bearing):
 def bearing_values(bearing, x, y, vx, vy, omega):
     """(fx, fy, K 2x2, C 2x2, h_min, p_max) of a `JournalBearing` by the kernel (for tests)."""
     out = bearing_values_many(bearing, [(x, y, vx, vy, omega)])[0]
-    return out[0], out[1], out[2:6].reshape(2, 2), out[6:10].reshape(2, 2), out[10], out[11]
+    v = BEARING_VALUE
+    return out[v.fx], out[v.fy], out[v.k].reshape(2, 2), out[v.c].reshape(2, 2), out[v.h_min], out[v.p_max]
 
 
-def bearing_values_many(bearing, states):
-    """bearing_values at each row (x, y, vx, vy, omega) of `states` in one kernel call: an array of
-    12 values per state (fx, fy, K row-major, C row-major, h_min, p_max)."""
+def bearing_values_many(bearing, states) -> np.ndarray:
+    """bearing_values at each row (x, y, vx, vy, omega) of `states` in one kernel call: a row of
+    kernel_contract.BEARING_VALUE per state (fx, fy, K row-major, C row-major, h_min, p_max)."""
     lib = load_library()
-    cfg = np.array(bearing_config(bearing) + [STIFFNESS_STEP], float)
+    config = np.array(bearing_config(bearing), float)
     states = np.ascontiguousarray(states, float).reshape(-1, 5)
-    out, fail = np.zeros((len(states), 12)), np.zeros(FAIL_SIZE)
+    out, fail = np.zeros((len(states), BEARING_VALUE.size)), np.zeros(FAIL.size)
     values, dims = table_arrays(bearing)
-    if lib.cf_bearing_many(_ptr(cfg), None if values is None else _ptr(values), None if dims is None else _ptr(dims),
-                           _ptr(states), len(states), _ptr(out), _ptr(fail)):
+    if lib.cf_bearing_many(_ptr(config), STIFFNESS_STEP, None if values is None else _ptr(values),
+                           None if dims is None else _ptr(dims), _ptr(states), len(states), _ptr(out), _ptr(fail)):
         raise _failure(fail, (bearing.name, bearing.name))
     return out
 
 
-def _failure(fail, names, control=None):
+def _failure(fail, names, control=None) -> Exception:
     """The exception the Python engine raises for the kernel's failure record; control is given
     for a failed advance (the record then has the time and step, and whether it came after an
     accepted step, where the Python engine raises the film's own error, or from rejected steps)."""
-    kind, bearing, eps, film, contact, change, t, h, after_step = fail[:FAIL_SIZE]
-    kind = int(kind)
-    name = names[int(bearing)]
-    if kind == 1:
+    kind = Failure(int(fail[FAIL.kind]))
+    eps, t, h = fail[FAIL.eps], fail[FAIL.t], fail[FAIL.h]
+    name = names[int(fail[FAIL.bearing])]
+    if kind is Failure.ECCENTRICITY:
         return MetalContactError(eps, name)
-    if kind == 2:
-        return MetalContactError(eps, name, film, contact)
-    if control is None or after_step:   # not from a step: what the Python function raises
-        if kind == 7:
-            return InputError(f"{name}: {FAILURES[kind]}")
-        return ValueError(FAILURES.get(kind, f"failure {kind}"))
-    if kind == 3:
+    if kind is Failure.CONTACT:
+        return MetalContactError(eps, name, fail[FAIL.film], fail[FAIL.contact])
+    if control is None or fail[FAIL.after_step]:   # not from a step: what the Python function raises
+        if kind is Failure.NONFINITE_JOURNAL:
+            return InputError(f"{name}: {kind.message}")
+        return ValueError(kind.message)
+    if kind is Failure.NOT_CONVERGED:
         what = (f"corrector did not converge in {control.max_iterations} iterations (last change "
-                f"{change:.3g} x scale) at t = {t:.6g} s, h = {h:.3g} s")
+                f"{fail[FAIL.change]:.3g} x scale) at t = {t:.6g} s, h = {h:.3g} s")
     else:
-        what = f"{name + ': ' if kind == 7 else ''}{FAILURES.get(kind, f'failure {kind}')} at t = {t:.6g} s, h = {h:.3g} s"
+        what = f"{name + ': ' if kind is Failure.NONFINITE_JOURNAL else ''}{kind.message} at t = {t:.6g} s, h = {h:.3g} s"
     return ConvergenceError(f"step rejected down to {0.5 * h:.3g} s < min_step {control.min_step:.3g} s: {what}")
 
 
@@ -240,7 +271,7 @@ class NativeKernel:
         self.control = control
         p, sysm = system.params, system
         mech, gas, shaft = sysm.mechanism, sysm.gas, sysm.shaft.rotor
-        b0, b1 = (bearing_config(b) for b in sysm.bearings)
+        upper, lower = (bearing_config(b) for b in sysm.bearings)
         values = {
             "ndof": sysm.ndof, "crank_radius": mech.rc, "rod_length": mech.l, "pin_offset": mech.hp,
             "piston_area": mech.area, "piston_mass": mech.mp, "rod_mass": mech.mcr, "rod_cm_from_crank_pin": mech.la,
@@ -250,49 +281,50 @@ class NativeKernel:
             "suction_pressure": gas.ps, "discharge_pressure": gas.pd, "shell_pressure": gas.p_shell,
             "polytropic_exponent": gas.n, "clearance_volume": gas.v_clear, "max_volume": gas.v_max,
             "unbalance": p.motor_rotor.unbalance, "unbalance_phase": p.motor_rotor.unbalance_phase,
-            **dict(zip(CONFIG_KEYS[CONFIG_KEYS.index("upper_radius"):], b0 + b1)),
-            **dict(zip(CONFIG_KEYS[CONFIG_KEYS.index("upper_x_dof"):],
-                       (*sysm.journal_dofs[0], *sysm.journal_dofs[1], *sysm.crank_dofs, *sysm.motor_dofs))),
+            "upper_bearing": upper, "lower_bearing": lower,
+            "journal_dofs": (*sysm.journal_dofs[0], *sysm.journal_dofs[1]), "crank_dofs": tuple(sysm.crank_dofs),
+            "motor_dofs": tuple(sysm.motor_dofs),
             "newmark_gamma": control.gamma, "newmark_beta": control.beta, "min_step": control.min_step,
             "max_step": control.max_step, "tolerance": control.tolerance, "max_iterations": control.max_iterations,
-            "heun": float(control.predictor == "heun"),
-            "step_growth": control.growth, "easy_iterations": EASY_ITERATIONS, "stiffness_step": STIFFNESS_STEP,
-            "motor_slope_step": MOTOR_SLOPE_STEP,
+            "heun": float(control.predictor == "heun"), "step_growth": control.growth,
+            "easy_iterations": EASY_ITERATIONS, "stiffness_step": STIFFNESS_STEP, "motor_slope_step": MOTOR_SLOPE_STEP,
         }
-        cfg = [values[k] for k in CONFIG_KEYS]   # the C file's order, key by key
-        self._cfg = np.array(cfg, float)
+        self._config = np.zeros(CONFIG.size)
+        for name, size in contract.CONFIG:   # kernel_contract's order, field by field
+            self._config[getattr(CONFIG, name)] = values[name]
         self._matrices = [np.ascontiguousarray(m, float) for m in
                           (shaft.mass, shaft.stiffness, shaft.damping, shaft.gyroscopic)]
         self._scale = np.ascontiguousarray(sysm.scale, float)
-        ctx = self.lib.cf_new(_ptr(self._cfg), len(cfg), *[_ptr(m) for m in self._matrices], _ptr(self._scale))
-        if not ctx:
+        kernel = self.lib.cf_new(_ptr(self._config), CONFIG.size, *[_ptr(m) for m in self._matrices],
+                                 _ptr(self._scale))
+        if not kernel:
             raise KernelUnavailable("the kernel refused the configuration")
-        self._ctx = ctypes.c_void_p(ctx)
+        self._kernel = ctypes.c_void_p(kernel)
         self._free = self.lib.cf_free
         self._tables = [table_arrays(b) for b in sysm.bearings]   # kept alive: the kernel reads them
         for which, (values, dims) in enumerate(self._tables):
             if values is not None:
-                self.lib.cf_set_table(self._ctx, which, _ptr(values), _ptr(dims))
+                self.lib.cf_set_table(self._kernel, which, _ptr(values), _ptr(dims))
         self.n = 1 + sysm.ndof
         self.nz = sysm.size
-        self.size = self.lib.cf_state_size(self._ctx)
-        ends = np.cumsum([HEADER, self.n, self.n, self.n, self.nz]).tolist()   # arrays after the header
+        self.size = self.lib.cf_state_size(self._kernel)
+        ends = np.cumsum([STATE.size, self.n, self.n, self.n, self.nz]).tolist()   # arrays after the header
         if ends[-1] != self.size:
             raise KernelUnavailable(f"kernel state of {self.size} values, native.py expects {ends[-1]}")
         self._slots = {name: slice(a, b) for name, a, b in zip(("x", "v", "a", "z"), ends, ends[1:])}
-        self._rows = np.zeros((MAX_ROWS, ROW_SIZE))
-        self._fail = np.zeros(FAIL_SIZE)
+        self._rows = np.zeros((MAX_ROWS, ROW.size))
+        self._fail = np.zeros(FAIL.size)
         self._in = np.zeros(len(INPUT_KEYS))
-        self._out = np.zeros(OUTPUT_SIZE)
+        self._out = np.zeros(OUTPUT.size)
         self._count = ctypes.c_int(0)
         # addresses of the buffers that live as long as the kernel (ndarray.ctypes.data costs ~2 us)
         self._p_rows, self._p_fail, self._p_in, self._p_out = map(_ptr, (self._rows, self._fail, self._in, self._out))
         self._names = tuple(b.name for b in sysm.bearings)
 
     def __del__(self):
-        if getattr(self, "_ctx", None):
-            self._free(self._ctx)
-            self._ctx = None
+        if getattr(self, "_kernel", None):
+            self._free(self._kernel)
+            self._kernel = None
 
     def _inputs(self):
         """Address of the input buffer, filled with the system's current inputs."""
@@ -312,8 +344,7 @@ class NativeKernel:
         """(A, rhs) at X = x, V = v in system.py's order of unknowns and equations."""
         a, rhs = np.zeros((self.nz, self.nz)), np.zeros(self.nz)
         x, v = self._vectors(x, v)
-        kind = self.lib.cf_equations(self._ctx, self._inputs(), _ptr(x), _ptr(v), _ptr(a), _ptr(rhs), self._p_fail)
-        if kind:
+        if self.lib.cf_equations(self._kernel, self._inputs(), _ptr(x), _ptr(v), _ptr(a), _ptr(rhs), self._p_fail):
             raise _failure(self._fail, self._names)
         nd = self.system.ndof   # kernel order: shaft first, then mechanism
         order = np.concatenate((nd + np.arange(12), np.arange(nd)))
@@ -323,7 +354,7 @@ class NativeKernel:
         """Solution z of the system at (x, v), system.py's order."""
         z = np.zeros(self.nz)
         x, v = self._vectors(x, v)
-        if self.lib.cf_solve(self._ctx, self._inputs(), _ptr(x), _ptr(v), _ptr(z), self._p_fail):
+        if self.lib.cf_solve(self._kernel, self._inputs(), _ptr(x), _ptr(v), _ptr(z), self._p_fail):
             raise _failure(self._fail, self._names)
         return z
 
@@ -331,24 +362,28 @@ class NativeKernel:
         """(piston position m, velocity m/s, rod angle rad, cylinder pressure Pa, shaft torque N m,
         [(fx N, fy N, eccentricity, h_min m, p_max Pa, friction torque N m) per bearing]) at a `NewmarkState`."""
         x, v = self._vectors(state.x, state.v)
-        if self.lib.cf_outputs(self._ctx, self._inputs(), _ptr(x), _ptr(v), self._p_out, self._p_fail):
+        if self.lib.cf_outputs(self._kernel, self._inputs(), _ptr(x), _ptr(v), self._p_out, self._p_fail):
             raise _failure(self._fail, self._names)
-        values = self._out.tolist()
-        return (*values[:5], [(*values[5:10], values[15]), (*values[10:15], values[16])])
+        values = dict(zip((name for name, _ in contract.OUTPUT), self._out.tolist()))
+        return (values["piston_position"], values["piston_velocity"], values["rod_angle"], values["cylinder_pressure"],
+                values["shaft_torque"],
+                [tuple(values[f"{b}_{k}"] for k in ("fx", "fy", "eccentricity", "h_min", "p_max", "friction_torque"))
+                 for b in contract.BEARINGS])
 
     # ------------------------------------------------------------------ state buffer
     def _pack(self, s):
         """The kernel's state buffer for a `NewmarkState`."""
         buf = np.zeros(self.size)
-        buf[:S_THETA0] = (s.t, s.h, s.steps, s.rejected, s.iterations)
+        buf[[STATE.t, STATE.h, STATE.steps, STATE.rejected, STATE.iterations]] = \
+            (s.t, s.h, s.steps, s.rejected, s.iterations)
         for name, value in (("x", s.x), ("v", s.v), ("a", s.a), ("z", s.z)):
             buf[self._slots[name]] = value
         return buf
 
     def _unpack(self, buf):
         x, v, a, z = (buf[self._slots[k]] for k in ("x", "v", "a", "z"))
-        return NewmarkState(float(buf[S_T]), x, v, a, z, float(buf[S_H]), int(buf[S_STEPS]), int(buf[S_REJECTED]),
-                            int(buf[S_ITER]))
+        return NewmarkState(float(buf[STATE.t]), x, v, a, z, float(buf[STATE.h]), int(buf[STATE.steps]),
+                            int(buf[STATE.rejected]), int(buf[STATE.iterations]))
 
     # ------------------------------------------------------------------ integration
     def advance(self, state, t_end, tracker, step_h_min, step_p_max):
@@ -357,28 +392,28 @@ class NativeKernel:
         On failure nothing is changed and the Python integrator's exception is raised."""
         inputs = self._inputs()
         buf = self._pack(state)
-        buf[S_THETA0], buf[S_REV_INDEX], buf[S_REV_T_START] = tracker.theta0, tracker.index, tracker.t_start
-        buf[S_REV_HMIN:S_REV_HMIN + 2] = tracker.h_min
-        buf[S_REV_PMAX:S_REV_PMAX + 2] = tracker.p_max
-        buf[S_REV_RADIUS:S_REV_RADIUS + 2] = tracker.radius
-        buf[S_LAST_T], buf[S_LAST_THETA] = tracker.last
-        buf[S_STEP_HMIN:S_STEP_HMIN + 2] = step_h_min
-        buf[S_STEP_PMAX:S_STEP_PMAX + 2] = step_p_max
+        buf[STATE.theta0], buf[STATE.rev_index], buf[STATE.rev_t_start] = tracker.theta0, tracker.index, tracker.t_start
+        buf[STATE.rev_h_min] = tracker.h_min
+        buf[STATE.rev_p_max] = tracker.p_max
+        buf[STATE.rev_radius] = tracker.radius
+        buf[STATE.last_t], buf[STATE.last_theta] = tracker.last
+        buf[STATE.step_h_min] = step_h_min
+        buf[STATE.step_p_max] = step_p_max
         rows, p_buf = [], _ptr(buf)
         while True:
-            code = self.lib.cf_advance(self._ctx, inputs, p_buf, float(t_end), self._p_rows,
+            code = self.lib.cf_advance(self._kernel, inputs, p_buf, float(t_end), self._p_rows,
                                        MAX_ROWS, ctypes.byref(self._count), self._p_fail)
             rows += [(int(r[0]), *map(float, r[1:])) for r in self._rows[:self._count.value]]
-            if code == DONE:
+            if code == Advance.DONE:
                 break
-            if code == FAILED:
+            if code == Advance.FAILED:
                 raise _failure(self._fail, self._names, self.control)
         tracker.rows.extend(rows)
-        tracker.index, tracker.t_start = int(buf[S_REV_INDEX]), float(buf[S_REV_T_START])
-        tracker.h_min = [float(v) for v in buf[S_REV_HMIN:S_REV_HMIN + 2]]
-        tracker.p_max = [float(v) for v in buf[S_REV_PMAX:S_REV_PMAX + 2]]
-        tracker.radius = [float(v) for v in buf[S_REV_RADIUS:S_REV_RADIUS + 2]]
-        tracker.last = (float(buf[S_LAST_T]), float(buf[S_LAST_THETA]))
-        step_h_min[:] = [float(v) for v in buf[S_STEP_HMIN:S_STEP_HMIN + 2]]
-        step_p_max[:] = [float(v) for v in buf[S_STEP_PMAX:S_STEP_PMAX + 2]]
+        tracker.index, tracker.t_start = int(buf[STATE.rev_index]), float(buf[STATE.rev_t_start])
+        tracker.h_min = [float(v) for v in buf[STATE.rev_h_min]]
+        tracker.p_max = [float(v) for v in buf[STATE.rev_p_max]]
+        tracker.radius = [float(v) for v in buf[STATE.rev_radius]]
+        tracker.last = (float(buf[STATE.last_t]), float(buf[STATE.last_theta]))
+        step_h_min[:] = [float(v) for v in buf[STATE.step_h_min]]
+        step_p_max[:] = [float(v) for v in buf[STATE.step_p_max]]
         return self._unpack(buf)

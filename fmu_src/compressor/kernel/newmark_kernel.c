@@ -26,11 +26,7 @@
 #define I_THETA 9      /* theta'' among the mechanism unknowns */
 #define I_TORQUE_ROW 11
 
-/* failure kinds, reported in fail[0] (native.py turns them into the Python exceptions) */
-enum { OK = 0, F_ECCENTRICITY = 1, F_CONTACT = 2, F_NOT_CONVERGED = 3, F_NONFINITE_SOLUTION = 4,
-       F_SINGULAR = 5, F_PIN_OUT_OF_REACH = 6, F_NONFINITE_JOURNAL = 7 };
-/* return codes of cf_advance */
-enum { DONE = 0, ROWS_FULL = 1, FAILED = 2 };
+#include "contract.h"   /* generated from kernel_contract.py by native.build_kernel */
 
 /* impedance table of the finite bearing (film_tables.FilmTable): values[(iu * (n_alpha + PAD) + ia) * NQ + q],
  * padded by one node before and two after on both axes; owned by Python */
@@ -44,9 +40,9 @@ typedef struct {
 
 typedef struct {
     double radius, length, clearance, viscosity, contact;
-    int is_long, is_fixed, is_finite;
+    int theory, region;      /* THEORY_*, REGION_* codes */
     double stiffness_step;   /* bearings.STIFFNESS_STEP */
-    Table table;             /* is_finite only */
+    Table table;             /* THEORY_FINITE only */
 } Bearing;
 
 typedef struct {
@@ -58,35 +54,12 @@ typedef struct {
     double eps, film, contact, change;
 } Failure;
 
-/* configuration order: must equal native.CONFIG_KEYS */
-enum {
-    C_NDOF, C_RC, C_ROD, C_HP, C_AREA, C_MP, C_MCR, C_LA, C_ICR, C_MC, C_EC, C_POLAR,
-    C_W_SYNC, C_T_BREAK, C_S_BREAK, C_PS, C_PD, C_P_SHELL, C_N_POLY, C_V_CLEAR, C_V_MAX,
-    C_UNBALANCE, C_UNB_PHASE,
-    C_B0, /* 8 per bearing: radius, length, clearance, viscosity, contact, is_long, is_fixed, is_finite */
-    C_B1 = C_B0 + 8,
-    C_DOF = C_B1 + 8, /* upper x, upper y, lower x, lower y, crank x, y, rot_x, rot_y, motor x, y */
-    C_GAMMA = C_DOF + 10, C_BETA, C_MIN_STEP, C_MAX_STEP, C_TOL, C_MAX_ITER, C_HEUN,
-    C_GROWTH, C_EASY_ITER, C_STIFF_STEP, C_SLOPE_STEP, C_COUNT
-};
-
-/* inputs order: must equal native.INPUT_KEYS */
-enum { IN_TORQUE, IN_GAS, IN_PRE_X, IN_PRE_Y, IN_USE_TORQUE, IN_USE_GAS, IN_COUNT };
-
-/* state buffer layout: must equal native.StateLayout */
-enum { S_T, S_H, S_STEPS, S_REJECTED, S_ITER,
-       /* tracker */
-       S_THETA0, S_REV_INDEX, S_REV_T_START, S_REV_HMIN, S_REV_PMAX = S_REV_HMIN + 2,
-       S_REV_RADIUS = S_REV_PMAX + 2, S_LAST_T = S_REV_RADIUS + 2, S_LAST_THETA,
-       S_STEP_HMIN, S_STEP_PMAX = S_STEP_HMIN + 2, S_ARRAYS = S_STEP_PMAX + 2 };
-/* tangent data: omega, motor slope, per bearing K (2x2) and C (2x2) */
-#define TAN_SIZE 18
-#define ROW_SIZE 10    /* revolution row: index, t_start, t_end, mean speed, (h_min, p_max, radius) x 2 */
-#define OUTPUT_SIZE 17 /* cf_outputs */
+#define TAN_K(b) (TAN_UPPER_K + (TAN_LOWER_K - TAN_UPPER_K) * (b))   /* bearing b's K, C in the tangent data */
+#define TAN_C(b) (TAN_UPPER_C + (TAN_LOWER_C - TAN_UPPER_C) * (b))
 
 typedef struct {
     int ndof, n, nz;
-    double cfg[C_COUNT];
+    double cfg[CFG_SIZE];
     Bearing brg[2];
     int jdof[2][2], cdof[4], mdof[2];
     double *mass, *stiff, *damp, *gyro;   /* ndof x ndof, row-major */
@@ -96,7 +69,7 @@ typedef struct {
     double *a, *rhs, *z, *work;           /* nz x nz, nz, nz, 8 n + nz */
     double *next;                         /* the state buffer of a step being tried */
     int *row_end, *row_start0, *row_end0, *row_limit;   /* LU work; structure of the system */
-    double inputs[IN_COUNT];
+    double inputs[IN_SIZE];
     Failure fail;
 } Ctx;
 
@@ -171,17 +144,17 @@ static int polar(const Bearing *b, double x, double y, double vx, double vy, dou
                  Polar *p, Failure *fail)
 {
     if (!(isfinite(x) && isfinite(y) && isfinite(vx) && isfinite(vy) && isfinite(omega))) {
-        fail->kind = F_NONFINITE_JOURNAL;
+        fail->kind = FAILURE_NONFINITE_JOURNAL;
         return 0;
     }
     double e = hypot(x, y);
     p->eps = e / b->clearance;
     if (p->eps >= 1.0) {
-        fail->kind = F_ECCENTRICITY; fail->eps = p->eps;
+        fail->kind = FAILURE_ECCENTRICITY; fail->eps = p->eps;
         return 0;
     }
     if (b->clearance - e < b->contact) {
-        fail->kind = F_CONTACT; fail->eps = p->eps;
+        fail->kind = FAILURE_CONTACT; fail->eps = p->eps;
         fail->film = b->clearance - e; fail->contact = b->contact;
         return 0;
     }
@@ -258,8 +231,8 @@ static void long_positive_arc(const Bearing *b, double eps, double wr, double wt
 
 static void region(const Bearing *b, double eps, double wr, double wt, double *a, double *bb)
 {
-    if (b->is_fixed) { *a = 0.0; *bb = PI; return; }
-    if (!b->is_long) {
+    if (b->region == REGION_FIXED) { *a = 0.0; *bb = PI; return; }
+    if (b->theory != THEORY_LONG) {
         *a = atan2(wt, wr) + 0.5 * PI;
         *bb = *a + PI;
         return;
@@ -343,14 +316,14 @@ static void finite_force_matrix(const Bearing *b, double eps, double wr, double 
 static void force_matrix(const Bearing *b, double eps, double wr, double wt, double m[4])
 {
     double a, bb, fa[5], fb[5], f[6];
-    if (b->is_finite) { finite_force_matrix(b, eps, wr, wt, m); return; }
+    if (b->theory == THEORY_FINITE) { finite_force_matrix(b, eps, wr, wt, m); return; }
     region(b, eps, wr, wt, &a, &bb);
     antiderivatives(eps, a, fa);   /* film_integrals(eps, a, bb), keeping both ends for the long bearing */
     antiderivatives(eps, bb, fb);
     for (int i = 0; i < 5; i++) f[i] = fb[i] - fa[i];
     f[5] = f[0] - f[2];
     double cos1 = f[1], cos2 = f[2], sin1 = f[3], sincos = f[4], sin2 = f[5];
-    if (!b->is_long) {
+    if (b->theory != THEORY_LONG) {
         double k = -b->viscosity * b->radius * b->length * b->length * b->length
                    / (b->clearance * b->clearance * b->clearance);
         m[0] = k * cos2; m[1] = k * sincos; m[2] = k * sincos; m[3] = k * sin2;
@@ -431,7 +404,7 @@ static int bearing_jacobian(const Bearing *b, double x, double y, double vx, dou
 static double p_max_of(const Bearing *b, double eps, double wr, double wt)
 {
     double a, bb;
-    if (b->is_finite) {
+    if (b->theory == THEORY_FINITE) {
         double v;
         table_eval(&b->table, eps, atan2(wt, wr), 2, 1, &v, NULL);
         double p = 12.0 * b->viscosity * b->radius * b->radius / (b->clearance * b->clearance * b->clearance)
@@ -440,7 +413,7 @@ static double p_max_of(const Bearing *b, double eps, double wr, double wt)
     }
     region(b, eps, wr, wt, &a, &bb);
     if (bb - a <= 0.0) return 0.0;
-    if (b->is_long) {
+    if (b->theory == THEORY_LONG) {
         double cands[4] = {a, bb, 0.0, 0.0}, ext[2];
         int n = 2, m = long_extrema(eps, wr, wt, ext);
         for (int i = 0; i < m; i++)
@@ -500,8 +473,9 @@ static int film(const Bearing *b, double x, double y, double vx, double vy, doub
 /* ------------------------------------------------------------------ exported bearing functions (tests) */
 static void bearing_from(const double *bp, double stiffness_step, Bearing *b)
 {
-    b->radius = bp[0]; b->length = bp[1]; b->clearance = bp[2]; b->viscosity = bp[3];
-    b->contact = bp[4]; b->is_long = bp[5] != 0.0; b->is_fixed = bp[6] != 0.0; b->is_finite = bp[7] != 0.0;
+    b->radius = bp[BEARING_RADIUS]; b->length = bp[BEARING_LENGTH]; b->clearance = bp[BEARING_CLEARANCE];
+    b->viscosity = bp[BEARING_VISCOSITY]; b->contact = bp[BEARING_CONTACT_THICKNESS];
+    b->theory = (int)bp[BEARING_THEORY]; b->region = (int)bp[BEARING_REGION];
     b->stiffness_step = stiffness_step;
     b->table.values = NULL;
 }
@@ -515,41 +489,42 @@ static void table_from(const double *values, const double *dims, Table *t)
 
 /* the failure record for Python: kind, bearing, eps, film, contact, change, then (cf_advance only)
  * time and step of the failure and 1 if it came after an accepted step rather than from a step */
-#define FAIL_SIZE 9
 static void fail_out(const Failure *f, double *out)
 {
     memset(out, 0, FAIL_SIZE * sizeof(double));
-    out[0] = f->kind; out[1] = f->bearing; out[2] = f->eps; out[3] = f->film; out[4] = f->contact;
-    out[5] = f->change;
+    out[FAIL_KIND] = f->kind; out[FAIL_BEARING] = f->bearing; out[FAIL_EPS] = f->eps; out[FAIL_FILM] = f->film;
+    out[FAIL_CONTACT] = f->contact; out[FAIL_CHANGE] = f->change;
 }
 
 /* bp: the 8 bearing values and the stiffness step; table, dims: the finite bearing's table (else
  * NULL); out: fx, fy, K (4), C (4), h_min, p_max; returns 0 or the failure kind */
-int cf_bearing(const double *bp, const double *table, const double *dims, double x, double y, double vx,
+int cf_bearing(const double *bp, double stiffness_step, const double *table, const double *dims, double x, double y, double vx,
                double vy, double omega, double *out, double *fail)
 {
     Bearing b;
     Failure f = {0};
     double o[5];
-    bearing_from(bp, bp[8], &b);
-    if (b.is_finite) table_from(table, dims, &b.table);
-    if (!film(&b, x, y, vx, vy, omega, 1, o, NULL, &f) || !bearing_jacobian(&b, x, y, vx, vy, omega, &out[2], &out[6], &f)) {
+    bearing_from(bp, stiffness_step, &b);
+    if (b.theory == THEORY_FINITE) table_from(table, dims, &b.table);
+    if (!film(&b, x, y, vx, vy, omega, 1, o, NULL, &f) || !bearing_jacobian(&b, x, y, vx, vy, omega, out + BEARING_VALUE_K, out + BEARING_VALUE_C, &f)) {
         fail_out(&f, fail);
         return f.kind;
     }
-    out[0] = o[0]; out[1] = o[1]; out[10] = o[3]; out[11] = o[4];
+    out[BEARING_VALUE_FX] = o[0]; out[BEARING_VALUE_FY] = o[1]; out[BEARING_VALUE_H_MIN] = o[3];
+    out[BEARING_VALUE_P_MAX] = o[4];
     return 0;
 }
 
 /* cf_bearing at n states (x, y, vx, vy, omega each) into out (12 values each): many film
  * evaluations without a ctypes call each (tests, and the benchmark of one evaluation); returns 0 or
  * the first failure kind */
-int cf_bearing_many(const double *bp, const double *table, const double *dims, const double *states, int n,
+int cf_bearing_many(const double *bp, double stiffness_step, const double *table, const double *dims, const double *states, int n,
                     double *out, double *fail)
 {
     for (int i = 0; i < n; i++) {
         const double *s = states + 5 * i;
-        int kind = cf_bearing(bp, table, dims, s[0], s[1], s[2], s[3], s[4], out + 12 * i, fail);
+        int kind = cf_bearing(bp, stiffness_step, table, dims, s[0], s[1], s[2], s[3], s[4],
+                              out + BEARING_VALUE_SIZE * i, fail);
         if (kind) return kind;
     }
     return 0;
@@ -558,26 +533,26 @@ int cf_bearing_many(const double *bp, const double *table, const double *dims, c
 /* ------------------------------------------------------------------ loads (loads.py) */
 static double motor_torque(const Ctx *c, double speed)
 {
-    double slip = 1.0 - speed / c->cfg[C_W_SYNC];
+    double slip = 1.0 - speed / c->cfg[CFG_SYNCHRONOUS_SPEED];
     if (slip == 0.0) return 0.0;
-    double sb = c->cfg[C_S_BREAK];
-    return 2.0 * c->cfg[C_T_BREAK] / (slip / sb + sb / slip);
+    double sb = c->cfg[CFG_BREAKDOWN_SLIP];
+    return 2.0 * c->cfg[CFG_BREAKDOWN_TORQUE] / (slip / sb + sb / slip);
 }
 
 static double shaft_torque(const Ctx *c, double speed)
 {
-    return c->inputs[IN_USE_TORQUE] != 0.0 ? c->inputs[IN_TORQUE] : motor_torque(c, speed);
+    return c->inputs[IN_USE_TORQUE_INPUT] != 0.0 ? c->inputs[IN_CRANK_TORQUE] : motor_torque(c, speed);
 }
 
 static double cylinder_pressure(const Ctx *c, double xb, double dxb)
 {
-    if (c->inputs[IN_USE_GAS] != 0.0) return c->inputs[IN_GAS];
+    if (c->inputs[IN_USE_PRESSURE_INPUT] != 0.0) return c->inputs[IN_GAS_PRESSURE];
     const double *g = c->cfg;
-    double volume = g[C_V_CLEAR] + g[C_AREA] * (g[C_RC] + g[C_ROD] - xb), p;
-    if (dxb > 0.0) p = g[C_PS] * pow(g[C_V_MAX] / volume, g[C_N_POLY]);
-    else p = g[C_PD] * pow(g[C_V_CLEAR] / volume, g[C_N_POLY]);
-    if (p < g[C_PS]) p = g[C_PS];
-    if (p > g[C_PD]) p = g[C_PD];
+    double volume = g[CFG_CLEARANCE_VOLUME] + g[CFG_PISTON_AREA] * (g[CFG_CRANK_RADIUS] + g[CFG_ROD_LENGTH] - xb), p;
+    if (dxb > 0.0) p = g[CFG_SUCTION_PRESSURE] * pow(g[CFG_MAX_VOLUME] / volume, g[CFG_POLYTROPIC_EXPONENT]);
+    else p = g[CFG_DISCHARGE_PRESSURE] * pow(g[CFG_CLEARANCE_VOLUME] / volume, g[CFG_POLYTROPIC_EXPONENT]);
+    if (p < g[CFG_SUCTION_PRESSURE]) p = g[CFG_SUCTION_PRESSURE];
+    if (p > g[CFG_DISCHARGE_PRESSURE]) p = g[CFG_DISCHARGE_PRESSURE];
     return p;
 }
 
@@ -615,10 +590,10 @@ static void xyz(double cb, double sb, double cg, double sg, int i, int j, const 
 
 static int kinematics(const Ctx *c, const Crank *s, Kin *k, Failure *fail)
 {
-    double rc = c->cfg[C_RC], l = c->cfg[C_ROD];
+    double rc = c->cfg[CFG_CRANK_RADIUS], l = c->cfg[CFG_ROD_LENGTH];
     double ct = cos(s->theta), st = sin(s->theta), cb = cos(s->beta), sb = sin(s->beta);
     double cg = cos(s->gamma), sg = sin(s->gamma);
-    double z0[3] = {rc * ct, rc * st, -c->cfg[C_HP]}, z1[3] = {-rc * st, rc * ct, 0.0};
+    double z0[3] = {rc * ct, rc * st, -c->cfg[CFG_PIN_OFFSET]}, z1[3] = {-rc * st, rc * ct, 0.0};
     double z2[3] = {-rc * ct, -rc * st, 0.0}, col[3];
     xyz(cb, sb, cg, sg, 0, 0, z0, k->pin);
     xyz(cb, sb, cg, sg, 0, 0, z1, col);
@@ -641,7 +616,7 @@ static int kinematics(const Ctx *c, const Crank *s, Kin *k, Failure *fail)
     double vel0 = k->jac[0][0] * wt + k->jac[0][1] * wb + k->jac[0][2] * wg;
     double vel1 = k->jac[1][0] * wt + k->jac[1][1] * wb + k->jac[1][2] * wg;
     double sin_a = (k->pin[1] + s->yc) / l;
-    if (!(fabs(sin_a) < 1.0)) { fail->kind = F_PIN_OUT_OF_REACH; return 0; }
+    if (!(fabs(sin_a) < 1.0)) { fail->kind = FAILURE_PIN_OUT_OF_REACH; return 0; }
     k->alpha = asin(sin_a);
     double cos_a = cos(k->alpha);
     k->dalpha = (vel1 + s->dyc) / (l * cos_a);
@@ -667,7 +642,7 @@ static void mechanism_rows(Ctx *c, const Crank *s, const Kin *k, double gas_forc
     const double *g = c->cfg;
     int m0 = c->ndof;   /* column of mechanism unknown j: m0 + j; row of mechanism equation i: m0 + i */
     const int *cd = c->cdof;
-    double mp = g[C_MP], mcr = g[C_MCR], la = g[C_LA], l = g[C_ROD], mc = g[C_MC], ec = g[C_EC];
+    double mp = g[CFG_PISTON_MASS], mcr = g[CFG_ROD_MASS], la = g[CFG_ROD_CM_FROM_CRANK_PIN], l = g[CFG_ROD_LENGTH], mc = g[CFG_CRANK_MASS], ec = g[CFG_CRANK_CM_OFFSET];
     double sa = sin(k->alpha), ca = cos(k->alpha), da2 = k->dalpha * k->dalpha, lb = l - la;
     double st = sin(s->theta), ct = cos(s->theta);
     double rx = k->pin[0], ry = k->pin[1], rz = k->pin[2];
@@ -685,7 +660,7 @@ static void mechanism_rows(Ctx *c, const Crank *s, const Kin *k, double gas_forc
     M(5, FAZ) = -1.0; M(5, FBZ) = 1.0; M(5, TDD) = mcr * k->jac[2][0];
     MC(5, 2) = mcr * k->jac[2][1]; MC(5, 3) = mcr * k->jac[2][2];
     rhs[5] = -mcr * k->conv[2];
-    M(6, ADD) = g[C_ICR]; M(6, FAX) = -la * sa; M(6, FAY) = -la * ca; M(6, FBX) = -lb * sa; M(6, FBY) = -lb * ca;
+    M(6, ADD) = g[CFG_ROD_INERTIA]; M(6, FAX) = -la * sa; M(6, FAY) = -la * ca; M(6, FBX) = -lb * sa; M(6, FBY) = -lb * ca;
     rhs[6] = 0.0;
     M(7, XDD) = 1.0; M(7, ADD) = l * sa; M(7, TDD) = -k->jac[0][0];
     MC(7, 0) = -1.0; MC(7, 2) = -k->jac[0][1]; MC(7, 3) = -k->jac[0][2];
@@ -695,7 +670,7 @@ static void mechanism_rows(Ctx *c, const Crank *s, const Kin *k, double gas_forc
     rhs[8] = k->conv[1] + l * sa * da2;
     M(9, FBZ) = 1.0; rhs[9] = 0.0;
     M(10, FCZ) = 1.0; M(10, FAZ) = -1.0; rhs[10] = 0.0;
-    M(11, TDD) = g[C_POLAR]; MC(11, 0) = -mc * ec * st; MC(11, 1) = mc * ec * ct;
+    M(11, TDD) = g[CFG_POLAR_INERTIA]; MC(11, 0) = -mc * ec * st; MC(11, 1) = mc * ec * ct;
     M(11, FAY) = rx; M(11, FAX) = -ry;
     rhs[11] = torque;
     /* what the mechanism adds to the crank-node rows of the shaft */
@@ -716,7 +691,7 @@ static int equations(Ctx *c, const double *x, const double *v)
     Kin k;
     if (!kinematics(c, &s, &k, &c->fail)) return 0;
     double p = cylinder_pressure(c, k.xb, k.dxb);
-    double gas_force = -(p - c->cfg[C_P_SHELL]) * c->cfg[C_AREA];
+    double gas_force = -(p - c->cfg[CFG_SHELL_PRESSURE]) * c->cfg[CFG_PISTON_AREA];
     memcpy(c->a, c->base, sizeof(double) * c->nz * c->nz);
     const double *q = x + 1, *dq = v + 1;
     int nd = c->ndof;
@@ -736,11 +711,11 @@ static int equations(Ctx *c, const double *x, const double *v)
             c->fail.bearing = b;
             return 0;
         }
-        c->rhs[i] += fx + c->inputs[IN_PRE_X];
-        c->rhs[j] += fy + c->inputs[IN_PRE_Y];
+        c->rhs[i] += fx + c->inputs[IN_PRELOAD_X];
+        c->rhs[j] += fy + c->inputs[IN_PRELOAD_Y];
         c->rhs[nd + I_TORQUE_ROW] -= friction;   /* against the rotation; left out of the chord, as in Python */
     }
-    double phase = s.theta + c->cfg[C_UNB_PHASE], w2 = c->cfg[C_UNBALANCE] * s.dtheta * s.dtheta;
+    double phase = s.theta + c->cfg[CFG_UNBALANCE_PHASE], w2 = c->cfg[CFG_UNBALANCE] * s.dtheta * s.dtheta;
     c->rhs[c->mdof[0]] += w2 * cos(phase);
     c->rhs[c->mdof[1]] += w2 * sin(phase);
     return 1;
@@ -749,15 +724,15 @@ static int equations(Ctx *c, const double *x, const double *v)
 /* tangent data at (x, v): omega, motor slope -dT/domega, per bearing K and C (2x2) */
 static int tangents(Ctx *c, const double *x, const double *v, double *tan)
 {
-    tan[0] = v[0];
-    tan[1] = 0.0;
-    if (c->inputs[IN_USE_TORQUE] == 0.0) {
-        double h = c->cfg[C_SLOPE_STEP] * c->cfg[C_W_SYNC];   /* as system.CompressorSystem.tangents */
-        tan[1] = -(motor_torque(c, v[0] + h) - motor_torque(c, v[0] - h)) / (2.0 * h);
+    tan[TAN_OMEGA] = v[0];
+    tan[TAN_MOTOR_SLOPE] = 0.0;
+    if (c->inputs[IN_USE_TORQUE_INPUT] == 0.0) {
+        double h = c->cfg[CFG_MOTOR_SLOPE_STEP] * c->cfg[CFG_SYNCHRONOUS_SPEED];   /* as system.CompressorSystem.tangents */
+        tan[TAN_MOTOR_SLOPE] = -(motor_torque(c, v[0] + h) - motor_torque(c, v[0] - h)) / (2.0 * h);
     }
     for (int b = 0; b < 2; b++) {
         int i = 1 + c->jdof[b][0], j = 1 + c->jdof[b][1];
-        if (!bearing_jacobian(&c->brg[b], x[i], x[j], v[i], v[j], v[0], tan + 2 + 8 * b, tan + 6 + 8 * b,
+        if (!bearing_jacobian(&c->brg[b], x[i], x[j], v[i], v[j], v[0], tan + TAN_K(b), tan + TAN_C(b),
                               &c->fail)) {
             c->fail.bearing = b;
             return 0;
@@ -774,14 +749,14 @@ static void add_chord(Ctx *c, const double *tan, double bh2, double gh, const do
     for (int i = 0; i < nd; i++) {
         double extra = 0.0;
         for (int j = c->band_lo[i]; j < c->band_hi[i]; j++) {
-            double ch = bh2 * c->stiff[i * nd + j] + gh * (c->damp[i * nd + j] + tan[0] * c->gyro[i * nd + j]);
+            double ch = bh2 * c->stiff[i * nd + j] + gh * (c->damp[i * nd + j] + tan[TAN_OMEGA] * c->gyro[i * nd + j]);
             A(i, j) += ch;
             extra += ch * ak[j];
         }
         c->rhs[i] += extra;
     }
     for (int b = 0; b < 2; b++) {
-        const double *kb = tan + 2 + 8 * b, *cb = tan + 6 + 8 * b;
+        const double *kb = tan + TAN_K(b), *cb = tan + TAN_C(b);
         for (int r = 0; r < 2; r++)
             for (int col = 0; col < 2; col++) {
                 int i = c->jdof[b][r], j = c->jdof[b][col];
@@ -790,7 +765,7 @@ static void add_chord(Ctx *c, const double *tan, double bh2, double gh, const do
                 c->rhs[i] += ch * ak[j];
             }
     }
-    double ch = gh * tan[1];
+    double ch = gh * tan[TAN_MOTOR_SLOPE];
     A(m0 + I_TORQUE_ROW, m0 + I_THETA) += ch;
     c->rhs[m0 + I_TORQUE_ROW] += ch * a_k[0];
 }
@@ -812,7 +787,7 @@ static int solve(Ctx *c)
     for (int i = 0; i < n; i++) {
         double big = 0.0;
         for (int j = c->row_start0[i]; j < end[i]; j++) if (fabs(a[i * n + j]) > big) big = fabs(a[i * n + j]);
-        if (!(big > 0.0)) { c->fail.kind = F_SINGULAR; return 0; }
+        if (!(big > 0.0)) { c->fail.kind = FAILURE_SINGULAR; return 0; }
         inv_row_max[i] = 1.0 / big;
     }
     for (int k = 0; k < n; k++) {
@@ -822,7 +797,7 @@ static int solve(Ctx *c)
             double v = fabs(a[i * n + k]) * inv_row_max[i];
             if (v > best) { best = v; p = i; }
         }
-        if (!(best > 0.0)) { c->fail.kind = F_SINGULAR; return 0; }
+        if (!(best > 0.0)) { c->fail.kind = FAILURE_SINGULAR; return 0; }
         if (p != k) {
             int e = end[p] > end[k] ? end[p] : end[k];
             for (int j = k; j < e; j++) { double t = a[k * n + j]; a[k * n + j] = a[p * n + j]; a[p * n + j] = t; }
@@ -848,7 +823,7 @@ static int solve(Ctx *c)
         const double *rk = a + k * n;
         for (int j = k + 1; j < end[k]; j++) s -= rk[j] * c->z[j];
         c->z[k] = s / rk[k];
-        if (!isfinite(c->z[k])) { c->fail.kind = F_NONFINITE_SOLUTION; return 0; }
+        if (!isfinite(c->z[k])) { c->fail.kind = FAILURE_NONFINITE_SOLUTION; return 0; }
     }
     return 1;
 }
@@ -868,22 +843,22 @@ int cf_state_size(Ctx *c);
 Ctx *cf_new(const double *cfg, int count, const double *mass, const double *stiff, const double *damp,
             const double *gyro, const double *scale)
 {
-    if (count != C_COUNT) return NULL;
+    if (count != CFG_SIZE) return NULL;
     Ctx *c = calloc(1, sizeof(Ctx));
     if (!c) return NULL;
 #if defined(__GNUC__) && defined(__x86_64__)
     if (__builtin_cpu_supports("fma")) dot2 = dot2_fma;
 #endif
     memcpy(c->cfg, cfg, sizeof(c->cfg));
-    int nd = c->ndof = (int)cfg[C_NDOF];
+    int nd = c->ndof = (int)cfg[CFG_NDOF];
     c->n = nd + 1;
     c->nz = nd + NM;
-    bearing_from(cfg + C_B0, cfg[C_STIFF_STEP], &c->brg[0]);
-    bearing_from(cfg + C_B1, cfg[C_STIFF_STEP], &c->brg[1]);
-    const double *d = cfg + C_DOF;
+    bearing_from(cfg + CFG_UPPER_BEARING, cfg[CFG_STIFFNESS_STEP], &c->brg[0]);
+    bearing_from(cfg + CFG_LOWER_BEARING, cfg[CFG_STIFFNESS_STEP], &c->brg[1]);
+    const double *d = cfg + CFG_JOURNAL_DOFS;
     c->jdof[0][0] = (int)d[0]; c->jdof[0][1] = (int)d[1]; c->jdof[1][0] = (int)d[2]; c->jdof[1][1] = (int)d[3];
-    for (int i = 0; i < 4; i++) c->cdof[i] = (int)d[4 + i];
-    c->mdof[0] = (int)d[8]; c->mdof[1] = (int)d[9];
+    for (int i = 0; i < 4; i++) c->cdof[i] = (int)cfg[CFG_CRANK_DOFS + i];
+    c->mdof[0] = (int)cfg[CFG_MOTOR_DOFS]; c->mdof[1] = (int)cfg[CFG_MOTOR_DOFS + 1];
     size_t mat = sizeof(double) * nd * nd;
     c->mass = malloc(mat); c->stiff = malloc(mat); c->damp = malloc(mat); c->gyro = malloc(mat);
     c->band_lo = malloc(sizeof(int) * nd); c->band_hi = malloc(sizeof(int) * nd);
@@ -954,16 +929,12 @@ void cf_free(Ctx *c)
     free(c);
 }
 
-/* the layout constants, for native.py to check against its own: configuration count and where its
- * blocks start, input count, state-buffer offsets, row, output and failure sizes */
-int cf_layout(int *out)
+/* the contract as compiled (contract.h): every field's group, name, offset and size, for native.py
+ * to compare with kernel_contract.py's; *count: the number of fields */
+const ContractField *cf_contract(int *count)
 {
-    const int v[] = {C_COUNT, C_B0, C_B1, C_DOF, C_GAMMA, IN_COUNT, S_THETA0, S_REV_INDEX, S_REV_T_START,
-                     S_REV_HMIN, S_REV_PMAX, S_REV_RADIUS, S_LAST_T, S_LAST_THETA, S_STEP_HMIN, S_STEP_PMAX,
-                     S_ARRAYS, ROW_SIZE, OUTPUT_SIZE, FAIL_SIZE};
-    int n = (int)(sizeof(v) / sizeof(v[0]));
-    if (out) memcpy(out, v, sizeof(v));
-    return n;
+    *count = (int)(sizeof(CONTRACT) / sizeof(CONTRACT[0]));
+    return CONTRACT;
 }
 
 /* ------------------------------------------------------------------ exported system functions (tests) */
@@ -996,28 +967,28 @@ int cf_solve(Ctx *c, const double *inputs, const double *x, const double *v, dou
 }
 
 /* ------------------------------------------------------------------ Newmark step (integrator.py) */
-#define ST_X(s) ((s) + S_ARRAYS)
-#define ST_V(s) ((s) + S_ARRAYS + c->n)
-#define ST_A(s) ((s) + S_ARRAYS + 2 * c->n)
-#define ST_Z(s) ((s) + S_ARRAYS + 3 * c->n)
+#define ST_X(s) ((s) + ST_SIZE)
+#define ST_V(s) ((s) + ST_SIZE + c->n)
+#define ST_A(s) ((s) + ST_SIZE + 2 * c->n)
+#define ST_Z(s) ((s) + ST_SIZE + 3 * c->n)
 
-int cf_state_size(Ctx *c) { return S_ARRAYS + 3 * c->n + c->nz; }
+int cf_state_size(Ctx *c) { return ST_SIZE + 3 * c->n + c->nz; }
 
 /* one step of size h from state s into the state `out` (same layout); 1 if converged */
 static int try_step(Ctx *c, const double *s, double h, double *out)
 {
     const double *g = c->cfg;
     int n = c->n;
-    double beta = g[C_BETA], gamma = g[C_GAMMA];
+    double beta = g[CFG_NEWMARK_BETA], gamma = g[CFG_NEWMARK_GAMMA];
     double *xp = c->work, *vp = xp + n, *a_k = vp + n, *x_k = a_k + n, *v_k = x_k + n, *a_new = v_k + n;
     double *tan_x = a_new + n, *tan_v = tan_x + n;
     const double *x = ST_X(s), *v = ST_V(s), *a = ST_A(s);
-    double t1 = s[S_T] + h;
+    double t1 = s[ST_T] + h;
     for (int i = 0; i < n; i++) {
         xp[i] = x[i] + h * v[i] + h * h * (0.5 - beta) * a[i];
         vp[i] = v[i] + h * (1.0 - gamma) * a[i];
     }
-    if (g[C_HEUN] != 0.0) {
+    if (g[CFG_HEUN] != 0.0) {
         for (int i = 0; i < n; i++) { x_k[i] = x[i] + h * v[i]; v_k[i] = v[i] + h * a[i]; }
         if (!equations(c, x_k, v_k) || !solve(c)) return 0;
         accelerations(c, a_k);
@@ -1029,7 +1000,7 @@ static int try_step(Ctx *c, const double *s, double h, double *out)
     for (int i = 0; i < n; i++) { tan_x[i] = xp[i] + bh2 * a_k[i]; tan_v[i] = vp[i] + gh * a_k[i]; }
     if (!tangents(c, tan_x, tan_v, tan)) return 0;
     for (int i = 0; i < n; i++) x_k[i] = xp[i] + bh2 * a_k[i];
-    int max_iter = (int)g[C_MAX_ITER];
+    int max_iter = (int)g[CFG_MAX_ITERATIONS];
     double change = 0.0;
     for (int it = 1; it <= max_iter; it++) {
         for (int i = 0; i < n; i++) v_k[i] = vp[i] + gh * a_k[i];
@@ -1045,11 +1016,11 @@ static int try_step(Ctx *c, const double *s, double h, double *out)
             x_k[i] = xn;
             a_k[i] = a_new[i];
         }
-        if (change <= g[C_TOL]) {
-            memcpy(out, s, sizeof(double) * S_ARRAYS);   /* tracker and counters carried over */
-            out[S_T] = t1;
-            out[S_STEPS] = s[S_STEPS] + 1;
-            out[S_ITER] = it;
+        if (change <= g[CFG_TOLERANCE]) {
+            memcpy(out, s, sizeof(double) * ST_SIZE);   /* tracker and counters carried over */
+            out[ST_T] = t1;
+            out[ST_STEPS] = s[ST_STEPS] + 1;
+            out[ST_ITERATIONS] = it;
             memcpy(ST_X(out), x_k, sizeof(double) * n);
             for (int i = 0; i < n; i++) ST_V(out)[i] = vp[i] + gh * a_k[i];
             memcpy(ST_A(out), a_k, sizeof(double) * n);
@@ -1057,7 +1028,7 @@ static int try_step(Ctx *c, const double *s, double h, double *out)
             return 1;
         }
     }
-    c->fail.kind = F_NOT_CONVERGED;
+    c->fail.kind = FAILURE_NOT_CONVERGED;
     c->fail.change = change;
     return 0;
 }
@@ -1078,41 +1049,42 @@ static int on_step(Ctx *c, double *s, double *rows, int *n_rows)
         pmax[b] = o[4];
         radius[b] = hypot(x[i], x[j]);
     }
-    double t = s[S_T], theta = x[0];
-    double index = floor((theta - s[S_THETA0]) / TWO_PI);
-    if (index > s[S_REV_INDEX]) {
-        double t_prev = s[S_LAST_T], theta_prev = s[S_LAST_THETA];
-        double target = s[S_THETA0] + TWO_PI * index;
+    double t = s[ST_T], theta = x[0];
+    double index = floor((theta - s[ST_THETA0]) / TWO_PI);
+    if (index > s[ST_REV_INDEX]) {
+        double t_prev = s[ST_LAST_T], theta_prev = s[ST_LAST_THETA];
+        double target = s[ST_THETA0] + TWO_PI * index;
         double t_cross = t_prev + (t - t_prev) * (target - theta_prev) / (theta - theta_prev);
         double *row = rows + ROW_SIZE * (*n_rows)++;
-        row[0] = s[S_REV_INDEX]; row[1] = s[S_REV_T_START]; row[2] = t_cross;
-        row[3] = TWO_PI / (t_cross - s[S_REV_T_START]);
+        row[ROW_INDEX] = s[ST_REV_INDEX]; row[ROW_T_START] = s[ST_REV_T_START]; row[ROW_T_END] = t_cross;
+        row[ROW_MEAN_SPEED] = TWO_PI / (t_cross - s[ST_REV_T_START]);
         for (int b = 0; b < 2; b++) {
-            row[4 + 3 * b] = s[S_REV_HMIN + b];
-            row[5 + 3 * b] = s[S_REV_PMAX + b];
-            row[6 + 3 * b] = s[S_REV_RADIUS + b];
-            s[S_REV_HMIN + b] = INFINITY;
-            s[S_REV_PMAX + b] = 0.0;
-            s[S_REV_RADIUS + b] = 0.0;
+            double *extremes = row + (ROW_LOWER_H_MIN - ROW_UPPER_H_MIN) * b;   /* bearing b's */
+            extremes[ROW_UPPER_H_MIN] = s[ST_REV_H_MIN + b];
+            extremes[ROW_UPPER_P_MAX] = s[ST_REV_P_MAX + b];
+            extremes[ROW_UPPER_RADIUS] = s[ST_REV_RADIUS + b];
+            s[ST_REV_H_MIN + b] = INFINITY;
+            s[ST_REV_P_MAX + b] = 0.0;
+            s[ST_REV_RADIUS + b] = 0.0;
         }
-        s[S_REV_INDEX] = index;
-        s[S_REV_T_START] = t_cross;
+        s[ST_REV_INDEX] = index;
+        s[ST_REV_T_START] = t_cross;
     }
-    s[S_LAST_T] = t;
-    s[S_LAST_THETA] = theta;
+    s[ST_LAST_T] = t;
+    s[ST_LAST_THETA] = theta;
     for (int b = 0; b < 2; b++) {
-        if (hmin[b] < s[S_REV_HMIN + b]) s[S_REV_HMIN + b] = hmin[b];
-        if (pmax[b] > s[S_REV_PMAX + b]) s[S_REV_PMAX + b] = pmax[b];
-        if (radius[b] > s[S_REV_RADIUS + b]) s[S_REV_RADIUS + b] = radius[b];
-        if (hmin[b] < s[S_STEP_HMIN + b]) s[S_STEP_HMIN + b] = hmin[b];
-        if (pmax[b] > s[S_STEP_PMAX + b]) s[S_STEP_PMAX + b] = pmax[b];
+        if (hmin[b] < s[ST_REV_H_MIN + b]) s[ST_REV_H_MIN + b] = hmin[b];
+        if (pmax[b] > s[ST_REV_P_MAX + b]) s[ST_REV_P_MAX + b] = pmax[b];
+        if (radius[b] > s[ST_REV_RADIUS + b]) s[ST_REV_RADIUS + b] = radius[b];
+        if (hmin[b] < s[ST_STEP_H_MIN + b]) s[ST_STEP_H_MIN + b] = hmin[b];
+        if (pmax[b] > s[ST_STEP_P_MAX + b]) s[ST_STEP_P_MAX + b] = pmax[b];
     }
     return 1;
 }
 
 /* Integrate the state buffer s in place to t_end (integrator.NewmarkIntegrator.advance).
  * Completed revolutions go to rows (max_rows of ROW_SIZE); when it is full the call returns
- * ROWS_FULL after a whole step and is to be called again. FAILED: fail holds the last failure
+ * ADVANCE_ROWS_FULL after a whole step and is to be called again. ADVANCE_FAILED: fail holds the last failure
  * (kind, bearing, eps, film, contact, change) and fail[6], fail[7] the time and step of it; the
  * state is left at the last accepted step. */
 int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *rows, int max_rows,
@@ -1124,42 +1096,42 @@ int cf_advance(Ctx *c, const double *inputs, double *s, double t_end, double *ro
     double *next = c->next;
     const double *g = c->cfg;
     double t_fail = 0.0, h_fail = 0.0;
-    int code = DONE, after_step = 0;
+    int code = ADVANCE_DONE, after_step = 0;
     memset(&c->fail, 0, sizeof(c->fail));
     Failure last = {0};
     double tiny = 1e-15 * (fabs(t_end) > 1.0 ? fabs(t_end) : 1.0);
-    while (s[S_T] < t_end - tiny) {
-        double h = s[S_H] < t_end - s[S_T] ? s[S_H] : t_end - s[S_T];
+    while (s[ST_T] < t_end - tiny) {
+        double h = s[ST_H] < t_end - s[ST_T] ? s[ST_H] : t_end - s[ST_T];
         memset(&c->fail, 0, sizeof(c->fail));
         if (!try_step(c, s, h, next)) {
             last = c->fail;
-            t_fail = s[S_T] + h;
+            t_fail = s[ST_T] + h;
             h_fail = h;
-            s[S_H] = 0.5 * h;
-            s[S_REJECTED] += 1.0;
-            if (s[S_H] < g[C_MIN_STEP]) { code = FAILED; break; }
+            s[ST_H] = 0.5 * h;
+            s[ST_REJECTED] += 1.0;
+            if (s[ST_H] < g[CFG_MIN_STEP]) { code = ADVANCE_FAILED; break; }
             continue;
         }
-        if (next[S_ITER] <= g[C_EASY_ITER] && h >= s[S_H] * 0.999) {   /* not cut short by t_end */
-            double grown = s[S_H] * g[C_GROWTH];
-            next[S_H] = grown < g[C_MAX_STEP] ? grown : g[C_MAX_STEP];
+        if (next[ST_ITERATIONS] <= g[CFG_EASY_ITERATIONS] && h >= s[ST_H] * 0.999) {   /* not cut short by t_end */
+            double grown = s[ST_H] * g[CFG_STEP_GROWTH];
+            next[ST_H] = grown < g[CFG_MAX_STEP] ? grown : g[CFG_MAX_STEP];
         }
         if (!on_step(c, next, rows, n_rows)) {
             last = c->fail;
-            t_fail = next[S_T];
+            t_fail = next[ST_T];
             h_fail = h;
             after_step = 1;
-            code = FAILED;
+            code = ADVANCE_FAILED;
             break;
         }
         memcpy(s, next, sizeof(double) * size);
-        if (*n_rows >= max_rows) { code = ROWS_FULL; break; }
+        if (*n_rows >= max_rows) { code = ADVANCE_ROWS_FULL; break; }
     }
-    if (code == FAILED) {
+    if (code == ADVANCE_FAILED) {
         fail_out(&last, fail);
-        fail[6] = t_fail;
-        fail[7] = h_fail;
-        fail[8] = after_step;
+        fail[FAIL_T] = t_fail;
+        fail[FAIL_H] = h_fail;
+        fail[FAIL_AFTER_STEP] = after_step;
     }
     return code;
 }
@@ -1176,12 +1148,13 @@ int cf_outputs(Ctx *c, const double *inputs, const double *x, const double *v, d
     Crank s = crank_of(c, x, v);
     Kin k;
     if (!kinematics(c, &s, &k, &c->fail)) { fail_out(&c->fail, fail); return c->fail.kind; }
-    out[0] = k.xb; out[1] = k.dxb; out[2] = k.alpha;
-    out[3] = cylinder_pressure(c, k.xb, k.dxb);
-    out[4] = shaft_torque(c, s.dtheta);
+    out[OUTPUT_PISTON_POSITION] = k.xb; out[OUTPUT_PISTON_VELOCITY] = k.dxb; out[OUTPUT_ROD_ANGLE] = k.alpha;
+    out[OUTPUT_CYLINDER_PRESSURE] = cylinder_pressure(c, k.xb, k.dxb);
+    out[OUTPUT_SHAFT_TORQUE] = shaft_torque(c, s.dtheta);
     for (int b = 0; b < 2; b++) {
         int i = 1 + c->jdof[b][0], j = 1 + c->jdof[b][1];
-        if (!film(&c->brg[b], x[i], x[j], v[i], v[j], v[0], 1, out + 5 + 5 * b, out + 15 + b, &c->fail)) {
+        if (!film(&c->brg[b], x[i], x[j], v[i], v[j], v[0], 1, out + OUTPUT_UPPER_FX + (OUTPUT_LOWER_FX - OUTPUT_UPPER_FX) * b,
+                  out + OUTPUT_UPPER_FRICTION_TORQUE + b, &c->fail)) {
             c->fail.bearing = b;
             fail_out(&c->fail, fail);
             return c->fail.kind;
