@@ -1,0 +1,150 @@
+/* api.c: the functions native.py calls (their ctypes signatures: native._SIGNATURES). Each sets
+ * the inputs, clears the failure and calls one function of the other parts; a failure is written
+ * into the caller's record (contract.h's FAIL_*) and its kind returned. */
+/* the contract as compiled (contract.h): every field's group, name, offset and size, for native.py
+ * to compare with kernel_contract.py's; *count: the number of fields */
+const ContractField *cf_contract(int *count)
+{
+    *count = (int)(sizeof(CONTRACT) / sizeof(CONTRACT[0]));
+    return CONTRACT;
+}
+
+void cf_free(Kernel *kernel)
+{
+    if (!kernel) return;
+    free(kernel->mass); free(kernel->stiffness); free(kernel->damping); free(kernel->gyroscopic); free(kernel->band_lo); free(kernel->band_hi);
+    free(kernel->scale); free(kernel->base); free(kernel->a); free(kernel->rhs); free(kernel->z); free(kernel->work);
+    free(kernel->row_end); free(kernel->row_start0); free(kernel->row_end0); free(kernel->row_limit); free(kernel->next);
+    free(kernel);
+}
+
+Kernel *cf_new(const double *config, int count, const double *mass, const double *stiff, const double *damp,
+            const double *gyro, const double *scale)
+{
+    if (count != CFG_SIZE) return NULL;
+    Kernel *kernel = calloc(1, sizeof(Kernel));
+    if (!kernel) return NULL;
+#if defined(__GNUC__) && defined(__x86_64__)
+    if (__builtin_cpu_supports("fma")) dot2 = dot2_fma;
+#endif
+    memcpy(kernel->config, config, sizeof(kernel->config));
+    int nd = kernel->ndof = (int)config[CFG_NDOF];
+    kernel->n = nd + 1;
+    kernel->nz = nd + MECHANISM_UNKNOWNS;
+    if (!bearing_from(config + CFG_UPPER_BEARING, config[CFG_STIFFNESS_STEP], &kernel->bearings[0])
+        || !bearing_from(config + CFG_LOWER_BEARING, config[CFG_STIFFNESS_STEP], &kernel->bearings[1])) {
+        free(kernel);
+        return NULL;
+    }
+    const double *d = config + CFG_JOURNAL_DOFS;
+    kernel->journal_dofs[0][0] = (int)d[0]; kernel->journal_dofs[0][1] = (int)d[1]; kernel->journal_dofs[1][0] = (int)d[2]; kernel->journal_dofs[1][1] = (int)d[3];
+    for (int i = 0; i < 4; i++) kernel->crank_dofs[i] = (int)config[CFG_CRANK_DOFS + i];
+    kernel->motor_dofs[0] = (int)config[CFG_MOTOR_DOFS]; kernel->motor_dofs[1] = (int)config[CFG_MOTOR_DOFS + 1];
+    size_t mat = sizeof(double) * nd * nd;
+    kernel->mass = malloc(mat); kernel->stiffness = malloc(mat); kernel->damping = malloc(mat); kernel->gyroscopic = malloc(mat);
+    kernel->band_lo = malloc(sizeof(int) * nd); kernel->band_hi = malloc(sizeof(int) * nd);
+    kernel->scale = malloc(sizeof(double) * kernel->n);
+    kernel->base = calloc((size_t)kernel->nz * kernel->nz, sizeof(double));
+    kernel->a = malloc(sizeof(double) * kernel->nz * kernel->nz);
+    kernel->rhs = malloc(sizeof(double) * kernel->nz);
+    kernel->z = malloc(sizeof(double) * kernel->nz);
+    kernel->work = malloc(sizeof(double) * (8 * kernel->n + kernel->nz));
+    kernel->row_end = malloc(sizeof(int) * kernel->nz);
+    kernel->row_start0 = malloc(sizeof(int) * kernel->nz);
+    kernel->row_end0 = malloc(sizeof(int) * kernel->nz);
+    kernel->row_limit = malloc(sizeof(int) * kernel->nz);
+    kernel->next = malloc(sizeof(double) * state_size(kernel));
+    if (!(kernel->mass && kernel->stiffness && kernel->damping && kernel->gyroscopic && kernel->band_lo && kernel->band_hi && kernel->scale && kernel->base
+          && kernel->a && kernel->rhs && kernel->z && kernel->work && kernel->row_end && kernel->row_start0 && kernel->row_end0 && kernel->row_limit
+          && kernel->next)) {
+        cf_free(kernel);
+        return NULL;
+    }
+    memcpy(kernel->mass, mass, mat); memcpy(kernel->stiffness, stiff, mat); memcpy(kernel->damping, damp, mat); memcpy(kernel->gyroscopic, gyro, mat);
+    memcpy(kernel->scale, scale, sizeof(double) * kernel->n);
+    find_structure(kernel);
+    return kernel;
+}
+
+/* hand the kernel the impedance table of finite bearing `which` (0 upper, 1 lower); Python keeps
+ * the array alive as long as the context */
+void cf_set_table(Kernel *kernel, int which, const double *values, const double *dims)
+{
+    table_from(values, dims, &kernel->bearings[which].table);
+}
+
+int cf_state_size(Kernel *kernel) { return state_size(kernel); }
+
+/* one bearing's values (contract.h's BEARING_VALUE_*: fx, fy, K, C, h_min, p_max) at a journal
+ * state; bp: its configuration block (BEARING_*); table, dims: the finite theory's table (else
+ * NULL); returns 0, the failure kind, or -1 for an unknown theory or region code */
+static int bearing_values(const double *bp, double stiffness_step, const double *table, const double *dims, double x, double y, double vx,
+                          double vy, double omega, double *out, double *fail)
+{
+    Bearing b;
+    Failure f = {0};
+    double o[5];
+    if (!bearing_from(bp, stiffness_step, &b)) return -1;
+    if (b.theory == THEORY_FINITE) table_from(table, dims, &b.table);
+    if (!film(&b, x, y, vx, vy, omega, 1, o, NULL, &f) || !bearing_jacobian(&b, x, y, vx, vy, omega, out + BEARING_VALUE_K, out + BEARING_VALUE_C, &f)) {
+        fail_out(&f, fail);
+        return f.kind;
+    }
+    out[BEARING_VALUE_FX] = o[0]; out[BEARING_VALUE_FY] = o[1]; out[BEARING_VALUE_H_MIN] = o[3];
+    out[BEARING_VALUE_P_MAX] = o[4];
+    return 0;
+}
+
+/* bearing_values at n states (x, y, vx, vy, omega each) into out (12 values each): many film
+ * evaluations without a ctypes call each (tests, and the benchmark of one evaluation); returns 0 or
+ * the first failure kind */
+int cf_bearing_many(const double *bp, double stiffness_step, const double *table, const double *dims, const double *states, int n,
+                    double *out, double *fail)
+{
+    for (int i = 0; i < n; i++) {
+        const double *s = states + 5 * i;
+        int kind = bearing_values(bp, stiffness_step, table, dims, s[0], s[1], s[2], s[3], s[4],
+                              out + BEARING_VALUE_SIZE * i, fail);
+        if (kind) return kind;
+    }
+    return 0;
+}
+
+/* matrix and right-hand side in the kernel's order (shaft first); returns 0 or the failure kind */
+int cf_equations(Kernel *kernel, const double *inputs, const double *x, const double *v, double *a, double *rhs,
+                 double *fail)
+{
+    memcpy(kernel->inputs, inputs, sizeof(kernel->inputs));
+    memset(&kernel->fail, 0, sizeof(kernel->fail));
+    if (!equations(kernel, x, v)) { fail_out(&kernel->fail, fail); return kernel->fail.kind; }
+    memcpy(a, kernel->a, sizeof(double) * kernel->nz * kernel->nz);
+    memcpy(rhs, kernel->rhs, sizeof(double) * kernel->nz);
+    return 0;
+}
+
+int cf_solve(Kernel *kernel, const double *inputs, const double *x, const double *v, double *z, double *fail)
+{
+    memcpy(kernel->inputs, inputs, sizeof(kernel->inputs));
+    memset(&kernel->fail, 0, sizeof(kernel->fail));
+    if (!equations(kernel, x, v) || !solve(kernel)) { fail_out(&kernel->fail, fail); return kernel->fail.kind; }
+    z_to_python(kernel, z);
+    return 0;
+}
+
+/* Integrate the state buffer s in place to t_end: see advance (integrator.kernel); returns
+ * ADVANCE_DONE, ADVANCE_ROWS_FULL or ADVANCE_FAILED */
+int cf_advance(Kernel *kernel, const double *inputs, double *s, double t_end, double *rows, int max_rows,
+               int *n_rows, double *fail)
+{
+    memcpy(kernel->inputs, inputs, sizeof(kernel->inputs));
+    return advance(kernel, s, t_end, rows, max_rows, n_rows, fail);
+}
+
+/* the outputs (contract.h's OUTPUT_*) at (x, v); returns 0 or the failure kind */
+int cf_outputs(Kernel *kernel, const double *inputs, const double *x, const double *v, double *out, double *fail)
+{
+    memcpy(kernel->inputs, inputs, sizeof(kernel->inputs));
+    memset(&kernel->fail, 0, sizeof(kernel->fail));
+    if (!outputs(kernel, x, v, out)) { fail_out(&kernel->fail, fail); return kernel->fail.kind; }
+    return 0;
+}

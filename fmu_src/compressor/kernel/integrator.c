@@ -1,0 +1,169 @@
+/* integrator.c: Newmark predictor-corrector with step rejection and growth (integrator.py) and the
+ * revolution tracker (results.RevolutionTracker), on the state buffer whose fixed part contract.h
+ * lays out (ST_*) and whose arrays X, V, a (n each) and z (nz) follow it. */
+#define ST_X(s) ((s) + ST_SIZE)
+#define ST_V(s) ((s) + ST_SIZE + kernel->n)
+#define ST_A(s) ((s) + ST_SIZE + 2 * kernel->n)
+#define ST_Z(s) ((s) + ST_SIZE + 3 * kernel->n)
+
+static int state_size(const Kernel *kernel) { return ST_SIZE + 3 * kernel->n + kernel->nz; }
+
+/* one step of size h from state s into the state `out` (same layout); 1 if converged */
+static int try_step(Kernel *kernel, const double *s, double h, double *out)
+{
+    const double *config = kernel->config;
+    int n = kernel->n;
+    double beta = config[CFG_NEWMARK_BETA], gamma = config[CFG_NEWMARK_GAMMA];
+    double *xp = kernel->work, *vp = xp + n, *a_k = vp + n, *x_k = a_k + n, *v_k = x_k + n, *a_new = v_k + n;
+    double *tan_x = a_new + n, *tan_v = tan_x + n;
+    const double *x = ST_X(s), *v = ST_V(s), *a = ST_A(s);
+    double t1 = s[ST_T] + h;
+    for (int i = 0; i < n; i++) {
+        xp[i] = x[i] + h * v[i] + h * h * (0.5 - beta) * a[i];
+        vp[i] = v[i] + h * (1.0 - gamma) * a[i];
+    }
+    if (config[CFG_HEUN] != 0.0) {
+        for (int i = 0; i < n; i++) { x_k[i] = x[i] + h * v[i]; v_k[i] = v[i] + h * a[i]; }
+        if (!equations(kernel, x_k, v_k) || !solve(kernel)) return 0;
+        accelerations(kernel, a_k);
+    } else {
+        memcpy(a_k, a, sizeof(double) * n);
+    }
+    double bh2 = beta * h * h, gh = gamma * h;
+    double tan[TAN_SIZE];
+    for (int i = 0; i < n; i++) { tan_x[i] = xp[i] + bh2 * a_k[i]; tan_v[i] = vp[i] + gh * a_k[i]; }
+    if (!tangents(kernel, tan_x, tan_v, tan)) return 0;
+    for (int i = 0; i < n; i++) x_k[i] = xp[i] + bh2 * a_k[i];
+    int max_iter = (int)config[CFG_MAX_ITERATIONS];
+    double change = 0.0;
+    for (int it = 1; it <= max_iter; it++) {
+        for (int i = 0; i < n; i++) v_k[i] = vp[i] + gh * a_k[i];
+        if (!equations(kernel, x_k, v_k)) return 0;
+        add_chord(kernel, tan, bh2, gh, a_k);
+        if (!solve(kernel)) return 0;
+        accelerations(kernel, a_new);
+        change = 0.0;
+        for (int i = 0; i < n; i++) {
+            double xn = xp[i] + bh2 * a_new[i];
+            double d = fabs(xn - x_k[i]) / kernel->scale[i];
+            if (d > change || isnan(d)) change = d;
+            x_k[i] = xn;
+            a_k[i] = a_new[i];
+        }
+        if (change <= config[CFG_TOLERANCE]) {
+            memcpy(out, s, sizeof(double) * ST_SIZE);   /* tracker and counters carried over */
+            out[ST_T] = t1;
+            out[ST_STEPS] = s[ST_STEPS] + 1;
+            out[ST_ITERATIONS] = it;
+            memcpy(ST_X(out), x_k, sizeof(double) * n);
+            for (int i = 0; i < n; i++) ST_V(out)[i] = vp[i] + gh * a_k[i];
+            memcpy(ST_A(out), a_k, sizeof(double) * n);
+            z_to_python(kernel, ST_Z(out));
+            return 1;
+        }
+    }
+    kernel->fail.kind = FAILURE_NOT_CONVERGED;
+    kernel->fail.change = change;
+    return 0;
+}
+
+/* per-step film extremes and revolution bookkeeping (model.RevolutionTracker.update) */
+static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
+{
+    const double *x = ST_X(s), *v = ST_V(s);
+    double hmin[2], pmax[2], radius[2];
+    for (int b = 0; b < 2; b++) {
+        int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
+        double o[5];
+        if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 0, o, NULL, &kernel->fail)) {
+            kernel->fail.bearing = b;
+            return 0;
+        }
+        hmin[b] = o[3];
+        pmax[b] = o[4];
+        radius[b] = hypot(x[i], x[j]);
+    }
+    double t = s[ST_T], theta = x[0];
+    double index = floor((theta - s[ST_THETA0]) / TWO_PI);
+    if (index > s[ST_REV_INDEX]) {
+        double t_prev = s[ST_LAST_T], theta_prev = s[ST_LAST_THETA];
+        double target = s[ST_THETA0] + TWO_PI * index;
+        double t_cross = t_prev + (t - t_prev) * (target - theta_prev) / (theta - theta_prev);
+        double *row = rows + ROW_SIZE * (*n_rows)++;
+        row[ROW_INDEX] = s[ST_REV_INDEX]; row[ROW_T_START] = s[ST_REV_T_START]; row[ROW_T_END] = t_cross;
+        row[ROW_MEAN_SPEED] = TWO_PI / (t_cross - s[ST_REV_T_START]);
+        for (int b = 0; b < 2; b++) {
+            double *extremes = row + (ROW_LOWER_H_MIN - ROW_UPPER_H_MIN) * b;   /* bearing b's */
+            extremes[ROW_UPPER_H_MIN] = s[ST_REV_H_MIN + b];
+            extremes[ROW_UPPER_P_MAX] = s[ST_REV_P_MAX + b];
+            extremes[ROW_UPPER_RADIUS] = s[ST_REV_RADIUS + b];
+            s[ST_REV_H_MIN + b] = INFINITY;
+            s[ST_REV_P_MAX + b] = 0.0;
+            s[ST_REV_RADIUS + b] = 0.0;
+        }
+        s[ST_REV_INDEX] = index;
+        s[ST_REV_T_START] = t_cross;
+    }
+    s[ST_LAST_T] = t;
+    s[ST_LAST_THETA] = theta;
+    for (int b = 0; b < 2; b++) {
+        if (hmin[b] < s[ST_REV_H_MIN + b]) s[ST_REV_H_MIN + b] = hmin[b];
+        if (pmax[b] > s[ST_REV_P_MAX + b]) s[ST_REV_P_MAX + b] = pmax[b];
+        if (radius[b] > s[ST_REV_RADIUS + b]) s[ST_REV_RADIUS + b] = radius[b];
+        if (hmin[b] < s[ST_STEP_H_MIN + b]) s[ST_STEP_H_MIN + b] = hmin[b];
+        if (pmax[b] > s[ST_STEP_P_MAX + b]) s[ST_STEP_P_MAX + b] = pmax[b];
+    }
+    return 1;
+}
+
+/* Integrate the state buffer s in place to t_end (integrator.NewmarkIntegrator.advance).
+ * Completed revolutions go to rows (max_rows of ROW_SIZE); when it is full the call returns
+ * ADVANCE_ROWS_FULL after a whole step and is to be called again. ADVANCE_FAILED: fail holds the last failure
+ * (contract.h's FAIL_*: kind, bearing, eps, film, contact, change, the time and step of it); the
+ * state is left at the last accepted step. */
+static int advance(Kernel *kernel, double *s, double t_end, double *rows, int max_rows, int *n_rows, double *fail)
+{
+    *n_rows = 0;
+    int size = state_size(kernel);
+    double *next = kernel->next;
+    const double *config = kernel->config;
+    double t_fail = 0.0, h_fail = 0.0;
+    int code = ADVANCE_DONE, after_step = 0;
+    memset(&kernel->fail, 0, sizeof(kernel->fail));
+    Failure last = {0};
+    double tiny = 1e-15 * (fabs(t_end) > 1.0 ? fabs(t_end) : 1.0);
+    while (s[ST_T] < t_end - tiny) {
+        double h = s[ST_H] < t_end - s[ST_T] ? s[ST_H] : t_end - s[ST_T];
+        memset(&kernel->fail, 0, sizeof(kernel->fail));
+        if (!try_step(kernel, s, h, next)) {
+            last = kernel->fail;
+            t_fail = s[ST_T] + h;
+            h_fail = h;
+            s[ST_H] = 0.5 * h;
+            s[ST_REJECTED] += 1.0;
+            if (s[ST_H] < config[CFG_MIN_STEP]) { code = ADVANCE_FAILED; break; }
+            continue;
+        }
+        if (next[ST_ITERATIONS] <= config[CFG_EASY_ITERATIONS] && h >= s[ST_H] * 0.999) {   /* not cut short by t_end */
+            double grown = s[ST_H] * config[CFG_STEP_GROWTH];
+            next[ST_H] = grown < config[CFG_MAX_STEP] ? grown : config[CFG_MAX_STEP];
+        }
+        if (!on_step(kernel, next, rows, n_rows)) {
+            last = kernel->fail;
+            t_fail = next[ST_T];
+            h_fail = h;
+            after_step = 1;
+            code = ADVANCE_FAILED;
+            break;
+        }
+        memcpy(s, next, sizeof(double) * size);
+        if (*n_rows >= max_rows) { code = ADVANCE_ROWS_FULL; break; }
+    }
+    if (code == ADVANCE_FAILED) {
+        fail_out(&last, fail);
+        fail[FAIL_T] = t_fail;
+        fail[FAIL_H] = h_fail;
+        fail[FAIL_AFTER_STEP] = after_step;
+    }
+    return code;
+}

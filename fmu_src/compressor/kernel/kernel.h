@@ -1,0 +1,102 @@
+/* kernel.h: the types and small helpers every part of the compiled kernel shares.
+ *
+ * The kernel is the compressor model's native engine: the same equations and algorithm as the
+ * Python modules (the reference; tests/test_native.py compares the two), so that a whole advance
+ * runs without a Python call per step. One part per Python module: film_integrals.c, film_short.c,
+ * film_long.c, film_finite.c and films.c (bearings.py, film_tables.py), loads.c (loads.py),
+ * mechanism.c (mechanism.py), system.c (system.py: the global matrix system, paper eq. 13),
+ * integrator.c (integrator.py: Newmark predictor-corrector with step rejection), api.c (the
+ * exported cf_* functions native.py calls). newmark_kernel.c includes them in that order: one
+ * translation unit. SI units throughout; every constant comes from the caller (native.py builds the
+ * configuration from a parameter set), laid out as contract.h (generated from kernel_contract.py)
+ * says.
+ *
+ * Unknown order inside the kernel (z): the ndof shaft accelerations q'' first, then the 12
+ * mechanism unknowns; equation order: the ndof shaft equations, then the 12 mechanism rows. With
+ * the shaft numbered node by node, the matrix is banded apart from the crank-node and mechanism
+ * rows and columns, and the LU (system.c, solve) works on that structure. The state buffer
+ * exchanged with Python holds z in system.py's order (mechanism unknowns first).
+ *
+ * Where the arithmetic differs from numpy's on purpose: the shaft forces are Dot2 sums (dot2) and
+ * the LU pivots on scaled rows (solve); both are more accurate, see there.
+ */
+#ifndef KERNEL_H
+#define KERNEL_H
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "contract.h"   /* generated from kernel_contract.py into the build folder by native.build_kernel */
+
+#define TWO_PI 6.283185307179586
+#define PI 3.141592653589793
+#define MECHANISM_UNKNOWNS 12   /* mechanism.N_UNKNOWNS */
+#define THETA_UNKNOWN 9         /* theta'' among the mechanism unknowns */
+#define TORQUE_ROW 11           /* the crank's torque balance among the mechanism rows */
+
+/* impedance table of the finite bearing (film_tables.FilmTable): values[(iu * (n_alpha + PAD) + ia) * NQ + q],
+ * padded by one node before and two after on both axes; owned by Python */
+#define TABLE_PAD 3
+#define TABLE_NQ 5    /* (1 - eps)^2 f_r, (1 - eps)^2 f_t, (1 - eps)^2 g, cos phi_p, sin phi_p */
+typedef struct {
+    const double *values;
+    int n_u, n_alpha;
+    double du, dalpha;
+} Table;
+
+typedef struct {
+    double radius, length, clearance, viscosity, contact;
+    int theory, region;      /* THEORY_*, REGION_* codes */
+    double stiffness_step;   /* bearings.STIFFNESS_STEP */
+    Table table;             /* THEORY_FINITE only */
+} Bearing;
+
+/* a journal state in the film's polar frame (bearings.py): eccentricity ratio, attitude angle
+ * (its cosine and sine) and the squeeze / whirl velocities W_r, W_t */
+typedef struct {
+    double eps, att, cr, sr, wr, wt;
+} Polar;
+
+typedef struct {
+    int kind, bearing;
+    double eps, film, contact, change;
+} Failure;
+
+#define TAN_K(b) (TAN_UPPER_K + (TAN_LOWER_K - TAN_UPPER_K) * (b))   /* bearing b's K, C in the tangent data */
+#define TAN_C(b) (TAN_UPPER_C + (TAN_LOWER_C - TAN_UPPER_C) * (b))
+
+typedef struct {
+    int ndof, n, nz;
+    double config[CFG_SIZE];
+    Bearing bearings[2];
+    int journal_dofs[2][2], crank_dofs[4], motor_dofs[2];
+    double *mass, *stiffness, *damping, *gyroscopic;   /* ndof x ndof, row-major */
+    int *band_lo, *band_hi;               /* nonzero column range of each shaft row (union) */
+    double *scale;                        /* n */
+    double *base;                         /* nz x nz: shaft mass block, built once */
+    double *a, *rhs, *z, *work;           /* nz x nz, nz, nz, 8 n + nz */
+    double *next;                         /* the state buffer of a step being tried */
+    int *row_end, *row_start0, *row_end0, *row_limit;   /* LU work; structure of the system */
+    double inputs[IN_SIZE];
+    Failure fail;
+} Kernel;
+
+/* entry (r, col) of the system matrix of the `kernel` in scope */
+#define A(r, col) kernel->a[(r) * kernel->nz + (col)]
+
+static double pymod(double a, double b)
+{   /* Python's float a % b (sign of b) */
+    double m = fmod(a, b);
+    if (m != 0.0 && ((b < 0.0) != (m < 0.0))) m += b;
+    return m;
+}
+
+/* the failure record for Python: kind, bearing, eps, film, contact, change, then (cf_advance only)
+ * time and step of the failure and 1 if it came after an accepted step rather than from a step */
+static void fail_out(const Failure *f, double *out)
+{
+    memset(out, 0, FAIL_SIZE * sizeof(double));
+    out[FAIL_KIND] = f->kind; out[FAIL_BEARING] = f->bearing; out[FAIL_EPS] = f->eps; out[FAIL_FILM] = f->film;
+    out[FAIL_CONTACT] = f->contact; out[FAIL_CHANGE] = f->change;
+}
+#endif

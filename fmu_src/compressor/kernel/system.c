@@ -1,0 +1,246 @@
+/* system.c: the coupled matrix system of mechanism, shaft and films (system.py, paper eq. 13):
+ * assembly, the corrector's tangents and chord, and the LU that works on the system's structure
+ * (banded apart from the crank-node and mechanism rows and columns). */
+/* sum of a[j] x[j], lo <= j < hi, as if in twice the working precision (Ogita, Rump and Oishi's
+ * Dot2: exact products by fma, exact sums by TwoSum). The shaft's elastic and damping forces are
+ * sums of terms up to ~1e6 N that cancel to ~1 N (a rigid-body motion of the shaft has no elastic
+ * force): summed plainly, their rounding (~1e-10 N) makes the forces rough in the positions, which
+ * finite-difference Jacobians (scipy's) cannot take. numpy's BLAS matvec is accurate there too. */
+#define DOT2_BODY(FMA)                                        \
+    double s = 0.0, c = 0.0;                                  \
+    for (int j = lo; j < hi; j++) {                           \
+        double p = a[j] * x[j];                               \
+        double ep = FMA(a[j], x[j], -p);                      \
+        double t = s + p, z = t - s;                          \
+        c += ep + ((s - (t - z)) + (p - z));                  \
+        s = t;                                                \
+    }                                                         \
+    return s + c;
+
+static double dot2_libm(const double *a, const double *x, int lo, int hi) { DOT2_BODY(fma) }
+static double (*dot2)(const double *, const double *, int, int) = dot2_libm;
+#if defined(__GNUC__) && defined(__x86_64__)
+/* the same with the fma instruction inlined, chosen at run time where the CPU has it (the libm
+ * call costs ~5 us a step); the results are identical, fma being exact either way */
+__attribute__((target("fma"))) static double dot2_fma(const double *a, const double *x, int lo, int hi)
+{
+    DOT2_BODY(__builtin_fma)
+}
+#endif
+
+/* where each row of the system can have nonzeros (set up once, from the shaft matrices): a shaft
+ * row in its band, the rows and columns of the crank node and the mechanism */
+static void find_structure(Kernel *kernel)
+{
+    int nd = kernel->ndof;
+    const double *mass = kernel->mass, *stiff = kernel->stiffness, *damp = kernel->damping, *gyro = kernel->gyroscopic;
+    for (int i = 0; i < nd; i++) {
+        int lo = nd, hi = 0;
+        for (int j = 0; j < nd; j++) {
+            int k = i * nd + j;
+            if (mass[k] != 0.0 || stiff[k] != 0.0 || damp[k] != 0.0 || gyro[k] != 0.0) {
+                if (j < lo) lo = j;
+                hi = j + 1;
+            }
+        }
+        kernel->band_lo[i] = lo < hi ? lo : 0;
+        kernel->band_hi[i] = hi;
+        for (int j = 0; j < nd; j++) kernel->base[i * kernel->nz + j] = mass[i * nd + j];
+    }
+    /* where each row of the system can have nonzeros: a shaft row in its band (the film chord
+     * acts within a node), a crank-node row also on the mechanism unknowns; a mechanism row on
+     * the crank-node accelerations and the mechanism unknowns (see equations, add_chord) */
+    int crank_lo = kernel->crank_dofs[0];
+    for (int i = 1; i < 4; i++) if (kernel->crank_dofs[i] < crank_lo) crank_lo = kernel->crank_dofs[i];
+    for (int i = 0; i < kernel->nz; i++) {
+        int crank_row = 0;
+        for (int k = 0; k < 4; k++) crank_row |= i == kernel->crank_dofs[k];
+        kernel->row_start0[i] = i < nd ? kernel->band_lo[i] : crank_lo;
+        kernel->row_end0[i] = i < nd && !crank_row ? kernel->band_hi[i] : kernel->nz;
+    }
+    for (int k = 0; k < kernel->nz; k++) {
+        int last = k;
+        for (int i = 0; i < kernel->nz; i++) if (kernel->row_start0[i] <= k && i > last) last = i;
+        kernel->row_limit[k] = k > 0 && kernel->row_limit[k - 1] > last ? kernel->row_limit[k - 1] : last;
+    }
+}
+
+/* global matrix kernel->a and right-hand side kernel->rhs at X = x, V = v (paper eq. 13) */
+static int equations(Kernel *kernel, const double *x, const double *v)
+{
+    Crank s = crank_of(kernel, x, v);
+    Kin k;
+    if (!kinematics(kernel, &s, &k, &kernel->fail)) return 0;
+    double p = cylinder_pressure(kernel, k.xb, k.dxb);
+    double gas_force = -(p - kernel->config[CFG_SHELL_PRESSURE]) * kernel->config[CFG_PISTON_AREA];
+    memcpy(kernel->a, kernel->base, sizeof(double) * kernel->nz * kernel->nz);
+    const double *q = x + 1, *dq = v + 1;
+    int nd = kernel->ndof;
+    for (int i = 0; i < nd; i++) {
+        /* three separate sums, as system.py: summed together, the damping terms would be rounded
+         * at the level of the elastic ones */
+        int lo = kernel->band_lo[i], hi = kernel->band_hi[i];
+        double gd = 0.0;
+        for (int j = lo; j < hi; j++) gd += kernel->gyroscopic[i * nd + j] * dq[j];
+        kernel->rhs[i] = -dot2(kernel->damping + i * nd, dq, lo, hi) - s.dtheta * gd - dot2(kernel->stiffness + i * nd, q, lo, hi);
+    }
+    mechanism_rows(kernel, &s, &k, gas_force, shaft_torque(kernel, s.dtheta));
+    for (int b = 0; b < 2; b++) {
+        int i = kernel->journal_dofs[b][0], j = kernel->journal_dofs[b][1];
+        double fx, fy, friction;
+        if (!bearing_loads(&kernel->bearings[b], q[i], q[j], dq[i], dq[j], v[0], &fx, &fy, &friction, &kernel->fail)) {
+            kernel->fail.bearing = b;
+            return 0;
+        }
+        kernel->rhs[i] += fx + kernel->inputs[IN_PRELOAD_X];
+        kernel->rhs[j] += fy + kernel->inputs[IN_PRELOAD_Y];
+        kernel->rhs[nd + TORQUE_ROW] -= friction;   /* against the rotation; left out of the chord, as in Python */
+    }
+    double phase = s.theta + kernel->config[CFG_UNBALANCE_PHASE], w2 = kernel->config[CFG_UNBALANCE] * s.dtheta * s.dtheta;
+    kernel->rhs[kernel->motor_dofs[0]] += w2 * cos(phase);
+    kernel->rhs[kernel->motor_dofs[1]] += w2 * sin(phase);
+    return 1;
+}
+
+/* tangent data at (x, v): omega, motor slope -dT/domega, per bearing K and C (2x2) */
+static int tangents(Kernel *kernel, const double *x, const double *v, double *tan)
+{
+    tan[TAN_OMEGA] = v[0];
+    tan[TAN_MOTOR_SLOPE] = 0.0;
+    if (kernel->inputs[IN_USE_TORQUE_INPUT] == 0.0) {
+        double h = kernel->config[CFG_MOTOR_SLOPE_STEP] * kernel->config[CFG_SYNCHRONOUS_SPEED];   /* as system.CompressorSystem.tangents */
+        tan[TAN_MOTOR_SLOPE] = -(motor_torque(kernel, v[0] + h) - motor_torque(kernel, v[0] - h)) / (2.0 * h);
+    }
+    for (int b = 0; b < 2; b++) {
+        int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
+        if (!bearing_jacobian(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], tan + TAN_K(b), tan + TAN_C(b),
+                              &kernel->fail)) {
+            kernel->fail.bearing = b;
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* add the chord bh2 Kt + gh Ct to the X-DOF block and chord a_k to the right-hand side */
+static void add_chord(Kernel *kernel, const double *tan, double bh2, double gh, const double *a_k)
+{
+    int nd = kernel->ndof, m0 = nd;
+    const double *ak = a_k + 1;
+    for (int i = 0; i < nd; i++) {
+        double extra = 0.0;
+        for (int j = kernel->band_lo[i]; j < kernel->band_hi[i]; j++) {
+            double ch = bh2 * kernel->stiffness[i * nd + j] + gh * (kernel->damping[i * nd + j] + tan[TAN_OMEGA] * kernel->gyroscopic[i * nd + j]);
+            A(i, j) += ch;
+            extra += ch * ak[j];
+        }
+        kernel->rhs[i] += extra;
+    }
+    for (int b = 0; b < 2; b++) {
+        const double *kb = tan + TAN_K(b), *cb = tan + TAN_C(b);
+        for (int r = 0; r < 2; r++)
+            for (int col = 0; col < 2; col++) {
+                int i = kernel->journal_dofs[b][r], j = kernel->journal_dofs[b][col];
+                double ch = bh2 * kb[2 * r + col] + gh * cb[2 * r + col];
+                A(i, j) += ch;
+                kernel->rhs[i] += ch * ak[j];
+            }
+    }
+    double ch = gh * tan[TAN_MOTOR_SLOPE];
+    A(m0 + TORQUE_ROW, m0 + THETA_UNKNOWN) += ch;
+    kernel->rhs[m0 + TORQUE_ROW] += ch * a_k[0];
+}
+
+/* solve kernel->a z = kernel->rhs into kernel->z: LU with scaled partial pivoting (a row's candidate pivot
+ * relative to the row's largest entry: the rows mix forces, moments and kinematic constraints;
+ * measured backward error 1e-18 where plain partial pivoting gives 7e-15). It works on the
+ * structure set up in cf_new: row i has its nonzeros in [row_start0, row_end0) as assembled, and
+ * no row below row_limit[k] has a nonzero in column k, before or after eliminations and swaps
+ * (row_limit grows with k). So a column's pivot search and eliminations visit only the rows
+ * down to row_limit[k], and each row operation stops at the pivot row's last nonzero. */
+static int solve(Kernel *kernel)
+{
+    int n = kernel->nz;
+    double *a = kernel->a, *b = kernel->rhs;
+    int *end = kernel->row_end;
+    double *inv_row_max = kernel->work + 8 * kernel->n;   /* implicit row scaling for the pivot choice */
+    memcpy(end, kernel->row_end0, sizeof(int) * n);
+    for (int i = 0; i < n; i++) {
+        double big = 0.0;
+        for (int j = kernel->row_start0[i]; j < end[i]; j++) if (fabs(a[i * n + j]) > big) big = fabs(a[i * n + j]);
+        if (!(big > 0.0)) { kernel->fail.kind = FAILURE_SINGULAR; return 0; }
+        inv_row_max[i] = 1.0 / big;
+    }
+    for (int k = 0; k < n; k++) {
+        int p = k, last = kernel->row_limit[k];
+        double best = fabs(a[k * n + k]) * inv_row_max[k];
+        for (int i = k + 1; i <= last; i++) {
+            double v = fabs(a[i * n + k]) * inv_row_max[i];
+            if (v > best) { best = v; p = i; }
+        }
+        if (!(best > 0.0)) { kernel->fail.kind = FAILURE_SINGULAR; return 0; }
+        if (p != k) {
+            int e = end[p] > end[k] ? end[p] : end[k];
+            for (int j = k; j < e; j++) { double t = a[k * n + j]; a[k * n + j] = a[p * n + j]; a[p * n + j] = t; }
+            double t = b[k]; b[k] = b[p]; b[p] = t;
+            int te = end[k]; end[k] = end[p]; end[p] = te;
+            t = inv_row_max[k]; inv_row_max[k] = inv_row_max[p]; inv_row_max[p] = t;
+        }
+        double inv = 1.0 / a[k * n + k];
+        const double *rk = a + k * n;
+        int ek = end[k];
+        for (int i = k + 1; i <= last; i++) {
+            double *ri = a + i * n;
+            if (ri[k] == 0.0) continue;
+            double f = ri[k] * inv;
+            ri[k] = 0.0;
+            for (int j = k + 1; j < ek; j++) ri[j] -= f * rk[j];
+            b[i] -= f * b[k];
+            if (ek > end[i]) end[i] = ek;
+        }
+    }
+    for (int k = n - 1; k >= 0; k--) {
+        double s = b[k];
+        const double *rk = a + k * n;
+        for (int j = k + 1; j < end[k]; j++) s -= rk[j] * kernel->z[j];
+        kernel->z[k] = s / rk[k];
+        if (!isfinite(kernel->z[k])) { kernel->fail.kind = FAILURE_NONFINITE_SOLUTION; return 0; }
+    }
+    return 1;
+}
+
+/* accelerations of the Newmark DOFs X = (theta, q) from the solution z */
+static void accelerations(const Kernel *kernel, double *acc)
+{
+    acc[0] = kernel->z[kernel->ndof + THETA_UNKNOWN];
+    for (int d = 0; d < kernel->ndof; d++) acc[1 + d] = kernel->z[d];
+}
+
+/* the solution z of the system in system.py's order (mechanism unknowns first) */
+static void z_to_python(const Kernel *kernel, double *out)
+{
+    memcpy(out, kernel->z + kernel->ndof, sizeof(double) * MECHANISM_UNKNOWNS);
+    memcpy(out + MECHANISM_UNKNOWNS, kernel->z, sizeof(double) * kernel->ndof);
+}
+
+/* out: piston position and velocity, rod angle, cylinder pressure, shaft torque, then per bearing
+ * fx, fy, eccentricity, h_min, p_max, then the two friction torques (OUTPUT_SIZE values); 0 on failure
+ * (kernel->fail says why) */
+static int outputs(Kernel *kernel, const double *x, const double *v, double *out)
+{
+    Crank s = crank_of(kernel, x, v);
+    Kin k;
+    if (!kinematics(kernel, &s, &k, &kernel->fail)) return 0;
+    out[OUTPUT_PISTON_POSITION] = k.xb; out[OUTPUT_PISTON_VELOCITY] = k.dxb; out[OUTPUT_ROD_ANGLE] = k.alpha;
+    out[OUTPUT_CYLINDER_PRESSURE] = cylinder_pressure(kernel, k.xb, k.dxb);
+    out[OUTPUT_SHAFT_TORQUE] = shaft_torque(kernel, s.dtheta);
+    for (int b = 0; b < 2; b++) {
+        int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
+        if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 1, out + OUTPUT_UPPER_FX + (OUTPUT_LOWER_FX - OUTPUT_UPPER_FX) * b,
+                  out + OUTPUT_UPPER_FRICTION_TORQUE + b, &kernel->fail)) {
+            kernel->fail.bearing = b;
+            return 0;
+        }
+    }
+    return 1;
+}
