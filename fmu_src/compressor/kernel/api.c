@@ -76,15 +76,15 @@ void cf_set_table(Kernel *kernel, int which, const double *values, const double 
 int cf_state_size(Kernel *kernel) { return state_size(kernel); }
 
 /* one bearing's values (contract.h's BEARING_VALUE_*: fx, fy, K, C, h_min, p_max) at a journal
- * state; bp: its configuration block (BEARING_*); table, dims: the finite theory's table (else
+ * state; config: its configuration block (BEARING_*); table, dims: the finite theory's table (else
  * NULL); returns 0, the failure kind, or -1 for an unknown theory or region code */
-static int bearing_values(const double *bp, double stiffness_step, const double *table, const double *dims, double x, double y, double vx,
+static int bearing_values(const double *config, double stiffness_step, const double *table, const double *dims, double x, double y, double vx,
                           double vy, double omega, double *out, double *fail)
 {
     Bearing b;
     Failure f = {0};
     double o[5];
-    if (!bearing_from(bp, stiffness_step, &b)) return -1;
+    if (!bearing_from(config, stiffness_step, &b)) return -1;
     if (b.theory == THEORY_FINITE) table_from(table, dims, &b.table);
     if (!film(&b, x, y, vx, vy, omega, 1, o, NULL, &f) || !bearing_jacobian(&b, x, y, vx, vy, omega, out + BEARING_VALUE_K, out + BEARING_VALUE_C, &f)) {
         fail_out(&f, fail);
@@ -98,12 +98,12 @@ static int bearing_values(const double *bp, double stiffness_step, const double 
 /* bearing_values at n states (x, y, vx, vy, omega each) into out (12 values each): many film
  * evaluations without a ctypes call each (tests, and the benchmark of one evaluation); returns 0 or
  * the first failure kind */
-int cf_bearing_many(const double *bp, double stiffness_step, const double *table, const double *dims, const double *states, int n,
+int cf_bearing_many(const double *config, double stiffness_step, const double *table, const double *dims, const double *states, int n,
                     double *out, double *fail)
 {
     for (int i = 0; i < n; i++) {
         const double *s = states + 5 * i;
-        int kind = bearing_values(bp, stiffness_step, table, dims, s[0], s[1], s[2], s[3], s[4],
+        int kind = bearing_values(config, stiffness_step, table, dims, s[0], s[1], s[2], s[3], s[4],
                               out + BEARING_VALUE_SIZE * i, fail);
         if (kind) return kind;
     }

@@ -44,6 +44,8 @@ typedef struct {
     double du, dalpha;
 } Table;
 
+/* one journal bearing (bearings.JournalBearing): geometry (m), viscosity (Pa s), the film thickness
+ * taken as metal contact (m) */
 typedef struct {
     double radius, length, clearance, viscosity, contact;
     int theory, region;      /* THEORY_*, REGION_* codes */
@@ -57,6 +59,8 @@ typedef struct {
     double eps, att, cr, sr, wr, wt;
 } Polar;
 
+/* what stopped a call: kind (FAILURE_*, 0 for none), the bearing (0 upper, 1 lower), its
+ * eccentricity ratio, film and contact thickness (m), the corrector's last scaled change */
 typedef struct {
     int kind, bearing;
     double eps, film, contact, change;
@@ -65,11 +69,13 @@ typedef struct {
 #define TAN_K(b) (TAN_UPPER_K + (TAN_LOWER_K - TAN_UPPER_K) * (b))   /* bearing b's K, C in the tangent data */
 #define TAN_C(b) (TAN_UPPER_C + (TAN_LOWER_C - TAN_UPPER_C) * (b))
 
+/* the kernel set up for one model (cf_new): its configuration, bearings, shaft matrices, the
+ * system's structure and work arrays */
 typedef struct {
-    int ndof, n, nz;
+    int ndof, n, nz;                      /* shaft DOFs; Newmark DOFs X = (theta, q): 1 + ndof; unknowns z: ndof + 12 */
     double config[CFG_SIZE];
-    Bearing bearings[2];
-    int journal_dofs[2][2], crank_dofs[4], motor_dofs[2];
+    Bearing bearings[2];                  /* upper, lower */
+    int journal_dofs[2][2], crank_dofs[4], motor_dofs[2];   /* shaft DOF indices (x, y [, rot_x, rot_y]) */
     double *mass, *stiffness, *damping, *gyroscopic;   /* ndof x ndof, row-major */
     int *band_lo, *band_hi;               /* nonzero column range of each shaft row (union) */
     double *scale;                        /* n */

@@ -6,7 +6,7 @@ typedef struct {
 
 typedef struct {
     double pin[3], jac[3][3], conv[3], xb, dxb, alpha, dalpha;
-} Kin;
+} Kinematics;
 
 static void rot_x(double c, double s, int order, const double v[3], double o[3])
 {
@@ -31,7 +31,7 @@ static void xyz(double cb, double sb, double cg, double sg, int i, int j, const 
     rot_x(cb, sb, i, t, o);
 }
 
-static int kinematics(const Kernel *kernel, const Crank *s, Kin *k, Failure *fail)
+static int kinematics(const Kernel *kernel, const Crank *s, Kinematics *k, Failure *fail)
 {
     double rc = kernel->config[CFG_CRANK_RADIUS], l = kernel->config[CFG_ROD_LENGTH];
     double ct = cos(s->theta), st = sin(s->theta), cb = cos(s->beta), sb = sin(s->beta);
@@ -71,24 +71,24 @@ static int kinematics(const Kernel *kernel, const Crank *s, Kin *k, Failure *fai
 static Crank crank_of(const Kernel *kernel, const double *x, const double *v)
 {
     const double *q = x + 1, *dq = v + 1;
-    const int *cd = kernel->crank_dofs;
-    Crank s = {x[0], v[0], q[cd[0]], q[cd[1]], q[cd[2]], q[cd[3]], dq[cd[0]], dq[cd[1]], dq[cd[2]], dq[cd[3]]};
+    const int *crank = kernel->crank_dofs;
+    Crank s = {x[0], v[0], q[crank[0]], q[crank[1]], q[crank[2]], q[crank[3]], dq[crank[0]], dq[crank[1]], dq[crank[2]], dq[crank[3]]};
     return s;
 }
 
 /* the Newton-Euler rows of mechanism.Mechanism.rows, written into kernel->a and kernel->rhs */
-static void mechanism_rows(Kernel *kernel, const Crank *s, const Kin *k, double gas_force, double torque)
+static void mechanism_rows(Kernel *kernel, const Crank *s, const Kinematics *k, double gas_force, double torque)
 {
     const double *config = kernel->config;
     int m0 = kernel->ndof;   /* column of mechanism unknown j: m0 + j; row of mechanism equation i: m0 + i */
-    const int *cd = kernel->crank_dofs;
+    const int *crank = kernel->crank_dofs;
     double mp = config[CFG_PISTON_MASS], mcr = config[CFG_ROD_MASS], la = config[CFG_ROD_CM_FROM_CRANK_PIN], l = config[CFG_ROD_LENGTH], mc = config[CFG_CRANK_MASS], ec = config[CFG_CRANK_CM_OFFSET];
     double sa = sin(k->alpha), ca = cos(k->alpha), da2 = k->dalpha * k->dalpha, lb = l - la;
     double st = sin(s->theta), ct = cos(s->theta);
     double rx = k->pin[0], ry = k->pin[1], rz = k->pin[2];
     enum { FBX, FBY, FBZ, NY, NZ, FAX, FAY, FAZ, FCZ, TDD, XDD, ADD };
 #define M(i, j) A(m0 + (i), m0 + (j))
-#define MC(i, j) A(m0 + (i), cd[j])
+#define MC(i, j) A(m0 + (i), crank[j])
     double *rhs = kernel->rhs + m0;
     M(0, XDD) = mp; M(0, FBX) = -1.0; rhs[0] = gas_force;
     M(1, FBY) = -1.0; M(1, NY) = -1.0; rhs[1] = 0.0;
@@ -114,12 +114,12 @@ static void mechanism_rows(Kernel *kernel, const Crank *s, const Kin *k, double 
     M(11, FAY) = rx; M(11, FAX) = -ry;
     rhs[11] = torque;
     /* what the mechanism adds to the crank-node rows of the shaft */
-    A(cd[0], m0 + FAX) = 1.0; A(cd[1], m0 + FAY) = 1.0;
-    A(cd[0], m0 + TDD) = -mc * ec * st; A(cd[1], m0 + TDD) = mc * ec * ct;
-    A(cd[2], m0 + FAY) = -rz; A(cd[2], m0 + FAZ) = ry;
-    A(cd[3], m0 + FAX) = rz; A(cd[3], m0 + FAZ) = -rx;
-    kernel->rhs[cd[0]] += mc * ec * s->dtheta * s->dtheta * ct;
-    kernel->rhs[cd[1]] += mc * ec * s->dtheta * s->dtheta * st;
+    A(crank[0], m0 + FAX) = 1.0; A(crank[1], m0 + FAY) = 1.0;
+    A(crank[0], m0 + TDD) = -mc * ec * st; A(crank[1], m0 + TDD) = mc * ec * ct;
+    A(crank[2], m0 + FAY) = -rz; A(crank[2], m0 + FAZ) = ry;
+    A(crank[3], m0 + FAX) = rz; A(crank[3], m0 + FAZ) = -rx;
+    kernel->rhs[crank[0]] += mc * ec * s->dtheta * s->dtheta * ct;
+    kernel->rhs[crank[1]] += mc * ec * s->dtheta * s->dtheta * st;
 #undef M
 #undef MC
 }

@@ -69,7 +69,7 @@ static void find_structure(Kernel *kernel)
 static int equations(Kernel *kernel, const double *x, const double *v)
 {
     Crank s = crank_of(kernel, x, v);
-    Kin k;
+    Kinematics k;
     if (!kinematics(kernel, &s, &k, &kernel->fail)) return 0;
     double p = cylinder_pressure(kernel, k.xb, k.dxb);
     double gas_force = -(p - kernel->config[CFG_SHELL_PRESSURE]) * kernel->config[CFG_PISTON_AREA];
@@ -229,7 +229,7 @@ static void z_to_python(const Kernel *kernel, double *out)
 static int outputs(Kernel *kernel, const double *x, const double *v, double *out)
 {
     Crank s = crank_of(kernel, x, v);
-    Kin k;
+    Kinematics k;
     if (!kinematics(kernel, &s, &k, &kernel->fail)) return 0;
     out[OUTPUT_PISTON_POSITION] = k.xb; out[OUTPUT_PISTON_VELOCITY] = k.dxb; out[OUTPUT_ROD_ANGLE] = k.alpha;
     out[OUTPUT_CYLINDER_PRESSURE] = cylinder_pressure(kernel, k.xb, k.dxb);
