@@ -53,13 +53,13 @@ class KernelUnavailable(RuntimeError):
     """The compiled kernel could not be built or loaded here (the Python integrator still works)."""
 
 
-def kernel_sources():
+def kernel_sources() -> list[Path]:
     """The kernel's source files (kernel/*.c, kernel/*.h), sorted by name."""
     return sorted(p for p in KERNEL_DIR.iterdir() if p.suffix in (".c", ".h"))
 
 
 @functools.cache
-def library_name():
+def library_name() -> str:
     """File name of the compiled kernel for these sources, this contract and these flags (read once,
     at import: the package's folder may be an FMU's that the host deletes while the module stays
     imported)."""
@@ -73,7 +73,7 @@ def library_name():
 library_name()   # now, while the sources are surely there
 
 
-def c_compiler():
+def c_compiler() -> list[str]:
     """The C compiler command: $CC (may carry arguments), else cc or gcc."""
     compiler = shlex.split(os.environ.get("CC", "")) or [shutil.which("cc") or shutil.which("gcc")]
     if compiler[0] is None:
@@ -81,7 +81,7 @@ def c_compiler():
     return compiler
 
 
-def compile_kernel(target, header=None):
+def compile_kernel(target: str | os.PathLike, header: str | None = None) -> None:
     """Compile the kernel into the file `target` with `header` (default: `contract.header()`) as its
     contract.h, written into a temporary build folder the compiler searches."""
     compiler = c_compiler()
@@ -96,7 +96,7 @@ def compile_kernel(target, header=None):
         raise KernelUnavailable(f"compiling {SOURCE.name} failed: {run.stderr.strip()[:2000]}")
 
 
-def build_kernel(dest_dir=None, prune=True):
+def build_kernel(dest_dir: str | os.PathLike | None = None, prune: bool = True) -> Path:
     """Compile the kernel with the system C compiler ($CC, else cc or gcc) into dest_dir (default:
     the package) and return its path; with prune, binaries of earlier sources there are removed
     (not in the user cache, which several installed versions may share). The file is written under
@@ -141,14 +141,14 @@ _SIGNATURES = {   # name: (restype, argtypes), as in kernel/api.c; pointers are 
 }
 
 
-def reported_contract(lib: ctypes.CDLL) -> list:
+def reported_contract(lib: ctypes.CDLL) -> list[tuple[str, str, int, int]]:
     """The contract a loaded kernel was compiled with: (group, name, offset, size) per field."""
     count = _int(0)
     table = lib.cf_contract(ctypes.byref(count))
     return [(f.group.decode(), f.name.decode(), f.offset, f.size) for f in table[:count.value]]
 
 
-def _open(path) -> ctypes.CDLL:
+def _open(path: str | os.PathLike) -> ctypes.CDLL:
     """The kernel at `path`, its functions declared, refused if its contract differs from
     kernel_contract.py's (the message names the first field that differs)."""
     try:
@@ -164,7 +164,7 @@ def _open(path) -> ctypes.CDLL:
     return lib
 
 
-def _find_or_build():
+def _find_or_build() -> ctypes.CDLL:
     """The kernel loaded from the package (build_fmu.py puts it there) or the user cache, else
     built into the first of them that is writable; a binary that does not load here (another
     platform) is rebuilt in the user cache."""
@@ -200,7 +200,7 @@ def _ptr(array: np.ndarray) -> int:
     return array.ctypes.data
 
 
-def bearing_config(bearing) -> list:
+def bearing_config(bearing) -> list[float]:
     """The configuration block of a `JournalBearing` (kernel_contract.BEARING)."""
     values = {"radius": bearing.radius, "length": bearing.length, "clearance": bearing.clearance,
               "viscosity": bearing.viscosity, "contact_thickness": bearing.contact_thickness,
@@ -208,7 +208,7 @@ def bearing_config(bearing) -> list:
     return [values[name] for name, _ in contract.BEARING]
 
 
-def table_arrays(bearing):
+def table_arrays(bearing) -> tuple[np.ndarray | None, np.ndarray | None]:
     """(values, dims) of a finite bearing's impedance table as the kernel reads them (contiguous
     float64; dims = n_u, n_alpha, du, dalpha), else (None, None)."""
     table = bearing.table
@@ -218,14 +218,14 @@ def table_arrays(bearing):
     return values, np.array([table.n_u, table.n_alpha, table.du, table.dalpha], float)
 
 
-def bearing_values(bearing, x, y, vx, vy, omega):
+def bearing_values(bearing, x: float, y: float, vx: float, vy: float, omega: float) -> tuple:
     """(fx, fy, K 2x2, C 2x2, h_min, p_max) of a `JournalBearing` by the kernel (for tests)."""
     out = bearing_values_many(bearing, [(x, y, vx, vy, omega)])[0]
     v = BEARING_VALUE
     return out[v.fx], out[v.fy], out[v.k].reshape(2, 2), out[v.c].reshape(2, 2), out[v.h_min], out[v.p_max]
 
 
-def bearing_values_many(bearing, states) -> np.ndarray:
+def bearing_values_many(bearing, states: np.ndarray) -> np.ndarray:
     """bearing_values at each row (x, y, vx, vy, omega) of `states` in one kernel call: a row of
     kernel_contract.BEARING_VALUE per state (fx, fy, K row-major, C row-major, h_min, p_max)."""
     lib = load_library()
@@ -239,7 +239,7 @@ def bearing_values_many(bearing, states) -> np.ndarray:
     return out
 
 
-def _failure(fail, names, control=None) -> Exception:
+def _failure(fail: np.ndarray, names: tuple[str, str], control=None) -> Exception:
     """The exception the Python engine raises for the kernel's failure record; control is given
     for a failed advance (the record then has the time and step, and whether it came after an
     accepted step, where the Python engine raises the film's own error, or from rejected steps)."""
@@ -326,13 +326,13 @@ class NativeKernel:
             self._free(self._kernel)
             self._kernel = None
 
-    def _inputs(self):
+    def _inputs(self) -> int:
         """Address of the input buffer, filled with the system's current inputs."""
         inp = self.system.inputs
         self._in[:] = [float(getattr(inp, k)) for k in INPUT_KEYS]
         return self._p_in
 
-    def _vectors(self, x, v):
+    def _vectors(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """x, v as contiguous float arrays of this model's size (the kernel reads n values)."""
         x, v = np.ascontiguousarray(x, float), np.ascontiguousarray(v, float)
         if x.shape != (self.n,) or v.shape != (self.n,):
@@ -340,7 +340,7 @@ class NativeKernel:
         return x, v
 
     # ------------------------------------------------------------------ for tests
-    def equations(self, x, v):
+    def equations(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(A, rhs) at X = x, V = v in system.py's order of unknowns and equations."""
         a, rhs = np.zeros((self.nz, self.nz)), np.zeros(self.nz)
         x, v = self._vectors(x, v)
@@ -350,7 +350,7 @@ class NativeKernel:
         order = np.concatenate((nd + np.arange(12), np.arange(nd)))
         return a[np.ix_(order, order)], rhs[order]
 
-    def solve(self, x, v):
+    def solve(self, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Solution z of the system at (x, v), system.py's order."""
         z = np.zeros(self.nz)
         x, v = self._vectors(x, v)
@@ -358,7 +358,7 @@ class NativeKernel:
             raise _failure(self._fail, self._names)
         return z
 
-    def outputs(self, state):
+    def outputs(self, state: NewmarkState) -> tuple:
         """(piston position m, velocity m/s, rod angle rad, cylinder pressure Pa, shaft torque N m,
         [(fx N, fy N, eccentricity, h_min m, p_max Pa, friction torque N m) per bearing]) at a `NewmarkState`."""
         x, v = self._vectors(state.x, state.v)
@@ -371,7 +371,7 @@ class NativeKernel:
                  for b in contract.BEARINGS])
 
     # ------------------------------------------------------------------ state buffer
-    def _pack(self, s):
+    def _pack(self, s: NewmarkState) -> np.ndarray:
         """The kernel's state buffer for a `NewmarkState`."""
         buf = np.zeros(self.size)
         buf[[STATE.t, STATE.h, STATE.steps, STATE.rejected, STATE.iterations]] = \
@@ -380,13 +380,13 @@ class NativeKernel:
             buf[self._slots[name]] = value
         return buf
 
-    def _unpack(self, buf):
+    def _unpack(self, buf: np.ndarray) -> NewmarkState:
         x, v, a, z = (buf[self._slots[k]] for k in ("x", "v", "a", "z"))
         return NewmarkState(float(buf[STATE.t]), x, v, a, z, float(buf[STATE.h]), int(buf[STATE.steps]),
                             int(buf[STATE.rejected]), int(buf[STATE.iterations]))
 
     # ------------------------------------------------------------------ integration
-    def advance(self, state, t_end, tracker, step_h_min, step_p_max):
+    def advance(self, state: NewmarkState, t_end: float, tracker, step_h_min: list, step_p_max: list) -> NewmarkState:
         """Integrate `state` to t_end (s); updates the `RevolutionTracker` and the step extremes
         (lists of 2) as the Python integrator's per-step callback does; returns the new state.
         On failure nothing is changed and the Python integrator's exception is raised."""
