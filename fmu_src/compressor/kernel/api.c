@@ -12,14 +12,15 @@ const ContractField *cf_contract(int *count)
 void cf_free(Kernel *kernel)
 {
     if (!kernel) return;
-    free(kernel->mass); free(kernel->stiffness); free(kernel->damping); free(kernel->gyroscopic); free(kernel->band_lo); free(kernel->band_hi);
-    free(kernel->scale); free(kernel->base); free(kernel->a); free(kernel->rhs); free(kernel->z); free(kernel->work);
-    free(kernel->row_end); free(kernel->row_start0); free(kernel->row_end0); free(kernel->row_limit); free(kernel->next);
+    free(kernel->mass); free(kernel->stiffness); free(kernel->damping); free(kernel->gyroscopic);
+    free(kernel->band_lo); free(kernel->band_hi); free(kernel->scale); free(kernel->base);
+    free(kernel->a); free(kernel->rhs); free(kernel->z); free(kernel->work); free(kernel->row_end);
+    free(kernel->row_start0); free(kernel->row_end0); free(kernel->row_limit); free(kernel->next);
     free(kernel);
 }
 
 Kernel *cf_new(const double *config, int count, const double *mass, const double *stiff, const double *damp,
-            const double *gyro, const double *scale)
+               const double *gyro, const double *scale)
 {
     if (count != CFG_SIZE) return NULL;
     Kernel *kernel = calloc(1, sizeof(Kernel));
@@ -37,11 +38,14 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
         return NULL;
     }
     const double *d = config + CFG_JOURNAL_DOFS;
-    kernel->journal_dofs[0][0] = (int)d[0]; kernel->journal_dofs[0][1] = (int)d[1]; kernel->journal_dofs[1][0] = (int)d[2]; kernel->journal_dofs[1][1] = (int)d[3];
+    kernel->journal_dofs[0][0] = (int)d[0]; kernel->journal_dofs[0][1] = (int)d[1];
+    kernel->journal_dofs[1][0] = (int)d[2]; kernel->journal_dofs[1][1] = (int)d[3];
     for (int i = 0; i < 4; i++) kernel->crank_dofs[i] = (int)config[CFG_CRANK_DOFS + i];
-    kernel->motor_dofs[0] = (int)config[CFG_MOTOR_DOFS]; kernel->motor_dofs[1] = (int)config[CFG_MOTOR_DOFS + 1];
+    kernel->motor_dofs[0] = (int)config[CFG_MOTOR_DOFS];
+    kernel->motor_dofs[1] = (int)config[CFG_MOTOR_DOFS + 1];
     size_t mat = sizeof(double) * nd * nd;
-    kernel->mass = malloc(mat); kernel->stiffness = malloc(mat); kernel->damping = malloc(mat); kernel->gyroscopic = malloc(mat);
+    kernel->mass = malloc(mat); kernel->stiffness = malloc(mat);
+    kernel->damping = malloc(mat); kernel->gyroscopic = malloc(mat);
     kernel->band_lo = malloc(sizeof(int) * nd); kernel->band_hi = malloc(sizeof(int) * nd);
     kernel->scale = malloc(sizeof(double) * kernel->n);
     kernel->base = calloc((size_t)kernel->nz * kernel->nz, sizeof(double));
@@ -54,20 +58,22 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
     kernel->row_end0 = malloc(sizeof(int) * kernel->nz);
     kernel->row_limit = malloc(sizeof(int) * kernel->nz);
     kernel->next = malloc(sizeof(double) * state_size(kernel));
-    if (!(kernel->mass && kernel->stiffness && kernel->damping && kernel->gyroscopic && kernel->band_lo && kernel->band_hi && kernel->scale && kernel->base
-          && kernel->a && kernel->rhs && kernel->z && kernel->work && kernel->row_end && kernel->row_start0 && kernel->row_end0 && kernel->row_limit
+    if (!(kernel->mass && kernel->stiffness && kernel->damping && kernel->gyroscopic && kernel->band_lo
+          && kernel->band_hi && kernel->scale && kernel->base && kernel->a && kernel->rhs && kernel->z
+          && kernel->work && kernel->row_end && kernel->row_start0 && kernel->row_end0 && kernel->row_limit
           && kernel->next)) {
         cf_free(kernel);
         return NULL;
     }
-    memcpy(kernel->mass, mass, mat); memcpy(kernel->stiffness, stiff, mat); memcpy(kernel->damping, damp, mat); memcpy(kernel->gyroscopic, gyro, mat);
+    memcpy(kernel->mass, mass, mat); memcpy(kernel->stiffness, stiff, mat);
+    memcpy(kernel->damping, damp, mat); memcpy(kernel->gyroscopic, gyro, mat);
     memcpy(kernel->scale, scale, sizeof(double) * kernel->n);
     find_structure(kernel);
     return kernel;
 }
 
 /* hand the kernel the impedance table of finite bearing `which` (0 upper, 1 lower); Python keeps
- * the array alive as long as the context */
+ * the array alive as long as the kernel */
 void cf_set_table(Kernel *kernel, int which, const double *values, const double *dims)
 {
     table_from(values, dims, &kernel->bearings[which].table);
@@ -78,15 +84,16 @@ int cf_state_size(Kernel *kernel) { return state_size(kernel); }
 /* one bearing's values (contract.h's BEARING_VALUE_*: fx, fy, K, C, h_min, p_max) at a journal
  * state; config: its configuration block (BEARING_*); table, dims: the finite theory's table (else
  * NULL); returns 0, the failure kind, or -1 for an unknown theory or region code */
-static int bearing_values(const double *config, double stiffness_step, const double *table, const double *dims, double x, double y, double vx,
-                          double vy, double omega, double *out, double *fail)
+static int bearing_values(const double *config, double stiffness_step, const double *table, const double *dims,
+                          double x, double y, double vx, double vy, double omega, double *out, double *fail)
 {
     Bearing b;
     Failure f = {0};
     double o[5];
     if (!bearing_from(config, stiffness_step, &b)) return -1;
     if (b.theory == THEORY_FINITE) table_from(table, dims, &b.table);
-    if (!film(&b, x, y, vx, vy, omega, 1, o, NULL, &f) || !bearing_jacobian(&b, x, y, vx, vy, omega, out + BEARING_VALUE_K, out + BEARING_VALUE_C, &f)) {
+    if (!film(&b, x, y, vx, vy, omega, 1, o, NULL, &f)
+        || !bearing_jacobian(&b, x, y, vx, vy, omega, out + BEARING_VALUE_K, out + BEARING_VALUE_C, &f)) {
         fail_out(&f, fail);
         return f.kind;
     }
@@ -95,16 +102,16 @@ static int bearing_values(const double *config, double stiffness_step, const dou
     return 0;
 }
 
-/* bearing_values at n states (x, y, vx, vy, omega each) into out (12 values each): many film
+/* bearing_values at n states (x, y, vx, vy, omega each) into out (BEARING_VALUE_SIZE values each): many film
  * evaluations without a ctypes call each (tests, and the benchmark of one evaluation); returns 0 or
  * the first failure kind */
-int cf_bearing_many(const double *config, double stiffness_step, const double *table, const double *dims, const double *states, int n,
-                    double *out, double *fail)
+int cf_bearing_many(const double *config, double stiffness_step, const double *table, const double *dims,
+                    const double *states, int n, double *out, double *fail)
 {
     for (int i = 0; i < n; i++) {
         const double *s = states + 5 * i;
         int kind = bearing_values(config, stiffness_step, table, dims, s[0], s[1], s[2], s[3], s[4],
-                              out + BEARING_VALUE_SIZE * i, fail);
+                                  out + BEARING_VALUE_SIZE * i, fail);
         if (kind) return kind;
     }
     return 0;

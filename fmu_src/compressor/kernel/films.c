@@ -138,7 +138,8 @@ static int film(const Bearing *b, double x, double y, double vx, double vy, doub
  * is unknown */
 static int bearing_from(const double *config, double stiffness_step, Bearing *b)
 {
-    b->radius = config[BEARING_RADIUS]; b->length = config[BEARING_LENGTH]; b->clearance = config[BEARING_CLEARANCE];
+    b->radius = config[BEARING_RADIUS]; b->length = config[BEARING_LENGTH];
+    b->clearance = config[BEARING_CLEARANCE];
     b->viscosity = config[BEARING_VISCOSITY]; b->contact = config[BEARING_CONTACT_THICKNESS];
     b->theory = (int)config[BEARING_THEORY]; b->region = (int)config[BEARING_REGION];
     b->stiffness_step = stiffness_step;

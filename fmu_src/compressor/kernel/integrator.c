@@ -144,7 +144,8 @@ static int advance(Kernel *kernel, double *s, double t_end, double *rows, int ma
             if (s[ST_H] < config[CFG_MIN_STEP]) { code = ADVANCE_FAILED; break; }
             continue;
         }
-        if (next[ST_ITERATIONS] <= config[CFG_EASY_ITERATIONS] && h >= s[ST_H] * 0.999) {   /* not cut short by t_end */
+        /* an easy step, not cut short by t_end: the step grows */
+        if (next[ST_ITERATIONS] <= config[CFG_EASY_ITERATIONS] && h >= s[ST_H] * 0.999) {
             double grown = s[ST_H] * config[CFG_STEP_GROWTH];
             next[ST_H] = grown < config[CFG_MAX_STEP] ? grown : config[CFG_MAX_STEP];
         }

@@ -72,7 +72,7 @@ typedef struct {
 /* the kernel set up for one model (cf_new): its configuration, bearings, shaft matrices, the
  * system's structure and work arrays */
 typedef struct {
-    int ndof, n, nz;                      /* shaft DOFs; Newmark DOFs X = (theta, q): 1 + ndof; unknowns z: ndof + 12 */
+    int ndof, n, nz;   /* shaft DOFs; Newmark DOFs X = (theta, q), 1 + ndof; unknowns z, ndof + 12 */
     double config[CFG_SIZE];
     Bearing bearings[2];                  /* upper, lower */
     int journal_dofs[2][2], crank_dofs[4], motor_dofs[2];   /* shaft DOF indices (x, y [, rot_x, rot_y]) */

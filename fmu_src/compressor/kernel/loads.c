@@ -10,16 +10,19 @@ static double motor_torque(const Kernel *kernel, double speed)
 
 static double shaft_torque(const Kernel *kernel, double speed)
 {
-    return kernel->inputs[IN_USE_TORQUE_INPUT] != 0.0 ? kernel->inputs[IN_CRANK_TORQUE] : motor_torque(kernel, speed);
+    return kernel->inputs[IN_USE_TORQUE_INPUT] != 0.0 ? kernel->inputs[IN_CRANK_TORQUE]
+                                                      : motor_torque(kernel, speed);
 }
 
 static double cylinder_pressure(const Kernel *kernel, double xb, double dxb)
 {
     if (kernel->inputs[IN_USE_PRESSURE_INPUT] != 0.0) return kernel->inputs[IN_GAS_PRESSURE];
     const double *config = kernel->config;
-    double volume = config[CFG_CLEARANCE_VOLUME] + config[CFG_PISTON_AREA] * (config[CFG_CRANK_RADIUS] + config[CFG_ROD_LENGTH] - xb), p;
-    if (dxb > 0.0) p = config[CFG_SUCTION_PRESSURE] * pow(config[CFG_MAX_VOLUME] / volume, config[CFG_POLYTROPIC_EXPONENT]);
-    else p = config[CFG_DISCHARGE_PRESSURE] * pow(config[CFG_CLEARANCE_VOLUME] / volume, config[CFG_POLYTROPIC_EXPONENT]);
+    double volume = config[CFG_CLEARANCE_VOLUME]
+                    + config[CFG_PISTON_AREA] * (config[CFG_CRANK_RADIUS] + config[CFG_ROD_LENGTH] - xb), p;
+    double n = config[CFG_POLYTROPIC_EXPONENT];
+    if (dxb > 0.0) p = config[CFG_SUCTION_PRESSURE] * pow(config[CFG_MAX_VOLUME] / volume, n);
+    else p = config[CFG_DISCHARGE_PRESSURE] * pow(config[CFG_CLEARANCE_VOLUME] / volume, n);
     if (p < config[CFG_SUCTION_PRESSURE]) p = config[CFG_SUCTION_PRESSURE];
     if (p > config[CFG_DISCHARGE_PRESSURE]) p = config[CFG_DISCHARGE_PRESSURE];
     return p;

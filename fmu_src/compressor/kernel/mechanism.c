@@ -72,7 +72,8 @@ static Crank crank_of(const Kernel *kernel, const double *x, const double *v)
 {
     const double *q = x + 1, *dq = v + 1;
     const int *crank = kernel->crank_dofs;
-    Crank s = {x[0], v[0], q[crank[0]], q[crank[1]], q[crank[2]], q[crank[3]], dq[crank[0]], dq[crank[1]], dq[crank[2]], dq[crank[3]]};
+    Crank s = {x[0], v[0], q[crank[0]], q[crank[1]], q[crank[2]], q[crank[3]],
+               dq[crank[0]], dq[crank[1]], dq[crank[2]], dq[crank[3]]};
     return s;
 }
 
@@ -82,7 +83,8 @@ static void mechanism_rows(Kernel *kernel, const Crank *s, const Kinematics *k, 
     const double *config = kernel->config;
     int m0 = kernel->ndof;   /* column of mechanism unknown j: m0 + j; row of mechanism equation i: m0 + i */
     const int *crank = kernel->crank_dofs;
-    double mp = config[CFG_PISTON_MASS], mcr = config[CFG_ROD_MASS], la = config[CFG_ROD_CM_FROM_CRANK_PIN], l = config[CFG_ROD_LENGTH], mc = config[CFG_CRANK_MASS], ec = config[CFG_CRANK_CM_OFFSET];
+    double mp = config[CFG_PISTON_MASS], mcr = config[CFG_ROD_MASS], la = config[CFG_ROD_CM_FROM_CRANK_PIN];
+    double l = config[CFG_ROD_LENGTH], mc = config[CFG_CRANK_MASS], ec = config[CFG_CRANK_CM_OFFSET];
     double sa = sin(k->alpha), ca = cos(k->alpha), da2 = k->dalpha * k->dalpha, lb = l - la;
     double st = sin(s->theta), ct = cos(s->theta);
     double rx = k->pin[0], ry = k->pin[1], rz = k->pin[2];
@@ -100,7 +102,8 @@ static void mechanism_rows(Kernel *kernel, const Crank *s, const Kinematics *k, 
     M(5, FAZ) = -1.0; M(5, FBZ) = 1.0; M(5, TDD) = mcr * k->jac[2][0];
     MC(5, 2) = mcr * k->jac[2][1]; MC(5, 3) = mcr * k->jac[2][2];
     rhs[5] = -mcr * k->conv[2];
-    M(6, ADD) = config[CFG_ROD_INERTIA]; M(6, FAX) = -la * sa; M(6, FAY) = -la * ca; M(6, FBX) = -lb * sa; M(6, FBY) = -lb * ca;
+    M(6, ADD) = config[CFG_ROD_INERTIA];
+    M(6, FAX) = -la * sa; M(6, FAY) = -la * ca; M(6, FBX) = -lb * sa; M(6, FBY) = -lb * ca;
     rhs[6] = 0.0;
     M(7, XDD) = 1.0; M(7, ADD) = l * sa; M(7, TDD) = -k->jac[0][0];
     MC(7, 0) = -1.0; MC(7, 2) = -k->jac[0][1]; MC(7, 3) = -k->jac[0][2];

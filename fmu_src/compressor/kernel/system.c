@@ -33,7 +33,8 @@ __attribute__((target("fma"))) static double dot2_fma(const double *a, const dou
 static void find_structure(Kernel *kernel)
 {
     int nd = kernel->ndof;
-    const double *mass = kernel->mass, *stiff = kernel->stiffness, *damp = kernel->damping, *gyro = kernel->gyroscopic;
+    const double *mass = kernel->mass, *stiff = kernel->stiffness, *damp = kernel->damping;
+    const double *gyro = kernel->gyroscopic;
     for (int i = 0; i < nd; i++) {
         int lo = nd, hi = 0;
         for (int j = 0; j < nd; j++) {
@@ -82,13 +83,15 @@ static int equations(Kernel *kernel, const double *x, const double *v)
         int lo = kernel->band_lo[i], hi = kernel->band_hi[i];
         double gd = 0.0;
         for (int j = lo; j < hi; j++) gd += kernel->gyroscopic[i * nd + j] * dq[j];
-        kernel->rhs[i] = -dot2(kernel->damping + i * nd, dq, lo, hi) - s.dtheta * gd - dot2(kernel->stiffness + i * nd, q, lo, hi);
+        kernel->rhs[i] = -dot2(kernel->damping + i * nd, dq, lo, hi) - s.dtheta * gd
+                         - dot2(kernel->stiffness + i * nd, q, lo, hi);
     }
     mechanism_rows(kernel, &s, &k, gas_force, shaft_torque(kernel, s.dtheta));
     for (int b = 0; b < 2; b++) {
         int i = kernel->journal_dofs[b][0], j = kernel->journal_dofs[b][1];
         double fx, fy, friction;
-        if (!bearing_loads(&kernel->bearings[b], q[i], q[j], dq[i], dq[j], v[0], &fx, &fy, &friction, &kernel->fail)) {
+        if (!bearing_loads(&kernel->bearings[b], q[i], q[j], dq[i], dq[j], v[0], &fx, &fy, &friction,
+                           &kernel->fail)) {
             kernel->fail.bearing = b;
             return 0;
         }
@@ -96,7 +99,8 @@ static int equations(Kernel *kernel, const double *x, const double *v)
         kernel->rhs[j] += fy + kernel->inputs[IN_PRELOAD_Y];
         kernel->rhs[nd + TORQUE_ROW] -= friction;   /* against the rotation; left out of the chord, as in Python */
     }
-    double phase = s.theta + kernel->config[CFG_UNBALANCE_PHASE], w2 = kernel->config[CFG_UNBALANCE] * s.dtheta * s.dtheta;
+    double phase = s.theta + kernel->config[CFG_UNBALANCE_PHASE];
+    double w2 = kernel->config[CFG_UNBALANCE] * s.dtheta * s.dtheta;
     kernel->rhs[kernel->motor_dofs[0]] += w2 * cos(phase);
     kernel->rhs[kernel->motor_dofs[1]] += w2 * sin(phase);
     return 1;
@@ -108,7 +112,8 @@ static int tangents(Kernel *kernel, const double *x, const double *v, double *ta
     tan[TAN_OMEGA] = v[0];
     tan[TAN_MOTOR_SLOPE] = 0.0;
     if (kernel->inputs[IN_USE_TORQUE_INPUT] == 0.0) {
-        double h = kernel->config[CFG_MOTOR_SLOPE_STEP] * kernel->config[CFG_SYNCHRONOUS_SPEED];   /* as system.CompressorSystem.tangents */
+        /* as system.CompressorSystem.tangents */
+        double h = kernel->config[CFG_MOTOR_SLOPE_STEP] * kernel->config[CFG_SYNCHRONOUS_SPEED];
         tan[TAN_MOTOR_SLOPE] = -(motor_torque(kernel, v[0] + h) - motor_torque(kernel, v[0] - h)) / (2.0 * h);
     }
     for (int b = 0; b < 2; b++) {
@@ -130,7 +135,8 @@ static void add_chord(Kernel *kernel, const double *tan, double bh2, double gh, 
     for (int i = 0; i < nd; i++) {
         double extra = 0.0;
         for (int j = kernel->band_lo[i]; j < kernel->band_hi[i]; j++) {
-            double ch = bh2 * kernel->stiffness[i * nd + j] + gh * (kernel->damping[i * nd + j] + tan[TAN_OMEGA] * kernel->gyroscopic[i * nd + j]);
+            double ch = bh2 * kernel->stiffness[i * nd + j]
+                        + gh * (kernel->damping[i * nd + j] + tan[TAN_OMEGA] * kernel->gyroscopic[i * nd + j]);
             A(i, j) += ch;
             extra += ch * ak[j];
         }
@@ -236,8 +242,9 @@ static int outputs(Kernel *kernel, const double *x, const double *v, double *out
     out[OUTPUT_SHAFT_TORQUE] = shaft_torque(kernel, s.dtheta);
     for (int b = 0; b < 2; b++) {
         int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
-        if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 1, out + OUTPUT_UPPER_FX + (OUTPUT_LOWER_FX - OUTPUT_UPPER_FX) * b,
-                  out + OUTPUT_UPPER_FRICTION_TORQUE + b, &kernel->fail)) {
+        double *film_out = out + OUTPUT_UPPER_FX + (OUTPUT_LOWER_FX - OUTPUT_UPPER_FX) * b;   /* fx .. p_max */
+        if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 1, film_out, out + OUTPUT_UPPER_FRICTION_TORQUE + b,
+                  &kernel->fail)) {
             kernel->fail.bearing = b;
             return 0;
         }

@@ -41,7 +41,8 @@ def code_fingerprint():
     result, and whether a cluster's workers run the client's."""
     package = Path(__file__).resolve().parents[1]
     digest = hashlib.sha256()
-    for path in sorted(package.glob("*.py")) + [package / "newmark_kernel.c", Path(__file__).resolve()]:
+    kernel = sorted(p for p in (package / "kernel").iterdir() if p.suffix in (".c", ".h"))
+    for path in sorted(package.glob("*.py")) + kernel + [Path(__file__).resolve()]:
         digest.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()[:12]
 
