@@ -9,7 +9,7 @@ import warnings
 import numpy as np
 import pytest
 
-from compressor import films, interface
+from compressor import films, interface, kernel_contract
 from compressor.bearings import BEARING_MODELS, FILM_REGIONS, MODEL_REGIONS, JournalBearing
 from compressor.errors import ParameterError
 from compressor.films import FilmTheory
@@ -113,6 +113,24 @@ def test_a_theory_without_kernel_code_runs_on_the_python_engine_with_a_warning(s
     assert any("'spring' has no kernel code" in str(w.message) for w in caught)
     model.advance_to(1e-3)   # and it runs
     assert model.time == pytest.approx(1e-3)
+
+
+def test_a_kernel_code_the_kernel_does_not_have_runs_on_the_python_engine_with_a_warning():
+    films.register(SpringFilm, "spring", ("dynamic",), kernel_code=7)   # no C file has code 7
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            model = CompressorModel(spring_params("native"))
+    finally:
+        films.unregister("spring")
+    assert model.engine == "python"
+    assert "the kernel has no film theory 'spring' (kernel code 7" in model.kernel_problem
+    assert any("kernel code 7" in str(w.message) for w in caught)
+
+
+def test_the_kernel_numbers_the_bundled_theories_and_regions_as_the_registry_does():
+    assert kernel_contract.THEORY_CODES == {t.name: t.kernel_code for t in films.bundled()}
+    assert list(kernel_contract.REGION_CODES) == list(films.REGION_TEXT)
 
 
 def test_the_parameter_checks_and_the_fmu_descriptions_follow_the_registry(spring):

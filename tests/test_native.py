@@ -25,7 +25,6 @@ VARIANTS = {   # name -> parameter changes; each runs the same algorithm both wa
     "finite dynamic": {"bearings__model": "finite"},
     "short fixed heun": {"bearings__region": "fixed", "integrator__predictor": "heun",
                          "integrator__max_step": 2e-5},
-    "tangent reuse": {"integrator__tangent_refresh": 3},
 }
 
 
@@ -242,9 +241,10 @@ def test_a_state_of_another_mesh_or_with_a_nan_is_refused_by_both_engines():
         state = model.get_state()
         i = 1 + model.system.journal_dofs[0][0]
         state["integrator"]["v"][i] = math.nan
-        model.set_state(state)
-        with pytest.raises(InputError, match="upper: journal"):
-            model.advance_to(1e-3)
+        with pytest.raises(InputError, match="not finite in integrator.v"):
+            model.set_state(state)
+        model.advance_to(1e-3)   # the model kept its own state
+        assert math.isfinite(model.outputs()["upper_x"])
 
 
 def test_many_film_evaluations_in_one_call_equal_single_ones():

@@ -31,7 +31,7 @@ from .long import LongFilm
 from .short import ShortFilm
 
 __all__ = ["FilmTheory", "ForceMatrix", "REGION_TEXT", "THEORY_NAMES", "REGION_NAMES", "THEORY_REGIONS",
-           "register", "unregister", "get", "find", "names", "regions", "native_problem"]
+           "register", "unregister", "get", "find", "names", "regions", "bundled", "native_problem"]
 
 # the cavitation conditions a theory may support, with the words the FMU's film_region description uses
 REGION_TEXT = {
@@ -100,6 +100,12 @@ def regions() -> tuple[str, ...]:
     return tuple(dict.fromkeys(r for t in _THEORIES.values() for r in t.regions))
 
 
+def bundled() -> tuple[FilmTheory, ...]:
+    """The theories this package registers itself (the lines at the end of this file), in order:
+    the ones the C kernel's contract numbers (kernel_contract.THEORY_CODES)."""
+    return _BUNDLED
+
+
 def native_problem(models: Iterable[str]) -> str | None:
     """Why the native engine cannot run bearings of these film models (a theory without a kernel
     code), or None if it can; `CompressorModel` then falls back to the Python engine."""
@@ -164,3 +170,4 @@ THEORY_REGIONS: Mapping[str, tuple[str, ...]] = _LiveRegions()
 register(ShortFilm, "short", ("dynamic", "fixed"), kernel_code=0)
 register(LongFilm, "long", ("dynamic", "fixed"), kernel_code=1)
 register(FiniteFilm, "finite", reynolds.REGIONS, kernel_code=2)
+_BUNDLED = tuple(_THEORIES.values())
