@@ -213,3 +213,10 @@ def test_friction_torque_is_petroffs_when_concentric_and_the_closed_form_at_ecce
             f_t = 6 * MU * W * R ** 3 * L / C ** 2 * math.pi * eps / ((2 + eps ** 2) * math.sqrt(1 - eps ** 2))
         expected = petroff / math.sqrt(1 - eps ** 2) + 0.5 * eps * C * f_t
         assert b.film(eps * C, 0.0, 0.0, 0.0, W).friction_torque == pytest.approx(expected, rel=1e-9)
+
+
+def test_a_bearing_refuses_a_clearance_beyond_the_thin_film_and_one_in_contact_naming_it():
+    with pytest.raises(ParameterError, match=r"upper.clearance: 1e\+12 m is 1.25e\+14 times the journal radius"):
+        JournalBearing(8e-3, 8e-3, 1e12, 0.005, name="upper")
+    with pytest.raises(ParameterError, match=r"upper.clearance: 1e-07 m is not above upper.contact_thickness 1e-07 m"):
+        JournalBearing(8e-3, 8e-3, 0.1e-6, 0.005, contact_thickness=0.1e-6, name="upper")

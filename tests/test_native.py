@@ -243,6 +243,17 @@ def test_a_state_of_another_mesh_or_with_a_nan_is_refused_by_both_engines():
         state["integrator"]["v"][i] = math.nan
         with pytest.raises(InputError, match="not finite in integrator.v"):
             model.set_state(state)
+        for entry, path in (("tracker.h_min", ("tracker", "h_min")), ("step_h_min", ("step_h_min",)), ("t0", ())):
+            bad = model.get_state()
+            if path:   # a NaN where +inf (no film seen yet) would be legal
+                holder = bad
+                for key in path:
+                    holder = holder[key]
+                holder[0] = math.nan
+            else:
+                bad["t0"] = math.nan
+            with pytest.raises(InputError, match=f"not finite in {entry}"):
+                model.set_state(bad)
         model.advance_to(1e-3)   # the model kept its own state
         assert math.isfinite(model.outputs()["upper_x"])
 

@@ -110,6 +110,28 @@ def _rotate(force, cr, sr):
     return fr * cr - ft * sr, fr * sr + ft * cr
 
 
+# The films are thin-film (Reynolds) solutions: a radial clearance far below the journal radius.
+# Plain journal bearings have c / R ~ 1e-3 (Shigley: c / R of 0.0005 to 0.003); beyond 1e-2 the
+# lubrication approximation (film thickness << radius of curvature) fails.
+MAX_CLEARANCE_RATIO = 1e-2
+
+
+def clearance_problems(clearance: float, radius: float, contact_thickness: float, key: str,
+                       contact_key: str) -> list[str]:
+    """Problems of a radial clearance (m, named `key`) against its journal radius (m) and the
+    contact film (m, named `contact_key`): the Reynolds film needs c / R <= MAX_CLEARANCE_RATIO, and
+    a journal centred in its bearing must not touch."""
+    problems = []
+    if clearance > MAX_CLEARANCE_RATIO * radius:
+        problems.append(f"{key}: {clearance:.4g} m is {clearance / radius:.3g} times the journal radius "
+                        f"{radius:.4g} m; the Reynolds film needs a clearance far below the radius "
+                        f"(c / R <= {MAX_CLEARANCE_RATIO:g}; journal bearings have c / R ~ 0.001)")
+    if clearance <= contact_thickness:
+        problems.append(f"{key}: {clearance:.4g} m is not above {contact_key} {contact_thickness:.4g} m: "
+                        "the journal would touch when centred")
+    return problems
+
+
 class JournalBearing:
     """A plain journal bearing whose film is computed by the film theory `model` names.
 
@@ -143,6 +165,9 @@ class JournalBearing:
         elif theory is not None and region not in theory.regions:
             problems.append(f"{name}.region {region!r} does not apply to the {model} model "
                             f"(it has {theory.regions})")
+        if not problems:
+            problems += clearance_problems(clearance, radius, contact_thickness, f"{name}.clearance",
+                                           f"{name}.contact_thickness")
         if theory is not None and not problems:
             problems += theory.check_geometry(length / (2.0 * radius), name)
         if problems:

@@ -65,7 +65,7 @@ class NewmarkState:
 
     @classmethod
     def from_dict(cls, d):
-        """The state of `to_dict` (a dict saved with the removed tangent keys is read too: they are ignored)."""
+        """The state of `to_dict` (keys it does not name are ignored)."""
         return cls(float(d["t"]), np.array(d["x"], float), np.array(d["v"], float),
                    np.array(d["a"], float), np.array(d["z"], float), float(d["h"]),
                    int(d["steps"]), int(d["rejected"]), int(d["iterations"]))

@@ -42,9 +42,13 @@ OUTPUT_NAMES = (
 _BEARING_KEYS = tuple(tuple(f"{b}_{o}" for o in BEARING_OUTPUTS) for b in BEARING_NAMES)
 
 
-def _check_finite(values):
-    """InputError naming each saved-state entry ({name: number or sequence}) that is not finite."""
-    bad = [name for name, value in values.items() if not np.all(np.isfinite(np.asarray(value, dtype=float)))]
+def _check_finite(values, may_be_infinite=()):
+    """InputError naming each saved-state entry ({name: number or sequence}) that is not finite (NaN
+    for the names of `may_be_infinite`, whose +inf means no film seen yet)."""
+    def bad_value(name, value):
+        array = np.asarray(value, dtype=float)
+        return np.any(np.isnan(array) | (array == -np.inf)) if name in may_be_infinite else not np.all(np.isfinite(array))
+    bad = [name for name, value in values.items() if bad_value(name, value)]
     if bad:
         raise InputError(f"the saved state is not finite in {', '.join(bad)}: it is not a state of this model")
 
@@ -199,12 +203,13 @@ class CompressorModel:
                              f"{self.system.ndof}: it was saved with another shaft mesh")
         tracker = RevolutionTracker.from_dict(d["tracker"])
         step_h_min, step_p_max = [float(v) for v in d["step_h_min"]], [float(v) for v in d["step_p_max"]]
+        inputs, t0 = dict(d["inputs"]), float(d["t0"])
         _check_finite({"integrator.t": state.t, "integrator.h": state.h, "integrator.x": state.x,
                        "integrator.v": state.v, "integrator.a": state.a, "integrator.z": state.z,
                        "tracker.theta0": tracker.theta0, "tracker.t_start": tracker.t_start,
                        "tracker.last": tracker.last, "tracker.p_max": tracker.p_max, "tracker.radius": tracker.radius,
-                       "step_p_max": step_p_max})
-        inputs, t0 = dict(d["inputs"]), float(d["t0"])
+                       "step_p_max": step_p_max, "t0": t0, "tracker.h_min": tracker.h_min, "step_h_min": step_h_min},
+                      may_be_infinite=("tracker.h_min", "step_h_min"))
         if set(inputs) != set(vars(self.inputs)):
             raise InputError(f"the saved state's inputs {sorted(inputs)} are not this model's")
         self.state, self.tracker, self._step_h_min, self._step_p_max, self.t0 = state, tracker, step_h_min, step_p_max, t0

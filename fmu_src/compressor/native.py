@@ -23,6 +23,7 @@ import tempfile
 
 import numpy as np
 
+from . import films
 from . import kernel_contract as contract
 from .cache import user_cache
 from .errors import ConvergenceError, InputError, MetalContactError
@@ -47,7 +48,7 @@ def theory_code(bearing) -> int:
     """The kernel code of a `JournalBearing`'s film theory (its registry line): the C file that
     computes it is chosen by this code. KernelUnavailable for a theory the kernel does not have."""
     code = bearing.theory.kernel_code
-    if code not in contract.THEORY_CODES.values():
+    if contract.THEORY_CODES.get(bearing.model) != code or bearing.theory not in films.bundled():
         raise KernelUnavailable(f"{bearing.name}: the kernel has no film theory {bearing.model!r} "
                                 f"(kernel code {code}; it has {contract.THEORY_CODES})")
     return code
@@ -247,7 +248,10 @@ def _failure(fail: np.ndarray, names: tuple[str, str], control=None) -> Exceptio
     """The exception the Python engine raises for the kernel's failure record; control is given
     for a failed advance (the record then has the time and step, and whether it came after an
     accepted step, where the Python engine raises the film's own error, or from rejected steps)."""
-    kind = Failure(int(fail[FAIL.kind]))
+    try:
+        kind = Failure(int(fail[FAIL.kind]))
+    except ValueError:   # not a failure the contract names: a kernel defect, said as such
+        return ConvergenceError(f"the kernel reported an unknown failure {int(fail[FAIL.kind])}")
     eps, t, h = fail[FAIL.eps], fail[FAIL.t], fail[FAIL.h]
     name = names[int(fail[FAIL.bearing])]
     if kind is Failure.ECCENTRICITY:
@@ -277,13 +281,15 @@ class NativeKernel:
         mech, gas, shaft = sysm.mechanism, sysm.gas, sysm.shaft.rotor
         upper, lower = (bearing_config(b) for b in sysm.bearings)
         values = {
-            "ndof": sysm.ndof, "crank_radius": mech.rc, "rod_length": mech.l, "pin_offset": mech.hp,
-            "piston_area": mech.area, "piston_mass": mech.mp, "rod_mass": mech.mcr, "rod_cm_from_crank_pin": mech.la,
-            "rod_inertia": mech.icr, "crank_mass": mech.mc, "crank_cm_offset": mech.ec,
+            "ndof": sysm.ndof, "crank_radius": mech.crank_radius, "rod_length": mech.rod_length,
+            "pin_offset": mech.pin_offset, "piston_area": mech.piston_area, "piston_mass": mech.piston_mass,
+            "rod_mass": mech.rod_mass, "rod_cm_from_crank_pin": mech.rod_cm_from_crank_pin,
+            "rod_inertia": mech.rod_inertia, "crank_mass": mech.crank_mass, "crank_cm_offset": mech.crank_cm_offset,
             "polar_inertia": sysm.polar_inertia, "synchronous_speed": sysm.motor.synchronous_speed,
             "breakdown_torque": sysm.motor.breakdown_torque, "breakdown_slip": sysm.motor.breakdown_slip,
-            "suction_pressure": gas.ps, "discharge_pressure": gas.pd, "shell_pressure": gas.p_shell,
-            "polytropic_exponent": gas.n, "clearance_volume": gas.v_clear, "max_volume": gas.v_max,
+            "suction_pressure": gas.suction_pressure, "discharge_pressure": gas.discharge_pressure,
+            "shell_pressure": gas.shell_pressure, "polytropic_exponent": gas.polytropic_exponent,
+            "clearance_volume": gas.v_clear, "max_volume": gas.v_max,
             "unbalance": p.motor_rotor.unbalance, "unbalance_phase": p.motor_rotor.unbalance_phase,
             "upper_bearing": upper, "lower_bearing": lower,
             "journal_dofs": (*sysm.journal_dofs[0], *sysm.journal_dofs[1]), "crank_dofs": tuple(sysm.crank_dofs),

@@ -15,6 +15,7 @@ from typing import Any
 import tomllib
 
 from . import films
+from .bearings import clearance_problems
 from .errors import ParameterError
 from .units import parse_quantity
 
@@ -195,24 +196,11 @@ def convert_value(key: str, raw: Any, dimension: str) -> tuple[Any, str | None]:
     return value, None
 
 
-# The films are thin-film (Reynolds) solutions: a radial clearance far below the journal radius.
-# Plain journal bearings have c / R ~ 1e-3 (Shigley: c / R of 0.0005 to 0.003); beyond 1e-2 the
-# lubrication approximation (film thickness << radius of curvature) no longer holds.
-MAX_CLEARANCE_RATIO = 1e-2
-
-
 def _clearance_problems(side, v):
-    """A bearing's clearance against its journal radius and the contact film."""
-    key, clearance, radius = f"bearings.{side}_clearance", v[f"bearings.{side}_clearance"], v[f"bearings.{side}_radius"]
-    problems = []
-    if clearance > MAX_CLEARANCE_RATIO * radius:
-        problems.append(f"{key}: {clearance:.4g} m is {clearance / radius:.3g} times the journal radius "
-                        f"{radius:.4g} m; the Reynolds film needs a clearance far below the radius "
-                        f"(c / R <= {MAX_CLEARANCE_RATIO:g}; journal bearings have c / R ~ 0.001)")
-    if clearance <= v["bearings.contact_film_thickness"]:
-        problems.append(f"{key}: {clearance:.4g} m is not above bearings.contact_film_thickness "
-                        f"{v['bearings.contact_film_thickness']:.4g} m: the journal would touch when centred")
-    return problems
+    """A bearing's clearance against its journal radius and the contact film (bearings.clearance_problems)."""
+    return clearance_problems(v[f"bearings.{side}_clearance"], v[f"bearings.{side}_radius"],
+                              v["bearings.contact_film_thickness"], f"bearings.{side}_clearance",
+                              "bearings.contact_film_thickness")
 
 
 def _check_consistency(v):

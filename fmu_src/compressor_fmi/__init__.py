@@ -2,5 +2,5 @@
 
 slaves/ holds the pythonfmu adapters (no physics), guard.py their failure reporting, runtime.py and
 fmi2/ the FMU's own binary and its Python side; build.py packs them (`python build_fmu.py`);
-cosim_master.py couples the three FMUs. Only `guard` and `runtime` travel inside an FMU.
+cosim_master.py couples the three FMUs. Of this package only `guard`, `runtime` and this file travel inside an FMU.
 """

@@ -1,8 +1,9 @@
 """Build compressor.fmu and its companions motor.fmu and cylinder.fmu, and the system
 compressor_system.ssp (models/compressor_system.ssd with the three FMUs).
 
-pythonfmu packs each adapter (slaves/) with the library (without its sweep package), the FMU's
-runtime modules and the parameter sets of models/; then its modelDescription.xml is completed so
+pythonfmu packs each adapter (slaves/) with the library (the modules an FMU imports: not the
+sweep package, simulation.py or plotting.py), the FMU's runtime modules and the parameter sets of
+models/; then its modelDescription.xml is completed so
 that it validates (units, unit definitions, model structure, generation tool), and the binaries
 are the project's own FMI 2.0 binary (fmi2/: loads in any host, finds its Python itself;
 docs/fmu.md), compiled here with this build's GUID and this Python's facts. It needs a C compiler

@@ -7,7 +7,10 @@ library code this FMU carries in its resources folder is imported once and share
 instances of the same code; code of another build (or from a folder the host has since deleted)
 is replaced only when no live instance uses it, and refused otherwise. The FMU's modules are found
 by a finder on `sys.meta_path` that serves exactly the top-level names the FMU carries from its
-resources folder, so the folder shadows nothing else of the host's.
+resources folder, so the folder shadows nothing else of the host's. A host that uses the library
+itself too imports it before the first FMU: the FMU then shares the host's copy (the same files
+where the FMU carries files); imported after, it would find the FMU's copy, which holds only the
+modules an FMU imports.
 
 Status codes are core_api.h's: 0 OK, 1 Warning, 2 Discard (not done, retry possible),
 3 Error (the instance is unusable).
@@ -38,10 +41,10 @@ def _project_modules(resources):
 
 
 def _files(folder, name):
-    """The source files of module `name` in `folder` (a package: its .py and .c files), relative."""
+    """The source files of module `name` in `folder` (a package: its .py, .c and .h files), relative."""
     package = folder / name
     if package.is_dir():
-        return sorted(f.relative_to(folder) for pattern in ("*.py", "*.c") for f in package.rglob(pattern)
+        return sorted(f.relative_to(folder) for pattern in ("*.py", "*.c", "*.h") for f in package.rglob(pattern)
                       if "__pycache__" not in f.parts)
     return [Path(f"{name}.py")]
 
@@ -106,6 +109,7 @@ def _registry():
     if reg is None:
         reg = sys.modules[REGISTRY] = types.ModuleType(REGISTRY)
         reg.digests, reg.live = {}, {}
+    if not hasattr(reg, "finder"):   # a registry of a build that served its code through sys.path
         reg.finder = FmuCodeFinder()
         sys.meta_path.insert(0, reg.finder)
     return reg

@@ -41,8 +41,9 @@ def code_fingerprint():
     result, and whether a cluster's workers run the client's."""
     package = Path(__file__).resolve().parents[1]
     digest = hashlib.sha256()
-    kernel = sorted(p for p in (package / "kernel").iterdir() if p.suffix in (".c", ".h"))
-    for path in sorted(package.glob("*.py")) + kernel + [Path(__file__).resolve()]:
+    model = sorted(p for p in package.rglob("*") if p.suffix in (".py", ".c", ".h") and "__pycache__" not in p.parts
+                   and p.relative_to(package).parts[0] not in ("sweep", "plotting.py"))
+    for path in model + [Path(__file__).resolve()]:
         digest.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()[:12]
 

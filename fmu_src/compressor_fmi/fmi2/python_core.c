@@ -173,7 +173,7 @@ static void *instantiate(const char *resources, const char *instance_name, int v
     free(text);
     globals = PyDict_New();
     if (!code || !globals || PyDict_SetItemString(globals, "__builtins__", PyEval_GetBuiltins())) goto error;
-    PyObject *name = PyUnicode_FromString("fmu_runtime");
+    PyObject *name = PyUnicode_FromString("compressor_fmi_runtime");
     if (!name || PyDict_SetItemString(globals, "__name__", name)) { Py_XDECREF(name); goto error; }
     Py_DECREF(name);
     source = PyEval_EvalCode(code, globals, globals);
