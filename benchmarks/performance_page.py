@@ -74,9 +74,9 @@ def render(figures, command):
     scipy = figures.get("scipy")
     if scipy:
         text += ["", "## Against scipy's stiff solvers", "",
-                 f"`solve_ivp` on the same equations (paper eq. 13 as a first-order ODE), evaluated by the same "
-                 "compiled kernel (assembly and LU: only the integrator differs), 0..{:g} s from the same "
-                 "initial state:".format(figures["scipy_t_end"]), "",
+                 "`solve_ivp` on the same equations (paper eq. 13 as a first-order ODE), evaluated by the same "
+                 f"compiled kernel (assembly and LU: only the integrator differs), 0..{figures['scipy_t_end']:g} s "
+                 "from the same initial state:", "",
                  "| method | rtol | wall / ours | evaluations | h_min error | p_max error |", "|---|---|---|---|---|---|",
                  f"| ours (Newmark, default) | | 1 ({scipy['ours_wall']:.2f} s) | | {scipy['ours_errors'][0]:.1e} | "
                  f"{scipy['ours_errors'][1]:.1e} |"]

@@ -15,7 +15,6 @@ import argparse
 import logging
 import os
 from pathlib import Path
-import sys
 import tempfile
 import threading
 import time

@@ -7,7 +7,6 @@ from compressor import films
 from compressor.bearings import JournalBearing
 from compressor.model import CompressorModel
 from compressor.parameters import load_parameters
-from compressor.simulation import simulate
 
 PARAMS = load_parameters("table1")
 

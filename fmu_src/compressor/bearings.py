@@ -68,7 +68,7 @@ import numpy as np
 from . import films
 from .errors import InputError, MetalContactError, ParameterError
 from .films.base import ForceMatrix
-from .films.sommerfeld import film_integrals, integrals_from_zero   # noqa: F401 (this module's public names)
+from .films.sommerfeld import TWO_PI, film_integrals, integrals_from_zero   # noqa: F401 (this module's public names)
 
 # the registry's theories, their regions, and {theory: its regions}: live views that follow
 # films.register / films.unregister
@@ -78,7 +78,6 @@ MODEL_REGIONS = films.THEORY_REGIONS
 # forward-difference step of the film stiffness, as a fraction of the clearance: the force is
 # smooth on that scale (e/c changes by 1e-6) and the difference keeps ~10 digits
 STIFFNESS_STEP = 1e-6
-TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)

@@ -19,10 +19,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .sommerfeld import TWO_PI
+
 if TYPE_CHECKING:
     from ..bearings import JournalBearing
-
-TWO_PI = 2.0 * math.pi
 
 # B = dF/dW in the polar frame, row-major: (B_rr, B_rt, B_tr, B_tt) (N s/m)
 ForceMatrix = tuple[float, float, float, float]

@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .base import TWO_PI, FilmTheory, ForceMatrix
-from .sommerfeld import film_integrals, integrals_from_zero, on_region
+from .base import FilmTheory, ForceMatrix
+from .sommerfeld import FIXED_ARC, TWO_PI, film_integrals, integrals_from_zero, on_region
 
 if TYPE_CHECKING:
     from ..bearings import JournalBearing
@@ -54,7 +54,7 @@ class LongFilm(FilmTheory):
     def region(self, bearing: JournalBearing, eps: float, wr: float, wt: float) -> tuple[float, float]:
         """Film-angle interval (a, b) over which the pressure is integrated."""
         if bearing.region == "fixed":
-            return 0.0, math.pi
+            return FIXED_ARC
         return self.positive_arc(bearing, eps, wr, wt)
 
     def positive_arc(self, bearing: JournalBearing, eps: float, wr: float, wt: float) -> tuple[float, float]:

@@ -14,8 +14,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .base import TWO_PI, FilmTheory, ForceMatrix
-from .sommerfeld import film_integrals, on_region
+from .base import FilmTheory, ForceMatrix
+from .sommerfeld import FIXED_ARC, TWO_PI, film_integrals, on_region
 
 if TYPE_CHECKING:
     from ..bearings import JournalBearing
@@ -29,7 +29,7 @@ class ShortFilm(FilmTheory):
     def region(self, bearing: JournalBearing, eps: float, wr: float, wt: float) -> tuple[float, float]:
         """Film-angle interval (a, b) over which the pressure is integrated."""
         if bearing.region == "fixed":
-            return 0.0, math.pi
+            return FIXED_ARC
         # p ~ -(W_r cos phi + W_t sin phi) > 0 on a half circle centred opposite to W.
         a = math.atan2(wt, wr) + 0.5 * math.pi
         return a, a + math.pi

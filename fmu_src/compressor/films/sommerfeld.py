@@ -11,6 +11,7 @@ import math
 import numpy as np
 
 TWO_PI = 2.0 * math.pi
+FIXED_ARC = (0.0, math.pi)   # the region "fixed": the paper's converging half of the film
 
 
 def _sommerfeld_angle(eps: float, phi: float) -> float:

@@ -1,4 +1,4 @@
-/* film_finite.c: the finite-bearing film theory (bearings.py and film_tables.py, model "finite"):
+/* film_finite.c: the finite-bearing film theory (films/finite.py and film_tables.py, model "finite"):
  * the 2-D Reynolds equation solved in Python (reynolds.py) for dimensionless impedance tables,
  * handed to the kernel by cf_set_table and interpolated here (bicubic in u = -ln(1 - eps) and the
  * direction alpha of the squeeze-whirl velocity). Theory code THEORY_FINITE. */
@@ -52,7 +52,7 @@ static void table_eval(const Table *tb, double eps, double alpha, int q0, int nq
     }
 }
 
-/* B = dF/dW of the tabulated finite film (bearings.JournalBearing._finite_force_matrix) */
+/* B = dF/dW of the tabulated finite film (films.finite.FiniteFilm.force_matrix) */
 static void finite_force_matrix(const Bearing *b, double eps, double wr, double wt, double m[4])
 {
     double alpha = atan2(wt, wr), v[2], dv[2];

@@ -1,5 +1,5 @@
 /* film_integrals.c: the closed-form Sommerfeld integrals of the film pressure over an arc of the
- * bearing (bearings.film_integrals, integrals_from_zero), which the short and the long theory share,
+ * bearing (films.sommerfeld.film_integrals, integrals_from_zero), which the short and the long theory share,
  * and the arc both take in region "fixed". Angles from the line of centres, in the journal's
  * direction of rotation. */
 static double sommerfeld_angle(double eps, double phi)
@@ -32,7 +32,7 @@ static void integrals_from_zero(double eps, double phi, double f[6])
     f[5] = f[0] - f[2];
 }
 
-/* the integrals over the arc [a, bb] (bearings.film_integrals), with the antiderivatives at its two
+/* the integrals over the arc [a, bb] (films.sommerfeld.film_integrals), with the antiderivatives at its two
  * ends in fa and fb (the long theory's boundary terms use them) */
 static void arc_integrals(double eps, double a, double bb, double fa[5], double fb[5], double f[6])
 {

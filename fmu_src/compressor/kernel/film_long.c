@@ -1,4 +1,4 @@
-/* film_long.c: the long-bearing film theory (bearings.py, model "long"; Sommerfeld): no flow
+/* film_long.c: the long-bearing film theory (films/long.py, model "long"; Sommerfeld): no flow
  * along the bearing; the film carries pressure on the arc where the Sommerfeld pressure is positive
  * (region "dynamic", its end found to 1e-14 of the pressure) or on [0, pi] ("fixed"); forces in
  * closed form with the boundary terms of the arc's ends. Theory code THEORY_LONG. */

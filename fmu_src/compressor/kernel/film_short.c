@@ -1,4 +1,4 @@
-/* film_short.c: the short-bearing film theory (bearings.py, model "short"; Ocvirk): the pressure
+/* film_short.c: the short-bearing film theory (films/short.py, model "short"; Ocvirk): the pressure
  * is parabolic along the bearing, positive on the half of the film where it converges (region
  * "dynamic") or on [0, pi] ("fixed"); forces in closed form. Theory code THEORY_SHORT. */
 static void short_arc(const Bearing *b, double wr, double wt, double *a, double *bb)

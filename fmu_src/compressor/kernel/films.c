@@ -60,7 +60,7 @@ static void force_xy(const double m[4], const Polar *p, double *fx, double *fy)
     *fy = fr * p->sr + ft * p->cr;
 }
 
-/* viscous friction torque on the journal, against omega (bearings.JournalBearing._friction) */
+/* viscous friction torque on the journal, against omega (films.base.FilmTheory.friction) */
 static double friction_torque(const Bearing *b, const Polar *p, const double m[4], double omega)
 {
     double couette = TWO_PI * b->viscosity * omega * pow(b->radius, 3) * b->length

@@ -67,7 +67,7 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
     return 0;
 }
 
-/* per-step film extremes and revolution bookkeeping (model.RevolutionTracker.update) */
+/* per-step film extremes and revolution bookkeeping (results.RevolutionTracker.update) */
 static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
 {
     const double *x = ST_X(s), *v = ST_V(s);

@@ -3,7 +3,7 @@
  * The kernel is the compressor model's native engine: the same equations and algorithm as the
  * Python modules (the reference; tests/test_native.py compares the two), so that a whole advance
  * runs without a Python call per step. One part per Python module: film_integrals.c, film_short.c,
- * film_long.c, film_finite.c and films.c (bearings.py, film_tables.py), loads.c (loads.py),
+ * film_long.c, film_finite.c and films.c (bearings.py, films/, film_tables.py), loads.c (loads.py),
  * mechanism.c (mechanism.py), system.c (system.py: the global matrix system, paper eq. 13),
  * integrator.c (integrator.py: Newmark predictor-corrector with step rejection), api.c (the
  * exported cf_* functions native.py calls). newmark_kernel.c includes them in that order: one
