@@ -21,6 +21,7 @@ import math
 from multiprocessing import Pool
 from pathlib import Path
 
+import matplotlib
 import numpy as np
 
 from compressor.parameters import load_parameters
@@ -28,6 +29,8 @@ from compressor.plotting import RPM, UM, Orbit, angle_axis, caption, degrees_aft
 from compressor.results import last_revolution
 from compressor.simulation import simulate
 from compressor.system import CompressorSystem
+
+matplotlib.use("Agg")   # the scripts write files and open no window
 
 # (bearing model, radial clearance m) of each case, both bearings alike; add a line to add a case
 CASES = [

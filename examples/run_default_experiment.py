@@ -14,11 +14,14 @@ from pathlib import Path
 
 from fmpy import read_model_description, simulate_fmu
 from fmpy.util import write_csv
+import matplotlib
 import numpy as np
 
 from compressor.parameters import load_parameters
 from compressor.plotting import RPM, UM, Orbit, degrees_after_tdc, orbit_panel, plt, save
 from compressor.results import last_revolution
+
+matplotlib.use("Agg")   # the scripts write files and open no window
 
 ROOT = Path(__file__).resolve().parents[1]
 OUTPUT_INTERVAL = 2e-4   # s

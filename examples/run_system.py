@@ -17,11 +17,15 @@ from fmpy import simulate_fmu
 from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssd
 from fmpy.util import write_csv
+import matplotlib
 import numpy as np
 
 from compressor.parameters import load_parameters
 from compressor.plotting import UM, plt, save
-from compressor_fmi.cosim_master import RECORDED, GaussSeidelMaster, last_revolution
+from compressor.results import last_revolution_summary
+from compressor_fmi.cosim_master import RECORDED, GaussSeidelMaster
+
+matplotlib.use("Agg")   # the scripts write files and open no window
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY_STEPS = (1e-5, 3e-5, 1e-4, 3e-4, 1e-3)
@@ -51,7 +55,7 @@ def run_ssp(stop, step):
 
 
 def errors(result, reference):
-    a, b = last_revolution(result), last_revolution(reference)
+    a, b = last_revolution_summary(result), last_revolution_summary(reference)
     return {k: a[k] / b[k] - 1.0 for k in a}
 
 

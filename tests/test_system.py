@@ -16,7 +16,8 @@ from fmpy.validation import validate_fmu
 from compressor.loads import GasCycle, InductionMotor
 from compressor.parameters import load_parameters
 
-from compressor_fmi.cosim_master import Component, GaussSeidelMaster, last_revolution
+from compressor.results import last_revolution_summary
+from compressor_fmi.cosim_master import Component, GaussSeidelMaster
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -59,7 +60,7 @@ def test_coupled_system_agrees_with_the_standalone_compressor(system_dir):
     system.free()
     alone = simulate_fmu(fmus[0], stop_time=0.1, output_interval=2e-5,
                          output=["crank_angle_total", "upper_h_min_step", "upper_p_max_step"])
-    a, b = last_revolution(coupled), last_revolution(alone)
+    a, b = last_revolution_summary(coupled), last_revolution_summary(alone)
     # measured (README table): the coupling error is first order in the communication step
     assert a["upper_h_min"] == pytest.approx(b["upper_h_min"], rel=2e-3)
     assert a["mean_speed"] == pytest.approx(b["mean_speed"], rel=5e-4)

@@ -10,11 +10,9 @@ in µm; figures are saved at 150 dpi.
 from dataclasses import dataclass
 import math
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-import numpy as np  # noqa: E402
+from matplotlib.lines import Line2D
+import matplotlib.pyplot as plt
+import numpy as np
 
 DPI = 150
 UM = 1e6            # m -> µm

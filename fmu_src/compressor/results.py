@@ -114,6 +114,17 @@ def per_revolution(series, reductions, origin=None):
     return rows
 
 
+def last_revolution_summary(result):
+    """Minimum upper film (m), maximum upper film pressure (Pa) and mean speed (rad/s) over the last
+    complete revolution of a run counted from its start: `result` a structured array (or mapping)
+    with time, crank_angle_total, upper_h_min_step and upper_p_max_step."""
+    names = result.dtype.names if hasattr(result, "dtype") else tuple(result)
+    series = {name: result[name] for name in names}
+    last = per_revolution(series, {"upper_h_min": ("upper_h_min_step", np.min),
+                                   "upper_p_max": ("upper_p_max_step", np.max)})[-1]
+    return {"upper_h_min": last["upper_h_min"], "upper_p_max": last["upper_p_max"], "mean_speed": last["mean speed"]}
+
+
 def window_mean(time, values, t_a, t_b):
     """Mean of a sampled signal over [t_a, t_b] (s) by the trapezoidal rule, ends interpolated."""
     time, values = np.asarray(time), np.asarray(values)

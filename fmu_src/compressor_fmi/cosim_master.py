@@ -13,8 +13,6 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
-from compressor.results import per_revolution
-
 RECORDED = ("crank_angle_total", "crank_speed", "piston_position", "upper_x", "upper_y", "lower_x", "lower_y",
             "upper_h_min_step", "upper_p_max_step", "lower_h_min_step", "gas_force", "applied_torque",
             "cylinder_pressure")
@@ -99,12 +97,3 @@ class GaussSeidelMaster:
     def free(self):
         for c in (self.compressor, self.motor, self.cylinder):
             c.free()
-
-
-def last_revolution(result):
-    """Minimum upper film, maximum upper pressure and mean speed over the last complete revolution
-    of the run (a structured array of `run`)."""
-    series = {name: result[name] for name in result.dtype.names}
-    last = per_revolution(series, {"upper_h_min": ("upper_h_min_step", np.min),
-                                   "upper_p_max": ("upper_p_max_step", np.max)})[-1]
-    return {"upper_h_min": last["upper_h_min"], "upper_p_max": last["upper_p_max"], "mean_speed": last["mean speed"]}
