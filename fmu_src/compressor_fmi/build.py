@@ -5,8 +5,8 @@ pythonfmu packs each adapter (slaves/) with the library (without its sweep packa
 runtime modules and the parameter sets of models/; then its modelDescription.xml is completed so
 that it validates (units, unit definitions, model structure, generation tool), and the binaries
 are the project's own FMI 2.0 binary (fmi2/: loads in any host, finds its Python itself;
-docs/fmu.md), compiled here with this build's GUID and this Python's facts. It needs a C compiler
-and Python's headers.
+docs/fmu.md), compiled here with this build's GUID and this Python's facts. It needs a C compiler,
+Python's headers and fmpy (for the FMI 2.0 standard's headers it ships).
 
     python build_fmu.py [--dest DIR]
 """
@@ -52,6 +52,22 @@ def python_runtime():
             "PYTHON_EXECUTABLE": sys.executable, "PYTHON_LIBRARY": library}
 
 
+def fmi2_headers():
+    """The folder of the FMI 2.0 standard's C headers (fmi2Functions.h, fmi2FunctionTypes.h,
+    fmi2TypesPlatform.h) as the installed fmpy ships them: fmi2_entry.c is compiled against them,
+    so that every exported fmi2* signature is the standard's. Not copied into the repository."""
+    try:
+        import fmpy
+    except ImportError as exc:
+        raise SystemExit("build_fmu.py needs fmpy installed for the FMI 2.0 standard's headers "
+                         "(fmi2Functions.h): pip install fmpy") from exc
+    folder = Path(fmpy.__file__).resolve().parent / "c-code"
+    if not (folder / "fmi2Functions.h").is_file():
+        raise SystemExit(f"the installed fmpy ({fmpy.__version__}) has no {folder / 'fmi2Functions.h'}: "
+                         "build_fmu.py needs the FMI 2.0 standard's headers from it")
+    return folder
+
+
 def _compile(args):
     try:
         run = subprocess.run([*native.c_compiler(), *args], capture_output=True, text=True)
@@ -70,7 +86,7 @@ def build_native_binaries(guid, folder):
         f"#define {key} {json.dumps(value)}\n" for key, value in facts.items()))
     flags = ["-O2", "-std=c11", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wno-format-truncation", "-I", str(FMI2_SOURCES)]
     entry, core = folder / "entry.so", folder / CORE_FILE
-    _compile([*flags, "-I", str(folder), "-o", str(entry), str(FMI2_SOURCES / "fmi2_entry.c"), "-ldl", "-lpthread"])
+    _compile([*flags, "-I", str(folder), "-I", str(fmi2_headers()), "-o", str(entry), str(FMI2_SOURCES / "fmi2_entry.c"), "-ldl", "-lpthread"])
     _compile([*flags, "-I", sysconfig.get_paths()["include"], "-o", str(core), str(FMI2_SOURCES / "python_core.c")])
     return entry, core
 

@@ -28,34 +28,13 @@
 #include "core_api.h"
 #include "fmu_build.h"
 
-/* ------------------------------------------------------------------ FMI 2.0 types (the standard's) */
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef void *fmi2FMUstate;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Integer;
-typedef int fmi2Boolean;
-typedef char fmi2Char;
-typedef const fmi2Char *fmi2String;
-typedef char fmi2Byte;
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
-typedef enum { fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated } fmi2StatusKind;
-typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-typedef void *(*fmi2CallbackAllocateMemory)(size_t, size_t);
-typedef void (*fmi2CallbackFreeMemory)(void *);
-typedef void (*fmi2StepFinished)(fmi2ComponentEnvironment, fmi2Status);
-typedef struct {
-    const fmi2CallbackLogger logger;
-    const fmi2CallbackAllocateMemory allocateMemory;
-    const fmi2CallbackFreeMemory freeMemory;
-    const fmi2StepFinished stepFinished;
-    const fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
-#define fmi2True 1
-#define fmi2False 0
-#define EXPORT __attribute__((visibility("default")))
+/* ------------------------------------------------------------------ FMI 2.0 types and signatures
+ * The standard's headers (fmi2Functions.h with fmi2FunctionTypes.h and fmi2TypesPlatform.h, as
+ * installed with fmpy; build.py adds their folder): every fmi2* definition below is checked by the
+ * compiler against its declaration there. FMI2_FUNCTION_PREFIX stays unset, so the exports are
+ * named fmi2Xxx, as a shared library's must be. */
+#include "fmi2Functions.h"
+#define EXPORT FMI2_Export
 
 /* ------------------------------------------------------------------ instances */
 typedef enum {
@@ -396,8 +375,8 @@ fail:
 }
 
 /* ------------------------------------------------------------------ inquiry */
-EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
-EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
+EXPORT const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+EXPORT const char *fmi2GetVersion(void) { return fmi2Version; }
 
 EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component component, fmi2Boolean loggingOn, size_t nCategories,
                                       const fmi2String categories[]) {
