@@ -307,7 +307,10 @@ def test_a_nan_communication_time_is_refused(fmu_path):
 def test_the_fmu_carries_the_current_native_kernel_and_runs_it(fmu_path):
     with zipfile.ZipFile(fmu_path) as z:
         kernels = [n for n in z.namelist() if n.startswith("resources/compressor/newmark_kernel-")]
-    assert kernels == [f"resources/compressor/{native.library_name()}"]   # built for this source only
+        platforms = {n.split("/")[1] for n in z.namelist() if n.startswith("binaries/")}
+    # built for this source only, one per platform the FMU has binaries for, named by platform
+    assert sorted(kernels) == sorted(f"resources/compressor/{native.library_name(p)}" for p in platforms)
+    assert f"resources/compressor/{native.library_name()}" in kernels
     report = probe(fmu_path, {"steps": 2})
     assert report["steps_done"] == 2
     assert not [m for _, _, m in report["log"] if "native kernel" in m], report["log"]

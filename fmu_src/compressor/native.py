@@ -16,6 +16,7 @@ from pathlib import Path
 import shlex
 import shutil
 import subprocess
+import sys
 import tempfile
 
 import numpy as np
@@ -64,14 +65,19 @@ class KernelUnavailable(RuntimeError):
 
 
 @functools.cache
-def library_name():
-    """File name of the compiled kernel for this source and these flags (read once, at import: the
-    package's folder may be an FMU's that the host deletes while the module stays imported)."""
+def library_name(platform=None):
+    """File name of the compiled kernel for this source and these flags, on `platform` ("linux64",
+    "win64", "darwin64"; default: this process's), which the name carries, since an FMU holds the
+    kernel of each of its platforms side by side (read once, at import: the package's folder may
+    be an FMU's that the host deletes while the module stays imported)."""
+    if platform is None:
+        platform = {"win32": "win64", "darwin": "darwin64"}.get(sys.platform, "linux64")
     digest = hashlib.sha256(SOURCE.read_bytes() + " ".join(CFLAGS).encode()).hexdigest()[:16]
-    return f"newmark_kernel-{digest}.so"
+    return f"newmark_kernel-{digest}-{platform}" + (".dll" if platform.startswith("win") else ".so")
 
 
 library_name()   # now, while the source is surely there
+library_name("win64")
 
 
 def c_compiler():

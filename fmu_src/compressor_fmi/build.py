@@ -41,8 +41,32 @@ FMI2_SOURCES = HERE / "fmi2"
 LIBRARY = Path(compressor.__file__).resolve().parent
 LIBRARY_LEFT_OUT = ("sweep", "simulation.py", "plotting.py")   # of the library: what an FMU never imports
 FMU_SIDE_CARRIED = ("__init__.py", "guard.py", "runtime.py")   # of this package: what an FMU imports
+PLATFORM = "linux64"           # this build's own platform, always built
+WIN64 = "win64"                # cross-compiled when a mingw-w64 compiler is found
+MINGW = "x86_64-w64-mingw32-gcc"
+SUFFIX = {PLATFORM: ".so", WIN64: ".dll"}
 CORE_FILE = "python_core.so"   # the Python core beside the FMI binary, in binaries/linux64/
-PLATFORM = "linux64"
+
+
+def core_file(platform):
+    """The Python core's file name beside the FMI binary on `platform`."""
+    return "python_core" + SUFFIX[platform]
+
+
+def cross_compiler():
+    """The win64 cross compiler command ($CC_WIN64, else x86_64-w64-mingw32-gcc on PATH), or None."""
+    import shlex
+    compiler = shlex.split(os.environ.get("CC_WIN64", "")) or [shutil.which(MINGW)]
+    return compiler if compiler[0] else None
+
+
+def platforms():
+    """The platforms this build makes binaries for: linux64, and win64 with a cross compiler."""
+    if cross_compiler():
+        return [PLATFORM, WIN64]
+    print(f"build_fmu.py: linux64 only; for win64 binaries too, install the mingw-w64 cross compiler "
+          f"(apt-get install gcc-mingw-w64-x86-64)", file=sys.stderr)
+    return [PLATFORM]
 
 
 def python_runtime():
@@ -68,27 +92,63 @@ def fmi2_headers():
     return folder
 
 
-def _compile(args):
+def _compile(args, compiler=None):
     try:
-        run = subprocess.run([*native.c_compiler(), *args], capture_output=True, text=True)
+        run = subprocess.run([*(compiler or native.c_compiler()), *args], capture_output=True, text=True)
     except (OSError, native.KernelUnavailable) as exc:
         raise SystemExit(f"build_fmu.py needs a C compiler for the FMU's binary: {exc}") from exc
     if run.returncode != 0:
         raise SystemExit(f"compiling the FMU's binary failed: {run.stderr.strip()[:3000]}")
 
 
-def build_native_binaries(guid, folder):
-    """Compile the FMI 2.0 binary (fmi2_entry.c with `guid` and this Python) and the Python core
-    (python_core.c, against this Python's headers, not linked to libpython) into `folder`."""
-    folder = Path(folder)
-    facts = {"FMU_GUID": guid, "CORE_FILE": CORE_FILE, **python_runtime()}
-    (folder / "fmu_build.h").write_text("/* written by build_fmu.py */\n" + "".join(
+def _build_header(folder, guid, platform):
+    """fmu_build.h: the facts fmi2_entry.c is compiled with. A cross-compiled platform records no
+    build Python (its own is searched for on the target) and the pinned Windows CPython's version."""
+    if platform == PLATFORM:
+        facts = {"FMU_GUID": guid, "CORE_FILE": CORE_FILE, **python_runtime()}
+    else:
+        from compressor_fmi.windows_python import PINS
+        facts = {"FMU_GUID": guid, "CORE_FILE": core_file(platform), "PYTHON_VERSION": PINS["python_version"],
+                 "PYTHON_EXECUTABLE": "", "PYTHON_LIBRARY": ""}
+    facts["PYTHON_VERSION_NODOT"] = facts["PYTHON_VERSION"].replace(".", "")
+    (Path(folder) / "fmu_build.h").write_text("/* written by build_fmu.py */\n" + "".join(
         f"#define {key} {json.dumps(value)}\n" for key, value in facts.items()))
-    flags = ["-O2", "-std=c11", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wno-format-truncation", "-I", str(FMI2_SOURCES)]
-    entry, core = folder / "entry.so", folder / CORE_FILE
-    _compile([*flags, "-I", str(folder), "-I", str(fmi2_headers()), "-o", str(entry), str(FMI2_SOURCES / "fmi2_entry.c"), "-ldl", "-lpthread"])
-    _compile([*flags, "-I", sysconfig.get_paths()["include"], "-o", str(core), str(FMI2_SOURCES / "python_core.c")])
+
+
+def build_native_binaries(guid, folder, platform=PLATFORM):
+    """Compile the FMI 2.0 binary (fmi2_entry.c with `guid` and this Python) and the Python core
+    (python_core.c, against this Python's headers, not linked to libpython) into `folder`; for
+    win64, with the mingw-w64 cross compiler, against the pinned Windows CPython (linked to its
+    python311.lib: a DLL's imports bind to the python311.dll loaded before it)."""
+    folder = Path(folder) / platform
+    folder.mkdir(parents=True, exist_ok=True)
+    _build_header(folder, guid, platform)
+    warnings = ["-Wall", "-Wno-format-truncation"]
+    includes = ["-I", str(FMI2_SOURCES), "-I", str(folder), "-I", str(fmi2_headers())]
+    entry, core = folder / f"entry{SUFFIX[platform]}", folder / core_file(platform)
+    if platform == PLATFORM:
+        flags = ["-O2", "-std=c11", "-fPIC", "-shared", "-fvisibility=hidden", *warnings, *includes]
+        _compile([*flags, "-o", str(entry), str(FMI2_SOURCES / "fmi2_entry.c"), "-ldl", "-lpthread"])
+        _compile([*flags, "-I", sysconfig.get_paths()["include"], "-o", str(core), str(FMI2_SOURCES / "python_core.c")])
+    else:
+        from compressor_fmi.windows_python import PINS, unpacked
+        python = unpacked("dev")
+        nodot = PINS["python_version"].replace(".", "")
+        mingw = cross_compiler()
+        flags = ["-O2", "-std=c11", "-shared", "-static-libgcc", "-D__USE_MINGW_ANSI_STDIO=1", *warnings, *includes]
+        _compile([*flags, "-o", str(entry), str(FMI2_SOURCES / "fmi2_entry.c")], mingw)
+        _compile([*flags, "-DMS_WIN64", "-I", str(python / "include"), "-o", str(core),
+                  str(FMI2_SOURCES / "python_core.c"), "-L", str(python / "libs"), f"-lpython{nodot}"], mingw)
     return entry, core
+
+
+def build_windows_kernel(package):
+    """The Newmark kernel for win64 beside the Linux one in the carried package, under its
+    per-platform name (native.library_name("win64")), from the same source with the same flags."""
+    target = Path(package) / native.library_name(WIN64)
+    flags = [f for f in native.CFLAGS if f != "-fPIC"]
+    _compile([*flags, "-static-libgcc", "-o", str(target), str(native.SOURCE), "-lm"], cross_compiler())
+    return target
 
 
 def _indices(numbers):
@@ -142,7 +202,8 @@ def _carried_code(tmp):
     """The library and this package's runtime modules as an FMU carries them, in folder `tmp`."""
     package = Path(tmp) / "compressor"
     shutil.copytree(LIBRARY, package,
-                    ignore=shutil.ignore_patterns("__pycache__", "newmark_kernel-*.so", *LIBRARY_LEFT_OUT))
+                    ignore=shutil.ignore_patterns("__pycache__", "newmark_kernel-*.so", "newmark_kernel-*.dll",
+                                                          *LIBRARY_LEFT_OUT))
     fmu_side = Path(tmp) / "compressor_fmi"
     fmu_side.mkdir()
     for file in FMU_SIDE_CARRIED:
@@ -150,8 +211,10 @@ def _carried_code(tmp):
     return package, fmu_side
 
 
-def build_one(name, dest):
-    """Build FMU `name` (a key of FMUS) into `dest` and return its path."""
+def build_one(name, dest, targets=None):
+    """Build FMU `name` (a key of FMUS) into `dest` for the platforms `targets` (default: all this
+    machine can build, platforms()) and return its path."""
+    targets = targets or platforms()
     script, variables = FMUS[name]
     dest = Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
@@ -166,6 +229,8 @@ def build_one(name, dest):
         except native.KernelUnavailable as exc:
             print(f"WARNING: {name}.fmu without the native kernel, it will run the Python "
                   f"integrator (~20x slower, benchmarks/run.py): {exc}", file=sys.stderr)
+        if WIN64 in targets:
+            build_windows_kernel(package)
         models = Path(tmp) / "models"   # the parameter sets only, not the test references
         models.mkdir()
         for toml in models_dir().glob("*.toml"):
@@ -175,7 +240,7 @@ def build_one(name, dest):
                              needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
         with zipfile.ZipFile(raw) as zin, zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as zout:
             guid = ET.fromstring(zin.read("modelDescription.xml")).get("guid")
-            entry, core = build_native_binaries(guid, tmp)
+            binaries = {platform: build_native_binaries(guid, tmp, platform) for platform in targets}
             for item in zin.infolist():
                 if item.filename.startswith("binaries/"):   # pythonfmu's binaries: replaced by ours
                     continue
@@ -183,15 +248,17 @@ def build_one(name, dest):
                 if item.filename == "modelDescription.xml":
                     data = _complete_model_description(data, variables())
                 zout.writestr(item, data)
-            zout.write(entry, f"binaries/{PLATFORM}/{name}.so")
-            zout.write(core, f"binaries/{PLATFORM}/{CORE_FILE}")
+            for platform, (entry, core) in binaries.items():
+                zout.write(entry, f"binaries/{platform}/{name}{SUFFIX[platform]}")
+                zout.write(core, f"binaries/{platform}/{core.name}")
     return target
 
 
 def build_system(dest):
     """Pack models/compressor_system.ssd and the three FMUs into compressor_system.ssp."""
     dest = Path(dest)
-    fmus = {name: build_one(name, dest) for name in FMUS}
+    targets = platforms()
+    fmus = {name: build_one(name, dest, targets) for name in FMUS}
     target = dest / f"{SYSTEM}.ssp"
     with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
         z.write(models_dir() / f"{SYSTEM}.ssd", "SystemStructure.ssd")

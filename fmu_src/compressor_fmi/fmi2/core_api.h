@@ -3,7 +3,9 @@
  *
  * fmi2_entry.c is the binary a host loads (binaries/linux64/<modelIdentifier>.so). It finds and
  * loads a Python runtime with its symbols global, then opens python_core.so beside itself, whose
- * undefined Python symbols resolve against that runtime, and takes this table from it.
+ * undefined Python symbols resolve against that runtime, and takes this table from it. On win64
+ * (binaries/win64/<modelIdentifier>.dll) python_core.dll imports python3XY.dll by name, which
+ * binds to the one loaded before it.
  */
 #ifndef CORE_API_H
 #define CORE_API_H
@@ -61,7 +63,12 @@ typedef struct {
     void (*free_slave)(void *slave);
 } core_api;
 
-/* python_core.so exports this one symbol */
+/* python_core.so (python_core.dll) exports this one symbol */
+#ifdef _WIN32
+#define CORE_EXPORT __declspec(dllexport)
+#else
+#define CORE_EXPORT __attribute__((visibility("default")))
+#endif
 typedef const core_api *(*core_api_function)(void);
 #define CORE_API_SYMBOL "fmu_python_core_api"
 

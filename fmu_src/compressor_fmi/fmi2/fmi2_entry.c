@@ -9,24 +9,189 @@
  * nothing runs at process exit. Messages reach the host's logger as data ("%s"), never as formats.
  *
  * fmu_build.h (written by build_fmu.py) gives FMU_GUID, PYTHON_VERSION ("3.11"), PYTHON_EXECUTABLE
- * and PYTHON_LIBRARY of the build, and CORE_FILE, the core's file name beside this binary.
+ * and PYTHON_LIBRARY of the build (empty for a cross-compiled platform), and CORE_FILE, the core's
+ * file name beside this binary.
+ *
+ * Linux and Windows (win64, cross-compiled with mingw-w64) share this file; what differs (loading
+ * a library, the lock, starting the Python probe, PATH, drive-letter paths) is in the small
+ * "platform" section below and in resource_path, under _WIN32.
  */
+#ifdef _WIN32
+#define WIN32_LEAN_AND_MEAN
+#include <windows.h>
+#else
 #define _GNU_SOURCE
 #include <dlfcn.h>
+#include <pthread.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#endif
 #include <errno.h>
 #include <limits.h>
-#include <pthread.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "core_api.h"
 #include "fmu_build.h"
+
+/* ------------------------------------------------------------------ platform */
+#ifdef _WIN32
+#define PATH_SIZE 1024              /* the ANSI file functions used here stop at MAX_PATH anyway */
+#define PATH_LIST_SEPARATOR ';'
+#define PYTHON_DLL "python" PYTHON_VERSION_NODOT ".dll"
+static const char *PYTHON_NAMES[] = {"python.exe", NULL};
+typedef HMODULE library;
+static SRWLOCK runtime_lock = SRWLOCK_INIT;   /* static initialisation: no constructor */
+static void lock_runtime(void) { AcquireSRWLockExclusive(&runtime_lock); }
+static void unlock_runtime(void) { ReleaseSRWLockExclusive(&runtime_lock); }
+#else
+#define PATH_SIZE PATH_MAX
+#define PATH_LIST_SEPARATOR ':'
+static const char *PYTHON_NAMES[] = {"python" PYTHON_VERSION, "python3", NULL};
+typedef void *library;
+static pthread_mutex_t runtime_lock = PTHREAD_MUTEX_INITIALIZER;
+static void lock_runtime(void) { pthread_mutex_lock(&runtime_lock); }
+static void unlock_runtime(void) { pthread_mutex_unlock(&runtime_lock); }
+#endif
+
+typedef void (*any_function)(void);
+
+/* Load the library at `path`; global: its symbols serve libraries loaded later (Linux; on Windows
+ * a DLL's imports bind by module name, and the folder of `path` is searched for its dependencies). */
+static library open_library(const char *path, int global) {
+#ifdef _WIN32
+    (void)global;
+    return LoadLibraryExA(path, NULL, LOAD_WITH_ALTERED_SEARCH_PATH);
+#else
+    return dlopen(path, RTLD_NOW | (global ? RTLD_GLOBAL : RTLD_LOCAL));
+#endif
+}
+
+/* The reason the last open_library failed. */
+static const char *library_error(char *text, size_t size) {
+#ifdef _WIN32
+    DWORD code = GetLastError();
+    if (!FormatMessageA(FORMAT_MESSAGE_FROM_SYSTEM | FORMAT_MESSAGE_IGNORE_INSERTS, NULL, code, 0, text,
+                        (DWORD)size, NULL))
+        snprintf(text, size, "error %lu", (unsigned long)code);
+    size_t n = strlen(text);
+    while (n > 0 && (text[n - 1] == '\n' || text[n - 1] == '\r' || text[n - 1] == ' ')) text[--n] = '\0';
+#else
+    const char *e = dlerror();
+    snprintf(text, size, "%s", e ? e : "?");
+#endif
+    return text;
+}
+
+static any_function library_symbol(library lib, const char *name) {
+    any_function f;
+#ifdef _WIN32
+    FARPROC p = GetProcAddress(lib, name);
+#else
+    void *p = dlsym(lib, name);
+#endif
+    memcpy(&f, &p, sizeof f);
+    return f;
+}
+
+/* A symbol of the Python runtime already in this process, if any. */
+static any_function python_symbol(const char *name) {
+#ifdef _WIN32
+    HMODULE python = GetModuleHandleA(PYTHON_DLL);
+    return python ? library_symbol(python, name) : NULL;
+#else
+    return library_symbol(RTLD_DEFAULT, name);
+#endif
+}
+
+/* The path of this binary. */
+static int own_path(char *path, size_t size) {
+#ifdef _WIN32
+    HMODULE self = NULL;
+    if (!GetModuleHandleExA(GET_MODULE_HANDLE_EX_FLAG_FROM_ADDRESS | GET_MODULE_HANDLE_EX_FLAG_UNCHANGED_REFCOUNT,
+                            (LPCSTR)(void *)&own_path, &self))
+        return 1;
+    DWORD n = GetModuleFileNameA(self, path, (DWORD)size);
+    return n == 0 || n >= size;
+#else
+    Dl_info info;
+    if (!dladdr((void *)&own_path, &info) || !info.dli_fname) return 1;
+    snprintf(path, size, "%s", info.dli_fname);
+    return 0;
+#endif
+}
+
+static int is_executable(const char *path) {
+#ifdef _WIN32
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode);
+#else
+    return access(path, X_OK) == 0;
+#endif
+}
+
+/* Run `program -I -c code` and read its standard output (a pipe: CPython under wine cannot start
+ * with a regular file as stdout) into out. 0 if it ran and exited 0. */
+static int run_python(const char *program, const char *code, char *out, size_t size) {
+    size_t got = 0;
+    out[0] = '\0';
+#ifdef _WIN32
+    SECURITY_ATTRIBUTES inherit = {sizeof inherit, NULL, TRUE};
+    HANDLE read_end, write_end, in_read, in_write;
+    if (!CreatePipe(&read_end, &write_end, &inherit, 0)) return 1;
+    if (!CreatePipe(&in_read, &in_write, &inherit, 0)) { CloseHandle(read_end); CloseHandle(write_end); return 1; }
+    SetHandleInformation(read_end, HANDLE_FLAG_INHERIT, 0);
+    SetHandleInformation(in_write, HANDLE_FLAG_INHERIT, 0);
+    STARTUPINFOA start = {0};
+    start.cb = sizeof start;
+    start.dwFlags = STARTF_USESTDHANDLES;
+    start.hStdInput = in_read;
+    start.hStdOutput = write_end;
+    start.hStdError = write_end;
+    PROCESS_INFORMATION child;
+    char command[PATH_SIZE + 1024];
+    snprintf(command, sizeof command, "\"%s\" -I -c \"%s\"", program, code);   /* code has no '"' */
+    BOOL started = CreateProcessA(program, command, NULL, NULL, TRUE, CREATE_NO_WINDOW, NULL, NULL, &start, &child);
+    CloseHandle(write_end);
+    CloseHandle(in_read);
+    CloseHandle(in_write);
+    if (!started) { CloseHandle(read_end); return 1; }
+    DWORD r;
+    while (got + 1 < size && ReadFile(read_end, out + got, (DWORD)(size - 1 - got), &r, NULL) && r > 0) got += r;
+    out[got] = '\0';
+    CloseHandle(read_end);
+    WaitForSingleObject(child.hProcess, INFINITE);
+    DWORD exit_code = 1;
+    GetExitCodeProcess(child.hProcess, &exit_code);
+    CloseHandle(child.hProcess);
+    CloseHandle(child.hThread);
+    return exit_code != 0;
+#else
+    int fd[2];
+    if (pipe(fd) != 0) return 1;
+    pid_t pid = fork();
+    if (pid < 0) { close(fd[0]); close(fd[1]); return 1; }
+    if (pid == 0) {
+        dup2(fd[1], 1);
+        close(fd[0]);
+        close(fd[1]);
+        execl(program, program, "-I", "-c", code, (char *)NULL);
+        _exit(127);
+    }
+    close(fd[1]);
+    ssize_t r;
+    while (got + 1 < size && (r = read(fd[0], out + got, size - 1 - got)) > 0) got += (size_t)r;
+    out[got] = '\0';
+    close(fd[0]);
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    return !WIFEXITED(status) || WEXITSTATUS(status) != 0;
+#endif
+}
 
 /* ------------------------------------------------------------------ FMI 2.0 types and signatures
  * The standard's headers (fmi2Functions.h with fmi2FunctionTypes.h and fmi2TypesPlatform.h, as
@@ -193,7 +358,18 @@ static int resource_path(const char *uri, char *path, size_t size, char *why, si
             }
         }
     }
+#ifdef _WIN32
+    /* file:///C:/dir gives /C:/dir here; a plain path may be C:\dir */
+    if (p[0] == '/' && ((p[1] >= 'A' && p[1] <= 'Z') || (p[1] >= 'a' && p[1] <= 'z')) && p[2] == ':') p++;
+    if (!(((p[0] >= 'A' && p[0] <= 'Z') || (p[0] >= 'a' && p[0] <= 'z')) && p[1] == ':' && (p[2] == '/' || p[2] == '\\'))) {
+        snprintf(why, why_size, "resource location %s is not an absolute file URI with a drive letter", uri);
+        return 1;
+    }
+    const size_t root = 3;   /* C:/ */
+#else
     if (*p != '/') { snprintf(why, why_size, "resource location %s is not an absolute file URI", uri); return 1; }
+    const size_t root = 1;
+#endif
     size_t k = 0;
     for (; *p && k + 1 < size; p++) {
         if (*p == '%') {
@@ -204,7 +380,7 @@ static int resource_path(const char *uri, char *path, size_t size, char *why, si
         } else path[k++] = *p;
     }
     if (*p) { snprintf(why, why_size, "resource location %s is too long", uri); return 1; }
-    while (k > 1 && path[k - 1] == '/') k--;
+    while (k > root && (path[k - 1] == '/' || path[k - 1] == '\\')) k--;
     path[k] = '\0';
     struct stat st;
     if (stat(path, &st) != 0 || !S_ISDIR(st.st_mode)) {
@@ -215,7 +391,6 @@ static int resource_path(const char *uri, char *path, size_t size, char *why, si
 }
 
 /* ------------------------------------------------------------------ the Python runtime (process-wide) */
-static pthread_mutex_t runtime_lock = PTHREAD_MUTEX_INITIALIZER;
 static const core_api *runtime_core = NULL;   /* this binary's core, once a runtime runs */
 
 static int is_file(const char *path) {
@@ -224,54 +399,40 @@ static int is_file(const char *path) {
 }
 
 /* Ask the Python executable `program` for its major.minor version and its shared libpython. */
-static int query_python(const char *program, char *version, size_t vsize, char *library, size_t lsize) {
+static int query_python(const char *program, char *version, size_t vsize, char *library_path, size_t lsize) {
+#ifdef _WIN32   /* python3XY.dll is in the base installation's folder (a virtual environment's too) */
+    static const char *code = "import os, sys; print('%d.%d' % sys.version_info[:2]); "
+        "print(os.path.join(sys.base_prefix, 'python%d%d.dll' % sys.version_info[:2]))";
+#else
     static const char *code =
         "import os, sys, sysconfig\n"
         "print('%d.%d' % sys.version_info[:2])\n"
         "print(os.path.join(sysconfig.get_config_var('LIBDIR') or '', sysconfig.get_config_var('INSTSONAME') or ''))\n";
-    int fd[2];
-    if (pipe(fd) != 0) return 1;
-    pid_t pid = fork();
-    if (pid < 0) { close(fd[0]); close(fd[1]); return 1; }
-    if (pid == 0) {
-        dup2(fd[1], 1);
-        close(fd[0]);
-        close(fd[1]);
-        execl(program, program, "-I", "-c", code, (char *)NULL);
-        _exit(127);
-    }
-    close(fd[1]);
-    char out[PATH_MAX + 64] = {0};
-    size_t got = 0;
-    ssize_t r;
-    while (got + 1 < sizeof out && (r = read(fd[0], out + got, sizeof out - 1 - got)) > 0) got += (size_t)r;
-    close(fd[0]);
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return 1;
+#endif
+    char out[PATH_SIZE + 64];
+    if (run_python(program, code, out, sizeof out)) return 1;
     char *line2 = strchr(out, '\n');
     if (!line2) return 1;
     *line2++ = '\0';
-    char *end = strchr(line2, '\n');
-    if (end) *end = '\0';
+    line2[strcspn(line2, "\r\n")] = '\0';
+    out[strcspn(out, "\r")] = '\0';
     snprintf(version, vsize, "%s", out);
-    snprintf(library, lsize, "%s", line2);
+    snprintf(library_path, lsize, "%s", line2);
     return 0;
 }
 
-/* The first python3.X (this build's version) or python3 on PATH. */
+/* The first python3.X (this build's version) or python3 on PATH (Windows: python.exe). */
 static int python_on_path(char *found, size_t size) {
     const char *path = getenv("PATH");
-    const char *names[] = {"python" PYTHON_VERSION, "python3"};
     if (!path) return 1;
-    for (int n = 0; n < 2; n++) {
+    for (int n = 0; PYTHON_NAMES[n]; n++) {
         const char *p = path;
         while (*p) {
-            const char *colon = strchr(p, ':');
-            size_t len = colon ? (size_t)(colon - p) : strlen(p);
-            snprintf(found, size, "%.*s/%s", (int)len, p, names[n]);
-            if (len && access(found, X_OK) == 0) return 0;
-            p += len + (colon ? 1 : 0);
+            const char *sep = strchr(p, PATH_LIST_SEPARATOR);
+            size_t len = sep ? (size_t)(sep - p) : strlen(p);
+            snprintf(found, size, "%.*s/%s", (int)len, p, PYTHON_NAMES[n]);
+            if (len && is_executable(found)) return 0;
+            p += len + (sep ? 1 : 0);
         }
     }
     return 1;
@@ -279,22 +440,27 @@ static int python_on_path(char *found, size_t size) {
 
 /* The directory of this binary, for the core beside it. */
 static int own_directory(char *dir, size_t size) {
-    Dl_info info;
-    if (!dladdr((void *)&own_directory, &info) || !info.dli_fname) return 1;
-    snprintf(dir, size, "%s", info.dli_fname);
+    if (own_path(dir, size)) return 1;
     char *slash = strrchr(dir, '/');
+#ifdef _WIN32
+    char *backslash = strrchr(dir, '\\');
+    if (backslash > slash) slash = backslash;
+#endif
     if (!slash) return 1;
     *slash = '\0';
     return 0;
 }
 
 static const core_api *open_core(char *why, size_t why_size) {
-    char dir[PATH_MAX], file[PATH_MAX + 64];
+    char dir[PATH_SIZE], file[PATH_SIZE + 64], error[512];
     if (own_directory(dir, sizeof dir)) { snprintf(why, why_size, "cannot locate the FMU's binary folder"); return NULL; }
     snprintf(file, sizeof file, "%s/%s", dir, CORE_FILE);
-    void *lib = dlopen(file, RTLD_NOW | RTLD_LOCAL);
-    if (!lib) { snprintf(why, why_size, "cannot load the FMU's Python core %s: %s", file, dlerror()); return NULL; }
-    core_api_function get = (core_api_function)dlsym(lib, CORE_API_SYMBOL);
+    library lib = open_library(file, 0);
+    if (!lib) {
+        snprintf(why, why_size, "cannot load the FMU's Python core %s: %s", file, library_error(error, sizeof error));
+        return NULL;
+    }
+    core_api_function get = (core_api_function)library_symbol(lib, CORE_API_SYMBOL);
     const core_api *api = get ? get() : NULL;
     if (!api || api->version != CORE_API_VERSION) {
         snprintf(why, why_size, "%s is not this FMU's Python core (interface version)", file);
@@ -308,12 +474,12 @@ static const core_api *open_core(char *why, size_t why_size) {
 
 /* The core with a running Python runtime: the process's own, or one this binary starts. */
 static const core_api *runtime(char *why, size_t why_size) {
-    pthread_mutex_lock(&runtime_lock);
+    lock_runtime();
     const core_api *core = runtime_core;
-    if (core) { pthread_mutex_unlock(&runtime_lock); return core; }
-    int (*is_initialized)(void) = (int (*)(void))dlsym(RTLD_DEFAULT, "Py_IsInitialized");
+    if (core) { unlock_runtime(); return core; }
+    int (*is_initialized)(void) = (int (*)(void))python_symbol("Py_IsInitialized");
     if (is_initialized && is_initialized()) {          /* a Python host: use its interpreter */
-        const char *(*get_version)(void) = (const char *(*)(void))dlsym(RTLD_DEFAULT, "Py_GetVersion");
+        const char *(*get_version)(void) = (const char *(*)(void))python_symbol("Py_GetVersion");
         const char *running = get_version ? get_version() : "?";
         size_t len = strlen(PYTHON_VERSION);
         if (strncmp(running, PYTHON_VERSION, len) != 0 || (running[len] != '.' && running[len] != ' ')) {
@@ -321,16 +487,16 @@ static const core_api *runtime(char *why, size_t why_size) {
                      "one process cannot hold two Python versions; run the FMU in a host process without "
                      "Python or with Python %s, or rebuild the FMU with this process's Python",
                      running, PYTHON_VERSION, PYTHON_VERSION);
-            pthread_mutex_unlock(&runtime_lock);
+            unlock_runtime();
             return NULL;
         }
         core = open_core(why, why_size);
     } else {                                           /* a C host: load and start a Python */
-        char program[PATH_MAX], version[64] = "", library[PATH_MAX] = "";
+        char program[PATH_SIZE], version[64] = "", library_path[PATH_SIZE] = "", error[512];
         const char *chosen = getenv("COMPRESSOR_FMU_PYTHON");
         if (chosen && *chosen) {
             snprintf(program, sizeof program, "%s", chosen);
-            if (query_python(program, version, sizeof version, library, sizeof library)) {
+            if (query_python(program, version, sizeof version, library_path, sizeof library_path)) {
                 snprintf(why, why_size, "COMPRESSOR_FMU_PYTHON=%s does not run as a Python interpreter; %s",
                          chosen, HOW_TO_POINT);
                 goto fail;
@@ -338,9 +504,9 @@ static const core_api *runtime(char *why, size_t why_size) {
         } else if (is_file(PYTHON_EXECUTABLE) && is_file(PYTHON_LIBRARY)) {
             snprintf(program, sizeof program, "%s", PYTHON_EXECUTABLE);
             snprintf(version, sizeof version, "%s", PYTHON_VERSION);
-            snprintf(library, sizeof library, "%s", PYTHON_LIBRARY);
+            snprintf(library_path, sizeof library_path, "%s", PYTHON_LIBRARY);
         } else if (python_on_path(program, sizeof program) == 0) {
-            if (query_python(program, version, sizeof version, library, sizeof library)) {
+            if (query_python(program, version, sizeof version, library_path, sizeof library_path)) {
                 snprintf(why, why_size, "the Python this FMU was built with (%s) is not on this machine, and %s "
                          "does not run; %s", PYTHON_EXECUTABLE, program, HOW_TO_POINT);
                 goto fail;
@@ -356,13 +522,14 @@ static const core_api *runtime(char *why, size_t why_size) {
                      PYTHON_VERSION, HOW_TO_POINT);
             goto fail;
         }
-        if (!is_file(library)) {
+        if (!is_file(library_path)) {
             snprintf(why, why_size, "%s (Python %s) has no shared libpython (%s): it cannot be embedded; %s",
-                     program, version, library, HOW_TO_POINT);
+                     program, version, library_path, HOW_TO_POINT);
             goto fail;
         }
-        if (!dlopen(library, RTLD_NOW | RTLD_GLOBAL)) {  /* global: numpy's extensions need its symbols */
-            snprintf(why, why_size, "cannot load %s: %s; %s", library, dlerror(), HOW_TO_POINT);
+        if (!open_library(library_path, 1)) {  /* global: numpy's extensions need its symbols */
+            snprintf(why, why_size, "cannot load %s: %s; %s", library_path, library_error(error, sizeof error),
+                     HOW_TO_POINT);
             goto fail;
         }
         core = open_core(why, why_size);
@@ -370,7 +537,7 @@ static const core_api *runtime(char *why, size_t why_size) {
     }
     runtime_core = core;
 fail:
-    pthread_mutex_unlock(&runtime_lock);
+    unlock_runtime();
     return runtime_core;
 }
 
@@ -414,7 +581,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, 
     if (!functions || !functions->logger) return NULL;   /* nobody to tell */
     instance probe = {.magic = INSTANCE_MAGIC, .name = (char *)(instanceName ? instanceName : "?"),
                       .logger = functions->logger, .env = functions->componentEnvironment, .mode = INSTANTIATED};
-    char path[PATH_MAX], why[4096];
+    char path[PATH_SIZE], why[4096];
     if (!instanceName || !*instanceName) { log_error(&probe, "fmi2Instantiate: no instance name"); return NULL; }
     if (fmuType != fmi2CoSimulation) {
         log_error(&probe, "fmi2Instantiate: this FMU supports co-simulation only, not model exchange");

@@ -392,4 +392,4 @@ static const core_api API = {
     do_step, terminate, get, set, get_state, set_state, free_state, serialize, deserialize, free_slave,
 };
 
-__attribute__((visibility("default"))) const core_api *fmu_python_core_api(void) { return &API; }
+CORE_EXPORT const core_api *fmu_python_core_api(void) { return &API; }
