@@ -6,8 +6,29 @@
  *
  *   cc -o fmi2_host fmi2_host.c -ldl
  *   ./fmi2_host UNZIPPED_DIR MODEL_IDENTIFIER GUID STOP_TIME STEP VR [VR ...]
+ *
+ * Windows (binaries/win64; UNZIPPED_DIR as C:/dir, with '/'):
+ *   x86_64-w64-mingw32-gcc -o fmi2_host.exe fmi2_host.c
  */
+#ifdef _WIN32
+#include <windows.h>
+#define BINARY "binaries/win64/%s.dll"
+#define URI "file:///%s/resources"
+static void *dlopen_file(const char *path) { return (void *)LoadLibraryExA(path, NULL, LOAD_WITH_ALTERED_SEARCH_PATH); }
+static void *dlsym(void *lib, const char *name) {
+    FARPROC f = GetProcAddress((HMODULE)lib, name);
+    void *p;
+    memcpy(&p, &f, sizeof p);
+    return p;
+}
+static const char *dlerror(void) { return "LoadLibraryEx failed"; }
+#else
 #include <dlfcn.h>
+#define BINARY "binaries/linux64/%s.so"
+#define URI "file://%s/resources"
+static void *dlopen_file(const char *path) { return dlopen(path, RTLD_NOW | RTLD_LOCAL); }
+#endif
+#include <string.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -42,9 +63,12 @@ static void *symbol(void *lib, const char *name) {
 int main(int argc, char **argv) {
     if (argc < 7) { fprintf(stderr, "usage: %s DIR ID GUID STOP STEP VR...\n", argv[0]); return 2; }
     char path[4096], uri[4096];
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", argv[1], argv[2]);
-    snprintf(uri, sizeof uri, "file://%s/resources", argv[1]);
-    void *lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    snprintf(path, sizeof path, "%s/" BINARY, argv[1], argv[2]);
+    snprintf(uri, sizeof uri, URI, argv[1]);
+#ifdef _WIN32
+    for (char *c = path; *c; c++) if (*c == '/') *c = '\\';
+#endif
+    void *lib = dlopen_file(path);
     if (!lib) { fprintf(stderr, "dlopen failed: %s\n", dlerror()); return 3; }
     fmi2Component (*instantiate)(const char *, int, const char *, const char *, const fmi2CallbackFunctions *, int, int) = symbol(lib, "fmi2Instantiate");
     fmi2Status (*setup)(fmi2Component, int, double, double, int, double) = symbol(lib, "fmi2SetupExperiment");

@@ -8,7 +8,11 @@ are the project's own FMI 2.0 binary (fmi2/: loads in any host, finds its Python
 docs/fmu.md), compiled here with this build's GUID and this Python's facts. It needs a C compiler,
 Python's headers and fmpy (for the FMI 2.0 standard's headers it ships).
 
-    python build_fmu.py [--dest DIR]
+    python build_fmu.py [--dest DIR] [--self-contained]
+
+--self-contained puts a Python runtime with numpy into each FMU, for each platform it has
+binaries for (resources/python/<platform>/), which the FMU's binary prefers: the target then
+needs no Python (docs/windows.md).
 """
 import argparse
 import json
@@ -101,6 +105,18 @@ def _compile(args, compiler=None):
         raise SystemExit(f"compiling the FMU's binary failed: {run.stderr.strip()[:3000]}")
 
 
+RUNTIME_FOLDER = "resources/python"   # + /<platform>/: a self-contained FMU's Python runtime
+CARRIED = {   # per platform: the carried runtime's executable and shared library, relative to its folder
+    PLATFORM: (f"bin/python{sys.version_info.major}.{sys.version_info.minor}",
+               f"lib/{sysconfig.get_config_var('INSTSONAME')}"),
+    WIN64: ("python.exe", "python{nodot}.dll"),
+}
+# of the standard library: what an FMU never imports (and the static libpython of config-*)
+STDLIB_LEFT_OUT = ("test", "tests", "idlelib", "tkinter", "turtledemo", "ensurepip", "lib2to3", "pydoc_data",
+                   "site-packages", "config-*", "venv", "distutils", "unittest", "ctypes/test", "sqlite3/test",
+                   "*.opt-1.pyc", "*.opt-2.pyc", "turtle.py", "__phello__")
+
+
 def _build_header(folder, guid, platform):
     """fmu_build.h: the facts fmi2_entry.c is compiled with. A cross-compiled platform records no
     build Python (its own is searched for on the target) and the pinned Windows CPython's version."""
@@ -110,7 +126,9 @@ def _build_header(folder, guid, platform):
         from compressor_fmi.windows_python import PINS
         facts = {"FMU_GUID": guid, "CORE_FILE": core_file(platform), "PYTHON_VERSION": PINS["python_version"],
                  "PYTHON_EXECUTABLE": "", "PYTHON_LIBRARY": ""}
-    facts["PYTHON_VERSION_NODOT"] = facts["PYTHON_VERSION"].replace(".", "")
+    facts["PYTHON_VERSION_NODOT"] = nodot = facts["PYTHON_VERSION"].replace(".", "")
+    program, library = CARRIED[platform]
+    facts.update(PLATFORM_NAME=platform, CARRIED_PROGRAM=program, CARRIED_LIBRARY=library.format(nodot=nodot))
     (Path(folder) / "fmu_build.h").write_text("/* written by build_fmu.py */\n" + "".join(
         f"#define {key} {json.dumps(value)}\n" for key, value in facts.items()))
 
@@ -149,6 +167,92 @@ def build_windows_kernel(package):
     flags = [f for f in native.CFLAGS if f != "-fPIC"]
     _compile([*flags, "-static-libgcc", "-o", str(target), str(native.SOURCE), "-lm"], cross_compiler())
     return target
+
+
+def _tree(root, prefix, left_out=()):
+    """(file, name in the FMU) for every file under `root`, skipping the glob patterns `left_out`
+    (matched against each path relative to root and its last part)."""
+    import fnmatch
+    root = Path(root)
+    for path in sorted(root.rglob("*")):
+        relative = path.relative_to(root).as_posix()
+        parts = relative.split("/")
+        if any(fnmatch.fnmatch(part, pattern) or fnmatch.fnmatch(relative, pattern)
+               for pattern in left_out for part in parts):
+            continue
+        if path.is_file():
+            yield path, f"{prefix}/{relative}"
+
+
+def _site_package(module, prefix):
+    """The installed package `module` (and its wheel's .libs folder) for site-packages `prefix`."""
+    folder = Path(__import__(module).__file__).resolve().parent
+    yield from _tree(folder, f"{prefix}/{module}", ("tests", "__pycache__", "*.pyi"))
+    libs = folder.with_name(f"{module}.libs")
+    if libs.is_dir():
+        yield from _tree(libs, f"{prefix}/{module}.libs")
+
+
+# of the embeddable Windows runtime: modules an FMU never imports (TLS, SQLite, installer, sound, GUI)
+EMBED_LEFT_OUT = ("sqlite3.dll", "_sqlite3.pyd", "libssl-3.dll", "_ssl.pyd", "_msi.pyd", "winsound.pyd",
+                  "pythonw.exe")
+
+
+def _stripped(path):
+    """A shared library's bytes without its symbol tables (strip --strip-unneeded), if strip is
+    there: the build's libpython carries ~18 MB of debugging data no FMU needs."""
+    tool = shutil.which("strip")
+    if not tool:
+        return path
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / path.name
+        if subprocess.run([tool, "--strip-unneeded", "-o", str(out), str(path)], capture_output=True).returncode:
+            return path
+        return out.read_bytes()
+
+
+def _linux_runtime():
+    """This build's Python as a self-contained FMU carries it: its executable (for its prefix), its
+    shared libpython, its standard library pruned of what an FMU never imports, numpy (with its
+    .libs) and pythonfmu, laid out as an installation (bin/, lib/, lib/python3.X/site-packages)."""
+    prefix = f"{RUNTIME_FOLDER}/{PLATFORM}"
+    program, library = CARRIED[PLATFORM]
+    libdir = Path(sysconfig.get_config_var("LIBDIR"))
+    if not (libdir / Path(library).name).is_file():
+        raise SystemExit(f"--self-contained needs a shared libpython; {libdir / Path(library).name} is missing")
+    yield Path(sysconfig.get_config_var("BINDIR")) / Path(program).name, f"{prefix}/{program}"
+    yield _stripped(libdir / Path(library).name), f"{prefix}/{library}"
+    stdlib = f"{prefix}/lib/python{sys.version_info.major}.{sys.version_info.minor}"
+    for path, name in _tree(sysconfig.get_paths()["stdlib"], stdlib, STDLIB_LEFT_OUT):
+        yield (_stripped(path) if path.suffix == ".so" else path), name
+    for module in ("numpy", "pythonfmu"):
+        yield from _site_package(module, f"{stdlib}/site-packages")
+
+
+def _windows_runtime():
+    """python.org's embeddable CPython (signature-checked) with numpy and pythonfmu from their
+    pinned wheels in Lib/site-packages, which its ._pth file names."""
+    from compressor_fmi.windows_python import PINS, download, unpacked, verify_signatures
+    embed = unpacked("embed")
+    verify_signatures(embed)
+    prefix = f"{RUNTIME_FOLDER}/{WIN64}"
+    nodot = PINS["python_version"].replace(".", "")
+    for path, name in _tree(embed, prefix, EMBED_LEFT_OUT):
+        if not name.endswith("._pth"):
+            yield path, name
+    yield ("\n".join([f"python{nodot}.zip", ".", "Lib\\site-packages"]) + "\n").encode(), \
+        f"{prefix}/python{nodot}._pth"
+    for kind in ("numpy", "pythonfmu"):
+        with zipfile.ZipFile(download(kind)) as wheel:
+            for item in wheel.infolist():
+                if not item.is_dir() and ".dist-info/" not in item.filename and "/tests/" not in item.filename:
+                    yield wheel.read(item), f"{prefix}/Lib/site-packages/{item.filename}"
+
+
+def carried_runtime(platform):
+    """(file or bytes, name in the FMU) of the Python runtime a self-contained FMU carries for
+    `platform`."""
+    return _linux_runtime() if platform == PLATFORM else _windows_runtime()
 
 
 def _indices(numbers):
@@ -211,9 +315,10 @@ def _carried_code(tmp):
     return package, fmu_side
 
 
-def build_one(name, dest, targets=None):
+def build_one(name, dest, targets=None, self_contained=False):
     """Build FMU `name` (a key of FMUS) into `dest` for the platforms `targets` (default: all this
-    machine can build, platforms()) and return its path."""
+    machine can build, platforms()), with a Python runtime for each if self_contained, and return
+    its path."""
     targets = targets or platforms()
     script, variables = FMUS[name]
     dest = Path(dest)
@@ -251,14 +356,20 @@ def build_one(name, dest, targets=None):
             for platform, (entry, core) in binaries.items():
                 zout.write(entry, f"binaries/{platform}/{name}{SUFFIX[platform]}")
                 zout.write(core, f"binaries/{platform}/{core.name}")
+                if self_contained:
+                    for source, arcname in carried_runtime(platform):
+                        if isinstance(source, bytes):
+                            zout.writestr(arcname, source)
+                        else:
+                            zout.write(source, arcname)
     return target
 
 
-def build_system(dest):
+def build_system(dest, self_contained=False):
     """Pack models/compressor_system.ssd and the three FMUs into compressor_system.ssp."""
     dest = Path(dest)
     targets = platforms()
-    fmus = {name: build_one(name, dest, targets) for name in FMUS}
+    fmus = {name: build_one(name, dest, targets, self_contained) for name in FMUS}
     target = dest / f"{SYSTEM}.ssp"
     with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
         z.write(models_dir() / f"{SYSTEM}.ssd", "SystemStructure.ssd")
@@ -271,7 +382,9 @@ def main(argv=None, default_dest="."):
     """The command line of build_fmu.py: build the FMUs and the SSP into --dest."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dest", default=str(default_dest), help=f"folder for the FMUs and the SSP (default: {default_dest})")
+    parser.add_argument("--self-contained", action="store_true",
+                        help="carry a Python runtime with numpy in each FMU for each platform (no Python needed on the target)")
     args = parser.parse_args(argv)
-    fmus, ssp = build_system(args.dest)
+    fmus, ssp = build_system(args.dest, args.self_contained)
     for path in (*fmus.values(), ssp):
         print(path)

@@ -4,13 +4,15 @@
  * point checks its arguments and the instance's state, logs what is wrong and returns fmi2Error;
  * then it calls one function of the Python core (core_api.h) and maps its result by map_status.
  * The Python runtime is the only process-wide state: the one already running in the process (a
- * Python host, same major.minor required), else the interpreter recorded at build time (or named
- * by $COMPRESSOR_FMU_PYTHON, or found again on PATH), loaded once and never finalised, so that
- * nothing runs at process exit. Messages reach the host's logger as data ("%s"), never as formats.
+ * Python host, same major.minor required), else the one a self-contained FMU carries in
+ * resources/python/<platform>/, else the interpreter named by $COMPRESSOR_FMU_PYTHON, or recorded
+ * at build time, or found again on PATH; loaded once and never finalised, so that nothing runs
+ * at process exit. Messages reach the host's logger as data ("%s"), never as formats.
  *
  * fmu_build.h (written by build_fmu.py) gives FMU_GUID, PYTHON_VERSION ("3.11"), PYTHON_EXECUTABLE
- * and PYTHON_LIBRARY of the build (empty for a cross-compiled platform), and CORE_FILE, the core's
- * file name beside this binary.
+ * and PYTHON_LIBRARY of the build (empty for a cross-compiled platform), CORE_FILE, the core's
+ * file name beside this binary, and PLATFORM_NAME, CARRIED_PROGRAM and CARRIED_LIBRARY, where a
+ * self-contained FMU's runtime is.
  *
  * Linux and Windows (win64, cross-compiled with mingw-w64) share this file; what differs (loading
  * a library, the lock, starting the Python probe, PATH, drive-letter paths) is in the small
@@ -65,7 +67,10 @@ typedef void (*any_function)(void);
 static library open_library(const char *path, int global) {
 #ifdef _WIN32
     (void)global;
-    return LoadLibraryExA(path, NULL, LOAD_WITH_ALTERED_SEARCH_PATH);
+    char native[PATH_SIZE];   /* LOAD_WITH_ALTERED_SEARCH_PATH wants an absolute path with '\\' */
+    snprintf(native, sizeof native, "%s", path);
+    for (char *c = native; *c; c++) if (*c == '/') *c = '\\';
+    return LoadLibraryExA(native, NULL, LOAD_WITH_ALTERED_SEARCH_PATH);
 #else
     return dlopen(path, RTLD_NOW | (global ? RTLD_GLOBAL : RTLD_LOCAL));
 #endif
@@ -470,10 +475,12 @@ static const core_api *open_core(char *why, size_t why_size) {
 }
 
 #define HOW_TO_POINT "set COMPRESSOR_FMU_PYTHON to a Python " PYTHON_VERSION \
-    " executable (shared libpython, with numpy installed) before starting the host"
+    " executable (shared libpython, with numpy installed) before starting the host, or use an FMU " \
+    "built with --self-contained"
 
-/* The core with a running Python runtime: the process's own, or one this binary starts. */
-static const core_api *runtime(char *why, size_t why_size) {
+/* The core with a running Python runtime: the process's own, or one this binary starts (the one
+ * the FMU with resources folder `resources` carries, if it carries one). */
+static const core_api *runtime(const char *resources, char *why, size_t why_size) {
     lock_runtime();
     const core_api *core = runtime_core;
     if (core) { unlock_runtime(); return core; }
@@ -494,7 +501,13 @@ static const core_api *runtime(char *why, size_t why_size) {
     } else {                                           /* a C host: load and start a Python */
         char program[PATH_SIZE], version[64] = "", library_path[PATH_SIZE] = "", error[512];
         const char *chosen = getenv("COMPRESSOR_FMU_PYTHON");
-        if (chosen && *chosen) {
+        char carried[PATH_SIZE];
+        snprintf(carried, sizeof carried, "%s/python/" PLATFORM_NAME "/" CARRIED_LIBRARY, resources);
+        if (is_file(carried)) {      /* a self-contained FMU: the runtime it carries, first */
+            snprintf(program, sizeof program, "%s/python/" PLATFORM_NAME "/" CARRIED_PROGRAM, resources);
+            snprintf(version, sizeof version, "%s", PYTHON_VERSION);
+            snprintf(library_path, sizeof library_path, "%s", carried);
+        } else if (chosen && *chosen) {
             snprintf(program, sizeof program, "%s", chosen);
             if (query_python(program, version, sizeof version, library_path, sizeof library_path)) {
                 snprintf(why, why_size, "COMPRESSOR_FMU_PYTHON=%s does not run as a Python interpreter; %s",
@@ -512,9 +525,14 @@ static const core_api *runtime(char *why, size_t why_size) {
                 goto fail;
             }
         } else {
+#ifdef _WIN32
+            snprintf(why, why_size, "no Python %s found: this FMU carries none (built without --self-contained) "
+                     "and no python.exe is on PATH; %s", PYTHON_VERSION, HOW_TO_POINT);
+#else
             snprintf(why, why_size, "the Python this FMU was built with (%s, libpython %s) is not on this machine "
                      "and no python%s or python3 is on PATH; %s", PYTHON_EXECUTABLE, PYTHON_LIBRARY,
                      PYTHON_VERSION, HOW_TO_POINT);
+#endif
             goto fail;
         }
         if (strcmp(version, PYTHON_VERSION) != 0) {
@@ -596,7 +614,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, 
         log_error(&probe, "fmi2Instantiate: %s", why);
         return NULL;
     }
-    const core_api *core = runtime(why, sizeof why);
+    const core_api *core = runtime(path, why, sizeof why);
     if (!core) { log_error(&probe, "fmi2Instantiate: %s", why); return NULL; }
     instance *c = calloc(1, sizeof *c);
     if (!c) { log_error(&probe, "fmi2Instantiate: out of memory"); return NULL; }
