@@ -8,7 +8,7 @@ build, and runs each in the repository's C host (examples/c_host/fmi2_host.c), c
 linux64 and, with mingw-w64, for win64 (run by wine). Every figure is the best of `repeats` runs,
 each a fresh process (wall time of the whole process, from a clean environment):
 - start-up: a run of one 1 ms step (loading, starting Python, instantiation, initialisation);
-- per step: (run of 0.2 s - run of 0.02 s) / 180 steps of 1 ms, start-up cancelled out.
+- per step: (run of 0.5 s - run of 0.05 s) / 450 steps of 1 ms, start-up cancelled out.
 Under wine the win64 start-up includes wine's own start; its per-step figure is the FMU's. Printed as a Markdown table, with the machine.
 """
 import argparse
@@ -58,7 +58,7 @@ def measure(host_command, folder, ident, guid, vr, repeats):
     def run(stop):
         return timed([*host_command, folder, ident, guid, stop, "0.001", vr], repeats)
     start = run("0.001")
-    step = (run("0.2") - run("0.02")) / 180
+    step = (run("0.5") - run("0.05")) / 450
     return start, step
 
 
