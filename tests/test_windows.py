@@ -1,6 +1,7 @@
 """The win64 binaries of the FMUs, cross-compiled on Linux, run in a Windows host under wine.
 
-The host is Windows fmpy 0.3.32 in the pinned Windows CPython 3.11 (compressor_fmi.windows_python)
+The host is Windows fmpy 0.3.32 (simulate_fmu, and simulate_ssp for the system) in the pinned
+Windows CPython 3.11 (compressor_fmi.windows_python)
 started by wine; its FMUs are the session's build, which has binaries/win64 when the mingw-w64
 cross compiler is installed. The win64 outputs equal the linux64 FMU's (fmpy on Linux) within
 1e-8 of each output's scale: the same C sources, compiled by another compiler for another C
@@ -136,3 +137,31 @@ def test_win64_fmu_in_windows_fmpy_equals_linux64(windows_python, system_dir, tm
 def test_an_fmu_with_both_platforms_validates(system_dir):
     for name in build.FMUS:
         assert validate_fmu(str(system_dir / f"{name}.fmu")) == [], name
+
+
+SIMULATE_SSP = r'''
+import sys
+import numpy as np
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.ssp.ssd import read_ssd
+ssp, stop, out = sys.argv[1], float(sys.argv[2]), sys.argv[3]
+parameters = read_ssd(ssp).system.parameterBindings[0].parameterValues[0]
+np.save(out, simulate_ssp(ssp, stop_time=stop, step_size=1e-4, parameter_set=parameters))
+'''
+
+
+def test_the_system_in_windows_fmpys_ssp_runner_equals_linux64(windows_python, system_dir, tmp_path):
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import read_ssd
+    ssp = system_dir / "compressor_system.ssp"
+    python, site = windows_python
+    script = tmp_path / "simulate_ssp.py"
+    script.write_text(SIMULATE_SSP)
+    out = tmp_path / "system.npy"
+    done = run_wine([python, windows_path(script), windows_path(ssp), 0.02, windows_path(out)],
+                    PYTHONPATH=windows_path(site))
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-3000:]
+    parameters = read_ssd(str(ssp)).system.parameterBindings[0].parameterValues[0]
+    linux = simulate_ssp(str(ssp), stop_time=0.02, step_size=1e-4, parameter_set=parameters)
+    assert len(linux) == 201
+    assert_close(linux, np.load(out))
