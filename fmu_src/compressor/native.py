@@ -77,7 +77,6 @@ def library_name(platform=None):
 
 
 library_name()   # now, while the source is surely there
-library_name("win64")
 
 
 def c_compiler():

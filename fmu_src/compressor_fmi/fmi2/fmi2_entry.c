@@ -103,10 +103,17 @@ static any_function library_symbol(library lib, const char *name) {
     return f;
 }
 
-/* A symbol of the Python runtime already in this process, if any. */
+/* A symbol of the Python runtime already in this process, if any (on Windows: of this build's
+ * python3XY.dll, else of any other Python 3 DLL loaded, so that another version is refused with
+ * the reason rather than a second runtime loaded beside it). */
 static any_function python_symbol(const char *name) {
 #ifdef _WIN32
     HMODULE python = GetModuleHandleA(PYTHON_DLL);
+    for (int minor = 6; !python && minor < 40; minor++) {
+        char dll[32];
+        snprintf(dll, sizeof dll, "python3%d.dll", minor);
+        python = GetModuleHandleA(dll);
+    }
     return python ? library_symbol(python, name) : NULL;
 #else
     return library_symbol(RTLD_DEFAULT, name);
