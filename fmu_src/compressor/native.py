@@ -19,6 +19,7 @@ from pathlib import Path
 import shlex
 import shutil
 import subprocess
+import sys
 import tempfile
 
 import numpy as np
@@ -64,15 +65,18 @@ def kernel_sources() -> list[Path]:
 
 
 @functools.cache
-def library_name() -> str:
-    """File name of the compiled kernel for these sources, this contract and these flags (read once,
-    at import: the package's folder may be an FMU's that the host deletes while the module stays
-    imported)."""
+def library_name(platform: str | None = None) -> str:
+    """File name of the compiled kernel for these sources, this contract and these flags, on
+    `platform` ("linux64", "win64", "darwin64"; default: this process's), which the name carries,
+    since an FMU holds the kernel of each of its platforms side by side (read once, at import: the
+    package's folder may be an FMU's that the host deletes while the module stays imported)."""
+    if platform is None:
+        platform = {"win32": "win64", "darwin": "darwin64"}.get(sys.platform, "linux64")
     digest = hashlib.sha256()
     for path in kernel_sources():
         digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
     digest.update(contract.header().encode() + b"\0" + " ".join(CFLAGS).encode())
-    return f"newmark_kernel-{digest.hexdigest()[:16]}.so"
+    return f"newmark_kernel-{digest.hexdigest()[:16]}-{platform}" + (".dll" if platform.startswith("win") else ".so")
 
 
 library_name()   # now, while the sources are surely there
@@ -86,14 +90,16 @@ def c_compiler() -> list[str]:
     return compiler
 
 
-def compile_kernel(target: str | os.PathLike, header: str | None = None) -> None:
+def compile_kernel(target: str | os.PathLike, header: str | None = None, compiler: list[str] | None = None,
+                   flags: tuple[str, ...] = CFLAGS) -> None:
     """Compile the kernel into the file `target` with `header` (default: `contract.header()`) as its
-    contract.h, written into a temporary build folder the compiler searches."""
-    compiler = c_compiler()
+    contract.h, written into a temporary build folder the compiler searches; `compiler` (default:
+    `c_compiler()`) and `flags` are a cross compiler's for another platform's kernel."""
+    compiler = compiler or c_compiler()
     with tempfile.TemporaryDirectory() as build:
         (Path(build) / CONTRACT_HEADER).write_text(contract.header() if header is None else header)
         try:
-            run = subprocess.run([*compiler, *CFLAGS, "-I", build, "-o", str(target), str(SOURCE), "-lm"],
+            run = subprocess.run([*compiler, *flags, "-I", build, "-o", str(target), str(SOURCE), "-lm"],
                                  capture_output=True, text=True)
         except OSError as exc:   # CC names no program
             raise KernelUnavailable(f"cannot run the C compiler {compiler[0]!r}: {exc}") from exc
