@@ -41,7 +41,8 @@ def render(figures, command):
         "",
         f"*Written by `{command}` on the machine below; every figure on this page comes from that one run.*",
         "",
-        f"Machine: {figures['machine']}.",
+        f"Machine: {figures['machine']}. Its speed in this run: a pure-Python loop of 10^7 additions took "
+        f"{figures['python_loop_s']:.2f} s (compare pages of different runs through it).",
         "",
         "RTF = wall seconds per simulated second of the default experiment (1 ms communication steps, all",
         "outputs recorded), best of the repeats, library and FMU runs alternated so that their ratio is",

@@ -55,6 +55,18 @@ def machine():
             f"numpy {np.__version__} | scipy {scipy.__version__}")
 
 
+def python_loop_s(repeats=3):
+    """Best wall time (s) of a pure-Python loop of 1e7 additions: the machine's speed this run, so
+    that figures of runs on different days (or a throttled machine) can be compared."""
+    best = math.inf
+    for _ in range(repeats):
+        start, total = time.perf_counter(), 0
+        for i in range(10 ** 7):
+            total += i
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
 def params_for(model, **changes):
     from compressor.parameters import load_parameters
     return load_parameters("table1").replace(bearings__model=model, **changes)
@@ -262,8 +274,8 @@ def main(argv=None):
     parser.add_argument("--json", help="also write the figures to this JSON file")
     parser.add_argument("--write-docs", action="store_true", help="write docs/performance.md from this run")
     args = parser.parse_args(argv)
-    figures = {"machine": machine()}
-    print(f"machine: {figures['machine']}")
+    figures = {"machine": machine(), "python_loop_s": python_loop_s()}
+    print(f"machine: {figures['machine']}; a Python loop of 1e7 additions takes {figures['python_loop_s']:.2f} s")
     print(f"\n{'case':<28}{'wall (s)':>10}{'RTF':>8}{'h_min err':>11}{'p_max err':>11}")
     reference_revs = {}
     for model in args.models:
