@@ -21,7 +21,6 @@ import warnings
 
 import numpy as np
 
-from . import films
 from .errors import InputError
 from .integrator import NewmarkIntegrator, NewmarkState, StepControl
 from .mechanism import I_FA, I_N
@@ -65,9 +64,6 @@ class CompressorModel:
         self._films_at = (None, None)   # (state, its film values) of the last outputs
         if params.integrator.engine == "native":
             try:
-                problem = films.native_problem(b.model for b in self.system.bearings)
-                if problem:
-                    raise KernelUnavailable(problem)
                 self.kernel = NativeKernel(self.system, self.integrator.control)
             except KernelUnavailable as exc:
                 self.kernel_problem = f"native kernel unavailable, using the Python integrator (~20x slower, benchmarks/run.py): {exc}"

@@ -49,7 +49,10 @@ def theory_code(bearing) -> int:
     """The kernel code of a `JournalBearing`'s film theory (its registry line): the C file that
     computes it is chosen by this code. KernelUnavailable for a theory the kernel does not have."""
     code = bearing.theory.kernel_code
-    if contract.THEORY_CODES.get(bearing.model) != code or bearing.theory not in films.bundled():
+    if code is None:
+        raise KernelUnavailable(f"{bearing.name}: the film theory {bearing.model!r} has no kernel code in the "
+                                "compressor.films registry (the C kernel has no film functions for it)")
+    if bearing.theory not in films.bundled():   # the kernel has the bundled theories' files only
         raise KernelUnavailable(f"{bearing.name}: the kernel has no film theory {bearing.model!r} "
                                 f"(kernel code {code}; it has {contract.THEORY_CODES})")
     return code
@@ -280,12 +283,12 @@ class NativeKernel:
     """The kernel set up for one `CompressorSystem` and `StepControl`."""
 
     def __init__(self, system, control):
+        upper, lower = (bearing_config(b) for b in system.bearings)   # a theory it lacks: before loading
         self.lib = load_library()
         self.system = system
         self.control = control
         p, sysm = system.params, system
         mech, gas, shaft = sysm.mechanism, sysm.gas, sysm.shaft.rotor
-        upper, lower = (bearing_config(b) for b in sysm.bearings)
         values = {
             "ndof": sysm.ndof, "crank_radius": mech.crank_radius, "rod_length": mech.rod_length,
             "pin_offset": mech.pin_offset, "piston_area": mech.piston_area, "piston_mass": mech.piston_mass,

@@ -16,6 +16,7 @@ binaries for (resources/python/<platform>/), which the FMU's binary prefers: the
 needs no Python (docs/windows.md).
 """
 import argparse
+import functools
 import json
 import os
 from pathlib import Path
@@ -253,10 +254,11 @@ def _windows_runtime():
                     yield wheel.read(item), f"{prefix}/Lib/site-packages/{item.filename}"
 
 
+@functools.cache
 def carried_runtime(platform):
     """(file or bytes, name in the FMU) of the Python runtime a self-contained FMU carries for
-    `platform`."""
-    return _linux_runtime() if platform == PLATFORM else _windows_runtime()
+    `platform`: collected (stripped, signature-checked) once per build, shared by the three FMUs."""
+    return tuple(_linux_runtime() if platform == PLATFORM else _windows_runtime())
 
 
 def _indices(numbers):

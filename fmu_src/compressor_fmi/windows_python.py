@@ -83,11 +83,6 @@ def unpacked(kind):
     return folder / "cp311"
 
 
-def numpy_wheel():
-    """The pinned numpy wheel for win_amd64 / CPython 3.11, in the cache."""
-    return download("numpy")
-
-
 def verify_signatures(folder):
     """Check python.org's Authenticode signature on every .exe, .dll and .pyd under `folder` (at
     the signing time: the signing certificate has expired since, the timestamp vouches for it).

@@ -17,7 +17,7 @@ Registering a theory: subclass `FilmTheory`, then
 in every process that uses it (a bundled theory: one line at the end of this file). The kernel
 code is the number under which the C kernel (kernel/) has the theory's film functions; a theory
 without one (None) runs on the Python engine: a model asked for the native engine warns and falls
-back to it (`native_problem`). `unregister(name)` removes a theory again. A new cavitation
+back to it (`native.theory_code` says why). `unregister(name)` removes a theory again. A new cavitation
 condition needs a line in REGION_TEXT first.
 """
 from __future__ import annotations
@@ -31,7 +31,7 @@ from .long import LongFilm
 from .short import ShortFilm
 
 __all__ = ["FilmTheory", "ForceMatrix", "REGION_TEXT", "THEORY_NAMES", "REGION_NAMES", "THEORY_REGIONS",
-           "register", "unregister", "get", "find", "names", "regions", "bundled", "native_problem"]
+           "register", "unregister", "get", "find", "names", "regions", "bundled"]
 
 # the cavitation conditions a theory may support, with the words the FMU's film_region description uses
 REGION_TEXT = {
@@ -104,16 +104,6 @@ def bundled() -> tuple[FilmTheory, ...]:
     """The theories this package registers itself (the lines at the end of this file), in order:
     the ones the C kernel's contract numbers (kernel_contract.THEORY_CODES)."""
     return _BUNDLED
-
-
-def native_problem(models: Iterable[str]) -> str | None:
-    """Why the native engine cannot run bearings of these film models (a theory without a kernel
-    code), or None if it can; `CompressorModel` then falls back to the Python engine."""
-    missing = sorted({m for m in models if get(m).kernel_code is None})
-    if missing:
-        return (f"the film theory {', '.join(repr(m) for m in missing)} has no kernel code in the "
-                "compressor.films registry (the C kernel has no film functions for it)")
-    return None
 
 
 class _LiveNames(Sequence):
