@@ -29,10 +29,15 @@ def _library(engine, theory):
     return np.concatenate([series.ravel(), summary, [result.steps, result.rejected]])
 
 
+def _flat(result):
+    """A structured result's every value, column after column, as one float64 array."""
+    return np.column_stack([result[n] for n in result.dtype.names]).ravel()
+
+
 def _fmu(fmu_dir, theory):
     result = simulate_fmu(str(Path(fmu_dir) / "compressor.fmu"), stop_time=FMU_END, output_interval=1e-3,
                           start_values={"bearing_model": theory})
-    return np.column_stack([result[n] for n in result.dtype.names]).ravel()
+    return _flat(result)
 
 
 def _system(fmu_dir):
@@ -41,7 +46,7 @@ def _system(fmu_dir):
         result = system.run(SYSTEM_END, 1e-4)
     finally:
         system.free()
-    return np.column_stack([result[n] for n in result.dtype.names]).ravel()
+    return _flat(result)
 
 
 def run_all(fmu_dir):

@@ -47,8 +47,7 @@ def reference(case):
 
 def revolutions(result):
     """Per complete revolution (from crank_angle_total): {quantity: value} for SUMMARY and mean speed."""
-    series = {name: result[name] for name in result.dtype.names}
-    return per_revolution(series, {name: (signal, reduce) for name, (signal, reduce, _) in SUMMARY.items()})
+    return per_revolution(result, {name: (signal, reduce) for name, (signal, reduce, _) in SUMMARY.items()})
 
 
 def compare(result, ref, stop_time=None, skip_revolutions=1):

@@ -102,13 +102,14 @@ def mean_speed(time, theta_total, mask):
 
 
 def per_revolution(series, reductions, origin=None):
-    """One row per complete revolution of sampled `series` (name -> array, with "time" and
-    "crank_angle_total"): {quantity: reduce(series[signal])} for reductions = {quantity: (signal,
-    reduce)} whose signal the series has, and "mean speed"."""
+    """One row per complete revolution of sampled `series` (a mapping name -> array or a structured
+    array, with "time" and "crank_angle_total"): {quantity: reduce(series[signal])} for reductions =
+    {quantity: (signal, reduce)} whose signal the series has, and "mean speed"."""
+    names = series.dtype.names if hasattr(series, "dtype") else series
     rows = []
     for mask in complete_revolutions(series["crank_angle_total"], origin):
         row = {name: float(reduce(np.asarray(series[signal])[mask]))
-               for name, (signal, reduce) in reductions.items() if signal in series}
+               for name, (signal, reduce) in reductions.items() if signal in names}
         row["mean speed"] = mean_speed(series["time"], series["crank_angle_total"], mask)
         rows.append(row)
     return rows
@@ -118,9 +119,7 @@ def last_revolution_summary(result):
     """Minimum upper film (m), maximum upper film pressure (Pa) and mean speed (rad/s) over the last
     complete revolution of a run counted from its start: `result` a structured array (or mapping)
     with time, crank_angle_total, upper_h_min_step and upper_p_max_step."""
-    names = result.dtype.names if hasattr(result, "dtype") else tuple(result)
-    series = {name: result[name] for name in names}
-    last = per_revolution(series, {"upper_h_min": ("upper_h_min_step", np.min),
+    last = per_revolution(result, {"upper_h_min": ("upper_h_min_step", np.min),
                                    "upper_p_max": ("upper_p_max_step", np.max)})[-1]
     return {"upper_h_min": last["upper_h_min"], "upper_p_max": last["upper_p_max"], "mean_speed": last["mean speed"]}
 
