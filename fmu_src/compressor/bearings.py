@@ -53,9 +53,16 @@ centres:
 
 Left out: the shear of the journal's translation (~|v| / (omega R) ~ 2e-3 of T here).
 
-Contact model: a minimum film thinner than `contact_thickness` (the combined surface roughness,
-below which the film cannot separate the surfaces) or eccentricity reaching 1 raises
-`MetalContactError`; the model has no asperity-contact forces.
+Thin films and contact: the Reynolds film is evaluated no closer to the wall than its theory's
+``eccentricity_limit`` (0.995: h_min = 0.5 % of c, where the finite tables end and the closed forms
+are still finite): beyond it the film keeps the force matrix of that eccentricity, while the
+squeeze velocity is the journal's. The asperity contact of the rough surfaces (asperity.py,
+Greenwood-Tripp) carries the load where the film cannot: it sets in at h_min = 6 sigma and grows
+steeply (the stiffness is ~1e9 N/m at h = 0 in table1), so the film's limit is reached only under
+the asperities' load. The contact force is radial, toward the journal centre; its friction acts
+against the rotation beside the film's. ``h_min`` is the separation of the surfaces' mean planes
+and may turn negative under heavy contact. A bearing without a contact model (``contact=None``:
+smooth surfaces) stops at eccentricity 1 with MetalContactError; with one, only seizure stops it.
 """
 from __future__ import annotations
 
@@ -66,7 +73,9 @@ from typing import Any
 import numpy as np
 
 from . import films
-from .errors import InputError, MetalContactError, ParameterError
+from . import asperity
+from .asperity import T_HIGH, AsperityContact, ContactState
+from .errors import InputError, MetalContactError, ParameterError, SeizureError
 from .films.base import ForceMatrix
 from .films.sommerfeld import TWO_PI, film_integrals, integrals_from_zero   # noqa: F401 (this module's public names)
 
@@ -89,7 +98,11 @@ class FilmState:
     attitude : absolute angle of the line of centres, from X toward Y (rad).
     h_min : minimum film thickness (m), at the absolute angle ``angle_h_min`` (rad).
     p_max : maximum film pressure (Pa), at the absolute angle ``angle_p_max`` (rad).
-    friction_torque : viscous torque of the film on the journal, against omega (N m).
+    friction_torque : friction torque on the journal, film + asperities, against omega (N m).
+    contact_force : magnitude of the asperity contact force on the journal (N).
+    contact_pressure : nominal asperity contact pressure at the minimum film (Pa).
+    film_parameter : h_min / sigma (1; +inf without a contact model).
+    contact_friction_torque : the asperities' share of friction_torque (N m).
     """
 
     fx: float
@@ -101,6 +114,10 @@ class FilmState:
     angle_p_max: float
     angle_h_min: float
     friction_torque: float
+    contact_force: float = 0.0
+    contact_pressure: float = 0.0
+    film_parameter: float = math.inf
+    contact_friction_torque: float = 0.0
 
 
 def _rotate(force, cr, sr):
@@ -115,24 +132,47 @@ def _rotate(force, cr, sr):
 MAX_CLEARANCE_RATIO = 1e-2
 
 
-def clearance_problems(clearance: float, radius: float, contact_thickness: float, key: str,
-                       contact_key: str) -> list[str]:
+def clearance_problems(clearance: float, radius: float, roughness: float, key: str,
+                       roughness_key: str) -> list[str]:
     """Problems of a radial clearance (m, named `key`) against its journal radius (m) and the
-    contact film (m, named `contact_key`): the Reynolds film needs c / R <= MAX_CLEARANCE_RATIO, and
-    a journal centred in its bearing must not touch."""
+    combined surface roughness (m, named `roughness_key`): the Reynolds film needs
+    c / R <= MAX_CLEARANCE_RATIO, and a journal centred in its bearing must be clear of its
+    asperities (c above asperity.T_HIGH sigma)."""
     problems = []
     if clearance > MAX_CLEARANCE_RATIO * radius:
         problems.append(f"{key}: {clearance:.4g} m is {clearance / radius:.3g} times the journal radius "
                         f"{radius:.4g} m; the Reynolds film needs a clearance far below the radius "
                         f"(c / R <= {MAX_CLEARANCE_RATIO:g}; journal bearings have c / R ~ 0.001)")
-    if clearance <= contact_thickness:
-        problems.append(f"{key}: {clearance:.4g} m is not above {contact_key} {contact_thickness:.4g} m: "
-                        "the journal would touch when centred")
+    if clearance <= T_HIGH * roughness:
+        problems.append(f"{key}: {clearance:.4g} m is not above {T_HIGH:g} times {roughness_key} {roughness:.4g} m: "
+                        "the journal would ride on its asperities when centred")
     return problems
 
 
+def _bisect(below, lo, hi):
+    """(lo, hi) adjacent floats with below(lo) true and below(hi) false, from such a bracket: the
+    answer does not depend on the bracket."""
+    while True:
+        mid = 0.5 * (lo + hi)
+        if not lo < mid < hi:
+            return lo, hi
+        if below(mid):
+            lo = mid
+        else:
+            hi = mid
+
+
+def _seizes(contact, eps):
+    try:
+        contact.state(eps)
+    except SeizureError:
+        return True
+    return False
+
+
 class JournalBearing:
-    """A plain journal bearing whose film is computed by the film theory `model` names.
+    """A plain journal bearing whose film is computed by the film theory `model` names, with the
+    asperity contact `contact` of its rough surfaces.
 
     Parameters
     ----------
@@ -144,13 +184,13 @@ class JournalBearing:
         ``"finite"`` (2-D Reynolds, L/D in [0.1, 2]), or one registered with films.register.
     region : cavitation condition, ``"dynamic"`` (default; half-Sommerfeld / Gumbel), ``"fixed"``
         (the paper's 0..pi; short and long) or ``"reynolds"`` (Swift-Stieber; finite).
-    contact_thickness : minimum film thickness (m) below which the film counts as metal contact
-        (at least the theory's least contact film, e.g. the finite tables' end).
+    contact : the `AsperityContact` of the surfaces, or None for smooth surfaces (no contact model:
+        eccentricity 1 is metal contact).
     name : used in error messages.
     """
 
     def __init__(self, radius: float, length: float, clearance: float, viscosity: float,
-                 model: str = "short", region: str = "dynamic", contact_thickness: float = 0.0,
+                 model: str = "short", region: str = "dynamic", contact: AsperityContact | None = None,
                  name: str = "bearing") -> None:
         problems = []
         for key, value in (("radius", radius), ("length", length), ("clearance", clearance), ("viscosity", viscosity)):
@@ -165,8 +205,8 @@ class JournalBearing:
             problems.append(f"{name}.region {region!r} does not apply to the {model} model "
                             f"(it has {theory.regions})")
         if not problems:
-            problems += clearance_problems(clearance, radius, contact_thickness, f"{name}.clearance",
-                                           f"{name}.contact_thickness")
+            problems += clearance_problems(clearance, radius, contact.roughness if contact else 0.0,
+                                           f"{name}.clearance", f"{name}.surface_roughness")
         if theory is not None and not problems:
             problems += theory.check_geometry(length / (2.0 * radius), name)
         if problems:
@@ -178,7 +218,8 @@ class JournalBearing:
         self.viscosity = float(viscosity)
         self.model = model
         self.region = region
-        self.contact_thickness = max(float(contact_thickness), theory.least_contact(self.clearance))
+        self.contact = contact
+        self.eccentricity_limit = theory.eccentricity_limit
         self.name = name
         self.table: Any = theory.table_for(self.length_ratio, region)
 
@@ -189,21 +230,27 @@ class JournalBearing:
 
     # ------------------------------------------------------------------ geometry of the state
     def _polar(self, x, y, vx, vy, omega):
-        """Eccentricity, attitude, unit vectors and the (W_r, W_t) components of W (m/s)."""
+        """Eccentricity (the journal's and the film's, at most eccentricity_limit), attitude, unit
+        vectors and the (W_r, W_t) components of W (m/s)."""
         for label, value in (("x", x), ("y", y), ("vx", vx), ("vy", vy), ("omega", omega)):
             if not math.isfinite(value):
                 raise InputError(f"{self.name}: journal {label} is not finite ({value!r})")
         e = math.hypot(x, y)
         eps = e / self.clearance
-        if eps >= 1.0:
-            raise MetalContactError(eps, self.name)
-        if self.clearance - e < self.contact_thickness:
-            raise MetalContactError(eps, self.name, self.clearance - e, self.contact_thickness)
+        if eps >= 1.0 and self.contact is None:
+            raise MetalContactError(f"{self.name}: eccentricity ratio {eps:.6g} >= 1 with smooth surfaces "
+                                    "(no asperity contact model): the film has vanished")
         att = math.atan2(y, x)
         cr, sr = math.cos(att), math.sin(att)
         wx = vx + 0.5 * omega * y
         wy = vy - 0.5 * omega * x
-        return eps, att, cr, sr, wx * cr + wy * sr, -wx * sr + wy * cr
+        return eps, min(eps, self.eccentricity_limit), att, cr, sr, wx * cr + wy * sr, -wx * sr + wy * cr
+
+    def contact_state(self, eps: float) -> ContactState:
+        """The asperity contact at eccentricity ratio eps (none without a contact model)."""
+        if self.contact is None:
+            return ContactState(0.0, 0.0, 0.0, 0.0, math.inf)
+        return self.contact.state(eps)
 
     # ------------------------------------------------------------------ forces
     def _force_matrix(self, eps: float, wr: float, wt: float) -> ForceMatrix:
@@ -211,31 +258,43 @@ class JournalBearing:
         return self.theory.force_matrix(self, eps, wr, wt)
 
     def _polar_force(self, eps, matrix, wr, wt):
-        """(F_r, F_t) of the state from its force matrix (N)."""
+        """(F_r, F_t) of the film from its force matrix (N)."""
         return self.theory.polar_force(self, eps, matrix, wr, wt)
 
+    def _film_force(self, x, y, vx, vy, omega):
+        """Film force (fx, fy) alone (N)."""
+        _, eps_f, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
+        return _rotate(self._polar_force(eps_f, self._force_matrix(eps_f, wr, wt), wr, wt), cr, sr)
+
+    def _friction(self, eps_f, omega, film_ft, contact):
+        """(film + asperity, asperity) friction torque on the journal (N m, against omega)."""
+        asperity = self.contact.friction(contact, omega)[0] if contact.force or contact.area else 0.0
+        return self.theory.friction(self, eps_f, omega, film_ft) + asperity, asperity
+
     def force(self, x: float, y: float, vx: float, vy: float, omega: float) -> tuple[float, float]:
-        """Film force on the journal (fx, fy) in N."""
-        eps, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
-        return _rotate(self._polar_force(eps, self._force_matrix(eps, wr, wt), wr, wt), cr, sr)
+        """Film + asperity contact force on the journal (fx, fy) in N."""
+        eps, eps_f, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
+        fr, ft = self._polar_force(eps_f, self._force_matrix(eps_f, wr, wt), wr, wt)
+        return _rotate((fr - self.contact_state(eps).force, ft), cr, sr)
 
     def loads(self, x: float, y: float, vx: float, vy: float, omega: float) -> tuple[float, float, float]:
-        """Film force (fx, fy) in N and the friction torque on the journal (N m, against omega)."""
-        eps, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
-        polar = self._polar_force(eps, self._force_matrix(eps, wr, wt), wr, wt)
-        fx, fy = _rotate(polar, cr, sr)
-        return fx, fy, self.theory.friction(self, eps, omega, polar[1])
+        """Film + contact force (fx, fy) in N and the friction torque on the journal (N m, against omega)."""
+        eps, eps_f, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
+        fr, ft = self._polar_force(eps_f, self._force_matrix(eps_f, wr, wt), wr, wt)
+        contact = self.contact_state(eps)
+        fx, fy = _rotate((fr - contact.force, ft), cr, sr)
+        return fx, fy, self._friction(eps_f, omega, ft, contact)[0]
 
     def jacobian(self, x: float, y: float, vx: float, vy: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
-        """Stiffness K = -dF/dr and damping C = -dF/dv of the film (N/m, N s/m), 2x2 arrays.
+        """Stiffness K = -dF/dr and damping C = -dF/dv of film and contact (N/m, N s/m), 2x2 arrays.
 
-        F = F(eps, W) with W = v - (omega/2) z x r, so dF/dv = B exactly (the region boundary carries
-        zero pressure, or is fixed); dF/dr by forward differences of F, a coordinate stepped back
-        toward the centre where the forward step would reach the contact film (a chord tangent
-        for the integrator: its accuracy sets the convergence rate, not the result).
+        Film: F = F(eps, W) with W = v - (omega/2) z x r, so dF/dv = B exactly (the region boundary
+        carries zero pressure, or is fixed); dF/dr by forward differences of F (a chord tangent for
+        the integrator: its accuracy sets the convergence rate, not the result). Contact: the
+        radial force -W(e) e_r, K = W' e_r e_r^T + (W / e) e_t e_t^T with W' = dW/de exact.
         """
-        eps, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
-        matrix = self._force_matrix(eps, wr, wt)
+        eps, eps_f, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
+        matrix = self._force_matrix(eps_f, wr, wt)
         brr, brt, btr, btt = matrix
         # damping = -R B R^T with R the rotation by the attitude
         b00 = cr * cr * brr - cr * sr * (brt + btr) + sr * sr * btt
@@ -243,30 +302,51 @@ class JournalBearing:
         b10 = cr * sr * (brr - btt) + cr * cr * btr - sr * sr * brt
         b11 = sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt
         damping = np.array([[-b00, -b01], [-b10, -b11]])
-        f0 = _rotate(self._polar_force(eps, matrix, wr, wt), cr, sr)
+        f0 = _rotate(self._polar_force(eps_f, matrix, wr, wt), cr, sr)
         stiffness = np.empty((2, 2))
-        forward = STIFFNESS_STEP * self.clearance
-        for j, r in enumerate((x, y)):
-            dx, dy = (forward, 0.0) if j == 0 else (0.0, forward)
-            outward_into_contact = r > 0.0 and self.clearance - math.hypot(x + dx, y + dy) <= self.contact_thickness
-            step = -forward if outward_into_contact else forward
-            fp = self.force(x + (step if j == 0 else 0.0), y + (step if j == 1 else 0.0), vx, vy, omega)
+        step = STIFFNESS_STEP * self.clearance
+        for j in range(2):
+            fp = self._film_force(x + (step if j == 0 else 0.0), y + (step if j == 1 else 0.0), vx, vy, omega)
             stiffness[0, j] = -(fp[0] - f0[0]) / step
             stiffness[1, j] = -(fp[1] - f0[1]) / step
+        contact = self.contact_state(eps)
+        if contact.force:
+            radial, tangential = contact.stiffness, contact.force / (eps * self.clearance)
+            stiffness[0, 0] += radial * cr * cr + tangential * sr * sr
+            stiffness[0, 1] += (radial - tangential) * cr * sr
+            stiffness[1, 0] += (radial - tangential) * cr * sr
+            stiffness[1, 1] += radial * sr * sr + tangential * cr * cr
         return stiffness, damping
+
+    def friction_slope(self, x: float, y: float, omega: float) -> float:
+        """Slope of the asperity friction torque in omega (N m s) at the journal position (x, y) (m):
+        what the contact adds to the torque balance's tangent. Left out: its slope in the journal
+        position (the loop through the crank's inertia and the contact stiffness is weak) and the
+        film's (~2e-4 of the motor's)."""
+        contact = self.contact_state(math.hypot(x, y) / self.clearance)
+        return self.contact.friction(contact, omega)[1] if contact.force or contact.area else 0.0
+
+    def contact_figures(self, x: float, y: float, omega: float) -> tuple[float, float, float, float]:
+        """Asperity contact force (N), nominal contact pressure at the minimum film (Pa), film
+        parameter h_min / sigma and asperity friction torque (N m) at the journal position (x, y) (m)."""
+        contact = self.contact_state(math.hypot(x, y) / self.clearance)
+        torque = self.contact.friction(contact, omega)[0] if contact.force or contact.area else 0.0
+        return contact.force, contact.pressure_max, contact.film_parameter, torque
 
     # ------------------------------------------------------------------ pressure and film results
     def extremes(self, x: float, y: float, vx: float, vy: float, omega: float) -> tuple[float, float]:
         """Minimum film thickness (m) and maximum film pressure (Pa) only."""
-        eps, _, _, _, wr, wt = self._polar(x, y, vx, vy, omega)
-        return self.clearance * (1.0 - eps), self.theory.p_max(self, eps, wr, wt)[0]
+        eps, eps_f, _, _, _, wr, wt = self._polar(x, y, vx, vy, omega)
+        return self.clearance * (1.0 - eps), self.theory.p_max(self, eps_f, wr, wt)[0]
 
     def film(self, x: float, y: float, vx: float, vy: float, omega: float) -> FilmState:
-        """Forces, eccentricity, attitude, minimum film and maximum pressure: a `FilmState`."""
-        eps, att, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
-        polar = self._polar_force(eps, self._force_matrix(eps, wr, wt), wr, wt)
-        fx, fy = _rotate(polar, cr, sr)
-        p_max, phi_p = self.theory.p_max(self, eps, wr, wt)
+        """Forces, eccentricity, attitude, minimum film, maximum pressure and contact: a `FilmState`."""
+        eps, eps_f, att, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
+        fr, ft = self._polar_force(eps_f, self._force_matrix(eps_f, wr, wt), wr, wt)
+        contact = self.contact_state(eps)
+        fx, fy = _rotate((fr - contact.force, ft), cr, sr)
+        p_max, phi_p = self.theory.p_max(self, eps_f, wr, wt)
+        friction, asperity = self._friction(eps_f, omega, ft, contact)
         return FilmState(
             fx=fx,
             fy=fy,
@@ -276,49 +356,56 @@ class JournalBearing:
             p_max=p_max,
             angle_p_max=(att + math.pi + phi_p) % TWO_PI,
             angle_h_min=att % TWO_PI,
-            friction_torque=self.theory.friction(self, eps, omega, polar[1]),
+            friction_torque=friction,
+            contact_force=contact.force,
+            contact_pressure=contact.pressure_max,
+            film_parameter=contact.film_parameter,
+            contact_friction_torque=asperity,
         )
 
     def pressure(self, x: float, y: float, vx: float, vy: float, omega: float,
                  n_circ: int = 181, n_axial: int = 21) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Pressure field on a grid for plots.
+        """Film pressure field on a grid for plots.
 
         Returns (angle, z, p): absolute angles (rad, from X toward Y, shape n_circ), axial
         positions (m, shape n_axial) and the pressure (Pa, shape n_axial x n_circ).
         """
-        eps, att, _, _, wr, wt = self._polar(x, y, vx, vy, omega)
-        phi, z, p = self.theory.pressure(self, eps, wr, wt, n_circ, n_axial)
+        _, eps_f, att, _, _, wr, wt = self._polar(x, y, vx, vy, omega)
+        phi, z, p = self.theory.pressure(self, eps_f, wr, wt, n_circ, n_axial)
         return (att + math.pi + phi) % TWO_PI, z, p
 
     # ------------------------------------------------------------------ static equilibrium
     def static_load(self, eps: float, omega: float) -> float:
-        """Magnitude of the steady film force (N) at eccentricity eps and speed omega (rad/s)."""
+        """Magnitude of the steady film + contact force (N) at eccentricity eps and speed omega (rad/s)."""
         x = eps * self.clearance
         fx, fy = self.force(x, 0.0, 0.0, 0.0, omega)
         return math.hypot(fx, fy)
 
     def equilibrium(self, load_x: float, load_y: float, omega: float) -> tuple[float, float]:
-        """Static journal position (x, y) in m where the film carries the load (load_x, load_y) in N."""
+        """Static journal position (x, y) in m where film and asperities carry the load (load_x,
+        load_y) in N at the speed omega >= 0 (rad/s); at rest the asperities alone."""
         load = math.hypot(load_x, load_y)
         if not (math.isfinite(load) and math.isfinite(omega)):
             raise InputError(f"{self.name}: load and speed must be finite")
         if load == 0.0:
             return 0.0, 0.0
-        if omega <= 0.0:
-            raise InputError(f"{self.name}: a steady load needs omega > 0 (got {omega!r} rad/s)")
-        lo, hi = 0.0, 1.0 - max(self.contact_thickness / self.clearance, 1e-12) * (1.0 + 1e-9)
-        if self.static_load(hi, omega) < load:  # not carried before contact
-            raise MetalContactError(hi, self.name, self.clearance * (1.0 - hi), self.contact_thickness)
-        for _ in range(200):
-            mid = 0.5 * (lo + hi)
-            if self.static_load(mid, omega) < load:
-                lo = mid
-            else:
-                hi = mid
-            if hi - lo < 1e-15:
-                break
-        eps = 0.5 * (lo + hi)
+        if omega < 0.0:
+            raise InputError(f"{self.name}: a steady load needs omega >= 0 (got {omega!r} rad/s)")
+        if self.contact is None:
+            if omega == 0.0:
+                raise InputError(f"{self.name}: smooth surfaces carry no load at rest (no asperity contact model)")
+            hi = 1.0 - 1e-9
+        else:   # up to seizure
+            lo, hi = 0.0, 1.0 - asperity.T_LOW * self.contact.roughness / self.clearance
+            hi = _bisect(lambda eps: not _seizes(self.contact, eps), lo, hi)[0]
+        if self.static_load(hi, omega) < load:   # not carried before seizure
+            if self.contact is None:
+                raise MetalContactError(f"{self.name}: the film cannot carry {load:.4g} N at {omega:.4g} rad/s "
+                                        "before eccentricity 1 (smooth surfaces)")
+            raise SeizureError(self.name, self.clearance * (1.0 - hi) / self.contact.roughness,
+                               self.contact.state(hi).pressure_max, self.contact.seizure_pressure)
+        eps = _bisect(lambda eps: self.static_load(eps, omega) < load, 0.0, hi)[1]
         fx, fy = self.force(eps * self.clearance, 0.0, 0.0, 0.0, omega)
-        # the film force must point against the load: rotate the displacement accordingly
+        # the force must point against the load: rotate the displacement accordingly
         turn = math.atan2(-load_y, -load_x) - math.atan2(fy, fx)
         return eps * self.clearance * math.cos(turn), eps * self.clearance * math.sin(turn)

@@ -1,4 +1,5 @@
 """Exceptions of the compressor model, one per kind of failure a user must be told about."""
+import math
 
 
 class CompressorError(Exception):
@@ -15,18 +16,25 @@ class ParameterError(CompressorError, ValueError):
 
 
 class MetalContactError(CompressorError):
-    """The film vanished: eccentricity reached 1, or the minimum film fell below the contact thickness."""
+    """The surfaces could not be kept apart: base class of the contact failures."""
 
-    def __init__(self, eccentricity, bearing="bearing", film=None, contact=None):
-        self.eccentricity = float(eccentricity)
+
+class SeizureError(MetalContactError):
+    """The asperities seize: the nominal contact pressure reached the seizure limit (the softer
+    surface's hardness), or the film fell below the contact model's range."""
+
+    def __init__(self, bearing, film_parameter, pressure, limit):
         self.bearing = bearing
-        if film is None:
-            what = f"eccentricity ratio {self.eccentricity:.6g} >= 1, the film has vanished"
+        self.film_parameter = float(film_parameter)
+        self.pressure = float(pressure)
+        self.limit = float(limit)
+        if math.isfinite(self.pressure):
+            what = (f"asperity contact pressure {self.pressure / 1e6:.4g} MPa reached the seizure limit "
+                    f"{self.limit / 1e6:.4g} MPa")
         else:
-            what = (f"minimum film {film * 1e6:.4g} um below the contact thickness {contact * 1e6:.4g} um "
-                    f"(eccentricity ratio {self.eccentricity:.6g})")
-        super().__init__(f"{bearing}: {what}: metal contact; the load is too high or the clearance "
-                         "too small for a full film")
+            what = "the film is below the range of the asperity contact model"
+        super().__init__(f"{bearing}: seizure at film parameter h_min/sigma = {self.film_parameter:.4g}: {what}; "
+                         "the load is too high for this clearance, oil and surface finish")
 
 
 class InputError(CompressorError, ValueError):

@@ -11,9 +11,8 @@ u = -ln(1 - eps) (nodes crowd toward the wall, where the film stiffens as a powe
 of alpha (periodic), the values (1 - eps)^2 (f_r, f_t, g) (bounded up to the wall) and
 (cos phi_p, sin phi_p). They are read by bicubic convolution (Catmull-Rom: C1, exact for cubics;
 the alpha derivative is analytic, which gives the exact damping dF/dW). Beyond the last node
-(eps > EPS_MAX) is never reached: a finite bearing needs its contact film thickness to end the
-film before (check_contact); the values there continue linearly in u only for the stiffness's
-difference step.
+(eps > EPS_MAX) is never read: the film's eccentricity stops there (films/finite.py,
+bearings.py), where the asperities carry the load.
 
 Tables are computed by `reynolds.py` on first use and kept in the user cache
 ($XDG_CACHE_HOME or ~/.cache)/compressor-fmu/film-tables/, one file per L/D (6 digits), region and
@@ -32,7 +31,7 @@ from . import reynolds
 from .cache import user_cache
 from .errors import ParameterError
 
-EPS_MAX = 0.995          # last table node: films down to 0.5 % of the clearance (contact at 0.7 % in table1)
+EPS_MAX = 0.995          # last table node: films down to 0.5 % of the clearance
 # nodes (in u = -ln(1 - eps) from 0 to -ln(1 - EPS_MAX), in alpha over 2 pi) per cavitation condition:
 # the dynamic table costs 2 linear solves per eccentricity (0.5 s in all), the Reynolds one a PSOR
 # solve per node (batched per eccentricity, ~70 s in all on a cold cache); interpolation errors in
@@ -148,22 +147,6 @@ def check_ratio(ratio, name="bearing"):
     lo, hi = RATIO_RANGE
     if not lo <= ratio <= hi:
         return [f"{name}: L/D = {ratio:.4g} outside the finite model's range [{lo}, {hi}]"]
-    return []
-
-
-def least_contact(clearance):
-    """The thinnest contact film (m) of a finite bearing: the film at the tables' last node."""
-    return (1.0 - EPS_MAX) * clearance
-
-
-def check_contact(clearance, contact_thickness, name="bearing"):
-    """Problems with a contact film for the finite model: contact must come before the tables end
-    (eccentricity EPS_MAX), beyond which their values are not a solution of the Reynolds equation."""
-    least = least_contact(clearance)
-    if contact_thickness < least * (1.0 - 1e-12):
-        return [f"{name}: the finite model's tables reach eccentricity {EPS_MAX}; the contact film thickness "
-                f"({contact_thickness * 1e6:.4g} um) must be at least {1.0 - EPS_MAX:.3g} of the clearance "
-                f"({least * 1e6:.4g} um for {clearance * 1e6:.4g} um)"]
     return []
 
 

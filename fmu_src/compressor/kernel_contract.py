@@ -27,16 +27,24 @@ BEARINGS = ("upper", "lower")
 
 # one bearing's configuration: a block of the kernel's configuration, and cf_bearing_many's
 BEARING = (
-    ("radius", 1), ("length", 1), ("clearance", 1), ("viscosity", 1), ("contact_thickness", 1),
+    ("radius", 1), ("length", 1), ("clearance", 1), ("viscosity", 1), ("eccentricity_limit", 1),
     ("theory", 1),   # THEORY_CODES
     ("region", 1),   # REGION_CODES
+    # the asperity contact (asperity.AsperityContact); roughness 0: none (smooth surfaces)
+    ("roughness", 1), ("pressure_scale", 1), ("area_scale", 1), ("boundary_friction", 1),
+    ("shear_strength", 1), ("seizure_pressure", 1), ("slip_speed", 1),
 )
+
+# the Greenwood-Tripp table's layout (asperity.py): its sizes and grid, then the Gauss-Legendre
+# nodes and weights on [0, 1], then ln F_5/2 and its slope at each of the `count` grid points
+CONTACT_TABLE = (("count", 1), ("points", 1), ("t_low", 1), ("t_step", 1), ("t_high", 1))
 
 CONFIG = (
     ("ndof", 1), ("crank_radius", 1), ("rod_length", 1), ("pin_offset", 1), ("piston_area", 1),
     ("piston_mass", 1), ("rod_mass", 1), ("rod_cm_from_crank_pin", 1), ("rod_inertia", 1), ("crank_mass", 1),
     ("crank_cm_offset", 1), ("polar_inertia", 1), ("synchronous_speed", 1), ("breakdown_torque", 1),
-    ("breakdown_slip", 1), ("suction_pressure", 1), ("discharge_pressure", 1), ("shell_pressure", 1),
+    ("breakdown_slip", 1), ("locked_rotor_torque", 1), ("start_breakdown_slip", 1), ("start_cutout_speed", 1),
+    ("suction_pressure", 1), ("discharge_pressure", 1), ("shell_pressure", 1),
     ("polytropic_exponent", 1), ("clearance_volume", 1), ("max_volume", 1), ("unbalance", 1),
     ("unbalance_phase", 1),
     *((f"{b}_bearing", len(BEARING)) for b in BEARINGS),
@@ -56,23 +64,31 @@ STATE = (
     # the revolution tracker (results.RevolutionTracker) and the per-step film extremes
     ("theta0", 1), ("rev_index", 1), ("rev_t_start", 1), ("rev_h_min", 2), ("rev_p_max", 2),
     ("rev_radius", 2), ("last_t", 1), ("last_theta", 1), ("step_h_min", 2), ("step_p_max", 2),
+    # asperity contact: per-revolution extremes and work at the revolution's start, the work and
+    # friction power at the last step, the per-step extremes (model.CompressorModel._per_step)
+    ("rev_contact_force", 2), ("rev_film_parameter", 2), ("rev_work_start", 2), ("last_work", 2),
+    ("contact_work", 2), ("contact_power", 2), ("step_contact_pressure", 2), ("step_film_parameter", 2),
 )
 
 # a completed revolution: the tracker's row
 ROW = (("index", 1), ("t_start", 1), ("t_end", 1), ("mean_speed", 1),
-       *((f"{b}_{k}", 1) for b in BEARINGS for k in ("h_min", "p_max", "radius")))
+       *((f"{b}_{k}", 1) for b in BEARINGS for k in ("h_min", "p_max", "radius")),
+       *((f"{b}_{k}", 1) for b in BEARINGS for k in ("contact_force", "film_parameter", "contact_work")))
 
 # cf_outputs
 OUTPUT = (("piston_position", 1), ("piston_velocity", 1), ("rod_angle", 1), ("cylinder_pressure", 1),
           ("shaft_torque", 1),
           *((f"{b}_{k}", 1) for b in BEARINGS for k in ("fx", "fy", "eccentricity", "h_min", "p_max")),
-          *((f"{b}_friction_torque", 1) for b in BEARINGS))
+          *((f"{b}_friction_torque", 1) for b in BEARINGS),
+          *((f"{b}_{k}", 1) for b in BEARINGS
+            for k in ("contact_force", "contact_pressure", "film_parameter", "contact_friction_torque")))
 
 # the failure record: what failed and where; time, step and after_step from cf_advance only
-FAIL = (("kind", 1), ("bearing", 1), ("eps", 1), ("film", 1), ("contact", 1), ("change", 1),
-        ("t", 1), ("h", 1), ("after_step", 1))
+FAIL = (("kind", 1), ("bearing", 1), ("eps", 1), ("film_parameter", 1), ("pressure", 1), ("limit", 1),
+        ("change", 1), ("t", 1), ("h", 1), ("after_step", 1))
 
-# the corrector's tangent data: omega, motor slope -dT/domega, per bearing K and C (2x2, row-major)
+# the corrector's tangent data: omega, torque slope -d(T - T_friction)/domega (motor and asperity
+# friction), per bearing K and C (2x2, row-major)
 TAN = (("omega", 1), ("motor_slope", 1), *((f"{b}_{k}", 4) for b in BEARINGS for k in ("k", "c")))
 
 # one bearing's values (cf_bearing_many): force, K and C (row-major), h_min, p_max
@@ -80,7 +96,8 @@ BEARING_VALUE = (("fx", 1), ("fy", 1), ("k", 4), ("c", 4), ("h_min", 1), ("p_max
 
 # group name -> (C prefix, fields); the C enum's last member is PREFIX_SIZE
 RECORDS = {
-    "config": ("CFG", CONFIG), "bearing": ("BEARING", BEARING), "input": ("IN", INPUT),
+    "config": ("CFG", CONFIG), "bearing": ("BEARING", BEARING), "contact_table": ("CONTACT_TABLE", CONTACT_TABLE),
+    "input": ("IN", INPUT),
     "state": ("ST", STATE), "row": ("ROW", ROW), "output": ("OUTPUT", OUTPUT), "fail": ("FAIL", FAIL),
     "tangent": ("TAN", TAN), "bearing_value": ("BEARING_VALUE", BEARING_VALUE),
 }
@@ -88,8 +105,8 @@ RECORDS = {
 
 class Failure(enum.IntEnum):
     """What stopped a kernel call (the failure record's kind; 0: nothing)."""
-    ECCENTRICITY = 1
-    CONTACT = 2
+    ECCENTRICITY = 1   # smooth surfaces (no contact model) at eccentricity 1
+    SEIZURE = 2
     NOT_CONVERGED = 3
     NONFINITE_SOLUTION = 4
     SINGULAR = 5
@@ -98,7 +115,7 @@ class Failure(enum.IntEnum):
 
     @property
     def message(self):
-        return {Failure.ECCENTRICITY: "eccentricity", Failure.CONTACT: "contact",
+        return {Failure.ECCENTRICITY: "eccentricity", Failure.SEIZURE: "seizure",
                 Failure.NOT_CONVERGED: "not converged",
                 Failure.NONFINITE_SOLUTION: "non-finite solution of the system",
                 Failure.SINGULAR: "singular matrix",

@@ -1,7 +1,13 @@
 """External loads of the compressor: motor torque-speed curve and the ideal gas cycle in the cylinder.
 
-Motor: a 2-pole induction motor by Kloss' formula, T = 2 T_b / (s / s_b + s_b / s) with slip
-s = 1 - omega / omega_sync; positive torque drives the shaft in the +theta direction.
+Motor: the 2-pole single-phase induction motor of a hermetic compressor, on its run winding a
+Kloss curve T = 2 T_b / (s / s_b + s_b / s) with slip s = 1 - omega / omega_sync (the run
+winding's backward field folded into T_b, s_b). A single-phase winding has no torque at
+standstill; the motor starts on its start (auxiliary) winding, which a current relay keeps in
+circuit below the cut-out speed: there the curve is the start winding's own Kloss curve of
+breakdown slip s_bs through the locked-rotor torque T_LR,
+T = T_LR (1 / s_bs + s_bs) / (s / s_bs + s_bs / s). Positive torque drives the shaft in the +theta
+direction.
 
 Gas: an ideal cycle of a household refrigeration compressor, a function of the cylinder volume
 (from the actual piston position) and the stroke direction, or of the crank angle theta (theta = 0
@@ -25,21 +31,31 @@ if TYPE_CHECKING:
 
 
 class InductionMotor:
-    """Kloss torque-speed curve: synchronous speed (rad/s), breakdown torque (N m), breakdown slip (1)."""
+    """Single-phase motor curve: synchronous speed (rad/s), run winding's breakdown torque (N m) and
+    slip (1), locked-rotor torque (N m) and breakdown slip (1) of the start winding, and the speed
+    below which the start winding is in circuit (rad/s)."""
 
-    def __init__(self, synchronous_speed: float, breakdown_torque: float, breakdown_slip: float) -> None:
+    def __init__(self, synchronous_speed: float, breakdown_torque: float, breakdown_slip: float,
+                 locked_rotor_torque: float, start_breakdown_slip: float, start_cutout_speed: float) -> None:
         self.synchronous_speed = synchronous_speed
         self.breakdown_torque = breakdown_torque
         self.breakdown_slip = breakdown_slip
+        self.locked_rotor_torque = locked_rotor_torque
+        self.start_breakdown_slip = start_breakdown_slip
+        self.start_cutout_speed = start_cutout_speed
 
     @classmethod
     def from_parameters(cls, params: Parameters) -> InductionMotor:
         m = params.motor
-        return cls(m.synchronous_speed, m.breakdown_torque, m.breakdown_slip)
+        return cls(m.synchronous_speed, m.breakdown_torque, m.breakdown_slip, m.locked_rotor_torque,
+                   m.start_breakdown_slip, m.start_cutout_speed)
 
     def torque(self, speed: float) -> float:
         """Motor torque (N m) at shaft speed `speed` (rad/s)."""
         slip = 1.0 - speed / self.synchronous_speed
+        if speed < self.start_cutout_speed:
+            sb = self.start_breakdown_slip
+            return self.locked_rotor_torque * (1.0 / sb + sb) / (slip / sb + sb / slip)
         if slip == 0.0:
             return 0.0
         return 2.0 * self.breakdown_torque / (slip / self.breakdown_slip + self.breakdown_slip / slip)

@@ -10,8 +10,12 @@ read `outputs()`. Output names are the FMU's output variable names (SI units):
     _force_x/_y (N, film force on the journal), _h_min (m), _p_max (Pa),
     _h_min_step/_p_max_step (extremes over the last advance), gas_force (N, on the piston along X),
     piston_side_force (N, cylinder wall on piston along Y), crank_pin_force_x/_y (N, rod on crank
-    pin), applied_torque (N m), cylinder_pressure (Pa), {upper,lower}_friction_torque (N m, viscous
-    torque of the film on the journal, against the rotation).
+    pin), applied_torque (N m), cylinder_pressure (Pa), {upper,lower}_friction_torque (N m, film +
+    asperity friction torque on the journal, against the rotation), {upper,lower}_contact_force (N,
+    asperity contact force on the journal), _contact_pressure_max (Pa, largest nominal contact
+    pressure over the last advance), _film_parameter (h_min / sigma, smallest over the last
+    advance), _contact_friction_torque (N m, the asperities' share), _contact_work (J, asperity
+    friction work since the start: an Archard-type wear indicator).
 """
 from __future__ import annotations
 
@@ -30,6 +34,7 @@ from .results import SUMMARY_NAMES, RevolutionTracker
 from .system import BEARING_NAMES, CompressorSystem, Inputs
 
 BEARING_OUTPUTS = ("x", "y", "eccentricity", "force_x", "force_y", "h_min", "p_max", "h_min_step", "p_max_step")
+CONTACT_OUTPUTS = ("contact_force", "contact_pressure_max", "film_parameter", "contact_friction_torque", "contact_work")
 OUTPUT_NAMES = (
     "crank_angle", "crank_angle_total", "crank_speed", "piston_position", "piston_velocity", "rod_angle",
     "crank_center_x", "crank_center_y", "crank_tilt_x", "crank_tilt_y",
@@ -37,8 +42,10 @@ OUTPUT_NAMES = (
     "gas_force", "piston_side_force", "crank_pin_force_x", "crank_pin_force_y",
     "applied_torque", "cylinder_pressure",
     *[f"{b}_friction_torque" for b in BEARING_NAMES],
+    *[f"{b}_{o}" for b in BEARING_NAMES for o in CONTACT_OUTPUTS],
 )   # public: the FMU's output order; a new output goes at the end
 _BEARING_KEYS = tuple(tuple(f"{b}_{o}" for o in BEARING_OUTPUTS) for b in BEARING_NAMES)
+_CONTACT_KEYS = tuple(tuple(f"{b}_{o}" for o in CONTACT_OUTPUTS) for b in BEARING_NAMES)
 
 
 def _check_finite(values, may_be_infinite=()):
@@ -86,11 +93,14 @@ class CompressorModel:
         x0, v0 = self.system.initial_conditions()
         self.state = self.integrator.initial_state(self.t0, x0, v0)
         self.tracker = RevolutionTracker(x0[0], self.t0)
+        self._contact_work = [0.0, 0.0]
+        self._contact_power = [f[9] * v0[0] for f in self._state_values(self.state)[5]]
         self._start_step_extremes()
 
     def _state_values(self, state):
         """(piston position, velocity, rod angle, cylinder pressure, shaft torque, per bearing
-        (fx, fy, eccentricity, h_min, p_max, friction torque)) at `state` with the current inputs, SI units."""
+        (fx, fy, eccentricity, h_min, p_max, friction torque, contact force, contact pressure, film
+        parameter, contact friction torque)) at `state` with the current inputs, SI units."""
         if self.kernel is not None:
             values = self.kernel.outputs(state)
         else:
@@ -100,7 +110,8 @@ class CompressorModel:
             films = [brg.film(q[i], q[j], dq[i], dq[j], omega)
                      for brg, (i, j) in zip(sysm.bearings, sysm.journal_dofs)]
             values = (kin.xb, kin.dxb, kin.alpha, sysm.cylinder_pressure(kin), sysm.torque(omega),
-                      [(f.fx, f.fy, f.eccentricity, f.h_min, f.p_max, f.friction_torque) for f in films])
+                      [(f.fx, f.fy, f.eccentricity, f.h_min, f.p_max, f.friction_torque, f.contact_force,
+                        f.contact_pressure, f.film_parameter, f.contact_friction_torque) for f in films])
         self._films_at = (state, values[5])
         return values
 
@@ -111,25 +122,43 @@ class CompressorModel:
             films = self._state_values(self.state)[5]
         self._step_h_min = [f[3] for f in films]
         self._step_p_max = [f[4] for f in films]
+        self._step_contact_pressure = [f[7] for f in films]
+        self._step_film_parameter = [f[8] for f in films]
 
     def _on_step(self, state):
         q, dq, omega = state.x[1:], state.v[1:], state.v[0]
-        extremes = [brg.extremes(q[i], q[j], dq[i], dq[j], omega)
-                    for brg, (i, j) in zip(self.system.bearings, self.system.journal_dofs)]
-        orbits = [math.hypot(q[i], q[j]) for i, j in self.system.journal_dofs]
-        self.tracker.update(state.t, state.x[0], extremes, orbits)
-        for k, (h_min, p_max) in enumerate(extremes):
+        h = state.t - self.tracker.last[0]
+        extremes, orbits, contact = [], [], []
+        for k, (brg, (i, j)) in enumerate(zip(self.system.bearings, self.system.journal_dofs)):
+            h_min, p_max = brg.extremes(q[i], q[j], dq[i], dq[j], omega)
+            force, pressure, film_parameter, torque = brg.contact_figures(q[i], q[j], omega)
+            power = torque * omega   # trapezoidal rule over the step
+            self._contact_work[k] += 0.5 * h * (self._contact_power[k] + power)
+            self._contact_power[k] = power
             self._step_h_min[k] = min(self._step_h_min[k], h_min)
             self._step_p_max[k] = max(self._step_p_max[k], p_max)
+            self._step_contact_pressure[k] = max(self._step_contact_pressure[k], pressure)
+            self._step_film_parameter[k] = min(self._step_film_parameter[k], film_parameter)
+            extremes.append((h_min, p_max))
+            orbits.append(math.hypot(q[i], q[j]))
+            contact.append((force, film_parameter, self._contact_work[k]))
+        self.tracker.update(state.t, state.x[0], extremes, orbits, contact)
 
     def advance_to(self, t_end: float) -> None:
         """Integrate to t_end (s) with the current inputs held constant."""
         self.inputs.check()
         self._start_step_extremes()
         if self.kernel is not None:
-            self.state = self.kernel.advance(self.state, t_end, self.tracker, self._step_h_min, self._step_p_max)
+            self.state = self.kernel.advance(self.state, t_end, self.tracker, self._per_step())
         else:
             self.state = self.integrator.advance(self.state, t_end, self._on_step)
+
+    def _per_step(self) -> dict[str, list]:
+        """The per-step quantities besides the tracker, by name (lists of 2, changed in place)."""
+        return {"step_h_min": self._step_h_min, "step_p_max": self._step_p_max,
+                "step_contact_pressure": self._step_contact_pressure,
+                "step_film_parameter": self._step_film_parameter,
+                "contact_work": self._contact_work, "contact_power": self._contact_power}
 
     @property
     def engine(self) -> str:
@@ -148,7 +177,7 @@ class CompressorModel:
             "crank_tilt_x": cs.beta, "crank_tilt_y": cs.gamma,
         }
         q = s.x[1:]
-        for k, (keys, (fx, fy, eps, h_min, p_max, friction), (i, j), b) in enumerate(
+        for k, (keys, (fx, fy, eps, h_min, p_max, friction, *_), (i, j), b) in enumerate(
                 zip(_BEARING_KEYS, films, sysm.journal_dofs, BEARING_NAMES)):
             out.update(zip(keys, (q[i], q[j], eps, fx, fy, h_min, p_max, self._step_h_min[k], self._step_p_max[k])))
             out[f"{b}_friction_torque"] = friction
@@ -158,6 +187,9 @@ class CompressorModel:
             "crank_pin_force_x": -z[I_FA], "crank_pin_force_y": -z[I_FA + 1],
             "applied_torque": torque, "cylinder_pressure": pressure,
         })
+        for k, (keys, film) in enumerate(zip(_CONTACT_KEYS, films)):
+            out.update(zip(keys, (film[6], self._step_contact_pressure[k], self._step_film_parameter[k], film[9],
+                                  self._contact_work[k])))
         return out
 
     def revolutions(self) -> list[dict[str, float]]:
@@ -170,15 +202,18 @@ class CompressorModel:
         are never changed in place (each step makes a new one), so the current one is kept as is;
         revolution rows are only ever appended: their count is kept, not a copy."""
         tr = self.tracker
-        return (self.state, len(tr.rows), tr.index, tr.t_start, list(tr.h_min), list(tr.p_max),
-                list(tr.radius), tr.last, list(self._step_h_min), list(self._step_p_max), dict(vars(self.inputs)))
+        return (self.state, len(tr.rows), {k: list(v) if isinstance(v, list) else v
+                                           for k, v in vars(tr).items() if k != "rows"},
+                {k: list(v) for k, v in self._per_step().items()}, dict(vars(self.inputs)))
 
     def restore(self, snap: tuple) -> None:
         """Back to a `snapshot` taken earlier in this run."""
         tr = self.tracker
-        (self.state, rows, tr.index, tr.t_start, tr.h_min, tr.p_max, tr.radius, tr.last,
-         self._step_h_min, self._step_p_max, inputs) = snap
+        self.state, rows, tracked, per_step, inputs = snap
+        vars(tr).update({k: list(v) if isinstance(v, list) else v for k, v in tracked.items()})
         del tr.rows[rows:]
+        for key, values in per_step.items():
+            setattr(self, "_" + key, list(values))
         for key, value in inputs.items():
             setattr(self.inputs, key, value)
 
@@ -187,7 +222,7 @@ class CompressorModel:
         types; with_history adds the completed revolutions, whose number grows with the run."""
         inp = self.inputs
         return {"integrator": self.state.to_dict(), "tracker": self.tracker.to_dict(with_history),
-                "step_h_min": list(self._step_h_min), "step_p_max": list(self._step_p_max),
+                **{k: [None if math.isinf(x) else x for x in v] for k, v in self._per_step().items()},
                 "inputs": dict(vars(inp)), "t0": self.t0}
 
     def set_state(self, d: dict[str, Any]) -> None:
@@ -198,17 +233,21 @@ class CompressorModel:
             raise InputError(f"the saved state has {len(state.x) - 1} shaft DOFs, this model "
                              f"{self.system.ndof}: it was saved with another shaft mesh")
         tracker = RevolutionTracker.from_dict(d["tracker"])
-        step_h_min, step_p_max = [float(v) for v in d["step_h_min"]], [float(v) for v in d["step_p_max"]]
+        per_step = {k: [math.inf if x is None else float(x) for x in d[k]] for k in self._per_step()}
         inputs, t0 = dict(d["inputs"]), float(d["t0"])
         _check_finite({"integrator.t": state.t, "integrator.h": state.h, "integrator.x": state.x,
                        "integrator.v": state.v, "integrator.a": state.a, "integrator.z": state.z,
                        "tracker.theta0": tracker.theta0, "tracker.t_start": tracker.t_start,
                        "tracker.last": tracker.last, "tracker.p_max": tracker.p_max, "tracker.radius": tracker.radius,
-                       "step_p_max": step_p_max, "t0": t0, "tracker.h_min": tracker.h_min, "step_h_min": step_h_min},
-                      may_be_infinite=("tracker.h_min", "step_h_min"))
+                       "tracker.contact_force": tracker.contact_force, "tracker.work_start": tracker.work_start,
+                       "tracker.last_work": tracker.last_work, "t0": t0, "tracker.h_min": tracker.h_min,
+                       "tracker.film_parameter": tracker.film_parameter, **per_step},
+                      may_be_infinite=("tracker.h_min", "tracker.film_parameter", "step_h_min", "step_film_parameter"))
         if set(inputs) != set(vars(self.inputs)):
             raise InputError(f"the saved state's inputs {sorted(inputs)} are not this model's")
-        self.state, self.tracker, self._step_h_min, self._step_p_max, self.t0 = state, tracker, step_h_min, step_p_max, t0
+        self.state, self.tracker, self.t0 = state, tracker, t0
+        for key, values in per_step.items():
+            setattr(self, "_" + key, values)
         for key, value in inputs.items():
             setattr(self.inputs, key, value)
 

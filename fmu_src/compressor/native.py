@@ -27,7 +27,8 @@ import numpy as np
 from . import films
 from . import kernel_contract as contract
 from .cache import user_cache
-from .errors import ConvergenceError, InputError, MetalContactError
+from . import asperity
+from .errors import ConvergenceError, InputError, MetalContactError, SeizureError
 from .bearings import STIFFNESS_STEP
 from .integrator import EASY_ITERATIONS, NewmarkState
 from .kernel_contract import Advance, Failure
@@ -143,11 +144,12 @@ class ContractField(ctypes.Structure):
 _ptr_t, _dbl, _int = ctypes.c_void_p, ctypes.c_double, ctypes.c_int
 _SIGNATURES = {   # name: (restype, argtypes), as in kernel/api.c; pointers are to double unless named
     "cf_contract": (ctypes.POINTER(ContractField), [ctypes.POINTER(_int)]),
-    "cf_new": (_ptr_t, [_ptr_t, _int, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),   # config, count, M, K, D, G, scale
+    "cf_new": (_ptr_t, [_ptr_t, _int, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),   # config, count, M, K, D, G,
+                                                                                          # scale, contact table
     "cf_free": (None, [_ptr_t]),                                                   # kernel
     "cf_set_table": (None, [_ptr_t, _int, _ptr_t, _ptr_t]),                        # kernel, bearing, values, dims
     "cf_state_size": (_int, [_ptr_t]),                                             # kernel
-    "cf_bearing_many": (_int, [_ptr_t, _dbl, _ptr_t, _ptr_t, _ptr_t, _int, _ptr_t, _ptr_t]),
+    "cf_bearing_many": (_int, [_ptr_t, _dbl, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _int, _ptr_t, _ptr_t]),
     "cf_equations": (_int, [_ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),
     "cf_solve": (_int, [_ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),
     "cf_advance": (_int, [_ptr_t, _ptr_t, _ptr_t, _dbl, _ptr_t, _int, ctypes.POINTER(_int), _ptr_t]),
@@ -216,10 +218,26 @@ def _ptr(array: np.ndarray) -> int:
 
 def bearing_config(bearing) -> list[float]:
     """The configuration block of a `JournalBearing` (kernel_contract.BEARING)."""
+    contact = bearing.contact
     values = {"radius": bearing.radius, "length": bearing.length, "clearance": bearing.clearance,
-              "viscosity": bearing.viscosity, "contact_thickness": bearing.contact_thickness,
-              "theory": float(theory_code(bearing)), "region": float(contract.REGION_CODES[bearing.region])}
+              "viscosity": bearing.viscosity, "eccentricity_limit": bearing.eccentricity_limit,
+              "theory": float(theory_code(bearing)), "region": float(contract.REGION_CODES[bearing.region]),
+              "roughness": contact.roughness if contact else 0.0,
+              **{key: getattr(contact, key) if contact else 0.0 for key in (
+                  "pressure_scale", "area_scale", "boundary_friction", "shear_strength", "seizure_pressure",
+                  "slip_speed")}}
     return [values[name] for name, _ in contract.BEARING]
+
+
+@functools.cache
+def contact_table() -> np.ndarray:
+    """The Greenwood-Tripp table as the kernel reads it (kernel_contract.CONTACT_TABLE)."""
+    table = asperity.table()
+    head = {"count": table.count, "points": asperity.CONTACT_POINTS, "t_low": asperity.T_LOW,
+            "t_step": asperity.T_STEP, "t_high": asperity.T_HIGH}
+    return np.ascontiguousarray(np.concatenate((
+        [head[name] for name, _ in contract.CONTACT_TABLE], asperity.UNIT_NODES, asperity.UNIT_WEIGHTS,
+        table.log_value, table.log_slope)), float)
 
 
 def table_arrays(bearing) -> tuple[np.ndarray | None, np.ndarray | None]:
@@ -248,7 +266,8 @@ def bearing_values_many(bearing, states: np.ndarray) -> np.ndarray:
     out, fail = np.zeros((len(states), BEARING_VALUE.size)), np.zeros(FAIL.size)
     values, dims = table_arrays(bearing)
     if lib.cf_bearing_many(_ptr(config), STIFFNESS_STEP, None if values is None else _ptr(values),
-                           None if dims is None else _ptr(dims), _ptr(states), len(states), _ptr(out), _ptr(fail)):
+                           None if dims is None else _ptr(dims), _ptr(contact_table()), _ptr(states), len(states),
+                           _ptr(out), _ptr(fail)):
         raise _failure(fail, (bearing.name, bearing.name))
     return out
 
@@ -264,9 +283,10 @@ def _failure(fail: np.ndarray, names: tuple[str, str], control=None) -> Exceptio
     eps, t, h = fail[FAIL.eps], fail[FAIL.t], fail[FAIL.h]
     name = names[int(fail[FAIL.bearing])]
     if kind is Failure.ECCENTRICITY:
-        return MetalContactError(eps, name)
-    if kind is Failure.CONTACT:
-        return MetalContactError(eps, name, fail[FAIL.film], fail[FAIL.contact])
+        return MetalContactError(f"{name}: eccentricity ratio {eps:.6g} >= 1 with smooth surfaces "
+                                 "(no asperity contact model): the film has vanished")
+    if kind is Failure.SEIZURE:
+        return SeizureError(name, fail[FAIL.film_parameter], fail[FAIL.pressure], fail[FAIL.limit])
     if control is None or fail[FAIL.after_step]:   # not from a step: what the Python function raises
         if kind is Failure.NONFINITE_JOURNAL:
             return InputError(f"{name}: {kind.message}")
@@ -277,6 +297,11 @@ def _failure(fail: np.ndarray, names: tuple[str, str], control=None) -> Exceptio
     else:
         what = f"{name + ': ' if kind is Failure.NONFINITE_JOURNAL else ''}{kind.message} at t = {t:.6g} s, h = {h:.3g} s"
     return ConvergenceError(f"step rejected down to {0.5 * h:.3g} s < min_step {control.min_step:.3g} s: {what}")
+
+
+# RevolutionTracker's contact fields -> their state-buffer fields
+_TRACKED = {"contact_force": "rev_contact_force", "film_parameter": "rev_film_parameter",
+            "work_start": "rev_work_start", "last_work": "last_work"}
 
 
 class NativeKernel:
@@ -296,6 +321,9 @@ class NativeKernel:
             "rod_inertia": mech.rod_inertia, "crank_mass": mech.crank_mass, "crank_cm_offset": mech.crank_cm_offset,
             "polar_inertia": sysm.polar_inertia, "synchronous_speed": sysm.motor.synchronous_speed,
             "breakdown_torque": sysm.motor.breakdown_torque, "breakdown_slip": sysm.motor.breakdown_slip,
+            "locked_rotor_torque": sysm.motor.locked_rotor_torque,
+            "start_breakdown_slip": sysm.motor.start_breakdown_slip,
+            "start_cutout_speed": sysm.motor.start_cutout_speed,
             "suction_pressure": gas.suction_pressure, "discharge_pressure": gas.discharge_pressure,
             "shell_pressure": gas.shell_pressure, "polytropic_exponent": gas.polytropic_exponent,
             "clearance_volume": gas.v_clear, "max_volume": gas.v_max,
@@ -315,7 +343,7 @@ class NativeKernel:
                           (shaft.mass, shaft.stiffness, shaft.damping, shaft.gyroscopic)]
         self._scale = np.ascontiguousarray(sysm.scale, float)
         kernel = self.lib.cf_new(_ptr(self._config), CONFIG.size, *[_ptr(m) for m in self._matrices],
-                                 _ptr(self._scale))
+                                 _ptr(self._scale), _ptr(contact_table()))
         if not kernel:
             raise KernelUnavailable("the kernel refused the configuration")
         self._kernel = ctypes.c_void_p(kernel)
@@ -379,14 +407,17 @@ class NativeKernel:
 
     def outputs(self, state: NewmarkState) -> tuple:
         """(piston position m, velocity m/s, rod angle rad, cylinder pressure Pa, shaft torque N m,
-        [(fx N, fy N, eccentricity, h_min m, p_max Pa, friction torque N m) per bearing]) at a `NewmarkState`."""
+        [(fx N, fy N, eccentricity, h_min m, p_max Pa, friction torque N m, contact force N, contact
+        pressure Pa, film parameter, contact friction torque N m) per bearing]) at a `NewmarkState`."""
         x, v = self._vectors(state.x, state.v)
         if self.lib.cf_outputs(self._kernel, self._inputs(), _ptr(x), _ptr(v), self._p_out, self._p_fail):
             raise _failure(self._fail, self._names)
         values = dict(zip((name for name, _ in contract.OUTPUT), self._out.tolist()))
         return (values["piston_position"], values["piston_velocity"], values["rod_angle"], values["cylinder_pressure"],
                 values["shaft_torque"],
-                [tuple(values[f"{b}_{k}"] for k in ("fx", "fy", "eccentricity", "h_min", "p_max", "friction_torque"))
+                [tuple(values[f"{b}_{k}"] for k in ("fx", "fy", "eccentricity", "h_min", "p_max", "friction_torque",
+                                                     "contact_force", "contact_pressure", "film_parameter",
+                                                     "contact_friction_torque"))
                  for b in contract.BEARINGS])
 
     # ------------------------------------------------------------------ state buffer
@@ -405,10 +436,11 @@ class NativeKernel:
                             int(buf[STATE.rejected]), int(buf[STATE.iterations]))
 
     # ------------------------------------------------------------------ integration
-    def advance(self, state: NewmarkState, t_end: float, tracker, step_h_min: list, step_p_max: list) -> NewmarkState:
-        """Integrate `state` to t_end (s); updates the `RevolutionTracker` and the step extremes
-        (lists of 2) as the Python integrator's per-step callback does; returns the new state.
-        On failure nothing is changed and the Python integrator's exception is raised."""
+    def advance(self, state: NewmarkState, t_end: float, tracker, per_step: dict) -> NewmarkState:
+        """Integrate `state` to t_end (s); updates the `RevolutionTracker` and the model's per-step
+        quantities (`per_step`: name -> list of 2, each a field of the state buffer) as the Python
+        integrator's per-step callback does; returns the new state. On failure nothing is changed
+        and the Python integrator's exception is raised."""
         inputs = self._inputs()
         buf = self._pack(state)
         buf[STATE.theta0], buf[STATE.rev_index], buf[STATE.rev_t_start] = tracker.theta0, tracker.index, tracker.t_start
@@ -416,8 +448,10 @@ class NativeKernel:
         buf[STATE.rev_p_max] = tracker.p_max
         buf[STATE.rev_radius] = tracker.radius
         buf[STATE.last_t], buf[STATE.last_theta] = tracker.last
-        buf[STATE.step_h_min] = step_h_min
-        buf[STATE.step_p_max] = step_p_max
+        for name, field in _TRACKED.items():
+            buf[getattr(STATE, field)] = getattr(tracker, name)
+        for name, values in per_step.items():
+            buf[getattr(STATE, name)] = values
         rows, p_buf = [], _ptr(buf)
         while True:
             code = self.lib.cf_advance(self._kernel, inputs, p_buf, float(t_end), self._p_rows,
@@ -433,6 +467,8 @@ class NativeKernel:
         tracker.p_max = [float(v) for v in buf[STATE.rev_p_max]]
         tracker.radius = [float(v) for v in buf[STATE.rev_radius]]
         tracker.last = (float(buf[STATE.last_t]), float(buf[STATE.last_theta]))
-        step_h_min[:] = [float(v) for v in buf[STATE.step_h_min]]
-        step_p_max[:] = [float(v) for v in buf[STATE.step_p_max]]
+        for name, field in _TRACKED.items():
+            setattr(tracker, name, [float(v) for v in buf[getattr(STATE, field)]])
+        for name, values in per_step.items():
+            values[:] = [float(v) for v in buf[getattr(STATE, name)]]
         return self._unpack(buf)

@@ -70,18 +70,27 @@ SCHEMA = {
         "model": ("text", films.THEORY_NAMES),     # the registry's, as it is when checked
         "region": ("text", films.REGION_NAMES),
         "viscosity": ("viscosity", ">0"),
-        "contact_film_thickness": ("length", ">=0"),
-        "upper_radius": ("length", ">0"),
-        "upper_length": ("length", ">0"),
-        "upper_clearance": ("length", ">0"),
-        "lower_radius": ("length", ">0"),
-        "lower_length": ("length", ">0"),
-        "lower_clearance": ("length", ">0"),
+        **{f"{side}_{key}": rule for side in ("upper", "lower") for key, rule in (
+            ("radius", ("length", ">0")),
+            ("length", ("length", ">0")),
+            ("clearance", ("length", ">0")),
+            ("surface_roughness", ("length", ">0")),            # combined rms roughness sigma
+            ("eta_beta_sigma", ("1", ">0")),                    # asperity density x radius x sigma
+            ("sigma_over_beta", ("1", ">0")),                   # roughness / asperity radius
+            ("composite_modulus", ("pressure", ">0")),          # Hertz E'
+            ("boundary_friction", ("1", ">=0")),
+            ("boundary_shear_strength", ("pressure", ">=0")),
+            ("seizure_pressure", ("pressure", ">0")),           # hardness of the softer surface
+        )},
+        "friction_slip_speed": ("speed", ">0"),
     },
     "motor": {
         "synchronous_speed": ("angular_speed", ">0"),
         "breakdown_torque": ("torque", ">0"),
         "breakdown_slip": ("1", "(0,1)"),
+        "locked_rotor_torque": ("torque", ">0"),
+        "start_breakdown_slip": ("1", "(0,1)"),
+        "start_cutout_speed": ("angular_speed", ">0"),
     },
     "gas": {
         "suction_pressure": ("pressure", ">0"),
@@ -91,7 +100,7 @@ SCHEMA = {
         "clearance_volume_ratio": ("1", "(0,1)"),
     },
     "operation": {
-        "initial_speed": ("angular_speed", ">0"),
+        "initial_speed": ("angular_speed", ">=0"),
         "initial_crank_angle": ("angle", "any"),
         "preload_x": ("force", "any"),
         "preload_y": ("force", "any"),
@@ -197,10 +206,10 @@ def convert_value(key: str, raw: Any, dimension: str) -> tuple[Any, str | None]:
 
 
 def _clearance_problems(side, v):
-    """A bearing's clearance against its journal radius and the contact film (bearings.clearance_problems)."""
+    """A bearing's clearance against its journal radius and roughness (bearings.clearance_problems)."""
     return clearance_problems(v[f"bearings.{side}_clearance"], v[f"bearings.{side}_radius"],
-                              v["bearings.contact_film_thickness"], f"bearings.{side}_clearance",
-                              "bearings.contact_film_thickness")
+                              v[f"bearings.{side}_surface_roughness"], f"bearings.{side}_clearance",
+                              f"bearings.{side}_surface_roughness")
 
 
 def _check_consistency(v):
@@ -219,8 +228,10 @@ def _check_consistency(v):
         problems.append("shaft.lower_bearing_z must be below shaft.upper_bearing_z")
     if len({v[f"shaft.{s}"] for s in ("motor_z", "lower_bearing_z", "upper_bearing_z", "crank_z")}) < 4:
         problems.append("shaft stations (motor, bearings, crank) must be at distinct positions")
-    if v["gas.discharge_pressure"] <= v["gas.suction_pressure"]:
-        problems.append("gas.discharge_pressure must exceed gas.suction_pressure")
+    if v["gas.discharge_pressure"] < v["gas.suction_pressure"]:
+        problems.append("gas.discharge_pressure must be at least gas.suction_pressure")
+    if v["motor.start_cutout_speed"] >= v["motor.synchronous_speed"]:
+        problems.append("motor.start_cutout_speed must be below motor.synchronous_speed")
     for side in ("upper", "lower"):
         if 2.0 * v[f"bearings.{side}_radius"] < v["shaft.diameter"] * 0.5:
             problems.append(f"bearings.{side}_radius is implausibly small for the shaft diameter")
@@ -233,8 +244,6 @@ def _check_consistency(v):
     for side in ("upper", "lower"):
         problems += theory.check_geometry(v[f"bearings.{side}_length"] / (2.0 * v[f"bearings.{side}_radius"]),
                                           f"bearings.{side}_length (with {side}_radius)")
-        problems += theory.check_contact(v[f"bearings.{side}_clearance"], v["bearings.contact_film_thickness"],
-                                         f"bearings.contact_film_thickness (with {side}_clearance)")
     gamma, beta = v["integrator.newmark_gamma"], v["integrator.newmark_beta"]
     # unconditional stability needs 2 beta >= gamma >= 1/2; the rule kept here is the stricter
     # beta >= (gamma + 1/2)^2 / 4, which also damps the highest frequencies most for a given gamma

@@ -7,7 +7,7 @@ mechanism rows, and its four equations receive the pin force and moment of the r
 nodes receive the film forces; the shaft's bearing housings are fixed, so the node displacement
 at a bearing is the journal orbit. Newmark DOFs are X = (theta, q).
 
-Loads: crank torque (motor curve or input) less the bearings' viscous friction torque, cylinder
+Loads: crank torque (motor curve or input) less the bearings' friction torque (film and asperities), cylinder
 pressure (ideal cycle or input), preload at each journal (N), and the motor-rotor unbalance
 m e theta'^2 rotating with the crank (its tangential part m e theta'' and the torque it takes are
 left out: ~2 % of the 1.8 N unbalance force).
@@ -17,6 +17,7 @@ import math
 
 import numpy as np
 
+from .asperity import AsperityContact
 from .bearings import JournalBearing
 from .errors import InputError
 from .loads import GasCycle, InductionMotor
@@ -53,6 +54,18 @@ class Inputs:
             raise InputError(f"input gas_pressure must be >= 0 Pa (absolute), got {self.gas_pressure!r}")
 
 
+def bearing_from_parameters(params, side):
+    """The `JournalBearing` of BEARING_NAMES' `side`, with its asperity contact."""
+    b = vars(params.bearings)
+    contact = AsperityContact(
+        b[f"{side}_surface_roughness"], b[f"{side}_eta_beta_sigma"], b[f"{side}_sigma_over_beta"],
+        b[f"{side}_composite_modulus"], b[f"{side}_boundary_friction"], b[f"{side}_boundary_shear_strength"],
+        b[f"{side}_seizure_pressure"], b["friction_slip_speed"],
+        b[f"{side}_radius"], b[f"{side}_length"], b[f"{side}_clearance"], side)
+    return JournalBearing(b[f"{side}_radius"], b[f"{side}_length"], b[f"{side}_clearance"], b["viscosity"],
+                          b["model"], b["region"], contact, side)
+
+
 class CompressorSystem:
     """Assembles the global system (paper eq. 13) for the Newmark integrator."""
 
@@ -61,11 +74,7 @@ class CompressorSystem:
         self.mechanism = Mechanism.from_parameters(params)
         self.shaft = shaft_from_parameters(params)
         rotor = self.shaft.rotor
-        b = vars(params.bearings)
-        self.bearings = tuple(
-            JournalBearing(b[f"{side}_radius"], b[f"{side}_length"], b[f"{side}_clearance"], b["viscosity"],
-                           b["model"], b["region"], b["contact_film_thickness"], side)
-            for side in BEARING_NAMES)
+        self.bearings = tuple(bearing_from_parameters(params, side) for side in BEARING_NAMES)
         self.motor = InductionMotor.from_parameters(params)
         self.gas = GasCycle.from_parameters(params)
         # the set's own input values until told otherwise: the torque its gas cycle needs on average,
@@ -171,11 +180,16 @@ class CompressorSystem:
             kb, cb = brg.jacobian(q[i], q[j], dq[i], dq[j], v[0])
             kt[idx] += kb
             ct[idx] += cb
+            # the torque row has T - T_friction on its right: the asperity friction's slope
+            slope = brg.friction_slope(q[i], q[j], v[0])
+            if slope:
+                ct[0, 0] += slope
         return kt, ct
 
     # ------------------------------------------------------------------ initial state
     def initial_conditions(self):
-        """X0, V0: crank at the initial angle and speed, journals at their static preload position."""
+        """X0, V0: crank at the initial angle and speed, journals at their static preload position
+        (on film and asperities; at rest on the asperities alone)."""
         op = self.params.operation
         x0 = np.zeros(1 + self.ndof)
         v0 = np.zeros(1 + self.ndof)

@@ -23,6 +23,8 @@ UNITS = {
     "kg/m3": (1.0, "density"),
     # angular speed
     "rad/s": (1.0, "angular_speed"), "rpm": (2.0 * math.pi / 60.0, "angular_speed"),
+    # speed
+    "m/s": (1.0, "speed"), "mm/s": (1e-3, "speed"),
     # force, torque
     "N": (1.0, "force"), "N.m": (1.0, "torque"),
     # time

@@ -9,7 +9,7 @@ force into the bearing frame, the finite-difference stiffness, the contact check
 equilibrium.
 
 The theory gets the bearing as its first argument: its geometry (``radius``, ``length``,
-``clearance``, SI), ``viscosity`` (Pa s), cavitation ``region``, ``contact_thickness`` (m), its
+``clearance``, SI), ``viscosity`` (Pa s), cavitation ``region``, its
 precomputed ``table`` (`table_for`) and ``name``. A theory holds no state of its own.
 """
 from __future__ import annotations
@@ -35,6 +35,9 @@ class FilmTheory:
     `p_max` and `pressure`, and overrides the checks and hooks below where it needs them."""
 
     description = ""   # a few words for the FMU's bearing_model description, e.g. "Ocvirk"
+    # the film is evaluated at no larger eccentricity ratio (bearings.py: h_min = 0.5 % of c, where
+    # the asperities carry the load); a theory with a narrower range lowers it
+    eccentricity_limit = 0.995
 
     def __init__(self, name: str, regions: tuple[str, ...], kernel_code: int | None = None) -> None:
         self.name = name
@@ -48,14 +51,6 @@ class FilmTheory:
     def check_geometry(self, length_ratio: float, where: str) -> list[str]:
         """Problems with a bearing of this L/D for the theory (a list of messages naming `where`)."""
         return []
-
-    def check_contact(self, clearance: float, contact_thickness: float, where: str) -> list[str]:
-        """Problems with a contact film thickness (m) for a bearing of this clearance (m)."""
-        return []
-
-    def least_contact(self, clearance: float) -> float:
-        """The thinnest film (m) the theory holds for: the bearing's contact film is at least this."""
-        return 0.0
 
     def table_for(self, length_ratio: float, region: str) -> Any:
         """Data the theory precomputes for a bearing of this L/D and region (the bearing's ``table``),

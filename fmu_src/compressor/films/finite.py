@@ -2,8 +2,8 @@
 solved by reynolds.py and read from the impedance tables of film_tables.py. Force and p_max are
 |W| times tabulated functions of eps and of the direction alpha of W; regions ``"dynamic"``
 (Gumbel: the periodic solution, negative pressure clipped) and ``"reynolds"`` (Swift-Stieber, the
-film from the maximum-film line). The tables end at eccentricity film_tables.EPS_MAX, so the
-bearing's contact film is at least the film there.
+film from the maximum-film line). The tables end at eccentricity film_tables.EPS_MAX, the film's
+eccentricity limit (bearings.py).
 """
 from __future__ import annotations
 
@@ -23,17 +23,10 @@ class FiniteFilm(FilmTheory):
     """The tabulated 2-D Reynolds film, regions ``"dynamic"`` (Gumbel) and ``"reynolds"``."""
 
     description = "2-D Reynolds at the bearing's L/D"
+    eccentricity_limit = film_tables.EPS_MAX   # the tables' last node
 
     def check_geometry(self, length_ratio: float, where: str) -> list[str]:
         return film_tables.check_ratio(length_ratio, where)
-
-    def check_contact(self, clearance: float, contact_thickness: float, where: str) -> list[str]:
-        return film_tables.check_contact(clearance, contact_thickness, where)
-
-    def least_contact(self, clearance: float) -> float:
-        # the tables end at EPS_MAX: contact comes no later (a parameter file asking for less is
-        # refused, check_contact)
-        return film_tables.least_contact(clearance)
 
     def table_for(self, length_ratio: float, region: str) -> film_tables.FilmTable:
         return film_tables.table_for(length_ratio, region)

@@ -20,7 +20,7 @@ void cf_free(Kernel *kernel)
 }
 
 Kernel *cf_new(const double *config, int count, const double *mass, const double *stiff, const double *damp,
-               const double *gyro, const double *scale)
+               const double *gyro, const double *scale, const double *contact_table)
 {
     if (count != CFG_SIZE) return NULL;
     Kernel *kernel = calloc(1, sizeof(Kernel));
@@ -32,8 +32,11 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
     int nd = kernel->ndof = (int)config[CFG_NDOF];
     kernel->n = nd + 1;
     kernel->nz = nd + MECHANISM_UNKNOWNS;
-    if (!bearing_from(config + CFG_UPPER_BEARING, config[CFG_STIFFNESS_STEP], &kernel->bearings[0])
-        || !bearing_from(config + CFG_LOWER_BEARING, config[CFG_STIFFNESS_STEP], &kernel->bearings[1])) {
+    contact_table_from(contact_table, &kernel->contact_table);
+    if (!bearing_from(config + CFG_UPPER_BEARING, config[CFG_STIFFNESS_STEP], &kernel->contact_table,
+                      &kernel->bearings[0])
+        || !bearing_from(config + CFG_LOWER_BEARING, config[CFG_STIFFNESS_STEP], &kernel->contact_table,
+                         &kernel->bearings[1])) {
         free(kernel);
         return NULL;
     }
@@ -83,16 +86,18 @@ int cf_state_size(Kernel *kernel) { return state_size(kernel); }
 
 /* one bearing's values (contract.h's BEARING_VALUE_*: fx, fy, K, C, h_min, p_max) at a journal
  * state; config: its configuration block (BEARING_*); table, dims: the finite theory's table (else
- * NULL); returns 0, the failure kind, or -1 for an unknown theory or region code */
+ * NULL); contact: the Greenwood-Tripp table (CONTACT_TABLE); returns 0, the failure kind, or -1 for
+ * an unknown theory or region code */
 static int bearing_values(const double *config, double stiffness_step, const double *table, const double *dims,
-                          double x, double y, double vx, double vy, double omega, double *out, double *fail)
+                          const ContactTable *contact, double x, double y, double vx, double vy, double omega,
+                          double *out, double *fail)
 {
     Bearing b;
     Failure f = {0};
     double o[5];
-    if (!bearing_from(config, stiffness_step, &b)) return -1;
+    if (!bearing_from(config, stiffness_step, contact, &b)) return -1;
     if (b.theory == THEORY_FINITE) table_from(table, dims, &b.table);
-    if (!film(&b, x, y, vx, vy, omega, 1, o, NULL, &f)
+    if (!film(&b, x, y, vx, vy, omega, 1, o, NULL, NULL, &f)
         || !bearing_jacobian(&b, x, y, vx, vy, omega, out + BEARING_VALUE_K, out + BEARING_VALUE_C, &f)) {
         fail_out(&f, fail);
         return f.kind;
@@ -106,11 +111,13 @@ static int bearing_values(const double *config, double stiffness_step, const dou
  * evaluations without a ctypes call each (tests, and the benchmark of one evaluation); returns 0 or
  * the first failure kind */
 int cf_bearing_many(const double *config, double stiffness_step, const double *table, const double *dims,
-                    const double *states, int n, double *out, double *fail)
+                    const double *contact_table, const double *states, int n, double *out, double *fail)
 {
+    ContactTable contact;
+    contact_table_from(contact_table, &contact);
     for (int i = 0; i < n; i++) {
         const double *s = states + 5 * i;
-        int kind = bearing_values(config, stiffness_step, table, dims, s[0], s[1], s[2], s[3], s[4],
+        int kind = bearing_values(config, stiffness_step, table, dims, &contact, s[0], s[1], s[2], s[3], s[4],
                                   out + BEARING_VALUE_SIZE * i, fail);
         if (kind) return kind;
     }

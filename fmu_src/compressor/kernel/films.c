@@ -1,6 +1,6 @@
 /* films.c: what every film theory shares (bearings.JournalBearing): the journal state in the film's
- * frame, the force from a theory's force matrix, the friction torque, the stiffness and damping,
- * the film extremes; and the table of theories, selected by a bearing's theory code (contract.h's
+ * frame, the force from a theory's force matrix with the asperity contact (contact.c), the friction
+ * torque, the stiffness and damping, the film extremes; and the table of theories, selected by a bearing's theory code (contract.h's
  * THEORY_*, kernel_contract.THEORY_CODES). A theory is one file with a force matrix and a peak
  * pressure; adding one is a line in FILM_THEORIES. */
 typedef struct {
@@ -36,15 +36,11 @@ static int polar(const Bearing *b, double x, double y, double vx, double vy, dou
     }
     double e = hypot(x, y);
     p->eps = e / b->clearance;
-    if (p->eps >= 1.0) {
+    if (p->eps >= 1.0 && b->roughness == 0.0) {
         fail->kind = FAILURE_ECCENTRICITY; fail->eps = p->eps;
         return 0;
     }
-    if (b->clearance - e < b->contact) {
-        fail->kind = FAILURE_CONTACT; fail->eps = p->eps;
-        fail->film = b->clearance - e; fail->contact = b->contact;
-        return 0;
-    }
+    p->eps_film = p->eps < b->eccentricity_limit ? p->eps : b->eccentricity_limit;
     p->att = atan2(y, x);
     p->cr = cos(p->att); p->sr = sin(p->att);
     double wx = vx + 0.5 * omega * y, wy = vy - 0.5 * omega * x;
@@ -53,99 +49,156 @@ static int polar(const Bearing *b, double x, double y, double vx, double vy, dou
     return 1;
 }
 
-static void force_xy(const double m[4], const Polar *p, double *fx, double *fy)
+/* the force (fx, fy) of the film's matrix m and the contact force magnitude w (toward the centre) */
+static void force_xy(const double m[4], const Polar *p, double w, double *fx, double *fy)
 {
-    double fr = m[0] * p->wr + m[1] * p->wt, ft = m[2] * p->wr + m[3] * p->wt;
+    double fr = m[0] * p->wr + m[1] * p->wt - w, ft = m[2] * p->wr + m[3] * p->wt;
     *fx = fr * p->cr - ft * p->sr;
     *fy = fr * p->sr + ft * p->cr;
 }
 
-/* viscous friction torque on the journal, against omega (films.base.FilmTheory.friction) */
-static double friction_torque(const Bearing *b, const Polar *p, const double m[4], double omega)
+/* friction torque on the journal, against omega (films.base.FilmTheory.friction plus the
+ * asperities', bearings.JournalBearing._friction); the asperities' share into *asperity unless NULL */
+static double friction_torque(const Bearing *b, const Polar *p, const double m[4], const Contact *c,
+                              double omega, double *asperity)
 {
+    double eps = p->eps_film, slope;
     double couette = TWO_PI * b->viscosity * omega * pow(b->radius, 3) * b->length
-                     / (b->clearance * sqrt(1.0 - p->eps * p->eps));
-    return couette + 0.5 * p->eps * b->clearance * (m[2] * p->wr + m[3] * p->wt);
+                     / (b->clearance * sqrt(1.0 - eps * eps));
+    double film = couette + 0.5 * eps * b->clearance * (m[2] * p->wr + m[3] * p->wt);
+    double contact = c->force != 0.0 || c->area != 0.0 ? contact_friction(b, c, omega, &slope) : 0.0;
+    if (asperity) *asperity = contact;
+    return film + contact;
 }
 
-/* film force and, unless torque is NULL, friction torque (bearings.JournalBearing.loads) */
+/* film + contact force and, unless torque is NULL, friction torque (bearings.JournalBearing.loads) */
 static int bearing_loads(const Bearing *b, double x, double y, double vx, double vy, double omega,
                          double *fx, double *fy, double *torque, Failure *fail)
 {
     Polar p;
+    Contact c;
     double m[4];
-    if (!polar(b, x, y, vx, vy, omega, &p, fail)) return 0;
-    force_matrix(b, p.eps, p.wr, p.wt, m);
-    force_xy(m, &p, fx, fy);
-    if (torque) *torque = friction_torque(b, &p, m, omega);
+    if (!polar(b, x, y, vx, vy, omega, &p, fail) || !contact_state(b, p.eps, &c, fail)) return 0;
+    force_matrix(b, p.eps_film, p.wr, p.wt, m);
+    force_xy(m, &p, c.force, fx, fy);
+    if (torque) *torque = friction_torque(b, &p, m, &c, omega, NULL);
     return 1;
 }
 
-static int bearing_force(const Bearing *b, double x, double y, double vx, double vy, double omega,
-                         double *fx, double *fy, Failure *fail)
+/* the film force alone (bearings.JournalBearing._film_force) */
+static int film_force(const Bearing *b, double x, double y, double vx, double vy, double omega,
+                      double *fx, double *fy, Failure *fail)
 {
-    return bearing_loads(b, x, y, vx, vy, omega, fx, fy, NULL, fail);
+    Polar p;
+    double m[4];
+    if (!polar(b, x, y, vx, vy, omega, &p, fail)) return 0;
+    force_matrix(b, p.eps_film, p.wr, p.wt, m);
+    force_xy(m, &p, 0.0, fx, fy);
+    return 1;
 }
 
-/* stiffness K = -dF/dr (forward differences) and damping C = -dF/dv, row-major 2x2 */
+/* stiffness K = -dF/dr (film: forward differences; contact: exact) and damping C = -dF/dv,
+ * row-major 2x2 (bearings.JournalBearing.jacobian) */
 static int bearing_jacobian(const Bearing *b, double x, double y, double vx, double vy, double omega,
                             double k[4], double c[4], Failure *fail)
 {
     Polar p;
+    Contact ct;
     double m[4], f0x, f0y;
     if (!polar(b, x, y, vx, vy, omega, &p, fail)) return 0;
-    force_matrix(b, p.eps, p.wr, p.wt, m);
+    force_matrix(b, p.eps_film, p.wr, p.wt, m);
     double cr = p.cr, sr = p.sr, brr = m[0], brt = m[1], btr = m[2], btt = m[3];
     c[0] = -(cr * cr * brr - cr * sr * (brt + btr) + sr * sr * btt);
     c[1] = -(cr * sr * (brr - btt) + cr * cr * brt - sr * sr * btr);
     c[2] = -(cr * sr * (brr - btt) + cr * cr * btr - sr * sr * brt);
     c[3] = -(sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt);
-    force_xy(m, &p, &f0x, &f0y);
-    double forward = b->stiffness_step * b->clearance;
-    for (int j = 0; j < 2; j++) {   /* as bearings.JournalBearing.jacobian: back where forward meets contact */
-        double fx, fy, r = j == 0 ? x : y;
-        double e = hypot(x + (j == 0 ? forward : 0.0), y + (j == 1 ? forward : 0.0));
-        double step = r > 0.0 && b->clearance - e <= b->contact ? -forward : forward;
-        if (!bearing_force(b, x + (j == 0 ? step : 0.0), y + (j == 1 ? step : 0.0), vx, vy, omega,
-                           &fx, &fy, fail)) return 0;
+    force_xy(m, &p, 0.0, &f0x, &f0y);
+    double step = b->stiffness_step * b->clearance;
+    for (int j = 0; j < 2; j++) {
+        double fx, fy;
+        if (!film_force(b, x + (j == 0 ? step : 0.0), y + (j == 1 ? step : 0.0), vx, vy, omega,
+                        &fx, &fy, fail)) return 0;
         k[j] = -(fx - f0x) / step;
         k[2 + j] = -(fy - f0y) / step;
     }
+    if (!contact_state(b, p.eps, &ct, fail)) return 0;
+    if (ct.force != 0.0) {
+        double radial = ct.stiffness, tangential = ct.force / (p.eps * b->clearance);
+        k[0] += radial * cr * cr + tangential * sr * sr;
+        k[1] += (radial - tangential) * cr * sr;
+        k[2] += (radial - tangential) * cr * sr;
+        k[3] += radial * sr * sr + tangential * cr * cr;
+    }
     return 1;
 }
 
-/* film results at a journal state (bearings.JournalBearing.film): fx, fy (N), eccentricity,
- * h_min (m), p_max (Pa), and into *torque (unless NULL) the friction torque (N m); with forces = 0
- * only h_min and p_max, the rest left as they are */
+/* slope of the asperity friction torque in omega (bearings.JournalBearing.friction_slope) */
+static int friction_slope(const Bearing *b, double x, double y, double omega, double *slope, Failure *fail)
+{
+    Contact c;
+    *slope = 0.0;
+    if (!contact_state(b, hypot(x, y) / b->clearance, &c, fail)) return 0;
+    if (c.force != 0.0 || c.area != 0.0) contact_friction(b, &c, omega, slope);
+    return 1;
+}
+
+/* film results at a journal state (bearings.JournalBearing.film): o = fx, fy (N), eccentricity,
+ * h_min (m), p_max (Pa), and into contact (unless NULL) the contact force (N), pressure (Pa), film
+ * parameter and friction torque (N m), into *torque (unless NULL) the friction torque (N m);
+ * with forces = 0 only h_min and p_max and the contact, the rest left as they are */
 static int film(const Bearing *b, double x, double y, double vx, double vy, double omega, int forces,
-                double o[5], double *torque, Failure *fail)
+                double o[5], double *torque, double contact[4], Failure *fail)
 {
     Polar p;
-    if (!polar(b, x, y, vx, vy, omega, &p, fail)) return 0;
+    Contact c;
+    if (!polar(b, x, y, vx, vy, omega, &p, fail) || !contact_state(b, p.eps, &c, fail)) return 0;
+    double m[4], asperity = 0.0;
     if (forces) {
-        double m[4];
-        force_matrix(b, p.eps, p.wr, p.wt, m);
-        force_xy(m, &p, &o[0], &o[1]);
+        force_matrix(b, p.eps_film, p.wr, p.wt, m);
+        force_xy(m, &p, c.force, &o[0], &o[1]);
         o[2] = p.eps;
-        if (torque) *torque = friction_torque(b, &p, m, omega);
+        double total = friction_torque(b, &p, m, &c, omega, &asperity);
+        if (torque) *torque = total;
+    } else if (c.force != 0.0 || c.area != 0.0) {
+        double slope;
+        asperity = contact_friction(b, &c, omega, &slope);
     }
     o[3] = b->clearance * (1.0 - p.eps);
-    o[4] = p_max_of(b, p.eps, p.wr, p.wt);
+    o[4] = p_max_of(b, p.eps_film, p.wr, p.wt);
+    if (contact) {
+        contact[0] = c.force; contact[1] = c.pressure_max; contact[2] = c.film_parameter; contact[3] = asperity;
+    }
     return 1;
 }
 
-/* a bearing from its configuration block (contract.h's BEARING_*); 0 if its theory or region code
- * is unknown */
-static int bearing_from(const double *config, double stiffness_step, Bearing *b)
+/* a bearing from its configuration block (contract.h's BEARING_*) and the contact table; 0 if its
+ * theory or region code is unknown */
+static int bearing_from(const double *config, double stiffness_step, const ContactTable *contact_table, Bearing *b)
 {
     b->radius = config[BEARING_RADIUS]; b->length = config[BEARING_LENGTH];
     b->clearance = config[BEARING_CLEARANCE];
-    b->viscosity = config[BEARING_VISCOSITY]; b->contact = config[BEARING_CONTACT_THICKNESS];
+    b->viscosity = config[BEARING_VISCOSITY]; b->eccentricity_limit = config[BEARING_ECCENTRICITY_LIMIT];
     b->theory = (int)config[BEARING_THEORY]; b->region = (int)config[BEARING_REGION];
+    b->roughness = config[BEARING_ROUGHNESS]; b->pressure_scale = config[BEARING_PRESSURE_SCALE];
+    b->area_scale = config[BEARING_AREA_SCALE]; b->boundary_friction = config[BEARING_BOUNDARY_FRICTION];
+    b->shear_strength = config[BEARING_SHEAR_STRENGTH]; b->seizure_pressure = config[BEARING_SEIZURE_PRESSURE];
+    b->slip_speed = config[BEARING_SLIP_SPEED];
     b->stiffness_step = stiffness_step;
     b->table.values = NULL;
+    b->contact_table = contact_table;
     return b->theory >= 0 && b->theory < THEORY_COUNT && FILM_THEORIES[b->theory].force_matrix
-           && b->region >= REGION_DYNAMIC && b->region <= REGION_REYNOLDS;
+           && b->region >= REGION_DYNAMIC && b->region <= REGION_REYNOLDS
+           && (b->roughness == 0.0 || contact_table != NULL);
+}
+
+/* the Greenwood-Tripp table from Python's array (kernel_contract.CONTACT_TABLE), kept alive there */
+static void contact_table_from(const double *values, ContactTable *g)
+{
+    g->count = (int)values[CONTACT_TABLE_COUNT]; g->points = (int)values[CONTACT_TABLE_POINTS];
+    g->t_low = values[CONTACT_TABLE_T_LOW]; g->t_step = values[CONTACT_TABLE_T_STEP];
+    g->t_high = values[CONTACT_TABLE_T_HIGH];
+    g->nodes = values + CONTACT_TABLE_SIZE; g->weights = g->nodes + g->points;
+    g->log_value = g->weights + g->points; g->log_slope = g->log_value + g->count;
 }
 
 /* the table of a finite bearing: values (Python's array, kept alive there), dims = n_u, n_alpha, du, dalpha */

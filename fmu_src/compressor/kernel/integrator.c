@@ -67,39 +67,57 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
     return 0;
 }
 
-/* per-step film extremes and revolution bookkeeping (results.RevolutionTracker.update) */
+/* per-step film and contact extremes, the asperity friction work and the revolution bookkeeping
+ * (model.CompressorModel._on_step, results.RevolutionTracker.update) */
 static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
 {
     const double *x = ST_X(s), *v = ST_V(s);
-    double hmin[2], pmax[2], radius[2];
+    double hmin[2], pmax[2], radius[2], contact[2][4];
+    double h = s[ST_T] - s[ST_LAST_T];
     for (int b = 0; b < 2; b++) {
         int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
         double o[5];
-        if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 0, o, NULL, &kernel->fail)) {
+        if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 0, o, NULL, contact[b], &kernel->fail)) {
             kernel->fail.bearing = b;
             return 0;
         }
         hmin[b] = o[3];
         pmax[b] = o[4];
         radius[b] = hypot(x[i], x[j]);
+        double power = contact[b][3] * v[0];   /* trapezoidal rule over the step */
+        s[ST_CONTACT_WORK + b] += 0.5 * h * (s[ST_CONTACT_POWER + b] + power);
+        s[ST_CONTACT_POWER + b] = power;
+        if (hmin[b] < s[ST_STEP_H_MIN + b]) s[ST_STEP_H_MIN + b] = hmin[b];
+        if (pmax[b] > s[ST_STEP_P_MAX + b]) s[ST_STEP_P_MAX + b] = pmax[b];
+        if (contact[b][1] > s[ST_STEP_CONTACT_PRESSURE + b]) s[ST_STEP_CONTACT_PRESSURE + b] = contact[b][1];
+        if (contact[b][2] < s[ST_STEP_FILM_PARAMETER + b]) s[ST_STEP_FILM_PARAMETER + b] = contact[b][2];
     }
     double t = s[ST_T], theta = x[0];
     double index = floor((theta - s[ST_THETA0]) / TWO_PI);
     if (index > s[ST_REV_INDEX]) {
         double t_prev = s[ST_LAST_T], theta_prev = s[ST_LAST_THETA];
-        double target = s[ST_THETA0] + TWO_PI * index;
-        double t_cross = t_prev + (t - t_prev) * (target - theta_prev) / (theta - theta_prev);
+        double fraction = (s[ST_THETA0] + TWO_PI * index - theta_prev) / (theta - theta_prev);
+        double t_cross = t_prev + (t - t_prev) * fraction;
         double *row = rows + ROW_SIZE * (*n_rows)++;
         row[ROW_INDEX] = s[ST_REV_INDEX]; row[ROW_T_START] = s[ST_REV_T_START]; row[ROW_T_END] = t_cross;
         row[ROW_MEAN_SPEED] = TWO_PI / (t_cross - s[ST_REV_T_START]);
         for (int b = 0; b < 2; b++) {
             double *extremes = row + (ROW_LOWER_H_MIN - ROW_UPPER_H_MIN) * b;   /* bearing b's */
+            double *figures = row + (ROW_LOWER_CONTACT_FORCE - ROW_UPPER_CONTACT_FORCE) * b;
+            double w0 = s[ST_LAST_WORK + b];
+            double work = w0 + (s[ST_CONTACT_WORK + b] - w0) * fraction;
             extremes[ROW_UPPER_H_MIN] = s[ST_REV_H_MIN + b];
             extremes[ROW_UPPER_P_MAX] = s[ST_REV_P_MAX + b];
             extremes[ROW_UPPER_RADIUS] = s[ST_REV_RADIUS + b];
+            figures[ROW_UPPER_CONTACT_FORCE] = s[ST_REV_CONTACT_FORCE + b];
+            figures[ROW_UPPER_FILM_PARAMETER] = s[ST_REV_FILM_PARAMETER + b];
+            figures[ROW_UPPER_CONTACT_WORK] = work - s[ST_REV_WORK_START + b];
             s[ST_REV_H_MIN + b] = INFINITY;
             s[ST_REV_P_MAX + b] = 0.0;
             s[ST_REV_RADIUS + b] = 0.0;
+            s[ST_REV_CONTACT_FORCE + b] = 0.0;
+            s[ST_REV_FILM_PARAMETER + b] = INFINITY;
+            s[ST_REV_WORK_START + b] = work;
         }
         s[ST_REV_INDEX] = index;
         s[ST_REV_T_START] = t_cross;
@@ -110,8 +128,9 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
         if (hmin[b] < s[ST_REV_H_MIN + b]) s[ST_REV_H_MIN + b] = hmin[b];
         if (pmax[b] > s[ST_REV_P_MAX + b]) s[ST_REV_P_MAX + b] = pmax[b];
         if (radius[b] > s[ST_REV_RADIUS + b]) s[ST_REV_RADIUS + b] = radius[b];
-        if (hmin[b] < s[ST_STEP_H_MIN + b]) s[ST_STEP_H_MIN + b] = hmin[b];
-        if (pmax[b] > s[ST_STEP_P_MAX + b]) s[ST_STEP_P_MAX + b] = pmax[b];
+        if (contact[b][0] > s[ST_REV_CONTACT_FORCE + b]) s[ST_REV_CONTACT_FORCE + b] = contact[b][0];
+        if (contact[b][2] < s[ST_REV_FILM_PARAMETER + b]) s[ST_REV_FILM_PARAMETER + b] = contact[b][2];
+        s[ST_LAST_WORK + b] = s[ST_CONTACT_WORK + b];
     }
     return 1;
 }
@@ -119,7 +138,7 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
 /* Integrate the state buffer s in place to t_end (integrator.NewmarkIntegrator.advance).
  * Completed revolutions go to rows (max_rows of ROW_SIZE); when it is full the call returns
  * ADVANCE_ROWS_FULL after a whole step and is to be called again. ADVANCE_FAILED: fail holds the last failure
- * (contract.h's FAIL_*: kind, bearing, eps, film, contact, change, the time and step of it); the
+ * (contract.h's FAIL_*: kind, bearing, eps, film parameter, pressure, limit, change, the time and step of it); the
  * state is left at the last accepted step. */
 static int advance(Kernel *kernel, double *s, double t_end, double *rows, int max_rows, int *n_rows, double *fail)
 {

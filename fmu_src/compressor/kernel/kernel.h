@@ -3,7 +3,8 @@
  * The kernel is the compressor model's native engine: the same equations and algorithm as the
  * Python modules (the reference; tests/test_native.py compares the two), so that a whole advance
  * runs without a Python call per step. One part per Python module: film_integrals.c, film_short.c,
- * film_long.c, film_finite.c and films.c (bearings.py, films/, film_tables.py), loads.c (loads.py),
+ * film_long.c, film_finite.c, contact.c and films.c (bearings.py, films/, film_tables.py,
+ * asperity.py), loads.c (loads.py),
  * mechanism.c (mechanism.py), system.c (system.py: the global matrix system, paper eq. 13),
  * integrator.c (integrator.py: Newmark predictor-corrector with step rejection), api.c (the
  * exported cf_* functions native.py calls). newmark_kernel.c includes them in that order: one
@@ -44,26 +45,44 @@ typedef struct {
     double du, dalpha;
 } Table;
 
-/* one journal bearing (bearings.JournalBearing): geometry (m), viscosity (Pa s), the film thickness
- * taken as metal contact (m) */
+/* the Greenwood-Tripp table (asperity.py, kernel_contract.CONTACT_TABLE): ln F_5/2 and its slope at
+ * t_low + k t_step, the Gauss-Legendre nodes and weights on [0, 1] of the contact arc; owned by Python */
 typedef struct {
-    double radius, length, clearance, viscosity, contact;
+    int count, points;
+    double t_low, t_step, t_high;
+    const double *nodes, *weights, *log_value, *log_slope;
+} ContactTable;
+
+/* one journal bearing (bearings.JournalBearing): geometry (m), viscosity (Pa s), the film's largest
+ * eccentricity ratio; its asperity contact (asperity.AsperityContact, roughness 0: none): roughness
+ * (m), K E' (Pa), pi^2 (eta beta sigma)^2, boundary friction (1), shear strength (Pa), seizure
+ * pressure (Pa), sliding speed of the friction's regularisation (m/s) */
+typedef struct {
+    double radius, length, clearance, viscosity, eccentricity_limit;
     int theory, region;      /* THEORY_*, REGION_* codes */
+    double roughness, pressure_scale, area_scale, boundary_friction, shear_strength, seizure_pressure, slip_speed;
     double stiffness_step;   /* bearings.STIFFNESS_STEP */
     Table table;             /* THEORY_FINITE only */
+    const ContactTable *contact_table;
 } Bearing;
 
-/* a journal state in the film's polar frame (bearings.py): eccentricity ratio, attitude angle
- * (its cosine and sine) and the squeeze / whirl velocities W_r, W_t */
+/* the asperity contact of a journal position (asperity.ContactState) */
 typedef struct {
-    double eps, att, cr, sr, wr, wt;
+    double force, stiffness, area, pressure_max, film_parameter;
+} Contact;
+
+/* a journal state in the film's polar frame (bearings.py): eccentricity ratio, the film's (at most
+ * eccentricity_limit), attitude angle (its cosine and sine) and the squeeze / whirl velocities W_r, W_t */
+typedef struct {
+    double eps, eps_film, att, cr, sr, wr, wt;
 } Polar;
 
 /* what stopped a call: kind (FAILURE_*, 0 for none), the bearing (0 upper, 1 lower), its
- * eccentricity ratio, film and contact thickness (m), the corrector's last scaled change */
+ * eccentricity ratio, film parameter, contact pressure and seizure limit (Pa), the corrector's last
+ * scaled change */
 typedef struct {
     int kind, bearing;
-    double eps, film, contact, change;
+    double eps, film_parameter, pressure, limit, change;
 } Failure;
 
 #define TAN_K(b) (TAN_UPPER_K + (TAN_LOWER_K - TAN_UPPER_K) * (b))   /* bearing b's K, C in the tangent data */
@@ -84,6 +103,7 @@ typedef struct {
     double *next;                         /* the state buffer of a step being tried */
     int *row_end, *row_start0, *row_end0, *row_limit;   /* LU work; structure of the system */
     double inputs[IN_SIZE];
+    ContactTable contact_table;
     Failure fail;
 } Kernel;
 
@@ -102,7 +122,8 @@ static double pymod(double a, double b)
 static void fail_out(const Failure *f, double *out)
 {
     memset(out, 0, FAIL_SIZE * sizeof(double));
-    out[FAIL_KIND] = f->kind; out[FAIL_BEARING] = f->bearing; out[FAIL_EPS] = f->eps; out[FAIL_FILM] = f->film;
-    out[FAIL_CONTACT] = f->contact; out[FAIL_CHANGE] = f->change;
+    out[FAIL_KIND] = f->kind; out[FAIL_BEARING] = f->bearing; out[FAIL_EPS] = f->eps;
+    out[FAIL_FILM_PARAMETER] = f->film_parameter; out[FAIL_PRESSURE] = f->pressure; out[FAIL_LIMIT] = f->limit;
+    out[FAIL_CHANGE] = f->change;
 }
 #endif

@@ -3,6 +3,10 @@
 static double motor_torque(const Kernel *kernel, double speed)
 {
     double slip = 1.0 - speed / kernel->config[CFG_SYNCHRONOUS_SPEED];
+    if (speed < kernel->config[CFG_START_CUTOUT_SPEED]) {   /* on the start winding */
+        double sbs = kernel->config[CFG_START_BREAKDOWN_SLIP];
+        return kernel->config[CFG_LOCKED_ROTOR_TORQUE] * (1.0 / sbs + sbs) / (slip / sbs + sbs / slip);
+    }
     if (slip == 0.0) return 0.0;
     double sb = kernel->config[CFG_BREAKDOWN_SLIP];
     return 2.0 * kernel->config[CFG_BREAKDOWN_TORQUE] / (slip / sb + sb / slip);

@@ -7,6 +7,7 @@
 #include "film_short.c"
 #include "film_long.c"
 #include "film_finite.c"
+#include "contact.c"
 #include "films.c"
 #include "loads.c"
 #include "mechanism.c"

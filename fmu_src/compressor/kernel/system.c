@@ -106,7 +106,7 @@ static int equations(Kernel *kernel, const double *x, const double *v)
     return 1;
 }
 
-/* tangent data at (x, v): omega, motor slope -dT/domega, per bearing K and C (2x2) */
+/* tangent data at (x, v): omega, torque slope -d(T - T_friction)/domega, per bearing K and C (2x2) */
 static int tangents(Kernel *kernel, const double *x, const double *v, double *tan)
 {
     tan[TAN_OMEGA] = v[0];
@@ -118,11 +118,14 @@ static int tangents(Kernel *kernel, const double *x, const double *v, double *ta
     }
     for (int b = 0; b < 2; b++) {
         int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
+        double slope;
         if (!bearing_jacobian(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], tan + TAN_K(b), tan + TAN_C(b),
-                              &kernel->fail)) {
+                              &kernel->fail)
+            || !friction_slope(&kernel->bearings[b], x[i], x[j], v[0], &slope, &kernel->fail)) {
             kernel->fail.bearing = b;
             return 0;
         }
+        if (slope != 0.0) tan[TAN_MOTOR_SLOPE] += slope;   /* T - T_friction in the torque row */
     }
     return 1;
 }
@@ -230,7 +233,8 @@ static void z_to_python(const Kernel *kernel, double *out)
 }
 
 /* out: piston position and velocity, rod angle, cylinder pressure, shaft torque, then per bearing
- * fx, fy, eccentricity, h_min, p_max, then the two friction torques (OUTPUT_SIZE values); 0 on failure
+ * fx, fy, eccentricity, h_min, p_max, then the two friction torques, then per bearing the contact
+ * force, pressure, film parameter and friction torque (OUTPUT_SIZE values); 0 on failure
  * (kernel->fail says why) */
 static int outputs(Kernel *kernel, const double *x, const double *v, double *out)
 {
@@ -243,8 +247,9 @@ static int outputs(Kernel *kernel, const double *x, const double *v, double *out
     for (int b = 0; b < 2; b++) {
         int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
         double *film_out = out + OUTPUT_UPPER_FX + (OUTPUT_LOWER_FX - OUTPUT_UPPER_FX) * b;   /* fx .. p_max */
+        double *contact = out + OUTPUT_UPPER_CONTACT_FORCE + (OUTPUT_LOWER_CONTACT_FORCE - OUTPUT_UPPER_CONTACT_FORCE) * b;
         if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 1, film_out, out + OUTPUT_UPPER_FRICTION_TORQUE + b,
-                  &kernel->fail)) {
+                  contact, &kernel->fail)) {
             kernel->fail.bearing = b;
             return 0;
         }

@@ -1,0 +1,194 @@
+"""Asperity contact of the rough journal and bearing surfaces (Greenwood & Tripp 1970).
+
+Where the film is thin the surface roughness carries load on its asperities. Two rough surfaces
+of combined rms roughness sigma (m) whose mean planes are a distance h apart press on each other
+with the nominal contact pressure, and touch over the real area fraction
+
+    p_c = K E' F_5/2(h / sigma),   K = (16 sqrt(2) / 15) pi (eta beta sigma)^2 sqrt(sigma / beta),
+    A_r / A = pi^2 (eta beta sigma)^2 F_2(h / sigma),
+
+with eta the asperity density (1/m^2), beta the asperity radius (m), E' the composite modulus of
+Hertz's contact (1/E' = (1 - nu_1^2)/E_1 + (1 - nu_2^2)/E_2) and F_n the Greenwood-Williamson
+integral of Gaussian asperity heights,
+
+    F_n(t) = (1 / sqrt(2 pi)) integral_t^inf (s - t)^n exp(-s^2 / 2) ds,   dF_n/dt = -n F_{n-1}.
+
+F_2 is closed-form, F_2 = (1 + t^2) Q(t) - t phi(t) (phi, Q the normal density and upper tail);
+F_5/2 is read from a table of the exact integral (`TABLE`, computed
+by quadrature on first use): ln F_5/2 and its slope -5/2 F_3/2 / F_5/2 on a uniform grid of t,
+interpolated by cubic Hermite polynomials (relative error < 1e-8, tests). h may be negative: the
+mean planes interpenetrate as the asperities flatten. Beyond h / sigma = T_HIGH the pressure is
+below 1e-10 of its value at h = 0 and is taken as zero; below T_LOW the model has no table and
+counts the surfaces as seized.
+
+On the journal the film thickness is h = c (1 - eps cos psi), psi the angle from the minimum
+film, uniform along the (aligned) bearing: the contact force points from the minimum film to
+the journal centre, of magnitude W = 2 R L integral_0^psi_max p_c(h(psi)) cos psi dpsi, with
+psi_max where h / sigma reaches T_HIGH; the integral is Gauss-Legendre over [0, psi_max].
+
+Friction of the boundary films on the asperities, against the sliding of the journal surface:
+T_c = R (mu_b W + tau_0 A_r) s(omega) with the boundary friction coefficient mu_b and shear
+strength tau_0 (Pa), regularised at standstill by s = omega / sqrt(omega^2 + omega_s^2),
+omega_s = v_s / R: below the sliding speed v_s the friction falls to zero with the speed (a
+journal at rest under a torque below breakaway creeps at ~ v_s / R times torque / breakaway).
+Left out: the tangential resultant mu_b W of that friction on the journal centre, as the film's
+shear resultant is (bearings.py).
+
+Seizure: a nominal contact pressure beyond the hardness of the softer surface (or a film below
+the table) is where the model stops (`SeizureError`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+import functools
+import math
+
+import numpy as np
+
+from .errors import SeizureError
+
+T_LOW = -8.0      # lowest tabulated h / sigma: p_c there is ~180 K E', far beyond any hardness
+T_HIGH = 6.0      # F_5/2(6) / F_5/2(0) = 5e-11: no contact beyond
+T_STEP = 0.02     # table spacing of t = h / sigma
+SQRT_2PI = math.sqrt(2.0 * math.pi)
+PRESSURE_FACTOR = 16.0 * math.sqrt(2.0) / 15.0 * math.pi   # K / ((eta beta sigma)^2 sqrt(sigma / beta))
+AREA_FACTOR = math.pi ** 2                                 # (A_r / A) / ((eta beta sigma)^2 F_2)
+# Gauss-Legendre points over the contact arc: the contact force within 1e-7 of adaptive quadrature (tests)
+CONTACT_POINTS = 16
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(CONTACT_POINTS)
+UNIT_NODES = tuple(0.5 * (float(x) + 1.0) for x in _NODES)   # on [0, 1]
+UNIT_WEIGHTS = tuple(0.5 * float(w) for w in _WEIGHTS)
+
+
+def integral_quadrature(n: float, t) -> np.ndarray:
+    """F_n(t) by quadrature (for the table and as a reference): with s - t = w^2,
+    F_n = (2 / sqrt(2 pi)) integral_0^inf w^(2n+1) exp(-(w^2 + t)^2 / 2) dw, composite Gauss-Legendre
+    over w up to where the integrand has fallen by e^-50 from its peak."""
+    t = np.atleast_1d(np.asarray(t, float))
+    top = np.sqrt(np.sqrt(np.maximum(t, 0.0) ** 2 + 100.0) - t)
+    x, w = np.polynomial.legendre.leggauss(20)
+    panels = 80
+    edges = np.linspace(0.0, 1.0, panels + 1)
+    u = (edges[:-1, None] + 0.5 * (x[None, :] + 1.0) / panels).ravel()        # on [0, 1]
+    wu = np.tile(0.5 * w / panels, panels)
+    wv = top[:, None] * u[None, :]
+    f = wv ** (2.0 * n + 1.0) * np.exp(-0.5 * (wv * wv + t[:, None]) ** 2)
+    return 2.0 / SQRT_2PI * top * (f @ wu)
+
+
+def upper_tail(t: float) -> float:
+    """Q(t) = P(S > t) of a standard normal S."""
+    return 0.5 * math.erfc(t / math.sqrt(2.0))
+
+
+def f2(t: float) -> float:
+    """F_2(t) = (1 + t^2) Q(t) - t phi(t) (closed form)."""
+    return (1.0 + t * t) * upper_tail(t) - t * math.exp(-0.5 * t * t) / SQRT_2PI
+
+
+@dataclass(frozen=True)
+class IntegralTable:
+    """ln F_5/2 and its slope d ln F_5/2 / dt at t = T_LOW + k T_STEP, k = 0 .. count - 1."""
+
+    log_value: np.ndarray
+    log_slope: np.ndarray
+
+    @property
+    def count(self) -> int:
+        return len(self.log_value)
+
+
+@functools.cache
+def table() -> IntegralTable:
+    """The F_5/2 table (computed once, ~0.1 s)."""
+    t = T_LOW + T_STEP * np.arange(int(round((T_HIGH - T_LOW) / T_STEP)) + 2)
+    f52, f32 = integral_quadrature(2.5, t), integral_quadrature(1.5, t)
+    return IntegralTable(np.log(f52), -2.5 * f32 / f52)
+
+
+def f52(t: float) -> tuple[float, float]:
+    """F_5/2(t) and dF_5/2/dt from the table, for T_LOW <= t < T_HIGH (0 beyond T_HIGH)."""
+    if t >= T_HIGH:
+        return 0.0, 0.0
+    tab = table()
+    x = (t - T_LOW) / T_STEP
+    k = min(max(int(x), 0), tab.count - 2)
+    s = x - k
+    g0, g1 = tab.log_value[k], tab.log_value[k + 1]
+    d0, d1 = tab.log_slope[k] * T_STEP, tab.log_slope[k + 1] * T_STEP
+    s2, s3 = s * s, s * s * s
+    g = (2.0 * s3 - 3.0 * s2 + 1.0) * g0 + (s3 - 2.0 * s2 + s) * d0 + (3.0 * s2 - 2.0 * s3) * g1 + (s3 - s2) * d1
+    dg = ((6.0 * s2 - 6.0 * s) * (g0 - g1) + (3.0 * s2 - 4.0 * s + 1.0) * d0 + (3.0 * s2 - 2.0 * s) * d1) / T_STEP
+    value = math.exp(g)
+    return value, value * dg
+
+
+@dataclass(frozen=True)
+class ContactState:
+    """Asperity contact of one journal position: force magnitude W (N, toward the journal centre
+    from the minimum film), its slope dW/de (N/m), the real contact area A_r (m^2; computed only
+    for a boundary shear strength, the one use of it), the nominal contact pressure at the minimum
+    film (Pa) and the film parameter h_min / sigma."""
+
+    force: float
+    stiffness: float
+    area: float
+    pressure_max: float
+    film_parameter: float
+
+
+class AsperityContact:
+    """Greenwood-Tripp contact of one bearing (SI): combined rms roughness sigma (m), eta beta sigma
+    (1), sigma / beta (1), composite modulus E' (Pa), boundary friction coefficient mu_b (1), boundary
+    shear strength tau_0 (Pa), seizure pressure (Pa, the softer surface's hardness), sliding speed
+    v_s of the friction's regularisation (m/s); the journal radius R, bearing length L and radial
+    clearance c (m)."""
+
+    def __init__(self, roughness: float, asperity_density: float, asperity_slope: float, composite_modulus: float,
+                 boundary_friction: float, shear_strength: float, seizure_pressure: float, slip_speed: float,
+                 radius: float, length: float, clearance: float, name: str = "bearing") -> None:
+        self.roughness = roughness
+        self.boundary_friction = boundary_friction
+        self.shear_strength = shear_strength
+        self.seizure_pressure = seizure_pressure
+        self.slip_speed = slip_speed
+        self.radius, self.length, self.clearance = radius, length, clearance
+        self.name = name
+        self.pressure_scale = PRESSURE_FACTOR * asperity_density ** 2 * math.sqrt(asperity_slope) * composite_modulus
+        self.area_scale = AREA_FACTOR * asperity_density ** 2
+
+    def state(self, eps: float) -> ContactState:
+        """The contact at eccentricity ratio eps (may exceed 1); SeizureError beyond the seizure
+        pressure or below the table."""
+        ratio = self.clearance / self.roughness
+        t_min = ratio * (1.0 - eps)
+        if t_min >= T_HIGH:
+            return ContactState(0.0, 0.0, 0.0, 0.0, t_min)
+        if t_min < T_LOW:
+            raise SeizureError(self.name, t_min, math.inf, self.seizure_pressure)
+        p_peak = self.pressure_scale * f52(t_min)[0]
+        if p_peak >= self.seizure_pressure:
+            raise SeizureError(self.name, t_min, p_peak, self.seizure_pressure)
+        edge = (1.0 - T_HIGH / ratio) / eps
+        arc = math.acos(edge) if edge > -1.0 else math.pi
+        force = slope = area = 0.0
+        for u, w in zip(UNIT_NODES, UNIT_WEIGHTS):
+            c = math.cos(arc * u)
+            t = ratio * (1.0 - eps * c)
+            f, df = f52(t)
+            force += w * f * c
+            slope += w * df * c * c
+            if self.shear_strength:
+                area += w * f2(t)
+        surface = 2.0 * self.radius * self.length * arc
+        # dt/de = -cos psi / sigma at fixed psi (the arc's end moves where p_c is ~0)
+        return ContactState(surface * self.pressure_scale * force,
+                            -surface * self.pressure_scale * slope / self.roughness,
+                            surface * self.area_scale * area, p_peak, t_min)
+
+    def friction(self, contact: ContactState, omega: float) -> tuple[float, float]:
+        """Asperity friction torque on the journal (N m, against omega) and its slope in omega (N m s)."""
+        load = self.boundary_friction * contact.force + self.shear_strength * contact.area
+        ws = self.slip_speed / self.radius
+        root = math.sqrt(omega * omega + ws * ws)
+        return self.radius * load * omega / root, self.radius * load * ws * ws / (root * root * root)
