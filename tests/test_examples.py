@@ -117,3 +117,22 @@ def test_run_default_experiment_reports_a_missing_fmu_and_a_bad_set(tmp_path):
                       check=False)
     assert proc.returncode != 0 and "no parameter set 'no_such_set'" in proc.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_stribeck_curve_writes_its_figure_and_curve(tmp_path):
+    """examples/stribeck_curve.py (the figure of docs/validation.md) from another folder: it writes
+    the PNG and CSV it names, and the curve runs from the boundary coefficient (0.1 in Table 1) to
+    full film; the physics is tested in tests/test_asperity.py."""
+    cwd = tmp_path / "elsewhere"
+    cwd.mkdir()
+    png, table = tmp_path / "figs" / "stribeck.png", tmp_path / "stribeck.csv"
+    proc = run_script("stribeck_curve.py", ["--out", png, "--csv", table, "--points", 13], cwd)
+    written = [Path(p) for p in re.findall(r"^wrote (.+)$", proc.stdout, re.M)]
+    assert written == [png.resolve(), table.resolve()] and all(p.is_file() for p in written)
+    assert not list(cwd.iterdir())
+    assert min(Image.open(png).info["dpi"]) >= 149.9
+    data, rows = read_csv(table)
+    assert len(rows) == 1 + 13 and np.all(np.diff(data["hersey"]) > 0.0)
+    assert 0.95 <= data["friction_coefficient"][0] / 0.1 <= 1.05 and data["contact_share"][-1] == 0.0
+    assert data["friction_coefficient"].min() < 0.005
+    assert re.search(r"^minimum: Hersey [0-9.e+-]+ .*f = 0\.00", proc.stdout, re.M)
