@@ -269,7 +269,8 @@ def test_stribeck_curve_from_boundary_to_full_film_friction():
 def test_stribeck_full_film_end_matches_raimondi_and_boyd_under_their_reynolds_condition():
     """All six L/D = 1/2 rows of Raimondi & Boyd (eps 0.1 .. 0.9) with the film of their cavitation
     condition (Swift-Stieber, the finite model's 'reynolds' region: its table takes ~70 s to build
-    on a cold cache), within 2 %, on the same table1 bearing with its asperities."""
+    on a cold cache), within 2 %, on the same table1 bearing with its asperities (measured: within
+    0.3 %, eccentricity within 0.003)."""
     bearing = table1_bearing(**dict(STRIBECK_CHANGES, **{"bearings.region": "reynolds"}))
     for eps, sommerfeld, _, friction_variable in RAIMONDI_BOYD[0.5]:
         _, f, contact_share, eccentricity = stribeck_point(bearing, STRIBECK_LOAD,
