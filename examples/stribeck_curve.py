@@ -90,7 +90,7 @@ def figures(bearing, load):
             "lift_off": point(bearing, load, math.exp(lift))}
 
 
-def plot(path, bearing, load, speeds, main, table1, marks):
+def plot(path, bearing, load, main, table1, marks):
     mu_b = bearing.contact.boundary_friction
     r_over_c = bearing.radius / bearing.clearance
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
@@ -146,7 +146,7 @@ def main(argv=None):
     table1_curve = curve(make_bearing(load_parameters("table1").bearings.friction_slip_speed), args.load, speeds)
     marks = figures(bearing, args.load)
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    written = [plot(args.out, bearing, args.load, speeds, main_curve, table1_curve, marks)]
+    written = [plot(args.out, bearing, args.load, main_curve, table1_curve, marks)]
     if args.csv:
         with open(args.csv, "w", newline="") as fh:
             out = csv.writer(fh)
@@ -163,8 +163,8 @@ def main(argv=None):
               f"omega = {speed_of_hersey(bearing, args.load, hersey):.4g} rad/s), f = {f:.5f}, "
               f"contact share {share:.4g}, eps {eps:.5f}, h_min / sigma {lam:.3f}")
     for eps, sommerfeld, friction_variable in RAIMONDI_BOYD_HALF:
-        hersey, f, share, e, _ = point(bearing, args.load,
-                                       speed_of_hersey(bearing, args.load, sommerfeld / (bearing.radius / bearing.clearance) ** 2))
+        omega = speed_of_hersey(bearing, args.load, sommerfeld / (bearing.radius / bearing.clearance) ** 2)
+        _, f, _, e, _ = point(bearing, args.load, omega)
         ours = f * bearing.radius / bearing.clearance
         print(f"Raimondi & Boyd eps {eps:g}, S {sommerfeld:g}: (R/c) f = {ours:.4g} against {friction_variable:g} "
               f"({100 * (ours / friction_variable - 1):+.2f} %), eps {e:.4f}")

@@ -80,7 +80,7 @@ def test_greenwood_tripp_integrals_match_quadrature_over_the_tabulated_range():
         assert value == pytest.approx(gw_integral(2.5, t), rel=1e-6, abs=0.0), t
         assert slope == pytest.approx(-2.5 * gw_integral(1.5, t), rel=1e-6, abs=0.0), t
         assert asperity.f2(t) == pytest.approx(gw_integral(2.0, t), rel=1e-6, abs=0.0), t
-        # the second reference (test 3's) against the first: measured 1e-9 at T_HIGH, 1e-12 below 5
+        # the second reference (test 3's) against the first: measured 3e-9 near T_HIGH, 8e-11 below 5
         assert gw_parabolic_cylinder(2.5, t) == pytest.approx(gw_integral(2.5, t), rel=1e-8, abs=0.0), t
 
 
@@ -106,7 +106,10 @@ def contact_force(contact, eps, cut=True, integral=gw_integral):
     """W = 2 R L int_0^pi p_c(h(psi)) cos psi dpsi with h = c (1 - eps cos psi), by quad; the
     point where h / sigma = T_HIGH (p_c jumps to zero there when `cut`) is a break of the integrand."""
     ratio = contact.clearance / contact.roughness
-    integrand = lambda psi: contact_pressure(contact, ratio * (1.0 - eps * math.cos(psi)), cut, integral) * math.cos(psi)  # noqa: E731
+
+    def integrand(psi):
+        return contact_pressure(contact, ratio * (1.0 - eps * math.cos(psi)), cut, integral) * math.cos(psi)
+
     edge = (1.0 - asperity.T_HIGH / ratio) / eps
     breaks = [0.0, math.acos(edge), math.pi] if -1.0 < edge < 1.0 else [0.0, math.pi]
     total = sum(integrate.quad(integrand, a, b, epsabs=0.0, epsrel=1e-11, limit=200)[0]
