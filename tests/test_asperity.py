@@ -95,16 +95,19 @@ def test_no_asperity_pressure_at_or_beyond_t_high_and_f2_at_zero_is_one_half():
 
 # ---------------------------------------------------------------------------------------------- 2
 def contact_pressure(contact, t, cut=True, integral=gw_integral):
-    """Nominal asperity pressure p_c = K E' F_5/2(t) (Pa), F_5/2 from `integral`; zero from T_HIGH
-    on as the model defines it (`cut`), or the uncut Greenwood-Tripp value."""
-    if cut and t >= asperity.T_HIGH:
+    """Nominal asperity pressure (Pa), F_5/2 from `integral`: as the model defines it (`cut`),
+    K E' (F_5/2(t) - F_5/2(T_HIGH)) below T_HIGH and zero from there on, or the plain
+    Greenwood-Tripp K E' F_5/2(t)."""
+    if not cut:
+        return contact.pressure_scale * integral(2.5, t)
+    if t >= asperity.T_HIGH:
         return 0.0
-    return contact.pressure_scale * integral(2.5, t)
+    return contact.pressure_scale * (integral(2.5, t) - integral(2.5, asperity.T_HIGH))
 
 
 def contact_force(contact, eps, cut=True, integral=gw_integral):
     """W = 2 R L int_0^pi p_c(h(psi)) cos psi dpsi with h = c (1 - eps cos psi), by quad; the
-    point where h / sigma = T_HIGH (p_c jumps to zero there when `cut`) is a break of the integrand."""
+    point where h / sigma = T_HIGH (where the model's p_c ends) is a break of the integrand."""
     ratio = contact.clearance / contact.roughness
 
     def integrand(psi):
@@ -133,16 +136,7 @@ def test_contact_force_is_the_pressure_integrated_over_the_bearing(film_paramete
     assert state.pressure_max == pytest.approx(contact_pressure(contact, film_parameter), rel=1e-6, abs=0.0)
 
 
-# The stiffness leaves out the moving end of the contact arc, where the cut pressure jumps from
-# K E' F_5/2(T_HIGH) to 0 (asperity.py, ContactState: "the arc's end moves where p_c is ~0"). That
-# end carries a share of the force that grows toward the onset of contact: the finite difference
-# of the force differs from state().stiffness by 5e-4 at t = 5, 1.4 % at 5.5 and 33 % at 5.9
-# (absolute: ~1e-5 N/m, beside a film stiffness of ~1e6 N/m). Strict xfail: fixed, these pass.
-ONSET_XFAIL = pytest.mark.xfail(strict=True, reason="stiffness omits the end-of-arc term of the cut p_c (report)")
-
-
-@pytest.mark.parametrize("film_parameter", [pytest.param(t, marks=ONSET_XFAIL) if t > 4.5 else t
-                                            for t in CONTACT_FILM_PARAMETERS])
+@pytest.mark.parametrize("film_parameter", CONTACT_FILM_PARAMETERS)
 def test_contact_stiffness_is_the_slope_of_the_force(film_parameter):
     """state().stiffness = dW/de against a central difference of the force in e = eps c (step
     1e-6 c: truncation ~1e-9, rounding ~1e-9), relative 1e-4 (measured: < 4e-8 up to t = 4)."""

@@ -16,6 +16,8 @@ import pytest
 
 from compressor.bearings import JournalBearing
 from compressor.errors import InputError, MetalContactError, ParameterError
+from compressor.parameters import load_parameters
+from compressor.system import bearing_from_parameters
 
 R, L, C, MU, W = 8e-3, 8e-3, 15e-6, 0.005, 313.0
 
@@ -162,15 +164,20 @@ def test_velocity_jacobian_is_exact_and_position_jacobian_consistent(model):
             assert -(fp[i] - fm[i]) / (2 * dx) == pytest.approx(k[i, j], rel=1e-3, abs=1e-3 * np.abs(k).max())
 
 
-@pytest.mark.parametrize("side", [1.0, -1.0])
-def test_position_jacobian_near_contact_steps_inward(side):
-    # 5 pm from the contact film on either side: a step outward of 1e-6 c (15 pm) would reach it
-    b = JournalBearing(8e-3, 8e-3, C, MU, "short", "dynamic", 0.1e-6, "upper")
-    x = side * (C - 0.1e-6 - 5e-12)
-    k, _ = b.jacobian(x, 0.0, 0.0, 0.0, W)
-    dx = 1e-12
-    fp, fm = b.force(x + dx, 0.0, 0.0, 0.0, W), b.force(x - dx, 0.0, 0.0, 0.0, W)
-    assert -(fp[0] - fm[0]) / (2 * dx) == pytest.approx(k[0, 0], rel=1e-3)   # central differences
+@pytest.mark.parametrize("model", ["short", "long"])
+def test_the_film_is_held_at_its_eccentricity_limit(model):
+    """Beyond eccentricity_limit (0.995) the film keeps the force matrix of the limit: under a pure
+    squeeze (omega = 0, W = v) its force no longer grows as the journal nears the wall, stays finite
+    up to eccentricity 1, and smooth surfaces (no contact model) stop at 1 with MetalContactError."""
+    b = bearing(model)
+    assert b.eccentricity_limit == 0.995
+    at_limit = b.force(0.995 * C, 0.0, 1e-3, 0.0, 0.0)
+    assert at_limit[0] < 0.0   # the squeeze film pushes back against the approach
+    for eps in (0.997, 0.9999):
+        assert b.force(eps * C, 0.0, 1e-3, 0.0, 0.0) == at_limit
+    assert abs(b.force(0.99 * C, 0.0, 1e-3, 0.0, 0.0)[0]) < abs(at_limit[0])   # below the limit it still grows
+    with pytest.raises(MetalContactError, match="eccentricity ratio 1 >= 1 with smooth surfaces"):
+        b.force(C, 0.0, 1e-3, 0.0, 0.0)
 
 
 def test_film_outputs_are_consistent():
@@ -196,8 +203,10 @@ def test_metal_contact_and_bad_input_are_clear_errors():
         JournalBearing(R, L, -1e-6, MU)
     with pytest.raises(ParameterError, match="model must be one of"):
         JournalBearing(R, L, C, MU, model="medium")
-    with pytest.raises(InputError, match="steady load needs omega > 0"):
+    with pytest.raises(InputError, match="smooth surfaces carry no load at rest"):
         b.equilibrium(85.0, 0.0, 0.0)
+    with pytest.raises(InputError, match="steady load needs omega >= 0"):
+        b.equilibrium(85.0, 0.0, -1.0)
 
 
 @pytest.mark.parametrize("model", ["short", "long"])
@@ -218,5 +227,6 @@ def test_friction_torque_is_petroffs_when_concentric_and_the_closed_form_at_ecce
 def test_a_bearing_refuses_a_clearance_beyond_the_thin_film_and_one_in_contact_naming_it():
     with pytest.raises(ParameterError, match=r"upper.clearance: 1e\+12 m is 1.25e\+14 times the journal radius"):
         JournalBearing(8e-3, 8e-3, 1e12, 0.005, name="upper")
-    with pytest.raises(ParameterError, match=r"upper.clearance: 1e-07 m is not above upper.contact_thickness 1e-07 m"):
-        JournalBearing(8e-3, 8e-3, 0.1e-6, 0.005, contact_thickness=0.1e-6, name="upper")
+    rough = bearing_from_parameters(load_parameters("table1"), "upper").contact   # sigma = 0.2 um
+    with pytest.raises(ParameterError, match=r"upper.clearance: 1e-06 m is not above 6 times upper.surface_roughness 2e-07 m"):
+        JournalBearing(8e-3, 8e-3, 1e-6, 0.005, contact=rough, name="upper")

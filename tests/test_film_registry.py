@@ -96,7 +96,7 @@ def test_journals_settle_where_the_spring_carries_the_preload(spring):
 
 
 def test_the_tangent_of_the_theory_is_its_spring_and_its_damping(spring):
-    brg = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, "spring", "dynamic", 0.1e-6, "upper")
+    brg = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, "spring", "dynamic", None, "upper")
     stiffness, damping = brg.jacobian(4e-6, -2e-6, 1e-3, 0.0, 313.0)
     # F = -k r - d (v - (omega / 2) z x r): K = k I - (d omega / 2) J, C = d I
     cross = 0.5 * DAMPING * 313.0

@@ -18,7 +18,7 @@ R, L, C, MU, W = 8e-3, 8e-3, 15e-6, 0.005, 313.0
 
 
 def finite(region="dynamic", length=L):
-    return JournalBearing(R, length, C, MU, "finite", region, 0.1e-6, "upper")
+    return JournalBearing(R, length, C, MU, "finite", region, None, "upper")
 
 
 def random_states(count, seed):
@@ -34,7 +34,7 @@ def random_states(count, seed):
 
 def direct(bearing, state):
     """Force (N) and p_max (Pa) of the direct Reynolds solve at a journal state."""
-    eps, _, cr, sr, wr, wt = bearing._polar(*state)
+    eps, _, _, cr, sr, wr, wt = bearing._polar(*state)
     s = reynolds.solve(eps, wr, wt, bearing.length_ratio, bearing.region)
     k = 12.0 * MU * R ** 4 / C ** 3
     fx, fy = k * (s.force_r * cr - s.force_t * sr), k * (s.force_r * sr + s.force_t * cr)
@@ -158,9 +158,6 @@ def test_friction_torque_matches_raimondi_and_boyds_friction_variable():
 
 
 def test_contact_and_bad_parameters_are_clear_errors():
-    b = finite()
-    with pytest.raises(MetalContactError, match="below the contact thickness"):
-        b.force(C - 0.05e-6, 0.0, 0.0, 0.0, W)
     with pytest.raises(ParameterError, match=r"L/D = 3 outside the finite model's range \[0.1, 2"):
         JournalBearing(R, 6 * R, C, MU, "finite")
     with pytest.raises(ParameterError, match="region 'fixed' does not apply to the finite model"):
@@ -169,18 +166,19 @@ def test_contact_and_bad_parameters_are_clear_errors():
         JournalBearing(R, L, C, MU, "short", "reynolds")
 
 
-def test_the_film_ends_in_contact_before_the_tables_end():
+def test_the_film_is_held_at_the_tables_end():
     """Past the last table node (EPS_MAX) the values are no solution of the Reynolds equation (at
-    0.999 the radial force has the wrong sign, against the direct solve): contact comes first."""
-    wide = JournalBearing(R, L, 30e-6, MU, "finite", "dynamic", 0.0, "upper")   # asks for no contact film
-    eps = 0.5 * (1.0 + film_tables.EPS_MAX)
+    0.999 the radial force has the wrong sign, against the direct solve): the film's eccentricity
+    stops at EPS_MAX, so under a pure squeeze (omega = 0) the force there is the tables' last one and
+    still pushes the journal back, up to eccentricity 1 (smooth surfaces: MetalContactError there)."""
+    wide = JournalBearing(R, L, 30e-6, MU, "finite", "dynamic", None, "upper")
+    assert wide.eccentricity_limit == film_tables.EPS_MAX
+    last = wide.force(film_tables.EPS_MAX * 30e-6, 0.0, 1e-3, 0.0, 0.0)
+    assert last[0] < 0.0
+    for eps in (0.5 * (1.0 + film_tables.EPS_MAX), 0.9999):
+        assert wide.force(eps * 30e-6, 0.0, 1e-3, 0.0, 0.0) == last
     with pytest.raises(MetalContactError):
-        wide.force(eps * 30e-6, 0.0, 0.0, 0.0, W)
-    inside = 0.99 * 30e-6
-    assert wide.force(inside, 0.0, 0.0, 0.0, W)[0] < 0.0   # pushes the journal back toward the centre
-    from compressor.parameters import load_parameters
-    with pytest.raises(ParameterError, match=r"contact film thickness \(0.1 um\) must be at least 0.005 of the clearance"):
-        load_parameters("table1").with_values({"bearings.model": "finite", "bearings.upper_clearance": 30e-6})
+        wide.force(30e-6, 0.0, 1e-3, 0.0, 0.0)
 
 
 def test_tables_are_cached_on_disk_and_read_back_identical(tmp_path, monkeypatch):

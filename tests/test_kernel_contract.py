@@ -12,7 +12,7 @@ def test_the_loaded_kernel_reports_exactly_the_python_contract():
     lib = native.load_library()
     assert native.reported_contract(lib) == kernel_contract.expected()
     sizes = {(g, n): o for g, n, o, s in kernel_contract.expected() if n == "SIZE"}
-    assert sizes[("output", "SIZE")] == 17 and sizes[("row", "SIZE")] == 10 and sizes[("fail", "SIZE")] == 9
+    assert sizes[("output", "SIZE")] == 25 and sizes[("row", "SIZE")] == 16 and sizes[("fail", "SIZE")] == 10
     assert sizes[("tangent", "SIZE")] == 18
 
 
@@ -39,9 +39,9 @@ def test_a_kernel_built_from_a_header_with_two_fields_swapped_is_refused_at_load
 
 
 def test_a_code_table_that_differs_is_named():
-    reported = [f if f[:2] != ("failure", "contact") else ("failure", "contact", 9, 0)
+    reported = [f if f[:2] != ("failure", "seizure") else ("failure", "seizure", 9, 0)
                 for f in kernel_contract.expected()]
-    assert "failure.contact at offset 9" in kernel_contract.first_difference(reported)
+    assert "failure.seizure at offset 9" in kernel_contract.first_difference(reported)
 
 
 def test_the_generated_header_names_every_field_once():

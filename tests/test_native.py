@@ -16,6 +16,7 @@ from compressor.bearings import JournalBearing
 from compressor.errors import ConvergenceError, InputError, MetalContactError
 from compressor.model import CompressorModel
 from compressor.parameters import load_parameters
+from compressor.system import bearing_from_parameters
 
 PARAMS = load_parameters("table1")
 VARIANTS = {   # name -> parameter changes; each runs the same algorithm both ways
@@ -40,6 +41,18 @@ def states(count, seed=1):
             for e, a, (vx, vy), w in zip(eps, angle, vel, omega)]
 
 
+def contact_states(count, seed=2):
+    """Journal states on table1's asperities (sigma = 0.2 um): h_min / sigma from 5.9 down to -5,
+    past the film's eccentricity limit (0.995) and past eccentricity 1."""
+    rng = np.random.default_rng(seed)
+    eps = 1.0 - rng.uniform(-5.0, 5.9, count) * 0.2e-6 / 15e-6
+    angle = rng.uniform(0, 2 * math.pi, count)
+    vel = rng.normal(0.0, 5e-3, (count, 2))
+    omega = rng.uniform(0.0, 330.0, count)
+    return [(e * 15e-6 * math.cos(a), e * 15e-6 * math.sin(a), vx, vy, w)
+            for e, a, (vx, vy), w in zip(eps, angle, vel, omega)]
+
+
 SLOW_FILMS = {("finite", "reynolds")}   # its table takes ~70 s to build
 
 
@@ -48,30 +61,34 @@ SLOW_FILMS = {("finite", "reynolds")}   # its table takes ~70 s to build
     for name in films.names() for region in films.get(name).regions
     if films.get(name).kernel_code is not None])   # every theory and region the kernel has
 def test_film_force_tangents_and_extremes_equal_the_python_bearing(model, region):
-    brg = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, model, region, 0.1e-6, "upper")
-    for st in states(200):
+    brg = bearing_from_parameters(PARAMS.with_values({"bearings.model": model, "bearings.region": region}), "upper")
+    for st in states(200) + contact_states(20):
         fx, fy, k, c, h_min, p_max = native.bearing_values(brg, *st)
         ref_f = brg.force(*st)
         ref_k, ref_c = brg.jacobian(*st)
         ref_h, ref_p = brg.extremes(*st)
         scale_f = max(math.hypot(*ref_f), 1e-12)
         # long dynamic: the arc's end is a root found to 1e-13 rad, the rest is closed form
-        assert math.hypot(fx - ref_f[0], fy - ref_f[1]) <= 1e-10 * scale_f
-        assert np.max(np.abs(c - ref_c)) <= 1e-12 * np.max(np.abs(ref_c))
+        # (and at the film's eccentricity limit, 0.995, that root moves the force by ~1e-10)
+        wall = math.hypot(*st[:2]) > 0.99 * 15e-6
+        assert math.hypot(fx - ref_f[0], fy - ref_f[1]) <= (1e-9 if wall else 1e-10) * scale_f
+        assert np.max(np.abs(c - ref_c)) <= (1e-10 if wall else 1e-12) * np.max(np.abs(ref_c))
         # forward differences over 1e-6 c: force rounding (and the arc's root) / 1e-6
         assert np.max(np.abs(k - ref_k)) <= 1e-6 * max(np.max(np.abs(ref_k)), 1.0)
         assert h_min == pytest.approx(ref_h, rel=1e-13)
         assert p_max == pytest.approx(ref_p, rel=1e-11, abs=1e-6)
 
 
-def test_metal_contact_is_reported_as_by_the_python_bearing():
-    brg = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, "short", "dynamic", 0.1e-6, "lower")
-    for x in (15e-6, 14.95e-6):   # eccentricity 1, then a film of 0.05 um < 0.1 um
+def test_seizure_and_smooth_contact_are_reported_as_by_the_python_bearing():
+    rough = bearing_from_parameters(PARAMS, "lower")             # sigma = 0.2 um, seizure at 2 GPa
+    smooth = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, "short", "dynamic", None, "lower")
+    # h / sigma = -7: beyond the hardness; -9: below the contact model's table; smooth at eccentricity 1
+    for brg, x in ((rough, 15e-6 + 1.4e-6), (rough, 15e-6 + 1.8e-6), (smooth, 15e-6)):
         with pytest.raises(MetalContactError) as ref:
             brg.force(x, 0.0, 0.0, 0.0, 300.0)
         with pytest.raises(MetalContactError) as got:
             native.bearing_values(brg, x, 0.0, 0.0, 0.0, 300.0)
-        assert str(got.value) == str(ref.value)
+        assert type(got.value) is type(ref.value) and str(got.value) == str(ref.value)
 
 
 @pytest.fixture(scope="module")
@@ -137,19 +154,26 @@ def run_both(changes, t_end=0.03, samples=30):
     return runs
 
 
+# how far rounding carries in a whole run: 1e-8, but the paper's predictor lands far from the
+# solution (integrator.py) and this variant's upper journal runs onto its asperities (h_min down to
+# 1.6 sigma by 25 ms): there the engines' last-bit differences grow to ~2e-8 of the peak pressure
+RUN_TOLERANCE = {"short fixed heun": 1e-7}
+
+
 @pytest.mark.parametrize("variant", VARIANTS)
 def test_whole_runs_take_the_same_steps_and_give_the_same_outputs(variant):
+    tolerance = RUN_TOLERANCE.get(variant, 1e-8)
     runs = run_both(VARIANTS[variant])
     (po, prevs, ps), (no, nrevs, ns) = runs["python"], runs["native"]
     assert (ns.steps, ns.rejected) == (ps.steps, ps.rejected)
     for name in po[0]:
         ref = np.array([o[name] for o in po])
         got = np.array([o[name] for o in no])
-        assert np.max(np.abs(got - ref)) <= 1e-8 * max(np.max(np.abs(ref)), 1e-30), name
+        assert np.max(np.abs(got - ref)) <= tolerance * max(np.max(np.abs(ref)), 1e-30), name
     assert len(nrevs) == len(prevs)
     for r_py, r_c in zip(prevs, nrevs):
         for key in r_py:
-            assert r_c[key] == pytest.approx(r_py[key], rel=1e-8), key
+            assert r_c[key] == pytest.approx(r_py[key], rel=tolerance, abs=1e-300), key
 
 
 def test_a_run_is_long_enough_to_complete_revolutions():
@@ -158,11 +182,13 @@ def test_a_run_is_long_enough_to_complete_revolutions():
 
 
 def test_failures_raise_the_python_engines_exceptions():
-    # 600 bar in the cylinder (a 25 kN piston force) pushes the upper journal into contact
-    overload = {"use_pressure_input": True, "gas_pressure": 6e7}
+    # 6000 bar in the cylinder (a 250 kN piston force) presses the upper journal onto its asperities
+    # beyond a seizure limit of 5 MPa within the first millisecond (measured 5.6 MPa at 1 ms)
+    overload = {"use_pressure_input": True, "gas_pressure": 6e8}
+    seizing = {"bearings__upper_seizure_pressure": 5e6}
     # one corrector iteration can never meet the tolerance: rejected down to min_step
     stuck = {"integrator__max_iterations": 1, "integrator__min_step": 1e-6}
-    for changes, inputs, error in (({}, overload, MetalContactError), (stuck, {}, ConvergenceError)):
+    for changes, inputs, error in ((seizing, overload, MetalContactError), (stuck, {}, ConvergenceError)):
         messages = {}
         for engine in ("python", "native"):
             model = CompressorModel(PARAMS.replace(integrator__engine=engine, **changes))
@@ -175,7 +201,7 @@ def test_failures_raise_the_python_engines_exceptions():
             messages[engine] = str(info.value)
         if error is MetalContactError:
             assert messages["native"] == messages["python"]
-            assert messages["native"].startswith("upper: minimum film")
+            assert messages["native"].startswith("upper: seizure at film parameter h_min/sigma")
         else:   # the message names the smallest step and the last corrector change
             assert messages["native"].split("(last change")[0] == messages["python"].split("(last change")[0]
             assert messages["native"].startswith("step rejected down to")
@@ -259,8 +285,8 @@ def test_a_state_of_another_mesh_or_with_a_nan_is_refused_by_both_engines():
 
 
 def test_many_film_evaluations_in_one_call_equal_single_ones():
-    brg = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, "finite", "dynamic", 0.1e-6, "upper")
-    sts = states(20, seed=4)
+    brg = bearing_from_parameters(PARAMS.with_values({"bearings.model": "finite"}), "upper")
+    sts = states(20, seed=4) + contact_states(5)
     many = native.bearing_values_many(brg, sts)
     for row, st in zip(many, sts):
         fx, fy, k, c, h_min, p_max = native.bearing_values(brg, *st)

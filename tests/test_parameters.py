@@ -95,7 +95,7 @@ def test_the_finite_model_is_accepted_with_its_regions_and_its_l_over_d_range():
 @pytest.mark.parametrize("clearance, says", [
     (1e12, "is 1.25e+14 times the journal radius 0.008 m"),       # a hostile host's value
     (0.2e-3, "is 0.025 times the journal radius 0.008 m"),         # c / R = 2.5 %: no longer a thin film
-    (0.1e-6, "is not above bearings.contact_film_thickness 1e-07 m"),
+    (1e-6, "is not above 6 times bearings.upper_surface_roughness 2e-07 m"),
 ])
 def test_a_clearance_out_of_the_films_range_is_refused_naming_it(clearance, says):
     with pytest.raises(ParameterError) as info:

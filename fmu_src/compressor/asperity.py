@@ -18,7 +18,9 @@ F_5/2 is read from a table of the exact integral (`TABLE`, computed
 by quadrature on first use): ln F_5/2 and its slope -5/2 F_3/2 / F_5/2 on a uniform grid of t,
 interpolated by cubic Hermite polynomials (relative error < 1e-8, tests). h may be negative: the
 mean planes interpenetrate as the asperities flatten. Beyond h / sigma = T_HIGH the pressure is
-below 1e-10 of its value at h = 0 and is taken as zero; below T_LOW the model has no table and
+below 1e-10 of its value at h = 0 and is taken as zero: the model's pressure is
+K E' (F_5/2(h / sigma) - F_5/2(T_HIGH)), continuous there with its slope, so that contact sets in
+smoothly (the shift is 5e-11 of the pressure at h = 0); below T_LOW the model has no table and
 counts the surfaces as seized.
 
 On the journal the film thickness is h = c (1 - eps cos psi), psi the angle from the minimum
@@ -50,6 +52,7 @@ from .errors import SeizureError
 T_LOW = -8.0      # lowest tabulated h / sigma: p_c there is ~180 K E', far beyond any hardness
 T_HIGH = 6.0      # F_5/2(6) / F_5/2(0) = 5e-11: no contact beyond
 T_STEP = 0.02     # table spacing of t = h / sigma
+HIGH_NODE = round((T_HIGH - T_LOW) / T_STEP)   # the table's node at T_HIGH
 SQRT_2PI = math.sqrt(2.0 * math.pi)
 PRESSURE_FACTOR = 16.0 * math.sqrt(2.0) / 15.0 * math.pi   # K / ((eta beta sigma)^2 sqrt(sigma / beta))
 AREA_FACTOR = math.pi ** 2                                 # (A_r / A) / ((eta beta sigma)^2 F_2)
@@ -96,6 +99,11 @@ class IntegralTable:
     @property
     def count(self) -> int:
         return len(self.log_value)
+
+    @property
+    def at_high(self) -> float:
+        """F_5/2(T_HIGH), the table's node there."""
+        return math.exp(self.log_value[HIGH_NODE])
 
 
 @functools.cache
@@ -166,7 +174,8 @@ class AsperityContact:
             return ContactState(0.0, 0.0, 0.0, 0.0, t_min)
         if t_min < T_LOW:
             raise SeizureError(self.name, t_min, math.inf, self.seizure_pressure)
-        p_peak = self.pressure_scale * f52(t_min)[0]
+        shift = table().at_high
+        p_peak = self.pressure_scale * (f52(t_min)[0] - shift)
         if p_peak >= self.seizure_pressure:
             raise SeizureError(self.name, t_min, p_peak, self.seizure_pressure)
         edge = (1.0 - T_HIGH / ratio) / eps
@@ -176,7 +185,7 @@ class AsperityContact:
             c = math.cos(arc * u)
             t = ratio * (1.0 - eps * c)
             f, df = f52(t)
-            force += w * f * c
+            force += w * (f - shift) * c
             slope += w * df * c * c
             if self.shear_strength:
                 area += w * f2(t)

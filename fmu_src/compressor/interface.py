@@ -14,7 +14,8 @@ from .parameters import load_parameters
 @dataclass(frozen=True)
 class Variable:
     """One FMU variable: name, kind ('input' | 'parameter' | 'output'), type ('Real' | 'Boolean' | 'String'),
-    unit (Real only), description, start value, for parameters the parameter-set key it stands for,
+    unit (Real only), description, start value, for parameters the parameter-set key it stands for
+    (and the keys it also sets),
     for outputs the inputs it depends on directly in step mode (feedthrough), and the inputs its
     value after initialisation depends on (besides every parameter)."""
 
@@ -27,6 +28,7 @@ class Variable:
     key: str = ""
     depends_on: tuple = ()
     initial_depends_on: tuple = ()
+    also: tuple = ()   # further parameter-set keys a parameter sets to its value (both bearings)
 
 
 def inputs(base):
@@ -51,7 +53,12 @@ _PARAMETER_KEYS = (
     ("upper_clearance", "Real", "m", "bearings.upper_clearance", "Radial clearance of the upper bearing"),
     ("lower_clearance", "Real", "m", "bearings.lower_clearance", "Radial clearance of the lower bearing"),
     ("oil_viscosity", "Real", "Pa.s", "bearings.viscosity", "Dynamic viscosity of the oil"),
-    ("initial_speed", "Real", "rad/s", "operation.initial_speed", "Crank speed at the start time"),
+    ("surface_roughness", "Real", "m", "bearings.upper_surface_roughness",
+     "Combined rms roughness of journal and bore (both bearings): asperity contact below ~6 times it"),
+    ("boundary_friction", "Real", "1", "bearings.upper_boundary_friction",
+     "Boundary friction coefficient of the asperity contacts (both bearings)"),
+    ("initial_speed", "Real", "rad/s", "operation.initial_speed",
+     "Crank speed at the start time (0: at rest, the journals on their asperities)"),
     ("rod_length", "Real", "m", "mechanism.rod_length", "Connecting-rod length between pin centres"),
     ("piston_mass", "Real", "kg", "mechanism.piston_mass", "Piston mass with wrist pin"),
     ("rod_mass", "Real", "kg", "mechanism.rod_mass", "Connecting-rod mass"),
@@ -61,6 +68,11 @@ _PARAMETER_KEYS = (
     ("discharge_pressure", "Real", "Pa", "gas.discharge_pressure", "Discharge pressure of the internal gas cycle"),
     ("max_step", "Real", "s", "integrator.max_step", "Largest internal Newmark step"),
 )
+
+
+# FMU parameters that set both bearings: their lower-bearing keys
+_ALSO = {"bearings.upper_surface_roughness": ("bearings.lower_surface_roughness",),
+         "bearings.upper_boundary_friction": ("bearings.lower_boundary_friction",)}
 
 
 def _choices(items):
@@ -98,7 +110,8 @@ def parameters(base):
     ]
     film_texts = _film_texts()
     for name, vtype, unit, key, text in _PARAMETER_KEYS:
-        found.append(Variable(name, "parameter", vtype, unit, text or film_texts[key], base.values[key], key))
+        found.append(Variable(name, "parameter", vtype, unit, text or film_texts[key], base.values[key], key,
+                              also=_ALSO.get(key, ())))
     return tuple(found)
 
 
@@ -112,7 +125,13 @@ _BEARING_TEXT = {
     "p_max": ("Pa", "maximum film pressure in the {b} bearing"),
     "h_min_step": ("m", "smallest {b} film thickness over the last communication step"),
     "p_max_step": ("Pa", "largest {b} film pressure over the last communication step"),
-    "friction_torque": ("N.m", "viscous friction torque of the {b} film on the journal, against the rotation"),
+    "friction_torque": ("N.m", "friction torque of the {b} film and asperities on the journal, against the rotation"),
+    "contact_force": ("N", "asperity contact force on the {b} journal (magnitude)"),
+    "contact_pressure_max": ("Pa", "largest nominal asperity contact pressure in the {b} bearing over the last "
+                             "communication step"),
+    "film_parameter": ("1", "smallest film parameter h_min/sigma of the {b} bearing over the last communication step"),
+    "contact_friction_torque": ("N.m", "asperity friction torque on the {b} journal, against the rotation"),
+    "contact_work": ("J", "asperity friction work in the {b} bearing since the start (wear indicator)"),
 }
 _OUTPUT_TEXT = {
     "crank_angle": ("rad", "Crank angle in [0, 2 pi), 0 at top dead centre, turning from X to Y"),
@@ -142,6 +161,7 @@ _INITIAL_INPUTS = {
     "crank_angle": (), "crank_angle_total": (), "crank_speed": (),
     "gas_force": ("gas_pressure",), "cylinder_pressure": ("gas_pressure",), "applied_torque": ("crank_torque",),
     "piston_side_force": _ALL_INPUTS, "crank_pin_force_x": _ALL_INPUTS, "crank_pin_force_y": _ALL_INPUTS,
+    "upper_contact_work": (), "lower_contact_work": (),   # 0 at the start
 }
 
 
@@ -172,7 +192,7 @@ UNITS = {
     "m": {"m": 1}, "m/s": {"m": 1, "s": -1}, "rad": {"rad": 1}, "rad/s": {"rad": 1, "s": -1},
     "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2},
     "Pa": {"kg": 1, "m": -1, "s": -2}, "Pa.s": {"kg": 1, "m": -1, "s": -1},
-    "s": {"s": 1}, "kg": {"kg": 1}, "kg.m": {"kg": 1, "m": 1}, "1": {},
+    "s": {"s": 1}, "kg": {"kg": 1}, "kg.m": {"kg": 1, "m": 1}, "1": {}, "J": {"kg": 1, "m": 2, "s": -2},
 }
 
 

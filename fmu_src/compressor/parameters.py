@@ -3,7 +3,8 @@
 A parameter file has the sections and keys of `SCHEMA`. Dimensional values carry their unit
 ("15 um", "2990 rpm"); they are converted to SI on loading. `load_parameters` reports every
 problem of a file at once (unknown or missing keys, wrong or missing units, non-physical values)
-in one `ParameterError`, with the dotted key names.
+in one `ParameterError`, with the dotted key names. A set may name a bundled `base` set in its
+[meta] section and give only the values it changes.
 """
 from __future__ import annotations
 
@@ -303,6 +304,29 @@ def parse_parameters(data: dict[str, Any], name: str = "parameters") -> Paramete
     return Parameters(name, values)
 
 
+def _read_set(path: Path, folder: Path, seen: tuple) -> dict[str, Any]:
+    """The TOML mapping of a set; one whose [meta] names a `base` set of `folder` is that set's
+    mapping with this file's sections laid over it, key by key."""
+    try:
+        data = tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError([f"not valid TOML: {exc}"], source=str(path)) from exc
+    base = data.get("meta", {}).get("base") if isinstance(data.get("meta"), dict) else None
+    if base is None:
+        return data
+    base_path = folder / f"{base}.toml"
+    if not base_path.is_file() or base in seen:
+        why = "a cycle of bases" if base in seen else "no such bundled set"
+        raise ParameterError([f"meta.base: {base!r}: {why}"], source=str(path))
+    merged = _read_set(base_path, folder, seen + (path.stem,))
+    for section, values in data.items():
+        if section != "meta" and isinstance(values, dict) and isinstance(merged.get(section), dict):
+            merged[section] = {**merged[section], **values}
+        else:
+            merged[section] = values
+    return merged
+
+
 def load_parameters(name_or_path: str | PathLike = "table1", overrides: dict[str, Any] | None = None,
                     models: str | PathLike | None = None) -> Parameters:
     """Load a set by name (``"table1"``) from `models` (default: the bundled models/ folder) or a
@@ -315,9 +339,6 @@ def load_parameters(name_or_path: str | PathLike = "table1", overrides: dict[str
         known = sorted(p.stem for p in folder.glob("*.toml"))
         raise ParameterError([f"no parameter set {str(name_or_path)!r} (bundled sets: {known})"],
                              source=str(name_or_path))
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ParameterError([f"not valid TOML: {exc}"], source=str(path)) from exc
+    data = _read_set(path, folder, ())
     params = parse_parameters(data, name=path.stem)
     return params.with_values(overrides) if overrides else params

@@ -1,5 +1,5 @@
 /* contact.c: the asperity contact of a bearing's rough surfaces (asperity.py, Greenwood-Tripp):
- * the nominal contact pressure K E' F_5/2(h / sigma) from the table Python computes (ln F_5/2 and
+ * the nominal contact pressure K E' (F_5/2(h / sigma) - F_5/2(t_high)) from the table Python computes (ln F_5/2 and
  * its slope, cubic Hermite), integrated over the contact arc by Gauss-Legendre into the radial
  * force, its slope and the real contact area; the regularised boundary friction; seizure. */
 
@@ -40,7 +40,7 @@ static int contact_state(const Bearing *b, double eps, Contact *c, Failure *fail
     double t_min = ratio * (1.0 - eps), slope;
     c->film_parameter = t_min;
     if (t_min >= g->t_high) return 1;
-    double p_peak = t_min < g->t_low ? INFINITY : b->pressure_scale * f52(g, t_min, &slope);
+    double p_peak = t_min < g->t_low ? INFINITY : b->pressure_scale * (f52(g, t_min, &slope) - g->at_high);
     if (p_peak >= b->seizure_pressure) {
         fail->kind = FAILURE_SEIZURE; fail->eps = eps; fail->film_parameter = t_min;
         fail->pressure = p_peak; fail->limit = b->seizure_pressure;
@@ -53,7 +53,7 @@ static int contact_state(const Bearing *b, double eps, Contact *c, Failure *fail
         double cs = cos(arc * g->nodes[k]), w = g->weights[k];
         double t = ratio * (1.0 - eps * cs), df;
         double f = f52(g, t, &df);
-        force += w * f * cs;
+        force += w * (f - g->at_high) * cs;
         stiff += w * df * cs * cs;
         if (b->shear_strength != 0.0) area += w * f2(t);
     }

@@ -199,6 +199,7 @@ static void contact_table_from(const double *values, ContactTable *g)
     g->t_high = values[CONTACT_TABLE_T_HIGH];
     g->nodes = values + CONTACT_TABLE_SIZE; g->weights = g->nodes + g->points;
     g->log_value = g->weights + g->points; g->log_slope = g->log_value + g->count;
+    g->at_high = exp(g->log_value[(int)lround((g->t_high - g->t_low) / g->t_step)]);
 }
 
 /* the table of a finite bearing: values (Python's array, kept alive there), dims = n_u, n_alpha, du, dalpha */

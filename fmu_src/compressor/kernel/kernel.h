@@ -49,7 +49,7 @@ typedef struct {
  * t_low + k t_step, the Gauss-Legendre nodes and weights on [0, 1] of the contact arc; owned by Python */
 typedef struct {
     int count, points;
-    double t_low, t_step, t_high;
+    double t_low, t_step, t_high, at_high;   /* at_high: F_5/2(t_high), the node there */
     const double *nodes, *weights, *log_value, *log_slope;
 } ContactTable;
 

@@ -28,7 +28,7 @@ from compressor_fmi.guard import GuardedSlave
 def _fmu_name(problem, fmu_parameters):
     """A parameter problem with the FMU parameter name in front of the parameter-set key."""
     for var in fmu_parameters:
-        if var.key and problem.startswith(var.key + ":"):
+        if any(problem.startswith(key + ":") for key in (var.key, *var.also) if key):
             return f"{var.name} ({problem})"
     return problem
 
@@ -59,8 +59,8 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
     def _build_model(self):
         """The library model for the current parameters: the named set, changed FMU parameters applied."""
         params = load_parameters(self._values["parameter_set"], models=self.models)
-        changes = {var.key: self._values[var.name] for var in self._parameters
-                   if var.key and self._values[var.name] != self._starts[var.name]}
+        changes = {key: self._values[var.name] for var in self._parameters
+                   if var.key and self._values[var.name] != self._starts[var.name] for key in (var.key, *var.also)}
         if self._tolerance:
             changes["integrator.tolerance"] = float(self._tolerance)
         try:
