@@ -165,12 +165,13 @@ def native_theories():
 def film_evaluation_us(model, count=20000, repeats=5):
     """Best us per film evaluation with tangents in the kernel over `count` random journal states."""
     from compressor import native
-    from compressor.bearings import JournalBearing
+    from compressor.parameters import load_parameters
+    from compressor.system import bearing_from_parameters
     rng = np.random.default_rng(1)
     eps, att = rng.uniform(0.02, 0.97, count), rng.uniform(0.0, 2 * math.pi, count)
     states = np.column_stack((eps * 15e-6 * np.cos(att), eps * 15e-6 * np.sin(att),
                               rng.normal(0.0, 5e-3, (count, 2)), rng.uniform(0.0, 330.0, count)))
-    bearing = JournalBearing(8e-3, 8e-3, 15e-6, 5e-3, model, "dynamic", 0.1e-6, "upper")
+    bearing = bearing_from_parameters(load_parameters("table1").with_values({"bearings.model": model}), "upper")
     return min(timed(native.bearing_values_many, bearing, states)[0] for _ in range(repeats)) / count * 1e6
 
 

@@ -96,11 +96,13 @@ CASES = {  # case -> signals kept in its reference (time first, at most 10)
     "finite": COMPRESSOR_SIGNALS,
     "system": ("crank_angle_total", "crank_speed", "upper_x", "upper_y", "upper_h_min_step", "upper_p_max_step",
                "gas_force", "applied_torque", "cylinder_pressure"),
+    "startup": ("crank_angle_total", "crank_speed", "upper_x", "upper_y", "upper_contact_force", "upper_contact_work",
+                "upper_h_min_step", "upper_p_max_step", "lower_contact_force", "lower_h_min_step"),
 }
 
 
 # compressor.fmu cases: parameters that differ from the FMU's start values
-CASE_PARAMETERS = {"compressor": {}, "finite": {"bearing_model": "finite"}}
+CASE_PARAMETERS = {"compressor": {}, "finite": {"bearing_model": "finite"}, "startup": {"parameter_set": "startup"}}
 
 
 def run_case(case, fmu_dir, opts, inputs=None, start_values=None, stop_time=None):

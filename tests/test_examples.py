@@ -12,6 +12,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from compressor.parameters import load_parameters
@@ -117,6 +118,24 @@ def test_run_default_experiment_reports_a_missing_fmu_and_a_bad_set(tmp_path):
                       check=False)
     assert proc.returncode != 0 and "no parameter set 'no_such_set'" in proc.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_run_startup_writes_speed_film_parameter_and_contact_against_time(tmp_path, fmu_path):
+    """The start-up from rest through the FMU: the CSV has the columns it plots; the journals start
+    on their asperities (contact force = the 85 N preload) and the film lifts them within the run;
+    the contact work only grows."""
+    cwd = tmp_path / "elsewhere"
+    cwd.mkdir()
+    out = tmp_path / "start"
+    proc = run_script("run_startup.py", ["--fmu", fmu_path, "--out", out, "--stop-time", 0.15], cwd)
+    assert f"wrote {out / 'startup.csv'}" in proc.stdout and (out / "startup.png").is_file()
+    data, _ = read_csv(out / "startup.csv")
+    for b in ("upper", "lower"):
+        assert data[f"{b}_contact_force"][0] == pytest.approx(85.0, rel=1e-3)
+        assert data[f"{b}_contact_force"][-1] == 0.0
+        assert np.all(np.diff(data[f"{b}_contact_work"]) >= 0.0)
+    assert data["crank_speed"][-1] > 100.0
+    assert not list(cwd.iterdir())
 
 
 def test_stribeck_curve_writes_its_figure_and_curve(tmp_path):

@@ -253,7 +253,8 @@ def test_fmpy_stops_at_a_discarded_step_with_the_reason(fmu_path, tmp_path):
     done = subprocess.run([sys.executable, "-c", code, fmu_path], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
     # fmpy applies the input at the start of a step: the 1e6 N preload from the step at 5 ms
-    assert "[ERROR] doStep from t = 0.005 s" in done.stdout and "metal contact" in done.stdout
+    # (1 MN on an 8 mm journal: the corrector gives up before the asperities seize)
+    assert "[ERROR] doStep from t = 0.005 s" in done.stdout and "step rejected down to" in done.stdout
     assert float(done.stdout.split("last")[-1]) == pytest.approx(0.005)
 
 

@@ -221,7 +221,9 @@ BAD_STEPS = [   # refused by doStep with fmi2Discard: the instance keeps its las
      "gas_pressure is not finite"),
     ({"start": {"use_torque_input": True}, "inputs": {"crank_torque": float("inf")}}, "logInput",
      "crank_torque is not finite"),
-    ({"inputs": {"preload_x": 1e6}}, "logContact", "eccentricity ratio"),
+    # 6000 bar on the piston presses the upper journal onto asperities that seize at 2 MPa
+    ({"start": {"parameter_set": str(Path(__file__).parent / "data" / "soft_bearing.toml"), "use_pressure_input": True},
+      "inputs": {"gas_pressure": 6e8}}, "logContact", "upper: seizure at film parameter h_min/sigma"),
     ({"start": {"use_torque_input": True}, "inputs": {"crank_torque": 1e5}, "steps": 40},
      "logConvergence", "step rejected down to"),
 ]

@@ -21,6 +21,14 @@ def test_finite_bearing_default_experiment_matches_its_reference(fmu_path):
     assert not problems, "\n".join(problems)
 
 
+def test_start_from_rest_matches_its_reference(fmu_path):
+    """The bundled `startup` set through the FMU: from rest on the asperities up to speed."""
+    opts, inputs = case_files("startup")
+    result = run_case("startup", Path(fmu_path).parent, opts, inputs)
+    problems = compare(result, reference("startup"))
+    assert not problems, "\n".join(problems)
+
+
 def test_system_matches_its_reference(system_dir):
     opts, inputs = case_files("system")
     problems = compare(run_case("system", system_dir, opts, inputs), reference("system"))

@@ -29,9 +29,10 @@ ROOT = Path(__file__).resolve().parents[1]
 SUMMARY_VALUES = ("upper_h_min", "upper_p_max", "upper_max_orbit_radius", "upper_max_film_force",
                   "lower_h_min", "lower_p_max", "lower_max_orbit_radius", "lower_max_film_force",
                   "mean_speed", "mean_shaft_power", "revolutions")
-# 0.01 mPa.s (a film of refrigerant vapour, ~500x thinner than the oil): the upper journal
-# reaches the 0.1 um contact film within the first revolution (measured: at ~20 ms)
-SMALL_GRID = {"base": "table1", "duration": "0.1 s", "settle": "0.04 s",
+# 0.01 mPa.s (a film of refrigerant vapour, ~500x thinner than the oil): the upper journal runs on
+# its asperities, which seize at 2 MPa in this base set, within the first revolution
+SOFT_BEARING = str(ROOT / "tests" / "data" / "soft_bearing.toml")
+SMALL_GRID = {"base": SOFT_BEARING, "duration": "0.1 s", "settle": "0.04 s",
               "vary": {"bearings.upper_clearance": ["12 um", "15 um"],
                        "bearings.viscosity": ["0.01 mPa.s", "5 mPa.s"]}}
 
@@ -166,14 +167,14 @@ def test_a_local_cluster_of_two_workers_equals_the_cases_run_one_by_one(small_gr
             assert row[key] == value
 
 
-def test_a_case_with_metal_contact_is_a_failed_row_and_the_others_complete(small_grid_run):
+def test_a_case_that_seizes_is_a_failed_row_and_the_others_complete(small_grid_run):
     run, out = small_grid_run
     rows = summary_rows(out)
     failed = [r for r in rows if r["status"] == "failed"]
     assert run.failed == 2 and run.errors == []
     assert {r["bearings.viscosity"] for r in failed} == {1e-5}
     for r in failed:
-        assert r["message"].startswith("MetalContactError: upper: minimum film") and "metal contact" in r["message"]
+        assert r["message"].startswith("SeizureError: upper: seizure at film parameter h_min/sigma")
         assert r["upper_h_min"] is None
     assert all(r["status"] == "ok" and r["upper_h_min"] > 0.1e-6 for r in rows if r["bearings.viscosity"] == 5e-3)
 

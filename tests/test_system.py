@@ -118,7 +118,7 @@ def probe(fmu, settings):
     ("cylinder", {"inputs": {"piston_position": float("inf")}, "outputs": ["gas_pressure"]}, "logInput",
      "must be finite", 0, 2),
     ("cylinder", {"start": {"discharge_pressure": 0.5e5}, "outputs": ["gas_pressure"]}, "logParameter",
-     "discharge_pressure must exceed", 3, 3),
+     "discharge_pressure must be at least", 3, 3),
 ])
 def test_companion_fmus_report_bad_input_and_survive(system_dir, name, settings, category, text, init, step):
     report = probe(str(system_dir / f"{name}.fmu"), {"steps": 2, **settings})

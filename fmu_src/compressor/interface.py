@@ -203,7 +203,7 @@ def _parameters_from(rows, base):
 
 
 def motor_variables(models=None):
-    """motor.fmu: the induction-motor torque-speed curve of the library (Kloss)."""
+    """motor.fmu: the library's torque-speed curve of the single-phase induction motor (loads.py)."""
     base = load_parameters("table1", models=models)
     return (
         Variable("shaft_speed", "input", "Real", "rad/s", "Shaft speed", base.operation.initial_speed),
@@ -211,6 +211,10 @@ def motor_variables(models=None):
             ("synchronous_speed", "rad/s", "motor.synchronous_speed", "Synchronous speed (2 poles, grid frequency)"),
             ("breakdown_torque", "N.m", "motor.breakdown_torque", "Breakdown (pull-out) torque"),
             ("breakdown_slip", "1", "motor.breakdown_slip", "Slip at breakdown torque"),
+            ("locked_rotor_torque", "N.m", "motor.locked_rotor_torque", "Torque at standstill, on the start winding"),
+            ("start_breakdown_slip", "1", "motor.start_breakdown_slip", "Slip at the start winding's breakdown torque"),
+            ("start_cutout_speed", "rad/s", "motor.start_cutout_speed",
+             "Speed below which the start winding is in circuit (current relay)"),
         ), base),
         Variable("torque", "output", "Real", "N.m", "Motor torque on the shaft at shaft_speed",
                  depends_on=("shaft_speed",), initial_depends_on=("shaft_speed",)),

@@ -27,7 +27,7 @@ class GuardedSlave(Fmi2Slave):
         **Fmi2Slave.log_categories,
         "logInput": "Rejected input values (not finite, out of range).",
         "logParameter": "Invalid parameters or parameter set.",
-        "logContact": "Journal eccentricity reached 1: metal contact.",
+        "logContact": "Seizure: asperity contact pressure at the seizure limit (or smooth surfaces touching).",
         "logConvergence": "Time integration that could not converge.",
         "logInternal": "Unexpected internal errors.",
     }

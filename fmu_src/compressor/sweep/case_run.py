@@ -27,6 +27,8 @@ from ..system import BEARING_NAMES
 SUMMARY_COLUMNS = (
     *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius", "max_film_force")],
     "mean_speed", "mean_shaft_power", "revolutions",
+    *[f"{b}_{k}" for b in BEARING_NAMES
+      for k in ("max_contact_force", "min_film_parameter", "contact_work_per_revolution")],
 )
 
 
@@ -67,6 +69,10 @@ def case_summary(result, settle):
     power = result["applied_torque"] * result["crank_speed"]
     summary["mean_shaft_power"] = window_mean(result.time, power, t_a, t_b)
     summary["revolutions"] = len(revs)
+    for b in BEARING_NAMES:   # asperity contact: its severity and the wear indicator
+        summary[f"{b}_max_contact_force"] = max(r[f"{b}_contact_force_max"] for r in revs)
+        summary[f"{b}_min_film_parameter"] = min(r[f"{b}_film_parameter_min"] for r in revs)
+        summary[f"{b}_contact_work_per_revolution"] = sum(r[f"{b}_contact_work"] for r in revs) / len(revs)
     return summary, [[r[k] for k in SUMMARY_NAMES] for r in revs]
 
 

@@ -9,6 +9,8 @@ on the triangles whose corners all completed.
 
     DIR/h_min_map.png   minimum film thickness (um) per bearing
     DIR/p_max_map.png   peak film pressure (MPa) per bearing
+    DIR/contact_map.png smallest film parameter h_min/sigma and asperity friction work per
+                        revolution (mJ, the wear indicator) per bearing
     DIR/summary.png     one page: both maps for both bearings, film force, shaft power, counts
 """
 from collections import defaultdict
@@ -38,11 +40,15 @@ LABELS = {"um": "µm", "mPa.s": "mPa·s", "N.m": "N·m", "kg.mm2": "kg·mm²", "
           "MPa": "MPa", "W": "W"}
 # quantity -> (title, unit of UNITS or "W")
 QUANTITIES = {"h_min": ("minimum film thickness", "um"), "p_max": ("peak film pressure", "MPa"),
-              "max_film_force": ("largest film force", "N")}
+              "max_film_force": ("largest film force", "N"),
+              "min_film_parameter": ("smallest film parameter h_min/σ", "1"),
+              "contact_work_per_revolution": ("asperity friction work per revolution", "mJ")}
+SMALLEST_IS_WORST = ("h_min", "min_film_parameter")
+_OTHER_FACTORS = {"W": 1.0, "1": 1.0, "mJ": 1e-3}   # units of no parameter
 
 
 def _factor(unit):
-    return 1.0 if unit == "W" else UNITS[unit][0]
+    return _OTHER_FACTORS[unit] if unit in _OTHER_FACTORS else UNITS[unit][0]
 
 
 def _label(unit):
@@ -85,7 +91,7 @@ class StudyResults:
 
     def points(self, quantity, category=None):
         """(coordinates per main key, worst-case values or nan, failed flags) over the map's points."""
-        worst = min if quantity.endswith("h_min") else max
+        worst = min if quantity.endswith(SMALLEST_IS_WORST) else max
         groups = defaultdict(list)
         for r in self.rows:
             if self.category is None or r[self.category] == category:
@@ -153,7 +159,7 @@ def _draw_map(ax, results, quantity, unit, category, title):
         ax.add_collection(PolyCollection(np.stack([x[cells], y[cells]], axis=-1), facecolor="none",
                                          edgecolor="0.4", linewidth=0.0, hatch="///"))
         ax.plot(x[failed], y[failed], "x", color="red", markersize=5, clip_on=False,
-                label="failed (metal contact etc.)")
+                label="failed (seizure etc.)")
         ax.legend(loc="best", fontsize=6, framealpha=0.8)
     ax.plot(x[~failed], y[~failed], ".", color="white", markersize=2, clip_on=False)
     ax.set_xlim(x.min(), x.max())
@@ -169,12 +175,14 @@ def _colorbar(fig, filled, ax, label):
     fig.colorbar(filled, ax=ax, label=label, ticks=filled.levels[::2], format=FormatStrFormatter("%.3g"))
 
 
-def _map_figure(results, quantity):
-    title, unit = QUANTITIES[quantity]
+def _map_figure(results, name, *quantities):
+    """DIR/<name>_map.png: one row of maps per quantity and bearing, a column per category."""
     ncol = len(results.categories)
-    fig = Figure(figsize=(4.6 * ncol, 3.6 * len(BEARING_NAMES)), layout="constrained")
-    axes = fig.subplots(len(BEARING_NAMES), ncol, squeeze=False)
-    for row, bearing in enumerate(BEARING_NAMES):
+    rows = [(q, b) for q in quantities for b in BEARING_NAMES]
+    fig = Figure(figsize=(4.6 * ncol, 3.6 * len(rows)), layout="constrained")
+    axes = fig.subplots(len(rows), ncol, squeeze=False)
+    for row, (quantity, bearing) in enumerate(rows):
+        title, unit = QUANTITIES[quantity]
         for col, category in enumerate(results.categories):
             where = f"\n{results.category} = {category}" if results.category else ""
             filled = _draw_map(axes[row, col], results, f"{bearing}_{quantity}", unit, category,
@@ -182,8 +190,9 @@ def _map_figure(results, quantity):
             if filled is not None:
                 _colorbar(fig, filled, axes[row, col], f"{title} ({_label(unit)})")
     reduced = f"; worst case over {', '.join(results.reduced)}" if results.reduced else ""
-    fig.suptitle(f"{results.study['name']}: {title}{reduced}", fontsize=10)
-    path = results.out / f"{quantity}_map.png"
+    titles = " and ".join(QUANTITIES[q][0] for q in quantities)
+    fig.suptitle(f"{results.study['name']}: {titles}{reduced}", fontsize=10)
+    path = results.out / f"{name}_map.png"
     fig.savefig(path, dpi=DPI)
     return path
 
@@ -218,6 +227,9 @@ def _summary_figure(results):
 
 
 def plot_study(out):
-    """Write h_min_map.png, p_max_map.png and summary.png into the result folder `out`; their paths."""
+    """Write h_min_map.png, p_max_map.png, contact_map.png and summary.png into the result folder
+    `out`; their paths."""
     results = StudyResults(out)
-    return [_map_figure(results, "h_min"), _map_figure(results, "p_max"), _summary_figure(results)]
+    return [_map_figure(results, "h_min", "h_min"), _map_figure(results, "p_max", "p_max"),
+            _map_figure(results, "contact", "min_film_parameter", "contact_work_per_revolution"),
+            _summary_figure(results)]

@@ -15,7 +15,8 @@ from compressor_fmi.guard import FeedthroughSlave
 
 class motor(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's modelIdentifier
     author = "compressor-fmu developers"
-    description = "2-pole induction motor, Kloss torque-speed curve (shaft speed in, torque out)"
+    description = ("2-pole single-phase induction motor: run winding and start winding torque-speed curves "
+                   "(shaft speed in, torque out)")
     version = __version__
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3)
 
