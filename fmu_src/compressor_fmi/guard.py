@@ -66,8 +66,24 @@ class GuardedSlave(Fmi2Slave):
             raise TypeError(f"Variable with valueReference={exc.args[0]} is not of type Real!") from None
 
     def register_output(self, var, getter):
-        self.register_variable(Real(var.name, causality=Fmi2Causality.output, description=var.description,
-                                    getter=getter))
+        real = Real(var.name, causality=Fmi2Causality.output, description=var.description, getter=getter)
+        self.register_variable(real)
+        self.__dict__.setdefault("_outputs", []).append((real.value_reference, getter))
+
+    # the FMU's binary keeps a copy of these outputs (runtime.py, fmi2/python_core.c)
+    def cached_outputs(self):
+        """Value references of the Real outputs whose values the FMU's binary may keep: after each
+        exitInitializationMode, doStep and setFMUstate that succeeds it takes `output_values()` in
+        one call and answers fmi2GetReal of these from its copy; any other call into the slave (a
+        setter above all) makes it ask the getters again until the next of those. So an output may be
+        cached if its getter returns what `output_values()` gave until one of those calls: true of
+        values that change only in them, and of direct feedthrough, since every setter invalidates
+        the copy. Default: every output of `register_output`."""
+        return tuple(vr for vr, _ in self.__dict__.get("_outputs", ()))
+
+    def output_values(self):
+        """The current values of `cached_outputs()`, in that order: what their getters return now."""
+        return [getter() for _, getter in self.__dict__.get("_outputs", ())]
 
     def log_error(self, message, category="logStatusError"):
         self.log(str(message), Fmi2Status.error, category)

@@ -6,6 +6,14 @@
  * host's logger. The Python side (runtime.py's Bridge) turns exceptions into logged results; an
  * exception that still reaches this file is logged here as an internal error. Nothing here runs
  * at process exit, and the interpreter is never finalised (numpy cannot be re-initialised).
+ *
+ * The output cache: the slave names the Real outputs the binary may keep (Bridge.cached_outputs).
+ * After each exit_initialization, do_step and set_state that succeeds, one call of Bridge.outputs
+ * hands all their values over as packed doubles; `get` answers a Real request made only of them
+ * from that copy, without the GIL or Python. Any other call into the slave but a getter or a state
+ * query (a setter, setup, enter, terminate, a failed step) marks the copy stale first, and requests
+ * go to the getters, as without a cache, until the next refresh: the values a host reads are those
+ * the getters would return, failures included.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -26,6 +34,11 @@ typedef struct {
     void *env;
     core_variable *vars;
     size_t nvars;
+    PyObject *publish;    /* the bridge's bound method outputs: all cached values as packed doubles */
+    int *slot;            /* per variable of vars: its index in cached, or -1 */
+    double *cached;       /* the cached outputs' values (Bridge.cached_outputs order) */
+    size_t ncached;
+    int current;          /* cached holds what the getters return now */
 } slave;
 
 typedef struct { PyObject *value; PyObject *bytes; } state;
@@ -118,11 +131,14 @@ static void free_slave(void *p) {
         drain(s);
     }
     for (int k = 0; k < 4; k++) Py_XDECREF(s->getters[k]);
+    Py_XDECREF(s->publish);
     Py_XDECREF(s->strings);
     Py_XDECREF(s->queue);
     Py_XDECREF(s->bridge);
     PyGILState_Release(gil);
     free(s->vars);
+    free(s->slot);
+    free(s->cached);
     free(s);
 }
 
@@ -140,6 +156,70 @@ static int read_variables(slave *s) {
     }
     Py_DECREF(table);
     return bad;
+}
+
+static const core_variable *find_variable(const slave *s, unsigned int vr, size_t *index) {
+    size_t lo = 0, hi = s->nvars;
+    while (lo < hi) {
+        size_t mid = (lo + hi) / 2;
+        if (s->vars[mid].vr == vr) { *index = mid; return &s->vars[mid]; }
+        if (s->vars[mid].vr < vr) lo = mid + 1; else hi = mid;
+    }
+    return NULL;
+}
+
+/* the outputs the slave lets this core keep (after read_variables); 1 with a Python exception set */
+static int read_cached(slave *s) {
+    PyObject *list = PyObject_CallMethod(s->bridge, "cached_outputs", NULL);
+    if (list && !PyList_Check(list)) PyErr_SetString(PyExc_TypeError, "the cached outputs are not a list");
+    if (!list || !PyList_Check(list)) { Py_XDECREF(list); return 1; }
+    s->ncached = (size_t)PyList_GET_SIZE(list);
+    s->slot = malloc((s->nvars ? s->nvars : 1) * sizeof *s->slot);
+    s->cached = calloc(s->ncached ? s->ncached : 1, sizeof *s->cached);
+    s->publish = PyObject_GetAttrString(s->bridge, "outputs");
+    if (s->publish && (!s->slot || !s->cached)) PyErr_NoMemory();
+    int bad = !s->slot || !s->cached || !s->publish;
+    for (size_t i = 0; !bad && i < s->nvars; i++) s->slot[i] = -1;
+    for (size_t k = 0; !bad && k < s->ncached; k++) {
+        unsigned long vr = PyLong_AsUnsignedLong(PyList_GET_ITEM(list, (Py_ssize_t)k));
+        size_t index = 0;
+        const core_variable *v = PyErr_Occurred() ? NULL : find_variable(s, (unsigned int)vr, &index);
+        if (!v || v->type != CORE_REAL || s->slot[index] >= 0) {
+            if (!PyErr_Occurred())
+                PyErr_Format(PyExc_ValueError, "cached output %lu is no Real variable of the slave, or named twice", vr);
+            bad = 1;
+        } else s->slot[index] = (int)k;
+    }
+    Py_DECREF(list);
+    return bad;
+}
+
+/* take the cached outputs' values from the slave: one call, all of them (with the GIL) */
+static void refresh(slave *s) {
+    s->current = 0;
+    if (!s->ncached) return;
+    PyObject *packed = PyObject_CallNoArgs(s->publish);
+    Py_buffer view;
+    if (packed && packed != Py_None && PyObject_GetBuffer(packed, &view, PyBUF_SIMPLE) == 0) {
+        if ((size_t)view.len == s->ncached * sizeof(double)) {
+            memcpy(s->cached, view.buf, (size_t)view.len);
+            s->current = 1;
+        }
+        PyBuffer_Release(&view);
+    }
+    PyErr_Clear();   /* no copy (a getter failed): the getters report it when a host reads */
+    Py_XDECREF(packed);
+}
+
+/* a Real request made only of cached outputs, answered from the copy while it is current */
+static int from_cache(const slave *s, const unsigned int *vr, size_t n, double *values) {
+    if (!s->current) return 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t index;
+        if (!find_variable(s, vr[i], &index) || s->slot[index] < 0) return 0;
+        values[i] = s->cached[s->slot[index]];
+    }
+    return 1;
 }
 
 /* RUNTIME_FILE of this FMU's resources, run as a fresh module, opens the slave */
@@ -187,7 +267,7 @@ static void *instantiate(const char *resources, const char *instance_name, int v
     for (int k = 0; k < 4 && model; k++)
         if (!(s->getters[k] = PyObject_GetAttrString(model, GETTERS[k]))) { Py_DECREF(model); goto error; }
     Py_XDECREF(model);
-    if (!model || read_variables(s)) goto error;
+    if (!model || read_variables(s) || read_cached(s)) goto error;
     drain(s);
     Py_XDECREF(source);
     Py_XDECREF(code);
@@ -218,16 +298,20 @@ static int variables(void *p, const core_variable **vars, size_t *count) {
     return 0;
 }
 
-/* one call of a bridge method returning a status */
-#define CALL(where, ...) do { \
+/* one call of a bridge method returning a status; the cached outputs are stale from its start,
+ * and current again after it if it succeeded and `refreshes` */
+#define CALL(where, refreshes, ...) do { \
+        s->current = 0; \
         PyGILState_STATE gil = PyGILState_Ensure(); \
         core_result r = result_of(s, PyObject_CallMethod(s->bridge, __VA_ARGS__), where); \
+        if ((refreshes) && r <= CORE_WARNING) refresh(s); \
         PyGILState_Release(gil); \
         return r; \
     } while (0)
 
 static core_result setup(void *p, double start_time, int has_stop, double stop, int has_tol, double tol) {
     slave *s = p;
+    s->current = 0;
     PyGILState_STATE gil = PyGILState_Ensure();
     PyObject *stop_obj = has_stop ? PyFloat_FromDouble(stop) : Py_NewRef(Py_None);
     PyObject *tol_obj = has_tol ? PyFloat_FromDouble(tol) : Py_NewRef(Py_None);
@@ -239,10 +323,10 @@ static core_result setup(void *p, double start_time, int has_stop, double stop, 
     return r;
 }
 
-static core_result enter_initialization(void *p) { slave *s = p; CALL("fmi2EnterInitializationMode", "enter", NULL); }
-static core_result exit_initialization(void *p) { slave *s = p; CALL("fmi2ExitInitializationMode", "exit", NULL); }
-static core_result do_step(void *p, double t, double h) { slave *s = p; CALL("fmi2DoStep", "do_step", "dd", t, h); }
-static core_result terminate(void *p) { slave *s = p; CALL("fmi2Terminate", "terminate", NULL); }
+static core_result enter_initialization(void *p) { slave *s = p; CALL("fmi2EnterInitializationMode", 0, "enter", NULL); }
+static core_result exit_initialization(void *p) { slave *s = p; CALL("fmi2ExitInitializationMode", 1, "exit", NULL); }
+static core_result do_step(void *p, double t, double h) { slave *s = p; CALL("fmi2DoStep", 1, "do_step", "dd", t, h); }
+static core_result terminate(void *p) { slave *s = p; CALL("fmi2Terminate", 0, "terminate", NULL); }
 
 static PyObject *reference_list(const unsigned int *vr, size_t n) {
     PyObject *list = PyList_New((Py_ssize_t)n);
@@ -257,6 +341,7 @@ static PyObject *reference_list(const unsigned int *vr, size_t n) {
 static core_result get(void *p, int type, const unsigned int *vr, size_t n, void *values) {
     slave *s = p;
     core_result r = CORE_OK;
+    if (type == CORE_REAL && from_cache(s, vr, n, values)) return CORE_OK;
     PyGILState_STATE gil = PyGILState_Ensure();
     PyObject *refs = reference_list(vr, n);
     PyObject *got = refs ? PyObject_CallOneArg(s->getters[type], refs) : NULL;
@@ -306,6 +391,7 @@ static PyObject *value_list(int type, const void *values, size_t n) {
 
 static core_result set(void *p, int type, const unsigned int *vr, size_t n, const void *values) {
     slave *s = p;
+    s->current = 0;   /* an output may depend on what is set (direct feedthrough) */
     PyGILState_STATE gil = PyGILState_Ensure();
     PyObject *refs = reference_list(vr, n), *vals = value_list(type, values, n);
     PyObject *result = refs && vals ? PyObject_CallMethod(s->bridge, "set", "iOO", type, refs, vals) : NULL;
@@ -334,8 +420,10 @@ static core_result get_state(void *p, void **out) {
 static core_result set_state(void *p, void *in) {
     slave *s = p;
     state *st = in;
+    s->current = 0;
     PyGILState_STATE gil = PyGILState_Ensure();
     core_result r = result_of(s, PyObject_CallMethod(s->bridge, "set_state", "O", st->value), "fmi2SetFMUstate");
+    if (r <= CORE_WARNING) refresh(s);
     PyGILState_Release(gil);
     return r;
 }
