@@ -13,6 +13,7 @@ the revolution in progress, not the completed ones (the FMU does not output them
 """
 from dataclasses import fields
 import math
+from operator import itemgetter
 
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
@@ -21,6 +22,7 @@ from compressor import __version__
 from compressor.errors import InputError, ParameterError
 from compressor.interface import inputs, outputs, parameters
 from compressor.model import CompressorModel
+from compressor.system import Inputs
 from compressor.parameters import load_parameters
 from compressor_fmi.guard import GuardedSlave
 
@@ -49,6 +51,8 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
         self._out = {var.name: 0.0 for var in outputs()}
         for var in outputs():
             self.register_output(var, lambda n=var.name: self._out[n])
+        self._out_values = itemgetter(*self._out)   # all outputs, in the order registered
+        self._input_names = tuple(field.name for field in fields(Inputs))
         self._model = None
         self._set_inputs = {}   # the input values of the chosen parameter set, once the model is built
         self._failure = None
@@ -75,10 +79,10 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
         """FMU inputs (and the two use_*_input parameters, same names) onto the model; one still at
         its start value (table1's) takes the chosen parameter set's own value, as an unchanged FMU
         parameter does: a set's preload is not replaced by table1's."""
-        inp = self._model.inputs
-        for field in fields(inp):
-            value = self._values[field.name]
-            setattr(inp, field.name, self._set_inputs[field.name] if value == self._starts[field.name] else value)
+        inp, values, starts, own = self._model.inputs, self._values, self._starts, self._set_inputs
+        for name in self._input_names:
+            value = values[name]
+            setattr(inp, name, own[name] if value == starts[name] else value)
 
     def setup_experiment(self, start_time, stop_time, tolerance):
         # the host's tolerance, when it gives one, sets the corrector tolerance (fmpy passes the
@@ -101,6 +105,10 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             self.report(exc, "initialization")
             return False
         return True
+
+    def output_values(self):
+        """Every output, in the order registered (cached_outputs): what the getters return now."""
+        return self._out_values(self._out)
 
     # ------------------------------------------------------------------ stepping
     def do_step(self, current_time, step_size):
