@@ -1,20 +1,24 @@
 """The FMU's cost per communication step over the library's, with and without the binary's output
 cache, side by side in one run.
 
-    python benchmarks/fmu_overhead.py [--fmu compressor.fmu] [--repeats 5] [--baseline COMMIT]
+    python benchmarks/fmu_overhead.py [--fmu compressor.fmu] [--repeats 5] [--baseline COMMIT|FMU]
 
-Each figure is the best of `repeats` runs taken alternately, each in a fresh process that first
-runs the same thing over 0.01 s (imports, the kernel, caches) and then times it:
-- fmpy's `simulate_fmu` of the default experiment (0..1 s, 1000 steps of 1 ms, every output
-  recorded after every step) on the extracted FMU, start-up included;
-- the library's `simulate` of the same experiment (the same outputs at the same times);
-- a bare stepping loop: 1000 x (doStep + getReal of every output) through fmpy's FMU2Slave,
-  against the library's advance_to + outputs on the same steps.
-Overhead per step = (FMU time - library time) / 1000. The FMU runs as built (the output cache) and
-with COMPRESSOR_FMU_NO_OUTPUT_CACHE=1 (every getReal enters Python, as before the cache); with
---baseline, also the FMU of that commit (built in a temporary folder: about 30 s more).
+One worker process runs the library and the FMU as built, with its output cache and with
+COMPRESSOR_FMU_NO_OUTPUT_CACHE=1 (every getReal enters Python, as before the cache), alternated
+after a warm-up of each over 0.01 s (imports, the kernel, caches). With --baseline, a second
+worker does the same for the library and the FMU of that commit (built in a temporary folder:
+about a minute more) or that compressor.fmu: one process runs one build of the FMU.
+- simulate_fmu: fmpy's `simulate_fmu` of the default experiment (0..1 s, 1000 steps of 1 ms,
+  every output recorded after every step) on the extracted FMU, start-up included, against the
+  library's `simulate` of the same experiment (the same outputs at the same times), best of
+  `repeats`: overhead per step = (FMU time - library time) / 1000.
+- loop: 1000 x (doStep + getReal of every output) through fmpy's FMU2Slave against the library's
+  advance_to + outputs, in chunks of 10 steps that every case takes in turn at the same simulated
+  time (the machine's drifts hit all alike): overhead per step = the median over the chunks of
+  (FMU chunk - library chunk) / 10. The figure to trust on a noisy machine.
 """
 import argparse
+import json
 import os
 from pathlib import Path
 import shutil
@@ -23,64 +27,85 @@ import sys
 import tempfile
 
 ROOT = Path(__file__).resolve().parents[1]
-STEPS, STEP = 1000, 1e-3
+STEPS, STEP, CHUNK = 1000, 1e-3, 10
 
-FMU_RUN = r"""
-import sys, time
-from fmpy import read_model_description
+WORKER = r"""
+import json, os, statistics, sys, time
+from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
-from fmpy import simulate_fmu
-folder, steps, h = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
-simulate_fmu(folder, stop_time=0.01, output_interval=h)            # warm-up
-start = time.perf_counter()
-simulate_fmu(folder, stop_time=steps * h, output_interval=h)
-whole = time.perf_counter() - start
-md = read_model_description(folder)
-outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
-fmu = FMU2Slave(guid=md.guid, unzipDirectory=folder, modelIdentifier=md.coSimulation.modelIdentifier)
-fmu.instantiate()
-fmu.setupExperiment(tolerance=md.defaultExperiment.tolerance, startTime=0.0)
-fmu.enterInitializationMode()
-fmu.exitInitializationMode()
-start = time.perf_counter()
-for k in range(steps):
-    fmu.doStep(k * h, h)
-    fmu.getReal(outs)
-loop = time.perf_counter() - start
-fmu.terminate()
-fmu.freeInstance()
-print(whole, loop)
-"""
-
-LIBRARY_RUN = r"""
-import sys, time
 from compressor.model import CompressorModel
 from compressor.parameters import load_parameters
 from compressor.simulation import simulate
-steps, h = int(sys.argv[1]), float(sys.argv[2])
-simulate("table1", t_end=0.01, output_interval=h)                  # warm-up
-start = time.perf_counter()
-simulate("table1", t_end=steps * h, output_interval=h)
-whole = time.perf_counter() - start
+spec = json.loads(sys.argv[1])
+steps, h, chunk = spec["steps"], spec["step"], spec["chunk"]
+NO_CACHE = "COMPRESSOR_FMU_NO_OUTPUT_CACHE"
+
+def cache(case):
+    os.environ.pop(NO_CACHE, None)
+    if case.get("no_cache"):
+        os.environ[NO_CACHE] = "1"
+
+def whole(case, t_end):
+    if case["name"] == "library":
+        return lambda: simulate("table1", t_end=t_end, output_interval=h)
+    cache(case)
+    return lambda: simulate_fmu(case["folder"], stop_time=t_end, output_interval=h)
+
+cases = [{"name": "library"}] + spec["fmus"]
+for case in cases:
+    whole(case, 0.01)()                       # warm-up: imports, the kernel, caches
+best = {case["name"]: float("inf") for case in cases}
+for r in range(spec["repeats"]):              # alternating, so that drifts of the machine hit all alike
+    for case in cases[r % len(cases):] + cases[:r % len(cases)]:
+        run = whole(case, steps * h)
+        start = time.perf_counter()
+        run()
+        best[case["name"]] = min(best[case["name"]], time.perf_counter() - start)
+
+# the stepping loop, in chunks taken in turn by every case at the same simulated time
 model = CompressorModel(load_parameters("table1"))
-start = time.perf_counter()
-for k in range(steps):
-    model.advance_to(k * h + h)
-    model.outputs()
-loop = time.perf_counter() - start
-print(whole, loop)
+def library_chunk(k0):
+    for k in range(k0, k0 + chunk):
+        model.advance_to(k * h + h)
+        model.outputs()
+loops = {"library": library_chunk}
+for case in spec["fmus"]:
+    cache(case)
+    md = read_model_description(case["folder"])
+    outs = [v.valueReference for v in md.modelVariables if v.causality == "output"]
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=case["folder"], modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName=case["name"])
+    fmu.instantiate()
+    fmu.setupExperiment(tolerance=float(md.defaultExperiment.tolerance), startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    def fmu_chunk(k0, fmu=fmu, outs=outs):
+        for k in range(k0, k0 + chunk):
+            fmu.doStep(k * h, h)
+            fmu.getReal(outs)
+    loops[case["name"]] = fmu_chunk
+names = list(loops)
+times = {name: [] for name in names}
+for n, k0 in enumerate(range(0, steps, chunk)):
+    for name in names[n % len(names):] + names[:n % len(names)]:
+        start = time.perf_counter()
+        loops[name](k0)
+        times[name].append(time.perf_counter() - start)
+loop = {name: statistics.median(a - b for a, b in zip(times[name], times["library"])) / chunk
+        for name in names if name != "library"}
+print(json.dumps({"whole": best, "loop": loop, "library_loop": min(times["library"]) / chunk}))
 """
 
 
 def extracted(fmu, folder):
     from fmpy import extract
-    return extract(str(fmu), unzipdir=str(folder))
+    return str(extract(str(fmu), unzipdir=str(folder)))
 
 
 def build_commit(commit, folder):
     """compressor.fmu of `commit`, built by that commit's build_fmu.py in `folder`."""
     source = Path(folder) / "source"
-    source.mkdir()
+    source.mkdir(parents=True)
     archive = subprocess.run(["git", "-C", str(ROOT), "archive", commit], capture_output=True, check=True)
     subprocess.run(["tar", "-x", "-C", str(source)], input=archive.stdout, check=True)
     env = {**os.environ, "PYTHONPATH": str(source / "fmu_src")}
@@ -91,52 +116,53 @@ def build_commit(commit, folder):
     return Path(folder) / "fmu" / "compressor.fmu"
 
 
-def measure(code, args, env):
-    done = subprocess.run([sys.executable, "-c", code, *map(str, args)], env=env, capture_output=True,
-                          text=True, timeout=900)
+def measure(fmus, args, env):
+    """One worker process: the library and `fmus` ([{name, folder, no_cache}]) alternated."""
+    spec = {"fmus": fmus, "steps": STEPS, "step": STEP, "chunk": CHUNK, "repeats": args.repeats}
+    done = subprocess.run([sys.executable, "-c", WORKER, json.dumps(spec)], env=env, capture_output=True,
+                          text=True, timeout=3600)
     if done.returncode != 0:
         raise SystemExit(done.stderr[-3000:])
-    return [float(v) for v in done.stdout.split()[-2:]]
+    return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--fmu", default=str(ROOT / "compressor.fmu"))
     parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--baseline", metavar="COMMIT", help="also the FMU of this commit (e.g. 3d143b3)")
+    parser.add_argument("--baseline", metavar="COMMIT|FMU",
+                        help="also the FMU of this commit (e.g. 3d143b3), or this compressor.fmu")
     args = parser.parse_args(argv)
-    base = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "COMPRESSOR_FMU_NO_OUTPUT_CACHE")}
+    env = {k: v for k, v in os.environ.items() if k != "COMPRESSOR_FMU_NO_OUTPUT_CACHE"}
+    env["PYTHONPATH"] = str(ROOT / "fmu_src")   # the library; the FMUs run their own copy of the rest
     tmp = tempfile.mkdtemp(prefix="fmu_overhead_")
     try:
-        cases = {"library": (LIBRARY_RUN, [STEPS, STEP], {**base, "PYTHONPATH": str(ROOT / "fmu_src")})}
         folder = extracted(args.fmu, Path(tmp) / "new")
-        cases["FMU, output cache"] = (FMU_RUN, [folder, STEPS, STEP], base)
-        cases["FMU, cache off"] = (FMU_RUN, [folder, STEPS, STEP], {**base, "COMPRESSOR_FMU_NO_OUTPUT_CACHE": "1"})
-        if args.baseline:
-            old = extracted(build_commit(args.baseline, Path(tmp) / "baseline"), Path(tmp) / "old")
-            cases[f"FMU of {args.baseline}"] = (FMU_RUN, [old, STEPS, STEP], base)
-        best = {name: [float("inf")] * 2 for name in cases}
-        for _ in range(args.repeats):   # alternating, so that drifts of the machine hit all alike
-            for name, (code, case_args, env) in cases.items():
-                best[name] = [min(b, m) for b, m in zip(best[name], measure(code, case_args, env))]
+        results = [measure([{"name": "FMU, output cache", "folder": folder},
+                            {"name": "FMU, cache off", "folder": folder, "no_cache": True}], args, env)]
+        if args.baseline:   # another build: its own process (one process runs one build of the FMU)
+            fmu = Path(args.baseline)
+            fmu = fmu if fmu.is_file() else build_commit(args.baseline, Path(tmp) / "baseline")
+            old = extracted(fmu, Path(tmp) / "old")
+            results.append(measure([{"name": f"FMU of {args.baseline}", "folder": old}], args, env))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    lib = best["library"]
-    print(f"default experiment: {STEPS} communication steps of {STEP * 1e3:g} ms, every output after every step; "
-          f"best of {args.repeats}")
-    print(f"{'':24s} {'simulate_fmu s':>15s} {'overhead us/step':>17s} {'loop s':>8s} {'loop overhead us/step':>22s}")
-    print(f"{'library':24s} {lib[0]:15.3f} {'':>17s} {lib[1]:8.3f}")
+    print(f"default experiment: {STEPS} communication steps of {STEP * 1e3:g} ms, every output read after "
+          f"every step; simulate_fmu best of {args.repeats}, loop: median of {STEPS // CHUNK} paired chunks")
+    print(f"{'':44s} {'simulate_fmu s':>14s} {'overhead us/step':>17s} {'loop overhead us/step':>22s}")
     overhead = {}
-    for name, (whole, loop) in best.items():
-        if name == "library":
-            continue
-        overhead[name] = ((whole - lib[0]) / STEPS * 1e6, (loop - lib[1]) / STEPS * 1e6)
-        print(f"{name:24s} {whole:15.3f} {overhead[name][0]:17.1f} {loop:8.3f} {overhead[name][1]:22.1f}")
+    for result in results:
+        library = result["whole"]["library"]
+        print(f"{'library (this process)':44s} {library:14.3f} {'':17s} "
+              f"{'(' + format(result['library_loop'] * 1e6, '.0f') + ' us/step alone)':>22s}")
+        for name, loop in result["loop"].items():
+            overhead[name] = ((result["whole"][name] - library) / STEPS * 1e6, loop * 1e6)
+            print(f"{name:44s} {result['whole'][name]:14.3f} {overhead[name][0]:17.1f} {overhead[name][1]:22.1f}")
     new = overhead["FMU, output cache"]
     for name, old in overhead.items():
         if name != "FMU, output cache":
-            print(f"{name} / output cache, overhead per step: simulate_fmu {old[0] / new[0]:.2f}, "
-                  f"loop {old[1] / new[1]:.2f}")
+            print(f"{name} / output cache, overhead per step: simulate_fmu {old[0] / new[0]:.2f}x, "
+                  f"loop {old[1] / new[1]:.2f}x")
 
 
 if __name__ == "__main__":

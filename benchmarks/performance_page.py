@@ -68,8 +68,9 @@ def render(figures, command):
         "## Where the FMU's overhead comes from",
         "",
         "- doStep alone costs the FMU's binary and the Python adapter per communication step;",
-        "- reading all outputs after every step is a C-to-Python call per getReal, answered from a",
-        "  value-reference table;",
+        "- reading the outputs after a step enters no Python: the binary answers getReal from the values",
+        "  the slave handed over at the end of the step (docs/fmu.md, the output cache;",
+        "  `benchmarks/fmu_overhead.py` measures it against the cache off);",
         "- fmpy's `simulate_fmu` adds its own recording loop, which any FMU pays.",
     ]
     scipy = figures.get("scipy")
