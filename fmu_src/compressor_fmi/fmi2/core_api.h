@@ -51,7 +51,8 @@ typedef struct {
     core_result (*exit_initialization)(void *slave);
     core_result (*do_step)(void *slave, double t, double h);
     core_result (*terminate)(void *slave);
-    /* values: double[], int[], int[] (booleans) or const char *[] (valid until the next call) */
+    /* values: double[], int[], int[] (booleans) or const char *[] (valid until the next call); Real
+     * outputs the slave lets the core keep are answered from its copy (python_core.c) */
     core_result (*get)(void *slave, int type, const unsigned int *vr, size_t n, void *values);
     core_result (*set)(void *slave, int type, const unsigned int *vr, size_t n, const void *values);
     core_result (*get_state)(void *slave, void **state);
