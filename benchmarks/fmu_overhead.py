@@ -11,11 +11,16 @@ about a minute more) or that compressor.fmu: one process runs one build of the F
 - simulate_fmu: fmpy's `simulate_fmu` of the default experiment (0..1 s, 1000 steps of 1 ms,
   every output recorded after every step) on the extracted FMU, start-up included, against the
   library's `simulate` of the same experiment (the same outputs at the same times), best of
-  `repeats`: overhead per step = (FMU time - library time) / 1000.
+  `repeats`: overhead per step = (FMU time - library time) / 1000, in wall time and in the
+  worker's CPU time (on a shared machine the wall time includes waiting for a core).
 - loop: 1000 x (doStep + getReal of every output) through fmpy's FMU2Slave against the library's
-  advance_to + outputs, in chunks of 10 steps that every case takes in turn at the same simulated
+  advance_to + outputs, in CPU time of the thread, in chunks of 10 steps that every case takes in turn at the same simulated
   time (the machine's drifts hit all alike): overhead per step = the median over the chunks of
-  (FMU chunk - library chunk) / 10. The figure to trust on a noisy machine.
+  (FMU chunk - library chunk) / 10.
+- outside the model: the same chunks' time outside the model's own work (CompressorModel.advance_to
+  and outputs, timed inside the FMU too: it shares the worker's library), less the library chunk's,
+  median per step: fmpy's calls, the binary, the adapter. The figure to trust on a noisy machine: the
+  physics, whose time varies most, is taken out of both.
 """
 import argparse
 import json
@@ -55,12 +60,14 @@ cases = [{"name": "library"}] + spec["fmus"]
 for case in cases:
     whole(case, 0.01)()                       # warm-up: imports, the kernel, caches
 best = {case["name"]: float("inf") for case in cases}
+cpu = {case["name"]: float("inf") for case in cases}
 for r in range(spec["repeats"]):              # alternating, so that drifts of the machine hit all alike
     for case in cases[r % len(cases):] + cases[:r % len(cases)]:
         run = whole(case, steps * h)
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         run()
         best[case["name"]] = min(best[case["name"]], time.perf_counter() - start)
+        cpu[case["name"]] = min(cpu[case["name"]], time.process_time() - start_cpu)
 
 # the stepping loop, in chunks taken in turn by every case at the same simulated time
 model = CompressorModel(load_parameters("table1"))
@@ -84,16 +91,34 @@ for case in spec["fmus"]:
             fmu.doStep(k * h, h)
             fmu.getReal(outs)
     loops[case["name"]] = fmu_chunk
+# the model's own work (advance_to, outputs), timed inside every case: the FMU shares this
+# process's library, so its model calls these same functions
+inside = [0.0]
+def timed(method):
+    def run(*args):
+        start = time.thread_time()
+        try:
+            return method(*args)
+        finally:
+            inside[0] += time.thread_time() - start
+    return run
+CompressorModel.advance_to = timed(CompressorModel.advance_to)
+CompressorModel.outputs = timed(CompressorModel.outputs)
 names = list(loops)
 times = {name: [] for name in names}
+rest = {name: [] for name in names}
 for n, k0 in enumerate(range(0, steps, chunk)):
     for name in names[n % len(names):] + names[:n % len(names)]:
-        start = time.perf_counter()
+        inside[0] = 0.0
+        start = time.thread_time()
         loops[name](k0)
-        times[name].append(time.perf_counter() - start)
+        times[name].append(time.thread_time() - start)
+        rest[name].append(times[name][-1] - inside[0])
 loop = {name: statistics.median(a - b for a, b in zip(times[name], times["library"])) / chunk
         for name in names if name != "library"}
-print(json.dumps({"whole": best, "loop": loop, "library_loop": min(times["library"]) / chunk}))
+rest = {name: statistics.median(a - b for a, b in zip(rest[name], rest["library"])) / chunk
+        for name in names if name != "library"}
+print(json.dumps({"whole": best, "cpu": cpu, "loop": loop, "rest": rest, "library_loop": min(times["library"]) / chunk}))
 """
 
 
@@ -147,22 +172,23 @@ def main(argv=None):
             results.append(measure([{"name": f"FMU of {args.baseline}", "folder": old}], args, env))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    print(f"default experiment: {STEPS} communication steps of {STEP * 1e3:g} ms, every output read after "
-          f"every step; simulate_fmu best of {args.repeats}, loop: median of {STEPS // CHUNK} paired chunks")
-    print(f"{'':44s} {'simulate_fmu s':>14s} {'overhead us/step':>17s} {'loop overhead us/step':>22s}")
+    print(f"default experiment: {STEPS} communication steps of {STEP * 1e3:g} ms, every output read after every "
+          f"step. Overhead per step over the library (us): simulate_fmu best of {args.repeats} (wall; CPU time of "
+          f"the process), loop and outside the model medians of {STEPS // CHUNK} paired chunks (CPU time)")
+    header = ("simulate_fmu wall", "simulate_fmu CPU", "loop", "outside the model")
+    print(f"{'':30s}" + "".join(f"{h:>19s}" for h in header))
     overhead = {}
     for result in results:
-        library = result["whole"]["library"]
-        print(f"{'library (this process)':44s} {library:14.3f} {'':17s} "
-              f"{'(' + format(result['library_loop'] * 1e6, '.0f') + ' us/step alone)':>22s}")
+        whole, cpu = result["whole"]["library"], result["cpu"]["library"]
+        print(f"{'library: s in this worker':30s}{whole:19.3f}{cpu:19.3f}{result['library_loop'] * STEPS:19.3f}")
         for name, loop in result["loop"].items():
-            overhead[name] = ((result["whole"][name] - library) / STEPS * 1e6, loop * 1e6)
-            print(f"{name:44s} {result['whole'][name]:14.3f} {overhead[name][0]:17.1f} {overhead[name][1]:22.1f}")
+            overhead[name] = ((result["whole"][name] - whole) / STEPS * 1e6, (result["cpu"][name] - cpu) / STEPS * 1e6,
+                              loop * 1e6, result["rest"][name] * 1e6)
+            print(f"{name:30s}" + "".join(f"{v:19.1f}" for v in overhead[name]))
     new = overhead["FMU, output cache"]
     for name, old in overhead.items():
         if name != "FMU, output cache":
-            print(f"{name} / output cache, overhead per step: simulate_fmu {old[0] / new[0]:.2f}x, "
-                  f"loop {old[1] / new[1]:.2f}x")
+            print(f"{name + ' / output cache':30s}" + "".join(f"{o / n:18.2f}x" for o, n in zip(old, new)))
 
 
 if __name__ == "__main__":

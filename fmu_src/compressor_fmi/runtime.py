@@ -16,8 +16,8 @@ Status codes are core_api.h's: 0 OK, 1 Warning, 2 Discard (not done, retry possi
 3 Error (the instance is unusable).
 
 The output cache: after each exitInitializationMode, doStep and setFMUstate that succeeds,
-python_core.c takes the current values of the slave's `cached_outputs()` in one call
-(`Bridge.outputs`, packed doubles) and answers fmi2GetReal of them from its copy, without entering
+python_core.c takes the current values of the slave's `cached_outputs()` in one call (the
+slave's `output_values()`) and answers fmi2GetReal of them from its copy, without entering
 Python, until the next call into the slave other than a getter. COMPRESSOR_FMU_NO_OUTPUT_CACHE=1 in the environment of
 the process when an instance is created turns the cache off for that instance (the benchmark's old
 path, benchmarks/fmu_overhead.py).
@@ -30,7 +30,6 @@ import importlib.util
 import inspect
 import os
 from pathlib import Path
-import struct
 import sys
 import types
 
@@ -209,7 +208,6 @@ class Bridge:
         self.queue = slave.log_queue
         self._resources = resources
         self._cached = () if os.environ.get(NO_CACHE, "") not in ("", "0") else tuple(slave.cached_outputs())
-        self._pack = struct.Struct(f"={len(self._cached)}d").pack
         live = _registry().live
         live[resources] = live.get(resources, 0) + 1
 
@@ -243,17 +241,10 @@ class Bridge:
         return table
 
     def cached_outputs(self):
-        """Value references of the outputs python_core.c keeps a copy of (none: it keeps none)."""
+        """Value references of the outputs python_core.c keeps a copy of (none: it keeps none),
+        taking their values from the slave's `output_values()`; if that raises, it keeps no copy
+        and asks the getters at fmi2GetReal, which report the failure there as they always did."""
         return list(self._cached)
-
-    def outputs(self):
-        """The current values of `cached_outputs()` as packed native doubles, or None if a getter
-        fails: then python_core.c asks the getters at fmi2GetReal, which report the failure there
-        as they always did."""
-        try:
-            return self._pack(*self.slave.output_values())
-        except Exception:
-            return None
 
     # -------------------------------------------------------------- the FMI calls
     def setup(self, start, stop, tolerance):

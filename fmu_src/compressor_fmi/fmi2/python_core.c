@@ -8,8 +8,8 @@
  * at process exit, and the interpreter is never finalised (numpy cannot be re-initialised).
  *
  * The output cache: the slave names the Real outputs the binary may keep (Bridge.cached_outputs).
- * After each exit_initialization, do_step and set_state that succeeds, one call of Bridge.outputs
- * hands all their values over as packed doubles; `get` answers a Real request made only of them
+ * After each exit_initialization, do_step and set_state that succeeds, one call of the slave's
+ * output_values hands all their values over (a sequence of floats); `get` answers a Real request made only of them
  * from that copy, without the GIL or Python. Any other call into the slave but a getter or a state
  * query (a setter, setup, enter, terminate, a failed step) marks the copy stale first, and requests
  * go to the getters, as without a cache, until the next refresh: the values a host reads are those
@@ -34,7 +34,7 @@ typedef struct {
     void *env;
     core_variable *vars;
     size_t nvars;
-    PyObject *publish;    /* the bridge's bound method outputs: all cached values as packed doubles */
+    PyObject *publish;    /* the slave's bound method output_values: all cached values, in order */
     int *slot;            /* per variable of vars: its index in cached, or -1 */
     double *cached;       /* the cached outputs' values (Bridge.cached_outputs order) */
     size_t ncached;
@@ -176,7 +176,9 @@ static int read_cached(slave *s) {
     s->ncached = (size_t)PyList_GET_SIZE(list);
     s->slot = malloc((s->nvars ? s->nvars : 1) * sizeof *s->slot);
     s->cached = calloc(s->ncached ? s->ncached : 1, sizeof *s->cached);
-    s->publish = PyObject_GetAttrString(s->bridge, "outputs");
+    PyObject *model = PyObject_GetAttrString(s->bridge, "slave");
+    s->publish = model ? PyObject_GetAttrString(model, "output_values") : NULL;
+    Py_XDECREF(model);
     if (s->publish && (!s->slot || !s->cached)) PyErr_NoMemory();
     int bad = !s->slot || !s->cached || !s->publish;
     for (size_t i = 0; !bad && i < s->nvars; i++) s->slot[i] = -1;
@@ -198,17 +200,21 @@ static int read_cached(slave *s) {
 static void refresh(slave *s) {
     s->current = 0;
     if (!s->ncached) return;
-    PyObject *packed = PyObject_CallNoArgs(s->publish);
-    Py_buffer view;
-    if (packed && packed != Py_None && PyObject_GetBuffer(packed, &view, PyBUF_SIMPLE) == 0) {
-        if ((size_t)view.len == s->ncached * sizeof(double)) {
-            memcpy(s->cached, view.buf, (size_t)view.len);
-            s->current = 1;
+    PyObject *values = PyObject_CallNoArgs(s->publish);
+    PyObject *fast = values ? PySequence_Fast(values, "output_values gave no sequence") : NULL;
+    if (fast && (size_t)PySequence_Fast_GET_SIZE(fast) == s->ncached) {
+        PyObject **items = PySequence_Fast_ITEMS(fast);
+        size_t k = 0;
+        for (; k < s->ncached; k++) {   /* the conversion of the getters' float() */
+            double v = PyFloat_AsDouble(items[k]);
+            if (v == -1.0 && PyErr_Occurred()) break;
+            s->cached[k] = v;
         }
-        PyBuffer_Release(&view);
+        s->current = k == s->ncached;
     }
     PyErr_Clear();   /* no copy (a getter failed): the getters report it when a host reads */
-    Py_XDECREF(packed);
+    Py_XDECREF(fast);
+    Py_XDECREF(values);
 }
 
 /* a Real request made only of cached outputs, answered from the copy while it is current */
