@@ -14,13 +14,14 @@ about a minute more) or that compressor.fmu: one process runs one build of the F
   `repeats`: overhead per step = (FMU time - library time) / 1000, in wall time and in the
   worker's CPU time (on a shared machine the wall time includes waiting for a core).
 - loop: 1000 x (doStep + getReal of every output) through fmpy's FMU2Slave against the library's
-  advance_to + outputs, in CPU time of the thread, in chunks of 10 steps that every case takes in turn at the same simulated
-  time (the machine's drifts hit all alike): overhead per step = the median over the chunks of
-  (FMU chunk - library chunk) / 10.
-- outside the model: the same chunks' time outside the model's own work (CompressorModel.advance_to
-  and outputs, timed inside the FMU too: it shares the worker's library), less the library chunk's,
-  median per step: fmpy's calls, the binary, the adapter. The figure to trust on a noisy machine: the
-  physics, whose time varies most, is taken out of both.
+  advance_to + outputs, in chunks of 10 steps that every case takes in turn at the same simulated
+  time. Per step, its time outside the model's own work (CompressorModel.advance_to and outputs,
+  timed inside the FMU too: it shares the worker's library), less the library's: fmpy's calls,
+  the binary, the adapter; and its parts: doStep outside the model, fmpy's getReal (which makes
+  two ctypes arrays and a list per call), and, after it, the same fmi2GetReal called with arrays
+  made once (what a C host pays). Each the 10th percentile of the 1000 steps: the cost itself,
+  with few of the machine's interruptions. The figures to trust on a shared machine: the physics,
+  whose time varies most with the load, is taken out.
 """
 import argparse
 import json
@@ -35,7 +36,7 @@ ROOT = Path(__file__).resolve().parents[1]
 STEPS, STEP, CHUNK = 1000, 1e-3, 10
 
 WORKER = r"""
-import json, os, statistics, sys, time
+import ctypes, json, os, statistics, sys, time
 from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 from compressor.model import CompressorModel
@@ -69,13 +70,29 @@ for r in range(spec["repeats"]):              # alternating, so that drifts of t
         best[case["name"]] = min(best[case["name"]], time.perf_counter() - start)
         cpu[case["name"]] = min(cpu[case["name"]], time.process_time() - start_cpu)
 
-# the stepping loop, in chunks taken in turn by every case at the same simulated time
+# the stepping loop, in chunks taken in turn by every case at the same simulated time; per step,
+# its time outside the model's own work (advance_to, outputs: timed inside every case, since the
+# FMU shares this process's library, so its model calls these same functions)
+inside = [0.0]
+def timed(method):
+    def run(*args):
+        start = time.perf_counter()
+        try:
+            return method(*args)
+        finally:
+            inside[0] += time.perf_counter() - start
+    return run
+CompressorModel.advance_to = timed(CompressorModel.advance_to)
+CompressorModel.outputs = timed(CompressorModel.outputs)
 model = CompressorModel(load_parameters("table1"))
-def library_chunk(k0):
-    for k in range(k0, k0 + chunk):
-        model.advance_to(k * h + h)
-        model.outputs()
-loops = {"library": library_chunk}
+pc = time.perf_counter
+def library_step(k):
+    inside[0] = 0.0
+    start = pc()
+    model.advance_to(k * h + h)
+    model.outputs()
+    return pc() - start - inside[0], 0.0, 0.0, 0.0
+loops = {"library": library_step}
 for case in spec["fmus"]:
     cache(case)
     md = read_model_description(case["folder"])
@@ -86,39 +103,32 @@ for case in spec["fmus"]:
     fmu.setupExperiment(tolerance=float(md.defaultExperiment.tolerance), startTime=0.0)
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
-    def fmu_chunk(k0, fmu=fmu, outs=outs):
-        for k in range(k0, k0 + chunk):
-            fmu.doStep(k * h, h)
-            fmu.getReal(outs)
-    loops[case["name"]] = fmu_chunk
-# the model's own work (advance_to, outputs), timed inside every case: the FMU shares this
-# process's library, so its model calls these same functions
-inside = [0.0]
-def timed(method):
-    def run(*args):
-        start = time.thread_time()
-        try:
-            return method(*args)
-        finally:
-            inside[0] += time.thread_time() - start
-    return run
-CompressorModel.advance_to = timed(CompressorModel.advance_to)
-CompressorModel.outputs = timed(CompressorModel.outputs)
+    raw = (fmu.dll.fmi2GetReal, fmu.component, (ctypes.c_uint * len(outs))(*outs), len(outs),
+           (ctypes.c_double * len(outs))())
+    def fmu_step(k, fmu=fmu, outs=outs, raw=raw):
+        inside[0] = 0.0
+        t0 = pc()
+        fmu.doStep(k * h, h)
+        t1 = pc()
+        fmu.getReal(outs)
+        t2 = pc()
+        raw[0](*raw[1:])            # the same read with the arrays made once: what a C host pays
+        t3 = pc()
+        return t2 - t0 - inside[0], t1 - t0 - inside[0], t2 - t1, t3 - t2
+    loops[case["name"]] = fmu_step
 names = list(loops)
-times = {name: [] for name in names}
-rest = {name: [] for name in names}
+outside = {name: [] for name in names}
 for n, k0 in enumerate(range(0, steps, chunk)):
     for name in names[n % len(names):] + names[:n % len(names)]:
-        inside[0] = 0.0
-        start = time.thread_time()
-        loops[name](k0)
-        times[name].append(time.thread_time() - start)
-        rest[name].append(times[name][-1] - inside[0])
-loop = {name: statistics.median(a - b for a, b in zip(times[name], times["library"])) / chunk
+        step = loops[name]
+        for k in range(k0, k0 + chunk):
+            outside[name].append(step(k))
+def low(values):   # the 10th percentile: the cost itself, little of the machine's interruptions
+    return statistics.quantiles(values, n=10)[0]
+base = low([row[0] for row in outside["library"]])
+loop = {name: [low([row[0] for row in outside[name]]) - base, *(low([row[i] for row in outside[name]]) for i in (1, 2, 3))]
         for name in names if name != "library"}
-rest = {name: statistics.median(a - b for a, b in zip(rest[name], rest["library"])) / chunk
-        for name in names if name != "library"}
-print(json.dumps({"whole": best, "cpu": cpu, "loop": loop, "rest": rest, "library_loop": min(times["library"]) / chunk}))
+print(json.dumps({"whole": best, "cpu": cpu, "loop": loop}))
 """
 
 
@@ -173,17 +183,18 @@ def main(argv=None):
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print(f"default experiment: {STEPS} communication steps of {STEP * 1e3:g} ms, every output read after every "
-          f"step. Overhead per step over the library (us): simulate_fmu best of {args.repeats} (wall; CPU time of "
-          f"the process), loop and outside the model medians of {STEPS // CHUNK} paired chunks (CPU time)")
-    header = ("simulate_fmu wall", "simulate_fmu CPU", "loop", "outside the model")
+          f"step. Overhead per step over the library (us): simulate_fmu best of {args.repeats}, wall and CPU time "
+          f"of the process; loop: 10th percentiles over the {STEPS} steps of a step's time outside the model's "
+          f"own work and of its parts")
+    header = ("simulate_fmu wall", "simulate_fmu CPU", "loop", "doStep", "fmpy getReal", "raw fmi2GetReal")
     print(f"{'':30s}" + "".join(f"{h:>19s}" for h in header))
     overhead = {}
     for result in results:
         whole, cpu = result["whole"]["library"], result["cpu"]["library"]
-        print(f"{'library: s in this worker':30s}{whole:19.3f}{cpu:19.3f}{result['library_loop'] * STEPS:19.3f}")
+        print(f"{'library (s, this worker)':30s}{whole:19.3f}{cpu:19.3f}")
         for name, loop in result["loop"].items():
             overhead[name] = ((result["whole"][name] - whole) / STEPS * 1e6, (result["cpu"][name] - cpu) / STEPS * 1e6,
-                              loop * 1e6, result["rest"][name] * 1e6)
+                              *(v * 1e6 for v in loop))
             print(f"{name:30s}" + "".join(f"{v:19.1f}" for v in overhead[name]))
     new = overhead["FMU, output cache"]
     for name, old in overhead.items():
