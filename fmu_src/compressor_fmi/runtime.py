@@ -257,7 +257,14 @@ class Bridge:
         return self._call("fmi2ExitInitializationMode", self.slave.exit_initialization_mode)
 
     def do_step(self, t, h):
-        return self._call("fmi2DoStep", self.slave.do_step, t, h, false_means=DISCARD)
+        """_call("fmi2DoStep", self.slave.do_step, t, h, false_means=DISCARD), written out: it
+        runs at every communication step."""
+        try:
+            result = self.slave.do_step(t, h)
+        except Exception as exc:
+            self._error("fmi2DoStep", exc)
+            return ERROR
+        return OK if result is None or result is True else DISCARD if result is False else int(result)
 
     def terminate(self):
         return self._call("fmi2Terminate", self.slave.terminate)
