@@ -12,7 +12,11 @@ about a minute more) or that compressor.fmu: one process runs one build of the F
   every output recorded after every step) on the extracted FMU, start-up included, against the
   library's `simulate` of the same experiment (the same outputs at the same times), best of
   `repeats`: overhead per step = (FMU time - library time) / 1000, in wall time and in the
-  worker's CPU time (on a shared machine the wall time includes waiting for a core).
+  worker's CPU time (on a shared machine the wall time includes waiting for a core); and, robust
+  to the machine's load, the 10th percentile over the steps of all repeats of the time from one
+  step's CompressorModel.advance_to to the next, outside the model's own work (advance_to and
+  outputs, timed inside the FMU too: it shares the worker's library), less the library's: what
+  simulate_fmu, fmpy's recorder, the binary and the adapter add to a step.
 - loop: 1000 x (doStep + getReal of every output) through fmpy's FMU2Slave against the library's
   advance_to + outputs, in chunks of 10 steps that every case takes in turn at the same simulated
   time. Per step, its time outside the model's own work (CompressorModel.advance_to and outputs,
@@ -57,35 +61,46 @@ def whole(case, t_end):
     cache(case)
     return lambda: simulate_fmu(case["folder"], stop_time=t_end, output_interval=h)
 
+# the model's own work (advance_to, outputs) is timed inside every case: the FMU shares this
+# process's library, so its model calls these same functions; each advance_to marks a step
+inside, marks = [0.0], []
+pc = time.perf_counter
+def timed(method, mark=False):
+    def run(*args):
+        start = pc()
+        if mark:
+            marks.append((start, inside[0]))
+        try:
+            return method(*args)
+        finally:
+            inside[0] += pc() - start
+    return run
+CompressorModel.advance_to = timed(CompressorModel.advance_to, mark=True)
+CompressorModel.outputs = timed(CompressorModel.outputs)
+
+def low(values):   # the 10th percentile: the cost itself, little of the machine's interruptions
+    return statistics.quantiles(values, n=10)[0]
+
 cases = [{"name": "library"}] + spec["fmus"]
 for case in cases:
     whole(case, 0.01)()                       # warm-up: imports, the kernel, caches
 best = {case["name"]: float("inf") for case in cases}
 cpu = {case["name"]: float("inf") for case in cases}
+between = {case["name"]: [] for case in cases}  # time from one step to the next outside the model
 for r in range(spec["repeats"]):              # alternating, so that drifts of the machine hit all alike
     for case in cases[r % len(cases):] + cases[:r % len(cases)]:
         run = whole(case, steps * h)
+        marks.clear()
         start, start_cpu = time.perf_counter(), time.process_time()
         run()
         best[case["name"]] = min(best[case["name"]], time.perf_counter() - start)
         cpu[case["name"]] = min(cpu[case["name"]], time.process_time() - start_cpu)
+        between[case["name"]] += [(t1 - t0) - (m1 - m0) for (t0, m0), (t1, m1) in zip(marks, marks[1:])]
+between = {name: low(values) - low(between["library"]) for name, values in between.items() if name != "library"}
 
 # the stepping loop, in chunks taken in turn by every case at the same simulated time; per step,
-# its time outside the model's own work (advance_to, outputs: timed inside every case, since the
-# FMU shares this process's library, so its model calls these same functions)
-inside = [0.0]
-def timed(method):
-    def run(*args):
-        start = time.perf_counter()
-        try:
-            return method(*args)
-        finally:
-            inside[0] += time.perf_counter() - start
-    return run
-CompressorModel.advance_to = timed(CompressorModel.advance_to)
-CompressorModel.outputs = timed(CompressorModel.outputs)
+# its time outside the model's own work, and its parts
 model = CompressorModel(load_parameters("table1"))
-pc = time.perf_counter
 def library_step(k):
     inside[0] = 0.0
     start = pc()
@@ -123,12 +138,10 @@ for n, k0 in enumerate(range(0, steps, chunk)):
         step = loops[name]
         for k in range(k0, k0 + chunk):
             outside[name].append(step(k))
-def low(values):   # the 10th percentile: the cost itself, little of the machine's interruptions
-    return statistics.quantiles(values, n=10)[0]
 base = low([row[0] for row in outside["library"]])
 loop = {name: [low([row[0] for row in outside[name]]) - base, *(low([row[i] for row in outside[name]]) for i in (1, 2, 3))]
         for name in names if name != "library"}
-print(json.dumps({"whole": best, "cpu": cpu, "loop": loop}))
+print(json.dumps({"whole": best, "cpu": cpu, "between": between, "loop": loop}))
 """
 
 
@@ -184,22 +197,23 @@ def main(argv=None):
         shutil.rmtree(tmp, ignore_errors=True)
     print(f"default experiment: {STEPS} communication steps of {STEP * 1e3:g} ms, every output read after every "
           f"step. Overhead per step over the library (us): simulate_fmu best of {args.repeats}, wall and CPU time "
-          f"of the process; loop: 10th percentiles over the {STEPS} steps of a step's time outside the model's "
-          f"own work and of its parts")
-    header = ("simulate_fmu wall", "simulate_fmu CPU", "loop", "doStep", "fmpy getReal", "raw fmi2GetReal")
-    print(f"{'':30s}" + "".join(f"{h:>19s}" for h in header))
+          f"of the process, and the 10th percentile of a step's time outside the model's own work; loop: the "
+          f"same for doStep + getReal alone, and its parts")
+    header = ("simulate_fmu wall", "simulate_fmu CPU", "simulate_fmu p10", "loop", "doStep", "fmpy getReal",
+              "raw fmi2GetReal")
+    print(f"{'':30s}" + "".join(f"{h:>17s}" for h in header))
     overhead = {}
     for result in results:
         whole, cpu = result["whole"]["library"], result["cpu"]["library"]
-        print(f"{'library (s, this worker)':30s}{whole:19.3f}{cpu:19.3f}")
+        print(f"{'library (s, this worker)':30s}{whole:17.3f}{cpu:17.3f}")
         for name, loop in result["loop"].items():
             overhead[name] = ((result["whole"][name] - whole) / STEPS * 1e6, (result["cpu"][name] - cpu) / STEPS * 1e6,
-                              *(v * 1e6 for v in loop))
-            print(f"{name:30s}" + "".join(f"{v:19.1f}" for v in overhead[name]))
+                              result["between"][name] * 1e6, *(v * 1e6 for v in loop))
+            print(f"{name:30s}" + "".join(f"{v:17.1f}" for v in overhead[name]))
     new = overhead["FMU, output cache"]
     for name, old in overhead.items():
         if name != "FMU, output cache":
-            print(f"{name + ' / output cache':30s}" + "".join(f"{o / n:18.2f}x" for o, n in zip(old, new)))
+            print(f"{name[:15] + ' / output cache':30s}" + "".join(f"{o / n:16.2f}x" for o, n in zip(old, new)))
 
 
 if __name__ == "__main__":
