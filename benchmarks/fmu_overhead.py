@@ -139,7 +139,8 @@ for n, k0 in enumerate(range(0, steps, chunk)):
         for k in range(k0, k0 + chunk):
             outside[name].append(step(k))
 base = low([row[0] for row in outside["library"]])
-loop = {name: [low([row[0] for row in outside[name]]) - base, *(low([row[i] for row in outside[name]]) for i in (1, 2, 3))]
+loop = {name: [low([row[0] for row in outside[name]]) - base,
+               *(low([row[i] for row in outside[name]]) for i in (1, 2, 3))]
         for name in names if name != "library"}
 print(json.dumps({"whole": best, "cpu": cpu, "between": between, "loop": loop}))
 """

@@ -18,9 +18,9 @@ Status codes are core_api.h's: 0 OK, 1 Warning, 2 Discard (not done, retry possi
 The output cache: after each exitInitializationMode, doStep and setFMUstate that succeeds,
 python_core.c takes the current values of the slave's `cached_outputs()` in one call (the
 slave's `output_values()`) and answers fmi2GetReal of them from its copy, without entering
-Python, until the next call into the slave other than a getter. COMPRESSOR_FMU_NO_OUTPUT_CACHE=1 in the environment of
-the process when an instance is created turns the cache off for that instance (the benchmark's old
-path, benchmarks/fmu_overhead.py).
+Python, until the next call into the slave other than a getter or a state query.
+COMPRESSOR_FMU_NO_OUTPUT_CACHE=1 in the environment of the process when an instance is created
+turns the cache off for that instance (the benchmark's old path, benchmarks/fmu_overhead.py).
 """
 import hashlib
 import importlib

@@ -188,7 +188,8 @@ static int read_cached(slave *s) {
         const core_variable *v = PyErr_Occurred() ? NULL : find_variable(s, (unsigned int)vr, &index);
         if (!v || v->type != CORE_REAL || s->slot[index] >= 0) {
             if (!PyErr_Occurred())
-                PyErr_Format(PyExc_ValueError, "cached output %lu is no Real variable of the slave, or named twice", vr);
+                PyErr_Format(PyExc_ValueError, "cached output %lu is no Real variable of the slave, or named twice",
+                             vr);
             bad = 1;
         } else s->slot[index] = (int)k;
     }
