@@ -14,6 +14,13 @@ modules an FMU imports.
 
 Status codes are core_api.h's: 0 OK, 1 Warning, 2 Discard (not done, retry possible),
 3 Error (the instance is unusable).
+
+The output cache: after each exitInitializationMode, doStep and setFMUstate that succeeds,
+python_core.c takes the current values of the slave's `cached_outputs()` in one call (the
+slave's `output_values()`) and answers fmi2GetReal of them from its copy, without entering
+Python, until the next call into the slave other than a getter or a state query.
+COMPRESSOR_FMU_NO_OUTPUT_CACHE=1 in the environment of the process when an instance is created
+turns the cache off for that instance (the benchmark's old path, benchmarks/fmu_overhead.py).
 """
 import hashlib
 import importlib
@@ -21,6 +28,7 @@ import importlib.abc
 import importlib.machinery
 import importlib.util
 import inspect
+import os
 from pathlib import Path
 import sys
 import types
@@ -31,6 +39,7 @@ CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local", "
 VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
 NOT_OURS = {"pythonfmu"}   # pythonfmu is a dependency, used as the host has it
 REGISTRY = "_compressor_fmu_code"         # sys.modules entry: where this process's FMU code came from
+NO_CACHE = "COMPRESSOR_FMU_NO_OUTPUT_CACHE"   # set to 1: every fmi2GetReal asks the slave (benchmarks)
 
 
 def _project_modules(resources):
@@ -198,6 +207,7 @@ class Bridge:
         self.slave = slave
         self.queue = slave.log_queue
         self._resources = resources
+        self._cached = () if os.environ.get(NO_CACHE, "") not in ("", "0") else tuple(slave.cached_outputs())
         live = _registry().live
         live[resources] = live.get(resources, 0) + 1
 
@@ -230,6 +240,12 @@ class Bridge:
                           VARIABILITIES.index(variability)))
         return table
 
+    def cached_outputs(self):
+        """Value references of the outputs python_core.c keeps a copy of (none: it keeps none),
+        taking their values from the slave's `output_values()`; if that raises, it keeps no copy
+        and asks the getters at fmi2GetReal, which report the failure there as they always did."""
+        return list(self._cached)
+
     # -------------------------------------------------------------- the FMI calls
     def setup(self, start, stop, tolerance):
         return self._call("fmi2SetupExperiment", self.slave.setup_experiment, start, stop, tolerance)
@@ -241,7 +257,14 @@ class Bridge:
         return self._call("fmi2ExitInitializationMode", self.slave.exit_initialization_mode)
 
     def do_step(self, t, h):
-        return self._call("fmi2DoStep", self.slave.do_step, t, h, false_means=DISCARD)
+        """_call("fmi2DoStep", self.slave.do_step, t, h, false_means=DISCARD), written out: it
+        runs at every communication step."""
+        try:
+            result = self.slave.do_step(t, h)
+        except Exception as exc:
+            self._error("fmi2DoStep", exc)
+            return ERROR
+        return OK if result is None or result is True else DISCARD if result is False else int(result)
 
     def terminate(self):
         return self._call("fmi2Terminate", self.slave.terminate)
