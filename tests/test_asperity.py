@@ -148,6 +148,29 @@ def test_contact_stiffness_is_the_slope_of_the_force(film_parameter):
     assert contact.state(e / c).stiffness == pytest.approx(difference, rel=1e-4, abs=0.0)
 
 
+@pytest.mark.parametrize("shear_strength", [0.0, 50e6])
+@pytest.mark.parametrize("omega", [0.05, 3.0])
+@pytest.mark.parametrize("film_parameter", [-1.0, 0.5, 2.0, 4.0])
+def test_friction_slopes_are_the_derivatives_of_the_friction_torque(film_parameter, omega, shear_strength):
+    """friction_slopes() (the corrector's tangent of the torque balance) against central differences
+    of the asperity friction torque in omega (step 1e-6 omega) and in the journal position x, y
+    (step 1e-6 c) at a journal 40 degrees off the x axis, with and without a boundary shear
+    strength (its real contact area's slope dA_r/de = 2 F_1 ...): relative 1e-5 (truncation ~1e-9)."""
+    bearing = table1_bearing(**{"bearings.upper_boundary_shear_strength": shear_strength})
+    c = bearing.clearance
+    r = (1.0 - film_parameter * bearing.contact.roughness / c) * c
+    x, y = r * math.cos(math.radians(40.0)), r * math.sin(math.radians(40.0))
+
+    def torque(x, y, w):
+        return bearing.contact_figures(x, y, w)[3]
+
+    dw, dx = 1e-6 * omega, 1e-6 * c
+    expected = ((torque(x, y, omega + dw) - torque(x, y, omega - dw)) / (2.0 * dw),
+                (torque(x + dx, y, omega) - torque(x - dx, y, omega)) / (2.0 * dx),
+                (torque(x, y + dx, omega) - torque(x, y - dx, omega)) / (2.0 * dx))
+    assert bearing.friction_slopes(x, y, omega) == pytest.approx(expected, rel=1e-5, abs=0.0)
+
+
 # ---------------------------------------------------------------------------------------------- 3
 @functools.lru_cache(maxsize=None)
 def resting_eccentricity(load):

@@ -84,6 +84,11 @@ def upper_tail(t: float) -> float:
     return 0.5 * math.erfc(t / math.sqrt(2.0))
 
 
+def f1(t: float) -> float:
+    """F_1(t) = phi(t) - t Q(t) (closed form), = -dF_2/dt / 2."""
+    return math.exp(-0.5 * t * t) / SQRT_2PI - t * upper_tail(t)
+
+
 def f2(t: float) -> float:
     """F_2(t) = (1 + t^2) Q(t) - t phi(t) (closed form)."""
     return (1.0 + t * t) * upper_tail(t) - t * math.exp(-0.5 * t * t) / SQRT_2PI
@@ -134,13 +139,14 @@ def f52(t: float) -> tuple[float, float]:
 @dataclass(frozen=True)
 class ContactState:
     """Asperity contact of one journal position: force magnitude W (N, toward the journal centre
-    from the minimum film), its slope dW/de (N/m), the real contact area A_r (m^2; computed only
-    for a boundary shear strength, the one use of it), the nominal contact pressure at the minimum
-    film (Pa) and the film parameter h_min / sigma."""
+    from the minimum film), its slope dW/de (N/m), the real contact area A_r (m^2) and its slope
+    dA_r/de (m; both computed only for a boundary shear strength, their one use), the nominal
+    contact pressure at the minimum film (Pa) and the film parameter h_min / sigma."""
 
     force: float
     stiffness: float
     area: float
+    area_slope: float
     pressure_max: float
     film_parameter: float
 
@@ -171,7 +177,7 @@ class AsperityContact:
         ratio = self.clearance / self.roughness
         t_min = ratio * (1.0 - eps)
         if t_min >= T_HIGH:
-            return ContactState(0.0, 0.0, 0.0, 0.0, t_min)
+            return ContactState(0.0, 0.0, 0.0, 0.0, 0.0, t_min)
         if t_min < T_LOW:
             raise SeizureError(self.name, t_min, math.inf, self.seizure_pressure)
         shift = table().at_high
@@ -180,7 +186,7 @@ class AsperityContact:
             raise SeizureError(self.name, t_min, p_peak, self.seizure_pressure)
         edge = (1.0 - T_HIGH / ratio) / eps
         arc = math.acos(edge) if edge > -1.0 else math.pi
-        force = slope = area = 0.0
+        force = slope = area = area_slope = 0.0
         for u, w in zip(UNIT_NODES, UNIT_WEIGHTS):
             c = math.cos(arc * u)
             t = ratio * (1.0 - eps * c)
@@ -189,15 +195,22 @@ class AsperityContact:
             slope += w * df * c * c
             if self.shear_strength:
                 area += w * f2(t)
+                area_slope += w * 2.0 * f1(t) * c
         surface = 2.0 * self.radius * self.length * arc
-        # dt/de = -cos psi / sigma at fixed psi (the arc's end moves where p_c is ~0)
+        # dt/de = -cos psi / sigma at fixed psi (the arc's end moves where p_c is ~0); dF_2/dt = -2 F_1
         return ContactState(surface * self.pressure_scale * force,
                             -surface * self.pressure_scale * slope / self.roughness,
-                            surface * self.area_scale * area, p_peak, t_min)
+                            surface * self.area_scale * area, surface * self.area_scale * area_slope / self.roughness,
+                            p_peak, t_min)
 
-    def friction(self, contact: ContactState, omega: float) -> tuple[float, float]:
-        """Asperity friction torque on the journal (N m, against omega) and its slope in omega (N m s)."""
+    def friction(self, contact: ContactState, omega: float) -> tuple[float, float, float]:
+        """Asperity friction torque on the journal (N m, against omega), R (mu_b W + tau_0 A_r) times
+        the regularised sign omega / sqrt(omega^2 + omega_s^2), and its slopes in omega (N m s) and in
+        the eccentricity (N m / m)."""
         load = self.boundary_friction * contact.force + self.shear_strength * contact.area
+        load_slope = self.boundary_friction * contact.stiffness + self.shear_strength * contact.area_slope
         ws = self.slip_speed / self.radius
         root = math.sqrt(omega * omega + ws * ws)
-        return self.radius * load * omega / root, self.radius * load * ws * ws / (root * root * root)
+        sign = omega / root
+        return (self.radius * load * sign, self.radius * load * ws * ws / (root * root * root),
+                self.radius * load_slope * sign)

@@ -249,7 +249,7 @@ class JournalBearing:
     def contact_state(self, eps: float) -> ContactState:
         """The asperity contact at eccentricity ratio eps (none without a contact model)."""
         if self.contact is None:
-            return ContactState(0.0, 0.0, 0.0, 0.0, math.inf)
+            return ContactState(0.0, 0.0, 0.0, 0.0, 0.0, math.inf)
         return self.contact.state(eps)
 
     # ------------------------------------------------------------------ forces
@@ -318,13 +318,17 @@ class JournalBearing:
             stiffness[1, 1] += radial * sr * sr + tangential * cr * cr
         return stiffness, damping
 
-    def friction_slope(self, x: float, y: float, omega: float) -> float:
-        """Slope of the asperity friction torque in omega (N m s) at the journal position (x, y) (m):
-        what the contact adds to the torque balance's tangent. Left out: its slope in the journal
-        position (the loop through the crank's inertia and the contact stiffness is weak) and the
-        film's (~2e-4 of the motor's)."""
-        contact = self.contact_state(math.hypot(x, y) / self.clearance)
-        return self.contact.friction(contact, omega)[1] if contact.force or contact.area else 0.0
+    def friction_slopes(self, x: float, y: float, omega: float) -> tuple[float, float, float]:
+        """Slopes of the asperity friction torque in omega (N m s) and in the journal position x, y
+        (N m / m) at (x, y) (m): what the contact adds to the torque balance's tangent (without the
+        position slopes the corrector cycles on a slowly turning crank). Left out: the film's
+        friction slopes (~2e-4 of the motor's)."""
+        r = math.hypot(x, y)
+        contact = self.contact_state(r / self.clearance)
+        if not (contact.force or contact.area):
+            return 0.0, 0.0, 0.0
+        _, d_omega, d_e = self.contact.friction(contact, omega)
+        return d_omega, d_e * x / r, d_e * y / r
 
     def contact_figures(self, x: float, y: float, omega: float) -> tuple[float, float, float, float]:
         """Asperity contact force (N), nominal contact pressure at the minimum film (Pa), film

@@ -88,8 +88,10 @@ FAIL = (("kind", 1), ("bearing", 1), ("eps", 1), ("film_parameter", 1), ("pressu
         ("change", 1), ("t", 1), ("h", 1), ("after_step", 1))
 
 # the corrector's tangent data: omega, torque slope -d(T - T_friction)/domega (motor and asperity
-# friction), per bearing K and C (2x2, row-major)
-TAN = (("omega", 1), ("motor_slope", 1), *((f"{b}_{k}", 4) for b in BEARINGS for k in ("k", "c")))
+# friction), per bearing K and C (2x2, row-major) and the asperity friction torque's slope in the
+# journal position d T_friction / d(x, y)
+TAN = (("omega", 1), ("motor_slope", 1), *((f"{b}_{k}", 4) for b in BEARINGS for k in ("k", "c")),
+       *((f"{b}_friction_xy", 2) for b in BEARINGS))
 
 # one bearing's values (cf_bearing_many): force, K and C (row-major), h_min, p_max
 BEARING_VALUE = (("fx", 1), ("fy", 1), ("k", 4), ("c", 4), ("h_min", 1), ("p_max", 1))

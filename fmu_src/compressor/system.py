@@ -180,10 +180,11 @@ class CompressorSystem:
             kb, cb = brg.jacobian(q[i], q[j], dq[i], dq[j], v[0])
             kt[idx] += kb
             ct[idx] += cb
-            # the torque row has T - T_friction on its right: the asperity friction's slope
-            slope = brg.friction_slope(q[i], q[j], v[0])
-            if slope:
-                ct[0, 0] += slope
+            # the torque row has T - T_friction on its right: the asperity friction's slopes
+            d_omega, d_x, d_y = brg.friction_slopes(q[i], q[j], v[0])
+            ct[0, 0] += d_omega
+            kt[0, 1 + i] += d_x
+            kt[0, 1 + j] += d_y
         return kt, ct
 
     # ------------------------------------------------------------------ initial state

@@ -22,6 +22,12 @@ static double f52(const ContactTable *g, double t, double *slope)
     return value;
 }
 
+/* F_1(t) = phi(t) - t Q(t), = -dF_2/dt / 2 */
+static double f1(double t)
+{
+    return exp(-0.5 * t * t) / sqrt(TWO_PI) - t * 0.5 * erfc(t / sqrt(2.0));
+}
+
 /* F_2(t) = (1 + t^2) Q(t) - t phi(t) */
 static double f2(double t)
 {
@@ -48,28 +54,36 @@ static int contact_state(const Bearing *b, double eps, Contact *c, Failure *fail
     }
     double edge = (1.0 - g->t_high / ratio) / eps;
     double arc = edge > -1.0 ? acos(edge) : PI;
-    double force = 0.0, stiff = 0.0, area = 0.0;
+    double force = 0.0, stiff = 0.0, area = 0.0, area_slope = 0.0;
     for (int k = 0; k < g->points; k++) {
         double cs = cos(arc * g->nodes[k]), w = g->weights[k];
         double t = ratio * (1.0 - eps * cs), df;
         double f = f52(g, t, &df);
         force += w * (f - g->at_high) * cs;
         stiff += w * df * cs * cs;
-        if (b->shear_strength != 0.0) area += w * f2(t);
+        if (b->shear_strength != 0.0) {
+            area += w * f2(t);
+            area_slope += w * 2.0 * f1(t) * cs;
+        }
     }
     double surface = 2.0 * b->radius * b->length * arc;
     c->force = surface * b->pressure_scale * force;
     c->stiffness = -surface * b->pressure_scale * stiff / b->roughness;
     c->area = surface * b->area_scale * area;
+    c->area_slope = surface * b->area_scale * area_slope / b->roughness;
     c->pressure_max = p_peak;
     return 1;
 }
 
-/* asperity friction torque on the journal (N m, against omega) and its slope in omega into *slope */
-static double contact_friction(const Bearing *b, const Contact *c, double omega, double *slope)
+/* asperity friction torque on the journal (N m, against omega) and, unless slopes is NULL, its
+ * slopes in omega (N m s) and in the eccentricity (N m / m) (asperity.AsperityContact.friction) */
+static double contact_friction(const Bearing *b, const Contact *c, double omega, double slopes[2])
 {
     double load = b->boundary_friction * c->force + b->shear_strength * c->area;
-    double ws = b->slip_speed / b->radius, root = sqrt(omega * omega + ws * ws);
-    *slope = b->radius * load * ws * ws / (root * root * root);
-    return b->radius * load * omega / root;
+    double ws = b->slip_speed / b->radius, root = sqrt(omega * omega + ws * ws), sign = omega / root;
+    if (slopes) {
+        slopes[0] = b->radius * load * ws * ws / (root * root * root);
+        slopes[1] = b->radius * (b->boundary_friction * c->stiffness + b->shear_strength * c->area_slope) * sign;
+    }
+    return b->radius * load * sign;
 }

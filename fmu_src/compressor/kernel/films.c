@@ -62,11 +62,11 @@ static void force_xy(const double m[4], const Polar *p, double w, double *fx, do
 static double friction_torque(const Bearing *b, const Polar *p, const double m[4], const Contact *c,
                               double omega, double *asperity)
 {
-    double eps = p->eps_film, slope;
+    double eps = p->eps_film;
     double couette = TWO_PI * b->viscosity * omega * pow(b->radius, 3) * b->length
                      / (b->clearance * sqrt(1.0 - eps * eps));
     double film = couette + 0.5 * eps * b->clearance * (m[2] * p->wr + m[3] * p->wt);
-    double contact = c->force != 0.0 || c->area != 0.0 ? contact_friction(b, c, omega, &slope) : 0.0;
+    double contact = c->force != 0.0 || c->area != 0.0 ? contact_friction(b, c, omega, NULL) : 0.0;
     if (asperity) *asperity = contact;
     return film + contact;
 }
@@ -132,13 +132,20 @@ static int bearing_jacobian(const Bearing *b, double x, double y, double vx, dou
     return 1;
 }
 
-/* slope of the asperity friction torque in omega (bearings.JournalBearing.friction_slope) */
-static int friction_slope(const Bearing *b, double x, double y, double omega, double *slope, Failure *fail)
+/* slopes of the asperity friction torque in omega and in the journal position x, y into s
+ * (bearings.JournalBearing.friction_slopes) */
+static int friction_slopes(const Bearing *b, double x, double y, double omega, double s[3], Failure *fail)
 {
     Contact c;
-    *slope = 0.0;
-    if (!contact_state(b, hypot(x, y) / b->clearance, &c, fail)) return 0;
-    if (c.force != 0.0 || c.area != 0.0) contact_friction(b, &c, omega, slope);
+    double r = hypot(x, y), slopes[2];
+    s[0] = s[1] = s[2] = 0.0;
+    if (!contact_state(b, r / b->clearance, &c, fail)) return 0;
+    if (c.force != 0.0 || c.area != 0.0) {
+        contact_friction(b, &c, omega, slopes);
+        s[0] = slopes[0];
+        s[1] = slopes[1] * x / r;
+        s[2] = slopes[1] * y / r;
+    }
     return 1;
 }
 
@@ -160,8 +167,7 @@ static int film(const Bearing *b, double x, double y, double vx, double vy, doub
         double total = friction_torque(b, &p, m, &c, omega, &asperity);
         if (torque) *torque = total;
     } else if (c.force != 0.0 || c.area != 0.0) {
-        double slope;
-        asperity = contact_friction(b, &c, omega, &slope);
+        asperity = contact_friction(b, &c, omega, NULL);
     }
     o[3] = b->clearance * (1.0 - p.eps);
     o[4] = p_max_of(b, p.eps_film, p.wr, p.wt);

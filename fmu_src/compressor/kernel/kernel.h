@@ -68,7 +68,7 @@ typedef struct {
 
 /* the asperity contact of a journal position (asperity.ContactState) */
 typedef struct {
-    double force, stiffness, area, pressure_max, film_parameter;
+    double force, stiffness, area, area_slope, pressure_max, film_parameter;
 } Contact;
 
 /* a journal state in the film's polar frame (bearings.py): eccentricity ratio, the film's (at most
@@ -87,6 +87,7 @@ typedef struct {
 
 #define TAN_K(b) (TAN_UPPER_K + (TAN_LOWER_K - TAN_UPPER_K) * (b))   /* bearing b's K, C in the tangent data */
 #define TAN_C(b) (TAN_UPPER_C + (TAN_LOWER_C - TAN_UPPER_C) * (b))
+#define TAN_FRICTION_XY(b) (TAN_UPPER_FRICTION_XY + (TAN_LOWER_FRICTION_XY - TAN_UPPER_FRICTION_XY) * (b))
 
 /* the kernel set up for one model (cf_new): its configuration, bearings, shaft matrices, the
  * system's structure and work arrays */

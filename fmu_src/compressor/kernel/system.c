@@ -50,13 +50,17 @@ static void find_structure(Kernel *kernel)
     }
     /* where each row of the system can have nonzeros: a shaft row in its band (the film chord
      * acts within a node), a crank-node row also on the mechanism unknowns; a mechanism row on
-     * the crank-node accelerations and the mechanism unknowns (see equations, add_chord) */
-    int crank_lo = kernel->crank_dofs[0];
+     * the crank-node accelerations and the mechanism unknowns, the torque row also on the journals'
+     * (the asperity friction's chord; see equations, add_chord) */
+    int crank_lo = kernel->crank_dofs[0], torque_lo;
     for (int i = 1; i < 4; i++) if (kernel->crank_dofs[i] < crank_lo) crank_lo = kernel->crank_dofs[i];
+    torque_lo = crank_lo;
+    for (int b = 0; b < 2; b++)
+        for (int r = 0; r < 2; r++) if (kernel->journal_dofs[b][r] < torque_lo) torque_lo = kernel->journal_dofs[b][r];
     for (int i = 0; i < kernel->nz; i++) {
         int crank_row = 0;
         for (int k = 0; k < 4; k++) crank_row |= i == kernel->crank_dofs[k];
-        kernel->row_start0[i] = i < nd ? kernel->band_lo[i] : crank_lo;
+        kernel->row_start0[i] = i < nd ? kernel->band_lo[i] : i == nd + TORQUE_ROW ? torque_lo : crank_lo;
         kernel->row_end0[i] = i < nd && !crank_row ? kernel->band_hi[i] : kernel->nz;
     }
     for (int k = 0; k < kernel->nz; k++) {
@@ -106,7 +110,8 @@ static int equations(Kernel *kernel, const double *x, const double *v)
     return 1;
 }
 
-/* tangent data at (x, v): omega, torque slope -d(T - T_friction)/domega, per bearing K and C (2x2) */
+/* tangent data at (x, v): omega, torque slope -d(T - T_friction)/domega, per bearing K and C (2x2)
+ * and the asperity friction torque's slope in the journal position (x, y) */
 static int tangents(Kernel *kernel, const double *x, const double *v, double *tan)
 {
     tan[TAN_OMEGA] = v[0];
@@ -118,14 +123,16 @@ static int tangents(Kernel *kernel, const double *x, const double *v, double *ta
     }
     for (int b = 0; b < 2; b++) {
         int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
-        double slope;
+        double slopes[3];
         if (!bearing_jacobian(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], tan + TAN_K(b), tan + TAN_C(b),
                               &kernel->fail)
-            || !friction_slope(&kernel->bearings[b], x[i], x[j], v[0], &slope, &kernel->fail)) {
+            || !friction_slopes(&kernel->bearings[b], x[i], x[j], v[0], slopes, &kernel->fail)) {
             kernel->fail.bearing = b;
             return 0;
         }
-        if (slope != 0.0) tan[TAN_MOTOR_SLOPE] += slope;   /* T - T_friction in the torque row */
+        tan[TAN_MOTOR_SLOPE] += slopes[0];   /* T - T_friction in the torque row */
+        tan[TAN_FRICTION_XY(b)] = slopes[1];
+        tan[TAN_FRICTION_XY(b) + 1] = slopes[2];
     }
     return 1;
 }
@@ -158,6 +165,13 @@ static void add_chord(Kernel *kernel, const double *tan, double bh2, double gh, 
     double ch = gh * tan[TAN_MOTOR_SLOPE];
     A(m0 + TORQUE_ROW, m0 + THETA_UNKNOWN) += ch;
     kernel->rhs[m0 + TORQUE_ROW] += ch * a_k[0];
+    for (int b = 0; b < 2; b++)   /* the asperity friction torque's slope in the journal position */
+        for (int r = 0; r < 2; r++) {
+            int j = kernel->journal_dofs[b][r];
+            double cj = bh2 * tan[TAN_FRICTION_XY(b) + r];
+            A(m0 + TORQUE_ROW, j) += cj;
+            kernel->rhs[m0 + TORQUE_ROW] += cj * ak[j];
+        }
 }
 
 /* solve kernel->a z = kernel->rhs into kernel->z: LU with scaled partial pivoting (a row's candidate pivot
