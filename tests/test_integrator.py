@@ -20,6 +20,9 @@ class Oscillator:
     def equations(self, t, x, v):
         return np.array([[self.m]]), np.array([self.f0 * math.cos(self.wf * t) - self.c * v[0] - self.k * x[0]])
 
+    def on_asperities(self, x):
+        return False
+
     def tangents(self, t, x, v):
         if not self.tangent:   # plain substitution, as the paper iterates the bearing forces
             return np.zeros((1, 1)), np.zeros((1, 1))

@@ -13,7 +13,7 @@ def test_the_loaded_kernel_reports_exactly_the_python_contract():
     assert native.reported_contract(lib) == kernel_contract.expected()
     sizes = {(g, n): o for g, n, o, s in kernel_contract.expected() if n == "SIZE"}
     assert sizes[("output", "SIZE")] == 25 and sizes[("row", "SIZE")] == 16 and sizes[("fail", "SIZE")] == 10
-    assert sizes[("tangent", "SIZE")] == 18
+    assert sizes[("tangent", "SIZE")] == 22
 
 
 def test_a_python_table_with_two_fields_swapped_is_refused_naming_the_first(monkeypatch):

@@ -2,24 +2,24 @@
 cannot (start from rest, stall, thin oil), the runs of smooth films are the limit of a
 vanishing roughness, the energy balances, and the two engines agree on the asperities too.
 
-References: the smooth-film runs are tests/data/smooth_film.npz, the per-output values of the model
-without asperity contact (table1, each film theory; native 0.1 s, Python 0.01 s, 1 ms samples),
-kept from the identity store of that model. Energies from the outputs by the trapezoidal rule.
+References: the smooth-film runs are those of the same bearings built without a contact model;
+the converged start from rest is the same run at steps <= 5 us and tolerance 1e-8. Energies from
+the outputs by the trapezoidal rule.
 """
 import math
 
 import numpy as np
 import pytest
 
+from compressor import system
+from compressor.bearings import JournalBearing
 from compressor.errors import SeizureError
 from compressor.model import CompressorModel
 from compressor.parameters import load_parameters
 from compressor.results import SUMMARY_NAMES
 from compressor.simulation import simulate
 from compressor.sweep import case_summary
-from pathlib import Path
 
-SMOOTH_FILM = Path(__file__).resolve().parent / "data" / "smooth_film.npz"
 TABLE1 = load_parameters("table1")
 FILM_OUTPUTS = ("upper_h_min", "upper_p_max", "lower_h_min", "lower_p_max")
 
@@ -33,23 +33,33 @@ def both_bearings(key, value):
 ROUGH = TABLE1.with_values({"bearings.viscosity": 1e-3, **both_bearings("surface_roughness", 1.5e-6)})
 
 
+def without_contact_models(monkeypatch):
+    """Bearings built without an asperity contact model (contact=None): the smooth-film model."""
+    original = system.bearing_from_parameters
+
+    def smooth_bearing(params, side):
+        b = original(params, side)
+        return JournalBearing(b.radius, b.length, b.clearance, b.viscosity, b.model, b.region, None, b.name)
+    monkeypatch.setattr(system, "bearing_from_parameters", smooth_bearing)
+
+
 @pytest.mark.parametrize("engine, t_end", [("native", 0.1), ("python", 0.01)])
 @pytest.mark.parametrize("theory", ["short", "long", "finite"])
-def test_a_vanishing_roughness_gives_the_smooth_film_runs(engine, t_end, theory):
-    """sigma = 1e-12 m: the asperities never touch, the film stays below its eccentricity limit, and
-    the outputs and the per-revolution extremes of the model without contact come back within 1e-9
-    (measured ~1e-12: the static equilibrium's bisection ends at another float)."""
-    smooth = load_parameters("table1").with_values(
+def test_a_vanishing_roughness_gives_the_smooth_film_runs(engine, t_end, theory, monkeypatch):
+    """sigma = 1e-12 m: the asperities never touch and the film stays below its eccentricity limit,
+    so the outputs and per-revolution extremes are those of the same bearings without a contact
+    model within 1e-9 (measured ~1e-12: the static equilibrium's bisection ends at another float)."""
+    params = load_parameters("table1").with_values(
         {"bearings.model": theory, "integrator.engine": engine, **both_bearings("surface_roughness", 1e-12)})
-    result = simulate(smooth, t_end=t_end, output_interval=1e-3)
-    reference = np.load(SMOOTH_FILM)
-    key = f"{engine}_{theory}"
-    np.testing.assert_array_equal(result.time, reference[f"{key}_time"])
+    rough = simulate(params, t_end=t_end, output_interval=1e-3)
+    without_contact_models(monkeypatch)
+    smooth = simulate(params, t_end=t_end, output_interval=1e-3)
+    np.testing.assert_array_equal(rough.time, smooth.time)
     for name in FILM_OUTPUTS:
-        np.testing.assert_allclose(result[name], reference[f"{key}_{name}"], rtol=1e-9, atol=0.0, err_msg=name)
-        per_revolution = [r[name] for r in result.revolutions]
-        np.testing.assert_allclose(per_revolution, reference[f"{key}_revolution_{name}"], rtol=1e-9, atol=0.0)
-    assert max(result["upper_contact_force"].max(), result["lower_contact_force"].max()) == 0.0
+        np.testing.assert_allclose(rough[name], smooth[name], rtol=1e-9, atol=0.0, err_msg=name)
+        np.testing.assert_allclose([r[name] for r in rough.revolutions], [r[name] for r in smooth.revolutions],
+                                   rtol=1e-9, atol=0.0, err_msg=name)
+    assert max(rough["upper_contact_force"].max(), rough["lower_contact_force"].max()) == 0.0
 
 
 def test_a_start_from_rest_runs_up_to_speed_and_lifts_the_journals_off_their_asperities():
@@ -80,19 +90,47 @@ def test_a_start_from_rest_runs_up_to_speed_and_lifts_the_journals_off_their_asp
 def test_a_start_against_the_full_pressure_difference_stalls_in_the_compression_stroke():
     """The bundled `stall` set (a 0.3 N.m low-starting-torque motor, 1.1 / 15 bar, at rest at bottom
     dead centre): the crank runs into the compression stroke on its asperities, the gas spring stops
-    it short of top dead centre and drives it back, without a failed step."""
+    it short of top dead centre and drives it back, and it goes on rocking within the stroke (the
+    valves closed: a conservative spring), without a failed step."""
     model = CompressorModel(load_parameters("stall"))
     start = model.outputs()
     assert min(start["upper_contact_force"], start["lower_contact_force"]) == pytest.approx(85.0, rel=1e-3)
     theta0, speeds, angles = start["crank_angle_total"], [], []
-    for t in np.arange(0.01, 0.2001, 0.01):
+    for t in np.arange(0.01, 0.4001, 0.01):
         model.advance_to(t)
         out = model.outputs()
         speeds.append(out["crank_speed"])
         angles.append(out["crank_angle_total"] - theta0)
-    assert speeds[0] > 0.0 and min(speeds) < 0.0             # ran forward, then was driven back
-    assert 0.0 < max(angles) < math.pi                        # did not reach top dead centre
+    assert speeds[0] > 0.0 and min(speeds) < 0.0 and max(speeds[20:]) > 0.0   # forward, back, forward again
+    assert 0.0 < max(angles) < math.pi                                         # never at top dead centre
+    assert min(angles) > -math.pi                                              # nor back past bottom dead centre
     assert max(out["upper_contact_work"], out["lower_contact_work"]) > 0.0
+
+
+def test_with_the_torque_at_zero_the_compressor_coasts_down_and_rocks_on_the_gas_spring():
+    """From steady running, crank_torque = 0: the gas and the friction brake the crank; it stops short
+    of a top dead centre within 1.5 s and rocks back and forth on the gas, between the compression
+    of the stroke it stopped in and, turning backwards through bottom dead centre, the compression
+    of the stroke before, never through a top dead centre; the rocking dies out (film friction),
+    the films thinner than in running; no failed step."""
+    model = CompressorModel(TABLE1)
+    model.advance_to(0.1)
+    running = min(model.outputs()["upper_film_parameter"], model.outputs()["lower_film_parameter"])
+    model.inputs.use_torque_input, model.inputs.crank_torque = True, 0.0
+    times = np.arange(0.2, 2.5001, 0.02)
+    out = []
+    for t in times:
+        model.advance_to(t)
+        out.append(model.outputs())
+    speed = np.array([o["crank_speed"] for o in out])
+    angle = np.array([o["crank_angle_total"] for o in out])
+    stopped = np.argmax(speed < 0.0)
+    assert speed[0] > 200.0 and 0 < stopped and times[stopped] < 1.5
+    turns = np.floor(angle[stopped:] / (2.0 * math.pi))   # top dead centres at multiples of 2 pi
+    assert turns.min() == turns.max()
+    early, late = np.abs(speed[stopped:stopped + 25]).max(), np.abs(speed[-25:]).max()
+    assert late < early
+    assert min(out[-1]["upper_film_parameter"], out[-1]["lower_film_parameter"]) < 0.5 * running
 
 
 def test_motor_work_is_indicated_work_plus_film_and_asperity_friction():
@@ -132,12 +170,10 @@ def run_both(params, t_end, samples):
     return runs
 
 
-@pytest.mark.parametrize("case", ["rough", "startup"])
-def test_both_engines_take_the_same_steps_on_the_asperities(case):
+def test_both_engines_take_the_same_steps_on_the_asperities():
     """As tests/test_native.py for the smooth films: the same steps and outputs within 1e-8 of their
     largest value, with the journals on their asperities (contact force, friction and its tangent)."""
-    params = ROUGH if case == "rough" else load_parameters("startup")
-    runs = run_both(params, t_end=0.012, samples=6)
+    runs = run_both(ROUGH, t_end=0.012, samples=6)
     (po, ps), (no, ns) = runs["python"], runs["native"]
     assert (ns.steps, ns.rejected) == (ps.steps, ps.rejected)
     assert max(o["upper_contact_force"] for o in po) > 1.0   # the case is on its asperities
@@ -145,6 +181,26 @@ def test_both_engines_take_the_same_steps_on_the_asperities(case):
         ref = np.array([o[name] for o in po])
         got = np.array([o[name] for o in no])
         assert np.max(np.abs(got - ref)) <= 1e-8 * max(np.max(np.abs(ref)), 1e-30), name
+
+
+def test_from_rest_both_engines_follow_the_converged_run():
+    """A start from rest (the `startup` set) over its first 10 ms, the journals on their asperities:
+    the squeeze film of a journal at rest has a kink at zero velocity, so the two engines' last-bit
+    differences take them on different steps (they agree step for step only while the journals
+    turn). Each follows the converged run (steps <= 5 us, tolerance 1e-8) within 2e-3 in crank
+    speed and 5e-3 in contact force (measured: native 3.6e-4 / 3.3e-4, Python 8.3e-4 / 9.1e-4)."""
+    params = load_parameters("startup")
+    converged = CompressorModel(params.with_values({"integrator.max_step": 5e-6, "integrator.initial_step": 5e-6,
+                                                    "integrator.tolerance": 1e-8}))
+    converged.advance_to(0.01)
+    ref = converged.outputs()
+    for engine in ("native", "python"):
+        model = CompressorModel(params.with_values({"integrator.engine": engine}))
+        model.advance_to(0.01)
+        out = model.outputs()
+        assert out["crank_speed"] == pytest.approx(ref["crank_speed"], rel=2e-3), engine
+        for b in ("upper", "lower"):
+            assert out[f"{b}_contact_force"] == pytest.approx(ref[f"{b}_contact_force"], rel=5e-3), (engine, b)
 
 
 @pytest.mark.parametrize("model", ["short", "finite"])

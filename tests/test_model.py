@@ -85,3 +85,38 @@ def test_csv_stream_holds_every_sample_including_the_last(tmp_path):
     assert rows[0].split(",")[:2] == ["time", OUTPUT_NAMES[0]]
     times = [float(r.split(",")[0]) for r in rows[1:]]
     assert times == list(result.time) and times[-1] == pytest.approx(0.0025)
+
+
+def test_the_stroke_turns_with_the_piston_only_while_a_valve_is_open():
+    """loads.GasCycle.stroke: at the dead centres (a valve open: p on its plateau) the stroke is the
+    piston's direction; in mid-stroke (valves closed) a piston that turns back keeps its stroke."""
+    gas = GasCycle.from_parameters(PARAMS)
+    # mid-compression at half the largest volume (2.3 bar), mid-re-expansion at twice the clearance volume (7 bar)
+    for compressing, volume in ((True, 0.5 * gas.v_max), (False, 2.0 * gas.v_clear)):
+        assert gas.ps < gas.pressure_at(volume, compressing) < gas.pd                # valves closed
+        for velocity in (-1.0, 1.0):
+            assert gas.stroke(volume, velocity, compressing) is compressing
+    # at bottom dead centre (suction valve open) and top dead centre (discharge valve open)
+    assert gas.stroke(gas.v_max, 0.5, False) and not gas.stroke(gas.v_max, -0.5, False)
+    assert not gas.stroke(gas.v_clear, -0.5, True) and gas.stroke(gas.v_clear, 0.5, True)
+
+
+def test_a_piston_rocking_in_mid_stroke_sees_a_conservative_gas_spring():
+    """A crank that turns back in mid-compression (stall, coast-down) with the valves closed: the gas
+    does no net work over the back-and-forth (the pressure returns along its polytrope), where
+    the piston's direction alone would jump to the re-expansion curve (here at p_s) and keep a
+    quarter of the forward work (table1's gas, 1.1 / 15 bar: 0.088 J of 0.37 J)."""
+    gas = GasCycle.from_parameters(PARAMS)
+    forward = np.linspace(gas.v_max, 0.6 * gas.v_max, 400)          # compression, then back
+    path = np.concatenate((forward, forward[::-1]))
+    velocity = np.concatenate((np.ones(400), -np.ones(400)))       # > 0 compresses
+    stroke, pressures = False, []
+    for volume, v in zip(path, velocity):
+        stroke = gas.stroke(volume, v, stroke)
+        pressures.append(gas.pressure_at(volume, stroke))
+    work = -np.trapezoid(pressures, path)                           # work done on the gas (J)
+    forward_work = -np.trapezoid(pressures[:400], forward)
+    assert forward_work > 0.1
+    assert abs(work) < 1e-9 * forward_work
+    by_direction = [gas.pressure_at(volume, v > 0.0) for volume, v in zip(path, velocity)]
+    assert -np.trapezoid(by_direction, path) > 0.2 * forward_work   # 0.088 J of 0.37

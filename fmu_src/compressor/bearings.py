@@ -246,6 +246,10 @@ class JournalBearing:
         wy = vy - 0.5 * omega * x
         return eps, min(eps, self.eccentricity_limit), att, cr, sr, wx * cr + wy * sr, -wx * sr + wy * cr
 
+    def on_asperities(self, x: float, y: float) -> bool:
+        """Whether the asperities touch at the journal position (x, y) (m): h_min < T_HIGH sigma."""
+        return self.contact is not None and self.clearance - math.hypot(x, y) < T_HIGH * self.contact.roughness
+
     def contact_state(self, eps: float) -> ContactState:
         """The asperity contact at eccentricity ratio eps (none without a contact model)."""
         if self.contact is None:

@@ -9,16 +9,21 @@ h, with gamma, beta the Newmark parameters (eqs. 15, 16),
 
 Predictor: ``"taylor"`` (default) takes a_{n+1} = a_n, i.e. the Taylor expansion of X and V;
 ``"heun"`` is the paper's: an explicit Euler stage to t_{n+1} gives the acceleration there as the
-first estimate. On this stiff film the explicit stage is far outside its stability limit
-(h C_b / m >> 2), so its estimate lands far from the solution, the tangent evaluated there is
-poor and the corrector cycles (measured: a 3-cycle at h = 20 us where "taylor" converges to
-1e-8 in 2 iterations); it is kept for comparison with the paper. Corrector: the system is solved again and
-again at the current estimate until two consecutive iterates of X agree within `tolerance`
-(scaled per DOF by `problem.scale`). Each corrector solve carries the tangent stiffness and damping
-of the right-hand side (bearings and shaft) in its matrix, A + beta h^2 Kt + gamma h Ct, evaluated
-once per step at the predicted state: a chord-Newton iteration. Its fixed point is exactly the Newmark equation, but it
-converges at steps where the paper's plain substitution of bearing forces diverges (that needs
-gamma h C_b / m < 1, i.e. h < ~1e-5 s for these films).
+first estimate. On this stiff film the explicit stage is far outside its stability limit (h C_b / m
+>> 2), so its estimate lands far from the solution, the tangent evaluated there is poor and the
+corrector cycles (measured: a 3-cycle at h = 20 us where "taylor" converges to 1e-8 in 2
+iterations); it is kept for comparison with the paper. Corrector: the system is solved again and
+again at the current estimate until two consecutive iterates of X agree within `tolerance` h /
+max_step (at least SHORT_STEP_FLOOR, scaled per DOF by `problem.scale`): at max_step the tolerance itself, at shorter steps the
+same bound on the velocities' change, gamma h |da| (beta / gamma) max_step <= tolerance scale. A
+bound on X alone lets the velocities drift at short steps. At rest on the asperities (~1 us steps),
+the start-up set's contact force after 0.04 s came out 71 N where converged runs give 19.6 N; with
+this bound it comes out 19.65 N, in a ninth of the steps. Each corrector solve carries the tangent
+stiffness and damping of the right-hand side (bearings and shaft) in its matrix, A + beta h^2 Kt +
+gamma h Ct, evaluated once per step at the predicted state: a chord-Newton iteration (re-evaluated
+at the iterate where it stops contracting on the asperities, REFRESH_RATIO). Its fixed point is
+exactly the Newmark equation, but it converges at steps where the paper's plain substitution of
+bearing forces diverges (that needs gamma h C_b / m < 1, i.e. h < ~1e-5 s for these films).
 
 The crank angle and speed are Newmark DOFs like the shaft's, integrated with the same second-order
 implicit rule rather than the paper's explicit Euler: first-order Euler drifts by O(h) per
@@ -36,6 +41,18 @@ import numpy as np
 # a step that converged in at most this many corrector iterations was easy: the step may grow
 # (chord Newton converges in 2-3 on these films, measured)
 EASY_ITERATIONS = 3
+# the corrector's bound on the change of X is tolerance h / max_step down to steps of this fraction
+# of max_step, and tolerance times this fraction below: there the half-Sommerfeld film's kink at
+# zero squeeze velocity (a journal whirling at half the shaft speed, or at rest) leaves an iterate
+# cycle that shorter steps do not shrink (measured: 2.9e-9 x scale at 18 ns in a coast-down)
+SHORT_STEP_FLOOR = 0.1
+# on the asperities, an iterate whose change is above this fraction of the previous one's is not
+# contracting: the corrector takes the tangent at that iterate. The contact stiffness grows
+# exponentially as the film thins, the friction torque follows it, and the squeeze film of a
+# journal at rest has a kink at zero velocity (its positive half turns with the velocity): the
+# predictor's tangent goes stale there (measured, the stall set's first 2 ms: 3337 steps with a
+# fixed tangent, 221 with this). Off the asperities the tangent stays the predictor's.
+REFRESH_RATIO = 0.5
 
 from .errors import CompressorError, ConvergenceError, MetalContactError
 
@@ -94,8 +111,8 @@ class StepControl:
 
 class NewmarkIntegrator:
     """Drives a problem with `equations(t, x, v) -> (A, rhs)`, `tangents(t, x, v) -> (Kt, Ct)`,
-    index arrays `accel_index` (z -> a) and `equation_rows` (rows of the X-DOF equations) and the
-    per-DOF iterate scale `scale`."""
+    `on_asperities(x) -> bool`, index arrays `accel_index` (z -> a) and `equation_rows` (rows of
+    the X-DOF equations) and the per-DOF iterate scale `scale`."""
 
     def __init__(self, problem, control):
         self.problem = problem
@@ -134,20 +151,25 @@ class NewmarkIntegrator:
             else:
                 a_k = s.a.copy()
             bh2, gh = c.beta * h * h, c.gamma * h
+            limit = c.tolerance * max(h / c.max_step, SHORT_STEP_FLOOR)
             kt, ct = p.tangents(t1, xp + bh2 * a_k, vp + gh * a_k)
             chord = bh2 * kt + gh * ct
             x_k = xp + bh2 * a_k
+            change = previous = np.inf
             for it in range(1, c.max_iterations + 1):
                 v_k = vp + gh * a_k
+                if change > REFRESH_RATIO * previous and p.on_asperities(x_k):
+                    kt, ct = p.tangents(t1, x_k, v_k)   # not contracting on the asperities: a new tangent
+                    chord = bh2 * kt + gh * ct
                 a_mat, rhs = p.equations(t1, x_k, v_k)
                 a_mat[self._chord_block] += chord
                 rhs[p.equation_rows] += chord @ a_k
                 z = self._lu_solve(a_mat, rhs)
                 a_new = z[p.accel_index]
                 x_new = xp + bh2 * a_new
-                change = np.max(np.abs(x_new - x_k) / p.scale)
+                previous, change = change, np.max(np.abs(x_new - x_k) / p.scale)
                 a_k, x_k = a_new, x_new
-                if change <= c.tolerance:
+                if change <= limit:
                     return NewmarkState(t1, x_k, vp + gh * a_k, a_k, z, s.h, s.steps + 1,
                                         s.rejected, it)
             self.last_failure = f"corrector did not converge in {c.max_iterations} iterations " \

@@ -52,11 +52,13 @@ CONFIG = (
     ("crank_dofs", 4),     # crank node x, y, rot_x, rot_y
     ("motor_dofs", 2),     # motor node x, y
     ("newmark_gamma", 1), ("newmark_beta", 1), ("min_step", 1), ("max_step", 1), ("tolerance", 1),
-    ("max_iterations", 1), ("heun", 1), ("step_growth", 1), ("easy_iterations", 1), ("stiffness_step", 1),
+    ("max_iterations", 1), ("heun", 1), ("step_growth", 1), ("easy_iterations", 1), ("refresh_ratio", 1), ("short_step_floor", 1), ("stiffness_step", 1),
     ("motor_slope_step", 1),
 )
 
-INPUT = tuple((f.name, 1) for f in dataclass_fields(Inputs))   # system.Inputs, in its order
+# system.Inputs in its order, then the cylinder's stroke (system.CompressorSystem.stroke: carried
+# from step to step, passed with the inputs to every call; cf_advance takes it from the state)
+INPUT = (*((f.name, 1) for f in dataclass_fields(Inputs)), ("stroke", 1))
 
 # the state buffer's fixed part; the arrays X, V, a (1 + ndof each) and z (ndof + 12) follow it
 STATE = (
@@ -68,6 +70,8 @@ STATE = (
     # friction power at the last step, the per-step extremes (model.CompressorModel._per_step)
     ("rev_contact_force", 2), ("rev_film_parameter", 2), ("rev_work_start", 2), ("last_work", 2),
     ("contact_work", 2), ("contact_power", 2), ("step_contact_pressure", 2), ("step_film_parameter", 2),
+    # the cylinder's stroke at the last accepted step (system.CompressorSystem.stroke)
+    ("stroke", 1),
 )
 
 # a completed revolution: the tracker's row

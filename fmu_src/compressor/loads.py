@@ -123,6 +123,17 @@ class GasCycle:
             p = pd * (self.v_clear / volume) ** n
         return min(max(p, ps), pd)
 
+    def stroke(self, volume: float, piston_velocity: float, compressing: bool) -> bool:
+        """The stroke at `volume` (m^3) and `piston_velocity` (m/s, > 0 compresses), from the stroke
+        `compressing` of the last step. The stroke follows the piston's direction only while a valve
+        is open (the pressure on the stroke's curve at p_s or p_d); with both valves closed the
+        trapped gas is a spring: a piston that turns back in mid-stroke (stall, coast-down) rides
+        the same polytrope back. In running forward the piston turns only at the dead centres,
+        where a valve is open: there this is the piston's direction."""
+        ps, pd, n = self.suction_pressure, self.discharge_pressure, self.polytropic_exponent
+        p = ps * (self.v_max / volume) ** n if compressing else pd * (self.v_clear / volume) ** n
+        return piston_velocity > 0.0 if p <= ps or p >= pd else compressing
+
     def pressure(self, theta: float) -> float:
         """Cylinder pressure (Pa) at crank angle theta (rad); theta in [pi, 2 pi) is the compression stroke."""
         phase = theta % (2.0 * math.pi)

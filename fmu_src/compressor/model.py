@@ -91,6 +91,7 @@ class CompressorModel:
         if t0 is not None:
             self.t0 = t0
         x0, v0 = self.system.initial_conditions()
+        self.system.start_stroke(x0, v0)
         self.state = self.integrator.initial_state(self.t0, x0, v0)
         self.tracker = RevolutionTracker(x0[0], self.t0)
         self._contact_work = [0.0, 0.0]
@@ -126,6 +127,7 @@ class CompressorModel:
         self._step_film_parameter = [f[8] for f in films]
 
     def _on_step(self, state):
+        self.system.update_stroke(state.x, state.v)
         q, dq, omega = state.x[1:], state.v[1:], state.v[0]
         h = state.t - self.tracker.last[0]
         extremes, orbits, contact = [], [], []
@@ -158,7 +160,8 @@ class CompressorModel:
         return {"step_h_min": self._step_h_min, "step_p_max": self._step_p_max,
                 "step_contact_pressure": self._step_contact_pressure,
                 "step_film_parameter": self._step_film_parameter,
-                "contact_work": self._contact_work, "contact_power": self._contact_power}
+                "contact_work": self._contact_work, "contact_power": self._contact_power,
+                "stroke": self.system.stroke}
 
     @property
     def engine(self) -> str:
@@ -213,7 +216,7 @@ class CompressorModel:
         vars(tr).update({k: list(v) if isinstance(v, list) else v for k, v in tracked.items()})
         del tr.rows[rows:]
         for key, values in per_step.items():
-            setattr(self, "_" + key, list(values))
+            self._per_step()[key][:] = values
         for key, value in inputs.items():
             setattr(self.inputs, key, value)
 
@@ -247,7 +250,7 @@ class CompressorModel:
             raise InputError(f"the saved state's inputs {sorted(inputs)} are not this model's")
         self.state, self.tracker, self.t0 = state, tracker, t0
         for key, values in per_step.items():
-            setattr(self, "_" + key, values)
+            self._per_step()[key][:] = values
         for key, value in inputs.items():
             setattr(self.inputs, key, value)
 

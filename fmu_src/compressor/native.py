@@ -30,7 +30,7 @@ from .cache import user_cache
 from . import asperity
 from .errors import ConvergenceError, InputError, MetalContactError, SeizureError
 from .bearings import STIFFNESS_STEP
-from .integrator import EASY_ITERATIONS, NewmarkState
+from .integrator import EASY_ITERATIONS, REFRESH_RATIO, SHORT_STEP_FLOOR, NewmarkState
 from .kernel_contract import Advance, Failure
 from .system import MOTOR_SLOPE_STEP
 
@@ -42,7 +42,7 @@ CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared")   # no -ffast-math: IEEE result
 
 CONFIG, STATE, FAIL, OUTPUT, ROW, BEARING_VALUE = (contract.layout(g) for g in
                                                     ("config", "state", "fail", "output", "row", "bearing_value"))
-INPUT_KEYS = tuple(name for name, _ in contract.INPUT)   # system.Inputs' fields, the kernel's order
+INPUT_KEYS = tuple(name for name, _ in contract.INPUT[:-1])   # system.Inputs' fields, the kernel's order
 MAX_ROWS = contract.MAX_ROWS
 
 
@@ -212,6 +212,11 @@ def load_library() -> ctypes.CDLL:
     return _LIBRARY
 
 
+def _span(field):
+    """A state buffer field (an index or a slice) as a slice."""
+    return field if isinstance(field, slice) else slice(field, field + 1)
+
+
 def _ptr(array: np.ndarray) -> int:
     return array.ctypes.data
 
@@ -334,7 +339,7 @@ class NativeKernel:
             "newmark_gamma": control.gamma, "newmark_beta": control.beta, "min_step": control.min_step,
             "max_step": control.max_step, "tolerance": control.tolerance, "max_iterations": control.max_iterations,
             "heun": float(control.predictor == "heun"), "step_growth": control.growth,
-            "easy_iterations": EASY_ITERATIONS, "stiffness_step": STIFFNESS_STEP, "motor_slope_step": MOTOR_SLOPE_STEP,
+            "easy_iterations": EASY_ITERATIONS, "refresh_ratio": REFRESH_RATIO, "short_step_floor": SHORT_STEP_FLOOR, "stiffness_step": STIFFNESS_STEP, "motor_slope_step": MOTOR_SLOPE_STEP,
         }
         self._config = np.zeros(CONFIG.size)
         for name, size in contract.CONFIG:   # kernel_contract's order, field by field
@@ -361,7 +366,7 @@ class NativeKernel:
         self._slots = {name: slice(a, b) for name, a, b in zip(("x", "v", "a", "z"), ends, ends[1:])}
         self._rows = np.zeros((MAX_ROWS, ROW.size))
         self._fail = np.zeros(FAIL.size)
-        self._in = np.zeros(len(INPUT_KEYS))
+        self._in = np.zeros(len(contract.INPUT))
         self._out = np.zeros(OUTPUT.size)
         self._count = ctypes.c_int(0)
         # addresses of the buffers that live as long as the kernel (ndarray.ctypes.data costs ~2 us)
@@ -376,7 +381,8 @@ class NativeKernel:
     def _inputs(self) -> int:
         """Address of the input buffer, filled with the system's current inputs."""
         inp = self.system.inputs
-        self._in[:] = [float(getattr(inp, k)) for k in INPUT_KEYS]
+        self._in[:-1] = [float(getattr(inp, k)) for k in INPUT_KEYS]
+        self._in[-1] = self.system.stroke[0]
         return self._p_in
 
     def _vectors(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -438,7 +444,7 @@ class NativeKernel:
     # ------------------------------------------------------------------ integration
     def advance(self, state: NewmarkState, t_end: float, tracker, per_step: dict) -> NewmarkState:
         """Integrate `state` to t_end (s); updates the `RevolutionTracker` and the model's per-step
-        quantities (`per_step`: name -> list of 2, each a field of the state buffer) as the Python
+        quantities (`per_step`: name -> list, each a field of the state buffer) as the Python
         integrator's per-step callback does; returns the new state. On failure nothing is changed
         and the Python integrator's exception is raised."""
         inputs = self._inputs()
@@ -451,7 +457,7 @@ class NativeKernel:
         for name, field in _TRACKED.items():
             buf[getattr(STATE, field)] = getattr(tracker, name)
         for name, values in per_step.items():
-            buf[getattr(STATE, name)] = values
+            buf[_span(getattr(STATE, name))] = values
         rows, p_buf = [], _ptr(buf)
         while True:
             code = self.lib.cf_advance(self._kernel, inputs, p_buf, float(t_end), self._p_rows,
@@ -470,5 +476,5 @@ class NativeKernel:
         for name, field in _TRACKED.items():
             setattr(tracker, name, [float(v) for v in buf[getattr(STATE, field)]])
         for name, values in per_step.items():
-            values[:] = [float(v) for v in buf[getattr(STATE, name)]]
+            values[:] = [float(v) for v in buf[_span(getattr(STATE, name))]]
         return self._unpack(buf)

@@ -81,6 +81,9 @@ class CompressorSystem:
         # its suction pressure, its preload
         self.inputs = Inputs(crank_torque=self.gas.mean_torque(), gas_pressure=params.gas.suction_pressure,
                              preload_x=params.operation.preload_x, preload_y=params.operation.preload_y)
+        # the cylinder's stroke at the last accepted step, 1.0 compressing, 0.0 not (loads.GasCycle.stroke):
+        # a list changed in place, one of the model's per-step quantities
+        self.stroke = [0.0]
         self.ndof = rotor.ndof
         self.size = N_UNKNOWNS + self.ndof
         nodes = [getattr(self.shaft, f"{side}_node") for side in BEARING_NAMES]
@@ -120,17 +123,33 @@ class CompressorSystem:
         return self.inputs.crank_torque if self.inputs.use_torque_input else self.motor.torque(dtheta)
 
     def cylinder_pressure(self, kin):
-        """Cylinder pressure (Pa): the input, or the ideal gas cycle at the actual piston position and
-        stroke direction of the `Kinematics` kin (the crank-centre motion moves the piston too)."""
+        """Cylinder pressure (Pa): the input, or the ideal gas cycle at the actual piston position of
+        the `Kinematics` kin (the crank-centre motion moves the piston too) on its stroke."""
         if self.inputs.use_pressure_input:
             return self.inputs.gas_pressure
-        return self.gas.pressure_at(self.gas.volume_at(kin.xb), kin.dxb > 0.0)
+        return self.gas.pressure_at(self.gas.volume_at(kin.xb), self._stroke_of(kin))
+
+    def _stroke_of(self, kin) -> bool:
+        return self.gas.stroke(self.gas.volume_at(kin.xb), kin.dxb, self.stroke[0] != 0.0)
+
+    def update_stroke(self, x, v) -> None:
+        """After an accepted step at (x, v): the stroke it ended on becomes the next step's."""
+        self.stroke[0] = float(self._stroke_of(self.mechanism.kinematics(self.crank_state(x, v))))
+
+    def start_stroke(self, x, v) -> None:
+        """The stroke at the initial state (x, v): the piston's direction."""
+        self.stroke[0] = float(self.mechanism.kinematics(self.crank_state(x, v)).dxb > 0.0)
 
     def crank_state(self, x, v):
         q, dq = x[1:], v[1:]
         cd = self.crank_dofs
         return CrankState(x[0], v[0], q[cd[0]], q[cd[1]], q[cd[2]], q[cd[3]],
                           dq[cd[0]], dq[cd[1]], dq[cd[2]], dq[cd[3]])
+
+    def on_asperities(self, x) -> bool:
+        """Whether a journal touches its asperities at X = x."""
+        q = x[1:]
+        return any(brg.on_asperities(q[i], q[j]) for brg, (i, j) in zip(self.bearings, self.journal_dofs))
 
     def films(self, x, v):
         """Film force (fx, fy) on each journal and its friction torque (N m, against the rotation),

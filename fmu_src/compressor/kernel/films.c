@@ -132,6 +132,13 @@ static int bearing_jacobian(const Bearing *b, double x, double y, double vx, dou
     return 1;
 }
 
+/* whether the asperities touch at the journal position (x, y): h_min < t_high sigma
+ * (bearings.JournalBearing.on_asperities) */
+static int on_asperities(const Bearing *b, double x, double y)
+{
+    return b->roughness != 0.0 && b->clearance - hypot(x, y) < b->contact_table->t_high * b->roughness;
+}
+
 /* slopes of the asperity friction torque in omega and in the journal position x, y into s
  * (bearings.JournalBearing.friction_slopes) */
 static int friction_slopes(const Bearing *b, double x, double y, double omega, double s[3], Failure *fail)

@@ -30,18 +30,24 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
         memcpy(a_k, a, sizeof(double) * n);
     }
     double bh2 = beta * h * h, gh = gamma * h;
+    double ratio = h / config[CFG_MAX_STEP];   /* the corrector's bound, as integrator.py's */
+    double limit = config[CFG_TOLERANCE] * (ratio > config[CFG_SHORT_STEP_FLOOR] ? ratio : config[CFG_SHORT_STEP_FLOOR]);
     double tan[TAN_SIZE];
     for (int i = 0; i < n; i++) { tan_x[i] = xp[i] + bh2 * a_k[i]; tan_v[i] = vp[i] + gh * a_k[i]; }
     if (!tangents(kernel, tan_x, tan_v, tan)) return 0;
     for (int i = 0; i < n; i++) x_k[i] = xp[i] + bh2 * a_k[i];
     int max_iter = (int)config[CFG_MAX_ITERATIONS];
-    double change = 0.0;
+    double change = INFINITY, previous = INFINITY;
     for (int it = 1; it <= max_iter; it++) {
         for (int i = 0; i < n; i++) v_k[i] = vp[i] + gh * a_k[i];
+        /* not contracting on the asperities: the tangent at the iterate (integrator.REFRESH_RATIO) */
+        if (change > config[CFG_REFRESH_RATIO] * previous && system_on_asperities(kernel, x_k)
+            && !tangents(kernel, x_k, v_k, tan)) return 0;
         if (!equations(kernel, x_k, v_k)) return 0;
         add_chord(kernel, tan, bh2, gh, a_k);
         if (!solve(kernel)) return 0;
         accelerations(kernel, a_new);
+        previous = change;
         change = 0.0;
         for (int i = 0; i < n; i++) {
             double xn = xp[i] + bh2 * a_new[i];
@@ -50,7 +56,7 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
             x_k[i] = xn;
             a_k[i] = a_new[i];
         }
-        if (change <= config[CFG_TOLERANCE]) {
+        if (change <= limit) {
             memcpy(out, s, sizeof(double) * ST_SIZE);   /* tracker and counters carried over */
             out[ST_T] = t1;
             out[ST_STEPS] = s[ST_STEPS] + 1;
@@ -74,6 +80,11 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
     const double *x = ST_X(s), *v = ST_V(s);
     double hmin[2], pmax[2], radius[2], contact[2][4];
     double h = s[ST_T] - s[ST_LAST_T];
+    Crank crank = crank_of(kernel, x, v);   /* the stroke this step ended on (system.update_stroke) */
+    Kinematics kin;
+    if (!kinematics(kernel, &crank, &kin, &kernel->fail)) return 0;
+    s[ST_STROKE] = cylinder_stroke(kernel, cylinder_volume(kernel, kin.xb), kin.dxb, s[ST_STROKE] != 0.0);
+    kernel->inputs[IN_STROKE] = s[ST_STROKE];
     for (int b = 0; b < 2; b++) {
         int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
         double o[5];

@@ -18,14 +18,34 @@ static double shaft_torque(const Kernel *kernel, double speed)
                                                       : motor_torque(kernel, speed);
 }
 
+/* the stroke at volume (m^3) and piston velocity dxb (m/s), from the stroke `compressing` of the
+ * last step (loads.GasCycle.stroke): the piston's direction while a valve is open, else unchanged */
+static int cylinder_stroke(const Kernel *kernel, double volume, double dxb, int compressing)
+{
+    const double *config = kernel->config;
+    double n = config[CFG_POLYTROPIC_EXPONENT];
+    double p = compressing ? config[CFG_SUCTION_PRESSURE] * pow(config[CFG_MAX_VOLUME] / volume, n)
+                           : config[CFG_DISCHARGE_PRESSURE] * pow(config[CFG_CLEARANCE_VOLUME] / volume, n);
+    if (p <= config[CFG_SUCTION_PRESSURE] || p >= config[CFG_DISCHARGE_PRESSURE]) return dxb > 0.0;
+    return compressing;
+}
+
+static double cylinder_volume(const Kernel *kernel, double xb)
+{
+    const double *config = kernel->config;
+    return config[CFG_CLEARANCE_VOLUME] + config[CFG_PISTON_AREA] * (config[CFG_CRANK_RADIUS] + config[CFG_ROD_LENGTH] - xb);
+}
+
+/* cylinder pressure (Pa) at piston position xb (m) and velocity dxb (m/s) on the stroke after the
+ * kernel's current one, inputs[IN_STROKE] (system.CompressorSystem.cylinder_pressure) */
 static double cylinder_pressure(const Kernel *kernel, double xb, double dxb)
 {
     if (kernel->inputs[IN_USE_PRESSURE_INPUT] != 0.0) return kernel->inputs[IN_GAS_PRESSURE];
     const double *config = kernel->config;
-    double volume = config[CFG_CLEARANCE_VOLUME]
-                    + config[CFG_PISTON_AREA] * (config[CFG_CRANK_RADIUS] + config[CFG_ROD_LENGTH] - xb), p;
+    double volume = cylinder_volume(kernel, xb), p;
     double n = config[CFG_POLYTROPIC_EXPONENT];
-    if (dxb > 0.0) p = config[CFG_SUCTION_PRESSURE] * pow(config[CFG_MAX_VOLUME] / volume, n);
+    if (cylinder_stroke(kernel, volume, dxb, kernel->inputs[IN_STROKE] != 0.0))
+        p = config[CFG_SUCTION_PRESSURE] * pow(config[CFG_MAX_VOLUME] / volume, n);
     else p = config[CFG_DISCHARGE_PRESSURE] * pow(config[CFG_CLEARANCE_VOLUME] / volume, n);
     if (p < config[CFG_SUCTION_PRESSURE]) p = config[CFG_SUCTION_PRESSURE];
     if (p > config[CFG_DISCHARGE_PRESSURE]) p = config[CFG_DISCHARGE_PRESSURE];

@@ -110,6 +110,15 @@ static int equations(Kernel *kernel, const double *x, const double *v)
     return 1;
 }
 
+/* whether a journal touches its asperities at X = x (system.CompressorSystem.on_asperities) */
+static int system_on_asperities(const Kernel *kernel, const double *x)
+{
+    for (int b = 0; b < 2; b++)
+        if (on_asperities(&kernel->bearings[b], x[1 + kernel->journal_dofs[b][0]], x[1 + kernel->journal_dofs[b][1]]))
+            return 1;
+    return 0;
+}
+
 /* tangent data at (x, v): omega, torque slope -d(T - T_friction)/domega, per bearing K and C (2x2)
  * and the asperity friction torque's slope in the journal position (x, y) */
 static int tangents(Kernel *kernel, const double *x, const double *v, double *tan)
