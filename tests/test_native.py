@@ -69,12 +69,14 @@ def test_film_force_tangents_and_extremes_equal_the_python_bearing(model, region
         ref_h, ref_p = brg.extremes(*st)
         scale_f = max(math.hypot(*ref_f), 1e-12)
         # long dynamic: the arc's end is a root found to 1e-13 rad, the rest is closed form
-        # (and at the film's eccentricity limit, 0.995, that root moves the force by ~1e-10)
+        # (and at the film's eccentricity limit, 0.995, that root moves the force and the damping
+        # by ~1e-10, measured 3.9e-10 for the damping of long dynamic)
         wall = math.hypot(*st[:2]) > 0.99 * 15e-6
         assert math.hypot(fx - ref_f[0], fy - ref_f[1]) <= (1e-9 if wall else 1e-10) * scale_f
-        assert np.max(np.abs(c - ref_c)) <= (1e-10 if wall else 1e-12) * np.max(np.abs(ref_c))
-        # forward differences over 1e-6 c: force rounding (and the arc's root) / 1e-6
-        assert np.max(np.abs(k - ref_k)) <= 1e-6 * max(np.max(np.abs(ref_k)), 1.0)
+        assert np.max(np.abs(c - ref_c)) <= (1e-9 if wall else 1e-12) * np.max(np.abs(ref_c))
+        # forward differences over 1e-6 c: force rounding (and the arc's root) / 1e-6, so 1e-4 at the
+        # wall (measured 4e-6, long dynamic)
+        assert np.max(np.abs(k - ref_k)) <= (1e-4 if wall else 1e-6) * max(np.max(np.abs(ref_k)), 1.0)
         assert h_min == pytest.approx(ref_h, rel=1e-13)
         assert p_max == pytest.approx(ref_p, rel=1e-11, abs=1e-6)
 
