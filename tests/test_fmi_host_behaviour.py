@@ -252,10 +252,13 @@ def test_fmpy_stops_at_a_discarded_step_with_the_reason(fmu_path, tmp_path):
             "print('last', r['time'][-1])")
     done = subprocess.run([sys.executable, "-c", code, fmu_path], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
-    # fmpy applies the input at the start of a step: the 1e6 N preload from the step at 5 ms
-    # (1 MN on an 8 mm journal: the corrector gives up before the asperities seize)
-    assert "[ERROR] doStep from t = 0.005 s" in done.stdout and "step rejected down to" in done.stdout
-    assert float(done.stdout.split("last")[-1]) == pytest.approx(0.005)
+    # fmpy applies the input at the start of a step: the 1e6 N preload from the step at 5 ms. The
+    # journals sink into their asperities against the squeeze film (45 kN on them after 8 ms) until
+    # the lower one's contact pressure reaches the 2 GPa seizure limit, in the step from 13 ms
+    assert "[ERROR] doStep from t = " in done.stdout and "seizure at film parameter" in done.stdout, done.stdout
+    failed_at = float(done.stdout.split("[ERROR] doStep from t = ")[1].split(" s")[0])
+    assert 0.005 < failed_at < 0.02
+    assert float(done.stdout.split("last")[-1]) == pytest.approx(failed_at)
 
 
 @pytest.mark.parametrize("name", ["compressor", "motor", "cylinder"])
