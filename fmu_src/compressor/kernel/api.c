@@ -40,6 +40,10 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
         free(kernel);
         return NULL;
     }
+    for (int b = 0; b < 2; b++) {
+        kernel->contact_cache[b].valid = 0;
+        kernel->bearings[b].cache = &kernel->contact_cache[b];
+    }
     const double *d = config + CFG_JOURNAL_DOFS;
     kernel->journal_dofs[0][0] = (int)d[0]; kernel->journal_dofs[0][1] = (int)d[1];
     kernel->journal_dofs[1][0] = (int)d[2]; kernel->journal_dofs[1][1] = (int)d[3];

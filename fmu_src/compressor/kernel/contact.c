@@ -38,6 +38,7 @@ static double f2(double t)
  * FAILURE_SEIZURE in *fail */
 static int contact_state(const Bearing *b, double eps, Contact *c, Failure *fail)
 {
+    if (b->cache && b->cache->valid && b->cache->eps == eps) { *c = b->cache->contact; return 1; }
     memset(c, 0, sizeof(*c));
     c->film_parameter = INFINITY;
     if (b->roughness == 0.0) return 1;
@@ -72,6 +73,7 @@ static int contact_state(const Bearing *b, double eps, Contact *c, Failure *fail
     c->area = surface * b->area_scale * area;
     c->area_slope = surface * b->area_scale * area_slope / b->roughness;
     c->pressure_max = p_peak;
+    if (b->cache) { b->cache->eps = eps; b->cache->contact = *c; b->cache->valid = 1; }
     return 1;
 }
 

@@ -199,6 +199,7 @@ static int bearing_from(const double *config, double stiffness_step, const Conta
     b->stiffness_step = stiffness_step;
     b->table.values = NULL;
     b->contact_table = contact_table;
+    b->cache = NULL;
     return b->theory >= 0 && b->theory < THEORY_COUNT && FILM_THEORIES[b->theory].force_matrix
            && b->region >= REGION_DYNAMIC && b->region <= REGION_REYNOLDS
            && (b->roughness == 0.0 || contact_table != NULL);

@@ -53,6 +53,19 @@ typedef struct {
     const double *nodes, *weights, *log_value, *log_slope;
 } ContactTable;
 
+/* the asperity contact of a journal position (asperity.ContactState) */
+typedef struct {
+    double force, stiffness, area, area_slope, pressure_max, film_parameter;
+} Contact;
+
+/* the last contact a bearing computed and its eccentricity ratio (a step's equations, tangents and
+ * bookkeeping ask for the same position several times); valid = 0: none yet */
+typedef struct {
+    double eps;
+    Contact contact;
+    int valid;
+} ContactCache;
+
 /* one journal bearing (bearings.JournalBearing): geometry (m), viscosity (Pa s), the film's largest
  * eccentricity ratio; its asperity contact (asperity.AsperityContact, roughness 0: none): roughness
  * (m), K E' (Pa), pi^2 (eta beta sigma)^2, boundary friction (1), shear strength (Pa), seizure
@@ -64,12 +77,9 @@ typedef struct {
     double stiffness_step;   /* bearings.STIFFNESS_STEP */
     Table table;             /* THEORY_FINITE only */
     const ContactTable *contact_table;
+    ContactCache *cache;     /* the kernel's, or NULL */
 } Bearing;
 
-/* the asperity contact of a journal position (asperity.ContactState) */
-typedef struct {
-    double force, stiffness, area, area_slope, pressure_max, film_parameter;
-} Contact;
 
 /* a journal state in the film's polar frame (bearings.py): eccentricity ratio, the film's (at most
  * eccentricity_limit), attitude angle (its cosine and sine) and the squeeze / whirl velocities W_r, W_t */
@@ -95,6 +105,7 @@ typedef struct {
     int ndof, n, nz;   /* shaft DOFs; Newmark DOFs X = (theta, q), 1 + ndof; unknowns z, ndof + 12 */
     double config[CFG_SIZE];
     Bearing bearings[2];                  /* upper, lower */
+    ContactCache contact_cache[2];        /* theirs */
     int journal_dofs[2][2], crank_dofs[4], motor_dofs[2];   /* shaft DOF indices (x, y [, rot_x, rot_y]) */
     double *mass, *stiffness, *damping, *gyroscopic;   /* ndof x ndof, row-major */
     int *band_lo, *band_hi;               /* nonzero column range of each shaft row (union) */
