@@ -61,9 +61,9 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
     kernel->z = malloc(sizeof(double) * kernel->nz);
     kernel->work = malloc(sizeof(double) * (8 * kernel->n + kernel->nz));
     kernel->row_end = malloc(sizeof(int) * kernel->nz);
-    kernel->row_start0 = malloc(sizeof(int) * kernel->nz);
+    kernel->row_start0 = malloc(sizeof(int) * 2 * kernel->nz);
     kernel->row_end0 = malloc(sizeof(int) * kernel->nz);
-    kernel->row_limit = malloc(sizeof(int) * kernel->nz);
+    kernel->row_limit = malloc(sizeof(int) * 2 * kernel->nz);
     kernel->next = malloc(sizeof(double) * state_size(kernel));
     if (!(kernel->mass && kernel->stiffness && kernel->damping && kernel->gyroscopic && kernel->band_lo
           && kernel->band_hi && kernel->scale && kernel->base && kernel->a && kernel->rhs && kernel->z

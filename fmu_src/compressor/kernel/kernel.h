@@ -113,7 +113,10 @@ typedef struct {
     double *base;                         /* nz x nz: shaft mass block, built once */
     double *a, *rhs, *z, *work;           /* nz x nz, nz, nz, 8 n + nz */
     double *next;                         /* the state buffer of a step being tried */
-    int *row_end, *row_start0, *row_end0, *row_limit;   /* LU work; structure of the system */
+    int *row_end, *row_start0, *row_end0, *row_limit;   /* LU work; structure of the system: row_start0 and
+                                                          * row_limit twice, without and with the torque row's
+                                                          * coupling to the journals (coupled) */
+    int coupled;                          /* the matrix holds the asperity friction's chord (add_chord) */
     double inputs[IN_SIZE];
     ContactTable contact_table;
     Failure fail;

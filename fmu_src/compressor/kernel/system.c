@@ -57,16 +57,22 @@ static void find_structure(Kernel *kernel)
     torque_lo = crank_lo;
     for (int b = 0; b < 2; b++)
         for (int r = 0; r < 2; r++) if (kernel->journal_dofs[b][r] < torque_lo) torque_lo = kernel->journal_dofs[b][r];
-    for (int i = 0; i < kernel->nz; i++) {
+    int nz = kernel->nz;
+    for (int i = 0; i < nz; i++) {
         int crank_row = 0;
         for (int k = 0; k < 4; k++) crank_row |= i == kernel->crank_dofs[k];
-        kernel->row_start0[i] = i < nd ? kernel->band_lo[i] : i == nd + TORQUE_ROW ? torque_lo : crank_lo;
-        kernel->row_end0[i] = i < nd && !crank_row ? kernel->band_hi[i] : kernel->nz;
+        kernel->row_start0[i] = i < nd ? kernel->band_lo[i] : crank_lo;
+        kernel->row_start0[nz + i] = i == nd + TORQUE_ROW ? torque_lo : kernel->row_start0[i];
+        kernel->row_end0[i] = i < nd && !crank_row ? kernel->band_hi[i] : nz;
     }
-    for (int k = 0; k < kernel->nz; k++) {
-        int last = k;
-        for (int i = 0; i < kernel->nz; i++) if (kernel->row_start0[i] <= k && i > last) last = i;
-        kernel->row_limit[k] = k > 0 && kernel->row_limit[k - 1] > last ? kernel->row_limit[k - 1] : last;
+    for (int coupled = 0; coupled < 2; coupled++) {
+        const int *start = kernel->row_start0 + coupled * nz;
+        int *limit = kernel->row_limit + coupled * nz;
+        for (int k = 0; k < nz; k++) {
+            int last = k;
+            for (int i = 0; i < nz; i++) if (start[i] <= k && i > last) last = i;
+            limit[k] = k > 0 && limit[k - 1] > last ? limit[k - 1] : last;
+        }
     }
 }
 
@@ -79,6 +85,7 @@ static int equations(Kernel *kernel, const double *x, const double *v)
     double p = cylinder_pressure(kernel, k.xb, k.dxb);
     double gas_force = -(p - kernel->config[CFG_SHELL_PRESSURE]) * kernel->config[CFG_PISTON_AREA];
     memcpy(kernel->a, kernel->base, sizeof(double) * kernel->nz * kernel->nz);
+    kernel->coupled = 0;   /* until add_chord puts the asperity friction's chord in */
     const double *q = x + 1, *dq = v + 1;
     int nd = kernel->ndof;
     for (int i = 0; i < nd; i++) {
@@ -178,15 +185,18 @@ static void add_chord(Kernel *kernel, const double *tan, double bh2, double gh, 
         for (int r = 0; r < 2; r++) {
             int j = kernel->journal_dofs[b][r];
             double cj = bh2 * tan[TAN_FRICTION_XY(b) + r];
+            if (cj == 0.0) continue;
             A(m0 + TORQUE_ROW, j) += cj;
             kernel->rhs[m0 + TORQUE_ROW] += cj * ak[j];
+            kernel->coupled = 1;
         }
 }
 
 /* solve kernel->a z = kernel->rhs into kernel->z: LU with scaled partial pivoting (a row's candidate pivot
  * relative to the row's largest entry: the rows mix forces, moments and kinematic constraints;
  * measured backward error 1e-18 where plain partial pivoting gives 7e-15). It works on the
- * structure set up in cf_new: row i has its nonzeros in [row_start0, row_end0) as assembled, and
+ * structure set up in cf_new (the coupled one where the matrix holds the asperity friction's chord):
+ * row i has its nonzeros in [row_start0, row_end0) as assembled, and
  * no row below row_limit[k] has a nonzero in column k, before or after eliminations and swaps
  * (row_limit grows with k). So a column's pivot search and eliminations visit only the rows
  * down to row_limit[k], and each row operation stops at the pivot row's last nonzero. */
@@ -195,16 +205,18 @@ static int solve(Kernel *kernel)
     int n = kernel->nz;
     double *a = kernel->a, *b = kernel->rhs;
     int *end = kernel->row_end;
+    const int *start = kernel->row_start0 + (kernel->coupled ? n : 0);
+    const int *limit = kernel->row_limit + (kernel->coupled ? n : 0);
     double *inv_row_max = kernel->work + 8 * kernel->n;   /* implicit row scaling for the pivot choice */
     memcpy(end, kernel->row_end0, sizeof(int) * n);
     for (int i = 0; i < n; i++) {
         double big = 0.0;
-        for (int j = kernel->row_start0[i]; j < end[i]; j++) if (fabs(a[i * n + j]) > big) big = fabs(a[i * n + j]);
+        for (int j = start[i]; j < end[i]; j++) if (fabs(a[i * n + j]) > big) big = fabs(a[i * n + j]);
         if (!(big > 0.0)) { kernel->fail.kind = FAILURE_SINGULAR; return 0; }
         inv_row_max[i] = 1.0 / big;
     }
     for (int k = 0; k < n; k++) {
-        int p = k, last = kernel->row_limit[k];
+        int p = k, last = limit[k];
         double best = fabs(a[k * n + k]) * inv_row_max[k];
         for (int i = k + 1; i <= last; i++) {
             double v = fabs(a[i * n + k]) * inv_row_max[i];
