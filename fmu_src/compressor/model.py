@@ -196,7 +196,7 @@ class CompressorModel:
         state = NewmarkState.from_dict(d["integrator"])
         if len(state.x) != 1 + self.system.ndof:
             raise InputError(f"the saved state has {len(state.x) - 1} shaft DOFs, this model "
-                             f"{self.system.ndof}: it was saved with another shaft mesh")
+                             f"{self.system.ndof}: it was saved with another shaft mesh or reduction")
         tracker = RevolutionTracker.from_dict(d["tracker"])
         step_h_min, step_p_max = [float(v) for v in d["step_h_min"]], [float(v) for v in d["step_p_max"]]
         inputs, t0 = dict(d["inputs"]), float(d["t0"])

@@ -17,6 +17,7 @@ import tomllib
 from . import films
 from .bearings import clearance_problems
 from .errors import ParameterError
+from .rotor import REDUCTIONS, interior_dof_count
 from .units import parse_quantity
 
 
@@ -58,6 +59,8 @@ SCHEMA = {
         "lower_bearing_z": ("length", ">=0"),
         "upper_bearing_z": ("length", ">=0"),
         "crank_z": ("length", ">=0"),
+        "reduction": ("text", REDUCTIONS),
+        "fixed_interface_modes": ("int", ">=0"),
     },
     "motor_rotor": {
         "mass": ("mass", ">0"),
@@ -111,7 +114,7 @@ SCHEMA = {
 }
 
 # keys a file may leave out, with the value then taken
-OPTIONAL = {"integrator.engine": "native"}
+OPTIONAL = {"integrator.engine": "native", "shaft.reduction": "full", "shaft.fixed_interface_modes": 4}
 
 
 class Section:
@@ -163,8 +166,8 @@ def check_value(key: str, value: Any, dimension: str, rule: Any) -> list[str]:
             return [f"{key}: must be one of {list(rule)}, got {value!r}"]
         return []
     if dimension == "int":
-        if not isinstance(value, int) or isinstance(value, bool) or value <= 0:
-            return [f"{key}: must be a positive integer, got {value!r}"]
+        if not isinstance(value, int) or isinstance(value, bool) or value < (0 if rule == ">=0" else 1):
+            return [f"{key}: must be a {'non-negative' if rule == '>=0' else 'positive'} integer, got {value!r}"]
         return []
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         return [f"{key}: must be a finite number, got {value!r}"]
@@ -219,6 +222,16 @@ def _check_consistency(v):
         problems.append("shaft.lower_bearing_z must be below shaft.upper_bearing_z")
     if len({v[f"shaft.{s}"] for s in ("motor_z", "lower_bearing_z", "upper_bearing_z", "crank_z")}) < 4:
         problems.append("shaft stations (motor, bearings, crank) must be at distinct positions")
+    if v["shaft.reduction"] == "craig_bampton":
+        modes = v["shaft.fixed_interface_modes"]
+        stations = [v[f"shaft.{s}"] for s in ("motor_z", "lower_bearing_z", "upper_bearing_z", "crank_z")]
+        interior = interior_dof_count(v["shaft.length"], stations, v["shaft.max_element_length"])
+        if modes % 2:
+            problems.append(f"shaft.fixed_interface_modes must be even for the craig_bampton reduction (the round "
+                            f"shaft's modes come in x/y pairs), got {modes}")
+        if modes > interior:
+            problems.append(f"shaft.fixed_interface_modes: {modes} modes asked, but the shaft mesh has only {interior} "
+                            "interior DOFs (nodes other than motor, bearings and crank) to reduce")
     if v["gas.discharge_pressure"] <= v["gas.suction_pressure"]:
         problems.append("gas.discharge_pressure must exceed gas.suction_pressure")
     for side in ("upper", "lower"):

@@ -5,7 +5,9 @@ xB'', alpha'') followed by the shaft accelerations q''. The shaft's crank node c
 centre (xC, yC, beta, Gamma): its four accelerations are the paper's q1''..q4'' shared by the
 mechanism rows, and its four equations receive the pin force and moment of the rod. The journal
 nodes receive the film forces; the shaft's bearing housings are fixed, so the node displacement
-at a bearing is the journal orbit. Newmark DOFs are X = (theta, q).
+at a bearing is the journal orbit. Newmark DOFs are X = (theta, q). With shaft.reduction =
+"craig_bampton" q is the reduced shaft's coordinates (rotor.ReducedRotor): the journal, crank and
+motor nodes' DOFs stay physical, so everything above reads them as before.
 
 Loads: crank torque (motor curve or input) less the bearings' viscous friction torque, cylinder
 pressure (ideal cycle or input), preload at each journal (N), and the motor-rotor unbalance
@@ -87,9 +89,7 @@ class CompressorSystem:
         span = params.shaft.upper_bearing_z - params.shaft.lower_bearing_z
         scale = np.empty(1 + self.ndof)
         scale[0] = clearance / params.mechanism.crank_radius
-        scale[1:] = clearance
-        scale[1 + 2::4] = clearance / span
-        scale[1 + 3::4] = clearance / span
+        scale[1:] = rotor.iterate_scale(clearance, span)
         self.scale = scale
         self._base = np.zeros((self.size, self.size))
         self._base[N_UNKNOWNS:, N_UNKNOWNS:] = rotor.mass
@@ -184,12 +184,11 @@ class CompressorSystem:
         pos = [brg.equilibrium(self.inputs.preload_x, self.inputs.preload_y, op.initial_speed)
                for brg in self.bearings]
         zu, zl = rotor.z[self.shaft.upper_node], rotor.z[self.shaft.lower_node]
+        line = np.zeros(4 * len(rotor.z))   # at every physical node, (x, y, rot_x, rot_y) each
         for k, zk in enumerate(rotor.z):  # rigid-body line through both journal positions
             w = (zk - zl) / (zu - zl)
             px = pos[1][0] + w * (pos[0][0] - pos[1][0])
             py = pos[1][1] + w * (pos[0][1] - pos[1][1])
-            x0[1 + rotor.dof(k, 0)] = px
-            x0[1 + rotor.dof(k, 1)] = py
-            x0[1 + rotor.dof(k, 2)] = -(pos[0][1] - pos[1][1]) / (zu - zl)
-            x0[1 + rotor.dof(k, 3)] = (pos[0][0] - pos[1][0]) / (zu - zl)
+            line[4 * k: 4 * k + 4] = (px, py, -(pos[0][1] - pos[1][1]) / (zu - zl), (pos[0][0] - pos[1][0]) / (zu - zl))
+        x0[1:] = rotor.rigid_coordinates(line)   # a reduced shaft: its boundary DOFs, modal coordinates 0
         return x0, v0
