@@ -204,6 +204,8 @@ class ReducedRotor(_Modes):
     """
 
     def __init__(self, rotor, boundary_nodes, modes, order="along_shaft"):
+        if order not in ("along_shaft", "modes_last"):
+            raise ValueError(f"unknown order {order!r}")
         boundary = sorted(set(int(n) for n in boundary_nodes))
         if not boundary or boundary[0] < 0 or boundary[-1] >= rotor.n_nodes:
             raise ValueError(f"boundary nodes {boundary_nodes} are not nodes of the shaft (0..{rotor.n_nodes - 1})")
@@ -228,7 +230,7 @@ class ReducedRotor(_Modes):
                 raise ValueError("the shaft's bending planes are coupled in M or K: not a round shaft")
         m_full, k_full = rotor.mass, rotor.stiffness
         # each segment's fixed-interface modes per plane, by ascending frequency
-        planar = []   # per segment: [(w2, vectors) x plane, (w2, vectors) y plane]
+        planar = []   # per segment, per plane (x, y): (its DOFs, w^2 ascending, mass-normalised vectors)
         for seg in segments:
             per_plane = []
             for plane in _PLANES:
@@ -251,8 +253,6 @@ class ReducedRotor(_Modes):
                 for p in range(2):
                     columns.append(("mode", (s, p, k)))
                     where.append((seg[0] - 0.5, 2 * k + p) if order == "along_shaft" else (rotor.n_nodes, len(where)))
-        if order not in ("along_shaft", "modes_last"):
-            raise ValueError(f"unknown order {order!r}")
         ranking = sorted(range(len(columns)), key=lambda c: where[c])
         columns = [columns[c] for c in ranking]
         n_full, n = rotor.ndof, len(columns)
