@@ -117,8 +117,9 @@ def runs(model, modes_list):
     return out
 
 
-# the table's fixed-step errors of MODES modes (start-up revolutions included), with a margin of ~3
-TOLERANCE = {"upper_h_min": 1e-6, "lower_h_min": 1e-6, "upper_p_max": 1e-5, "lower_p_max": 1.5e-3}
+# the table's fixed-step errors of MODES modes, rounded up (h_min <= 2.6e-7, upper p_max <= 5.4e-5;
+# lower p_max 8.5e-5 after 0.3 s, up to 4e-4 in the start-up revolutions run here)
+TOLERANCE = {"upper_h_min": 1e-6, "lower_h_min": 1e-6, "upper_p_max": 1e-4, "lower_p_max": 1e-3}
 
 
 @pytest.mark.parametrize("model", ["short", "long", "finite"])

@@ -114,7 +114,7 @@ SCHEMA = {
 }
 
 # keys a file may leave out, with the value then taken
-OPTIONAL = {"integrator.engine": "native", "shaft.reduction": "full", "shaft.fixed_interface_modes": 4}
+OPTIONAL = {"integrator.engine": "native", "shaft.reduction": "full", "shaft.fixed_interface_modes": 6}
 
 
 class Section:
