@@ -146,7 +146,7 @@ def held_journal_modes(params, speed):
     frequencies): (damped frequencies Hz, function f -> (part of the shaft that carries most of the
     kinetic energy of the undamped mode nearest f, that share))."""
     shaft = CompressorSystem(params).shaft
-    rotor = shaft.rotor
+    rotor = shaft.rotor.full   # every physical DOF, also with shaft.reduction = "craig_bampton"
     held = [rotor.dof(node, d) for node in (shaft.lower_node, shaft.upper_node) for d in (0, 1)]
     freqs, _ = rotor.natural_frequencies(speed, fixed_dofs=held)
     free = np.setdiff1d(np.arange(rotor.ndof), held)

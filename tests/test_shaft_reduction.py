@@ -96,7 +96,7 @@ def test_the_initial_state_is_the_full_models_at_the_physical_nodes():
     full = CompressorModel(load_parameters("table1"))
     cb = CompressorModel(load_parameters("table1", overrides=reduced()))
     rotor = cb.system.shaft.rotor
-    np.testing.assert_array_equal(rotor.expand(cb.state.x[1:])[[rotor.rotor.dof(n, d) for n in rotor.boundary_nodes
+    np.testing.assert_array_equal(rotor.expand(cb.state.x[1:])[[rotor.full.dof(n, d) for n in rotor.boundary_nodes
                                                                  for d in range(4)]],
                                   full.state.x[1:][[full.system.shaft.rotor.dof(n, d) for n in rotor.boundary_nodes
                                                     for d in range(4)]])

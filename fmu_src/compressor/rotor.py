@@ -161,6 +161,11 @@ class Rotor(_Modes):
         scale[3::4] = clearance / span
         return scale
 
+    @property
+    def full(self):
+        """The shaft with every physical DOF: itself (a `ReducedRotor`'s is the one it reduces)."""
+        return self
+
     def expand(self, q):
         """Physical DOFs (all nodes) of the coordinates q: q itself."""
         return q
@@ -200,7 +205,7 @@ class ReducedRotor(_Modes):
     Coordinates are ordered along the shaft: each boundary node's 4 DOFs, with each segment's
     kept modes (x1, y1, x2, y2, ... by ascending frequency) between the boundary nodes that hold
     it; the matrices stay banded, as the full ones (order="modes_last" puts all modes after the
-    boundary DOFs instead, for comparison). `rotor` keeps the full shaft, `transformation` is T.
+    boundary DOFs instead, for comparison). `full` is the full shaft, `transformation` T.
     """
 
     def __init__(self, rotor, boundary_nodes, modes, order="along_shaft"):
@@ -284,7 +289,7 @@ class ReducedRotor(_Modes):
         stiffness[np.ix_(mode_idx, mode_idx)] = np.diag(w2)
         stiffness[np.ix_(mode_idx, bound_idx)] = 0.0
         stiffness[np.ix_(bound_idx, mode_idx)] = 0.0
-        self.rotor = rotor
+        self.full = rotor
         self.transformation = t
         self.boundary_nodes = tuple(boundary)
         self.modal = is_mode
@@ -309,11 +314,11 @@ class ReducedRotor(_Modes):
         """Per-coordinate scale of the corrector's iterate changes: boundary DOFs as the full shaft's
         (clearance, clearance / span for rotations); a modal coordinate the amplitude at which the
         mode's largest nodal displacement (x or y) is one clearance (sqrt(kg) m)."""
-        full = self.rotor.iterate_scale(clearance, span)
+        full = self.full.iterate_scale(clearance, span)
         scale = np.empty(self.ndof)
         for dof, c in self._dof.items():
             scale[c] = full[dof]
-        translations = np.concatenate([np.arange(d, self.rotor.ndof, DOF_PER_NODE) for d in (0, 1)])
+        translations = np.concatenate([np.arange(d, self.full.ndof, DOF_PER_NODE) for d in (0, 1)])
         peak = np.max(np.abs(self.transformation[translations][:, self.modal]), axis=0)
         scale[self.modal] = clearance / peak
         return scale
