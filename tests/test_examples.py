@@ -12,6 +12,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from compressor.parameters import load_parameters
@@ -117,3 +118,40 @@ def test_run_default_experiment_reports_a_missing_fmu_and_a_bad_set(tmp_path):
                       check=False)
     assert proc.returncode != 0 and "no parameter set 'no_such_set'" in proc.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_run_startup_writes_speed_film_parameter_and_contact_against_time(tmp_path, fmu_path):
+    """The start-up from rest through the FMU: the CSV has the columns it plots; the journals start
+    on their asperities (contact force = the 85 N preload) and the film lifts them within the run;
+    the contact work only grows."""
+    cwd = tmp_path / "elsewhere"
+    cwd.mkdir()
+    out = tmp_path / "start"
+    proc = run_script("run_startup.py", ["--fmu", fmu_path, "--out", out, "--stop-time", 0.15], cwd)
+    assert f"wrote {out / 'startup.csv'}" in proc.stdout and (out / "startup.png").is_file()
+    data, _ = read_csv(out / "startup.csv")
+    for b in ("upper", "lower"):
+        assert data[f"{b}_contact_force"][0] == pytest.approx(85.0, rel=1e-3)
+        assert data[f"{b}_contact_force"][-1] == 0.0
+        assert np.all(np.diff(data[f"{b}_contact_work"]) >= 0.0)
+    assert data["crank_speed"][-1] > 100.0
+    assert not list(cwd.iterdir())
+
+
+def test_stribeck_curve_writes_its_figure_and_curve(tmp_path):
+    """examples/stribeck_curve.py (the figure of docs/validation.md) from another folder: it writes
+    the PNG and CSV it names, and the curve runs from the boundary coefficient (0.1 in Table 1) to
+    full film; the physics is tested in tests/test_asperity.py."""
+    cwd = tmp_path / "elsewhere"
+    cwd.mkdir()
+    png, table = tmp_path / "figs" / "stribeck.png", tmp_path / "stribeck.csv"
+    proc = run_script("stribeck_curve.py", ["--out", png, "--csv", table, "--points", 13], cwd)
+    written = [Path(p) for p in re.findall(r"^wrote (.+)$", proc.stdout, re.M)]
+    assert written == [png.resolve(), table.resolve()] and all(p.is_file() for p in written)
+    assert not list(cwd.iterdir())
+    assert min(Image.open(png).info["dpi"]) >= 149.9
+    data, rows = read_csv(table)
+    assert len(rows) == 1 + 13 and np.all(np.diff(data["hersey"]) > 0.0)
+    assert 0.95 <= data["friction_coefficient"][0] / 0.1 <= 1.05 and data["contact_share"][-1] == 0.0
+    assert data["friction_coefficient"].min() < 0.005
+    assert re.search(r"^minimum: Hersey [0-9.e+-]+ .*f = 0\.00", proc.stdout, re.M)

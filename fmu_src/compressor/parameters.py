@@ -3,7 +3,8 @@
 A parameter file has the sections and keys of `SCHEMA`. Dimensional values carry their unit
 ("15 um", "2990 rpm"); they are converted to SI on loading. `load_parameters` reports every
 problem of a file at once (unknown or missing keys, wrong or missing units, non-physical values)
-in one `ParameterError`, with the dotted key names.
+in one `ParameterError`, with the dotted key names. A set may name a bundled `base` set in its
+[meta] section and give only the values it changes.
 """
 from __future__ import annotations
 
@@ -73,18 +74,27 @@ SCHEMA = {
         "model": ("text", films.THEORY_NAMES),     # the registry's, as it is when checked
         "region": ("text", films.REGION_NAMES),
         "viscosity": ("viscosity", ">0"),
-        "contact_film_thickness": ("length", ">=0"),
-        "upper_radius": ("length", ">0"),
-        "upper_length": ("length", ">0"),
-        "upper_clearance": ("length", ">0"),
-        "lower_radius": ("length", ">0"),
-        "lower_length": ("length", ">0"),
-        "lower_clearance": ("length", ">0"),
+        **{f"{side}_{key}": rule for side in ("upper", "lower") for key, rule in (
+            ("radius", ("length", ">0")),
+            ("length", ("length", ">0")),
+            ("clearance", ("length", ">0")),
+            ("surface_roughness", ("length", ">0")),            # combined rms roughness sigma
+            ("eta_beta_sigma", ("1", ">0")),                    # asperity density x radius x sigma
+            ("sigma_over_beta", ("1", ">0")),                   # roughness / asperity radius
+            ("composite_modulus", ("pressure", ">0")),          # Hertz E'
+            ("boundary_friction", ("1", ">=0")),
+            ("boundary_shear_strength", ("pressure", ">=0")),
+            ("seizure_pressure", ("pressure", ">0")),           # hardness of the softer surface
+        )},
+        "friction_slip_speed": ("speed", ">0"),
     },
     "motor": {
         "synchronous_speed": ("angular_speed", ">0"),
         "breakdown_torque": ("torque", ">0"),
         "breakdown_slip": ("1", "(0,1)"),
+        "locked_rotor_torque": ("torque", ">0"),
+        "start_breakdown_slip": ("1", "(0,1)"),
+        "start_cutout_speed": ("angular_speed", ">0"),
     },
     "gas": {
         "suction_pressure": ("pressure", ">0"),
@@ -94,7 +104,7 @@ SCHEMA = {
         "clearance_volume_ratio": ("1", "(0,1)"),
     },
     "operation": {
-        "initial_speed": ("angular_speed", ">0"),
+        "initial_speed": ("angular_speed", ">=0"),
         "initial_crank_angle": ("angle", "any"),
         "preload_x": ("force", "any"),
         "preload_y": ("force", "any"),
@@ -200,10 +210,10 @@ def convert_value(key: str, raw: Any, dimension: str) -> tuple[Any, str | None]:
 
 
 def _clearance_problems(side, v):
-    """A bearing's clearance against its journal radius and the contact film (bearings.clearance_problems)."""
+    """A bearing's clearance against its journal radius and roughness (bearings.clearance_problems)."""
     return clearance_problems(v[f"bearings.{side}_clearance"], v[f"bearings.{side}_radius"],
-                              v["bearings.contact_film_thickness"], f"bearings.{side}_clearance",
-                              "bearings.contact_film_thickness")
+                              v[f"bearings.{side}_surface_roughness"], f"bearings.{side}_clearance",
+                              f"bearings.{side}_surface_roughness")
 
 
 def _check_consistency(v):
@@ -232,8 +242,10 @@ def _check_consistency(v):
         if modes > interior:
             problems.append(f"shaft.fixed_interface_modes: {modes} modes asked, but the shaft mesh has only {interior} "
                             "interior DOFs (nodes other than motor, bearings and crank) to reduce")
-    if v["gas.discharge_pressure"] <= v["gas.suction_pressure"]:
-        problems.append("gas.discharge_pressure must exceed gas.suction_pressure")
+    if v["gas.discharge_pressure"] < v["gas.suction_pressure"]:
+        problems.append("gas.discharge_pressure must be at least gas.suction_pressure")
+    if v["motor.start_cutout_speed"] >= v["motor.synchronous_speed"]:
+        problems.append("motor.start_cutout_speed must be below motor.synchronous_speed")
     for side in ("upper", "lower"):
         if 2.0 * v[f"bearings.{side}_radius"] < v["shaft.diameter"] * 0.5:
             problems.append(f"bearings.{side}_radius is implausibly small for the shaft diameter")
@@ -246,8 +258,6 @@ def _check_consistency(v):
     for side in ("upper", "lower"):
         problems += theory.check_geometry(v[f"bearings.{side}_length"] / (2.0 * v[f"bearings.{side}_radius"]),
                                           f"bearings.{side}_length (with {side}_radius)")
-        problems += theory.check_contact(v[f"bearings.{side}_clearance"], v["bearings.contact_film_thickness"],
-                                         f"bearings.contact_film_thickness (with {side}_clearance)")
     gamma, beta = v["integrator.newmark_gamma"], v["integrator.newmark_beta"]
     # unconditional stability needs 2 beta >= gamma >= 1/2; the rule kept here is the stricter
     # beta >= (gamma + 1/2)^2 / 4, which also damps the highest frequencies most for a given gamma
@@ -307,6 +317,29 @@ def parse_parameters(data: dict[str, Any], name: str = "parameters") -> Paramete
     return Parameters(name, values)
 
 
+def _read_set(path: Path, folder: Path, seen: tuple) -> dict[str, Any]:
+    """The TOML mapping of a set; one whose [meta] names a `base` set of `folder` is that set's
+    mapping with this file's sections laid over it, key by key."""
+    try:
+        data = tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError([f"not valid TOML: {exc}"], source=str(path)) from exc
+    base = data.get("meta", {}).get("base") if isinstance(data.get("meta"), dict) else None
+    if base is None:
+        return data
+    base_path = folder / f"{base}.toml"
+    if not base_path.is_file() or base in seen:
+        why = "a cycle of bases" if base in seen else "no such bundled set"
+        raise ParameterError([f"meta.base: {base!r}: {why}"], source=str(path))
+    merged = _read_set(base_path, folder, seen + (path.stem,))
+    for section, values in data.items():
+        if section != "meta" and isinstance(values, dict) and isinstance(merged.get(section), dict):
+            merged[section] = {**merged[section], **values}
+        else:
+            merged[section] = values
+    return merged
+
+
 def load_parameters(name_or_path: str | PathLike = "table1", overrides: dict[str, Any] | None = None,
                     models: str | PathLike | None = None) -> Parameters:
     """Load a set by name (``"table1"``) from `models` (default: the bundled models/ folder) or a
@@ -319,9 +352,6 @@ def load_parameters(name_or_path: str | PathLike = "table1", overrides: dict[str
         known = sorted(p.stem for p in folder.glob("*.toml"))
         raise ParameterError([f"no parameter set {str(name_or_path)!r} (bundled sets: {known})"],
                              source=str(name_or_path))
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ParameterError([f"not valid TOML: {exc}"], source=str(path)) from exc
+    data = _read_set(path, folder, ())
     params = parse_parameters(data, name=path.stem)
     return params.with_values(overrides) if overrides else params

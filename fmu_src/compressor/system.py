@@ -9,7 +9,7 @@ at a bearing is the journal orbit. Newmark DOFs are X = (theta, q). With shaft.r
 "craig_bampton" q is the reduced shaft's coordinates (rotor.ReducedRotor): the journal, crank and
 motor nodes' DOFs stay physical, so everything above reads them as before.
 
-Loads: crank torque (motor curve or input) less the bearings' viscous friction torque, cylinder
+Loads: crank torque (motor curve or input) less the bearings' friction torque (film and asperities), cylinder
 pressure (ideal cycle or input), preload at each journal (N), and the motor-rotor unbalance
 m e theta'^2 rotating with the crank (its tangential part m e theta'' and the torque it takes are
 left out: ~2 % of the 1.8 N unbalance force).
@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from .asperity import AsperityContact
 from .bearings import JournalBearing
 from .errors import InputError
 from .loads import GasCycle, InductionMotor
@@ -55,6 +56,18 @@ class Inputs:
             raise InputError(f"input gas_pressure must be >= 0 Pa (absolute), got {self.gas_pressure!r}")
 
 
+def bearing_from_parameters(params, side):
+    """The `JournalBearing` of BEARING_NAMES' `side`, with its asperity contact."""
+    b = vars(params.bearings)
+    contact = AsperityContact(
+        b[f"{side}_surface_roughness"], b[f"{side}_eta_beta_sigma"], b[f"{side}_sigma_over_beta"],
+        b[f"{side}_composite_modulus"], b[f"{side}_boundary_friction"], b[f"{side}_boundary_shear_strength"],
+        b[f"{side}_seizure_pressure"], b["friction_slip_speed"],
+        b[f"{side}_radius"], b[f"{side}_length"], b[f"{side}_clearance"], side)
+    return JournalBearing(b[f"{side}_radius"], b[f"{side}_length"], b[f"{side}_clearance"], b["viscosity"],
+                          b["model"], b["region"], contact, side)
+
+
 class CompressorSystem:
     """Assembles the global system (paper eq. 13) for the Newmark integrator."""
 
@@ -63,17 +76,16 @@ class CompressorSystem:
         self.mechanism = Mechanism.from_parameters(params)
         self.shaft = shaft_from_parameters(params)
         rotor = self.shaft.rotor
-        b = vars(params.bearings)
-        self.bearings = tuple(
-            JournalBearing(b[f"{side}_radius"], b[f"{side}_length"], b[f"{side}_clearance"], b["viscosity"],
-                           b["model"], b["region"], b["contact_film_thickness"], side)
-            for side in BEARING_NAMES)
+        self.bearings = tuple(bearing_from_parameters(params, side) for side in BEARING_NAMES)
         self.motor = InductionMotor.from_parameters(params)
         self.gas = GasCycle.from_parameters(params)
         # the set's own input values until told otherwise: the torque its gas cycle needs on average,
         # its suction pressure, its preload
         self.inputs = Inputs(crank_torque=self.gas.mean_torque(), gas_pressure=params.gas.suction_pressure,
                              preload_x=params.operation.preload_x, preload_y=params.operation.preload_y)
+        # the cylinder's stroke at the last accepted step, 1.0 compressing, 0.0 not (loads.GasCycle.stroke):
+        # a list changed in place, one of the model's per-step quantities
+        self.stroke = [0.0]
         self.ndof = rotor.ndof
         self.size = N_UNKNOWNS + self.ndof
         nodes = [getattr(self.shaft, f"{side}_node") for side in BEARING_NAMES]
@@ -111,17 +123,33 @@ class CompressorSystem:
         return self.inputs.crank_torque if self.inputs.use_torque_input else self.motor.torque(dtheta)
 
     def cylinder_pressure(self, kin):
-        """Cylinder pressure (Pa): the input, or the ideal gas cycle at the actual piston position and
-        stroke direction of the `Kinematics` kin (the crank-centre motion moves the piston too)."""
+        """Cylinder pressure (Pa): the input, or the ideal gas cycle at the actual piston position of
+        the `Kinematics` kin (the crank-centre motion moves the piston too) on its stroke."""
         if self.inputs.use_pressure_input:
             return self.inputs.gas_pressure
-        return self.gas.pressure_at(self.gas.volume_at(kin.xb), kin.dxb > 0.0)
+        return self.gas.pressure_at(self.gas.volume_at(kin.xb), self._stroke_of(kin))
+
+    def _stroke_of(self, kin) -> bool:
+        return self.gas.stroke(self.gas.volume_at(kin.xb), kin.dxb, self.stroke[0] != 0.0)
+
+    def update_stroke(self, x, v) -> None:
+        """After an accepted step at (x, v): the stroke it ended on becomes the next step's."""
+        self.stroke[0] = float(self._stroke_of(self.mechanism.kinematics(self.crank_state(x, v))))
+
+    def start_stroke(self, x, v) -> None:
+        """The stroke at the initial state (x, v): the piston's direction."""
+        self.stroke[0] = float(self.mechanism.kinematics(self.crank_state(x, v)).dxb > 0.0)
 
     def crank_state(self, x, v):
         q, dq = x[1:], v[1:]
         cd = self.crank_dofs
         return CrankState(x[0], v[0], q[cd[0]], q[cd[1]], q[cd[2]], q[cd[3]],
                           dq[cd[0]], dq[cd[1]], dq[cd[2]], dq[cd[3]])
+
+    def on_asperities(self, x) -> bool:
+        """Whether a journal touches its asperities at X = x."""
+        q = x[1:]
+        return any(brg.on_asperities(q[i], q[j]) for brg, (i, j) in zip(self.bearings, self.journal_dofs))
 
     def films(self, x, v):
         """Film force (fx, fy) on each journal and its friction torque (N m, against the rotation),
@@ -171,11 +199,17 @@ class CompressorSystem:
             kb, cb = brg.jacobian(q[i], q[j], dq[i], dq[j], v[0])
             kt[idx] += kb
             ct[idx] += cb
+            # the torque row has T - T_friction on its right: the asperity friction's slopes
+            d_omega, d_x, d_y = brg.friction_slopes(q[i], q[j], v[0])
+            ct[0, 0] += d_omega
+            kt[0, 1 + i] += d_x
+            kt[0, 1 + j] += d_y
         return kt, ct
 
     # ------------------------------------------------------------------ initial state
     def initial_conditions(self):
-        """X0, V0: crank at the initial angle and speed, journals at their static preload position."""
+        """X0, V0: crank at the initial angle and speed, journals at their static preload position
+        (on film and asperities; at rest on the asperities alone)."""
         op = self.params.operation
         x0 = np.zeros(1 + self.ndof)
         v0 = np.zeros(1 + self.ndof)

@@ -30,18 +30,24 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
         memcpy(a_k, a, sizeof(double) * n);
     }
     double bh2 = beta * h * h, gh = gamma * h;
+    double ratio = h / config[CFG_MAX_STEP];   /* the corrector's bound, as integrator.py's */
+    double limit = config[CFG_TOLERANCE] * (ratio > config[CFG_SHORT_STEP_FLOOR] ? ratio : config[CFG_SHORT_STEP_FLOOR]);
     double tan[TAN_SIZE];
     for (int i = 0; i < n; i++) { tan_x[i] = xp[i] + bh2 * a_k[i]; tan_v[i] = vp[i] + gh * a_k[i]; }
     if (!tangents(kernel, tan_x, tan_v, tan)) return 0;
     for (int i = 0; i < n; i++) x_k[i] = xp[i] + bh2 * a_k[i];
     int max_iter = (int)config[CFG_MAX_ITERATIONS];
-    double change = 0.0;
+    double change = INFINITY, previous = INFINITY;
     for (int it = 1; it <= max_iter; it++) {
         for (int i = 0; i < n; i++) v_k[i] = vp[i] + gh * a_k[i];
+        /* not contracting on the asperities: the tangent at the iterate (integrator.REFRESH_RATIO) */
+        if (change > config[CFG_REFRESH_RATIO] * previous && system_on_asperities(kernel, x_k)
+            && !tangents(kernel, x_k, v_k, tan)) return 0;
         if (!equations(kernel, x_k, v_k)) return 0;
         add_chord(kernel, tan, bh2, gh, a_k);
         if (!solve(kernel)) return 0;
         accelerations(kernel, a_new);
+        previous = change;
         change = 0.0;
         for (int i = 0; i < n; i++) {
             double xn = xp[i] + bh2 * a_new[i];
@@ -50,7 +56,7 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
             x_k[i] = xn;
             a_k[i] = a_new[i];
         }
-        if (change <= config[CFG_TOLERANCE]) {
+        if (change <= limit) {
             memcpy(out, s, sizeof(double) * ST_SIZE);   /* tracker and counters carried over */
             out[ST_T] = t1;
             out[ST_STEPS] = s[ST_STEPS] + 1;
@@ -67,39 +73,62 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
     return 0;
 }
 
-/* per-step film extremes and revolution bookkeeping (results.RevolutionTracker.update) */
+/* per-step film and contact extremes, the asperity friction work and the revolution bookkeeping
+ * (model.CompressorModel._on_step, results.RevolutionTracker.update) */
 static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
 {
     const double *x = ST_X(s), *v = ST_V(s);
-    double hmin[2], pmax[2], radius[2];
+    double hmin[2], pmax[2], radius[2], contact[2][4];
+    double h = s[ST_T] - s[ST_LAST_T];
+    Crank crank = crank_of(kernel, x, v);   /* the stroke this step ended on (system.update_stroke) */
+    Kinematics kin;
+    if (!kinematics(kernel, &crank, &kin, &kernel->fail)) return 0;
+    s[ST_STROKE] = cylinder_stroke(kernel, cylinder_volume(kernel, kin.xb), kin.dxb, s[ST_STROKE] != 0.0);
+    kernel->inputs[IN_STROKE] = s[ST_STROKE];
     for (int b = 0; b < 2; b++) {
         int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
         double o[5];
-        if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 0, o, NULL, &kernel->fail)) {
+        if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 0, o, NULL, contact[b], &kernel->fail)) {
             kernel->fail.bearing = b;
             return 0;
         }
         hmin[b] = o[3];
         pmax[b] = o[4];
         radius[b] = hypot(x[i], x[j]);
+        double power = contact[b][3] * v[0];   /* trapezoidal rule over the step */
+        s[ST_CONTACT_WORK + b] += 0.5 * h * (s[ST_CONTACT_POWER + b] + power);
+        s[ST_CONTACT_POWER + b] = power;
+        if (hmin[b] < s[ST_STEP_H_MIN + b]) s[ST_STEP_H_MIN + b] = hmin[b];
+        if (pmax[b] > s[ST_STEP_P_MAX + b]) s[ST_STEP_P_MAX + b] = pmax[b];
+        if (contact[b][1] > s[ST_STEP_CONTACT_PRESSURE + b]) s[ST_STEP_CONTACT_PRESSURE + b] = contact[b][1];
+        if (contact[b][2] < s[ST_STEP_FILM_PARAMETER + b]) s[ST_STEP_FILM_PARAMETER + b] = contact[b][2];
     }
     double t = s[ST_T], theta = x[0];
     double index = floor((theta - s[ST_THETA0]) / TWO_PI);
     if (index > s[ST_REV_INDEX]) {
         double t_prev = s[ST_LAST_T], theta_prev = s[ST_LAST_THETA];
-        double target = s[ST_THETA0] + TWO_PI * index;
-        double t_cross = t_prev + (t - t_prev) * (target - theta_prev) / (theta - theta_prev);
+        double fraction = (s[ST_THETA0] + TWO_PI * index - theta_prev) / (theta - theta_prev);
+        double t_cross = t_prev + (t - t_prev) * fraction;
         double *row = rows + ROW_SIZE * (*n_rows)++;
         row[ROW_INDEX] = s[ST_REV_INDEX]; row[ROW_T_START] = s[ST_REV_T_START]; row[ROW_T_END] = t_cross;
         row[ROW_MEAN_SPEED] = TWO_PI / (t_cross - s[ST_REV_T_START]);
         for (int b = 0; b < 2; b++) {
             double *extremes = row + (ROW_LOWER_H_MIN - ROW_UPPER_H_MIN) * b;   /* bearing b's */
+            double *figures = row + (ROW_LOWER_CONTACT_FORCE - ROW_UPPER_CONTACT_FORCE) * b;
+            double w0 = s[ST_LAST_WORK + b];
+            double work = w0 + (s[ST_CONTACT_WORK + b] - w0) * fraction;
             extremes[ROW_UPPER_H_MIN] = s[ST_REV_H_MIN + b];
             extremes[ROW_UPPER_P_MAX] = s[ST_REV_P_MAX + b];
             extremes[ROW_UPPER_RADIUS] = s[ST_REV_RADIUS + b];
+            figures[ROW_UPPER_CONTACT_FORCE] = s[ST_REV_CONTACT_FORCE + b];
+            figures[ROW_UPPER_FILM_PARAMETER] = s[ST_REV_FILM_PARAMETER + b];
+            figures[ROW_UPPER_CONTACT_WORK] = work - s[ST_REV_WORK_START + b];
             s[ST_REV_H_MIN + b] = INFINITY;
             s[ST_REV_P_MAX + b] = 0.0;
             s[ST_REV_RADIUS + b] = 0.0;
+            s[ST_REV_CONTACT_FORCE + b] = 0.0;
+            s[ST_REV_FILM_PARAMETER + b] = INFINITY;
+            s[ST_REV_WORK_START + b] = work;
         }
         s[ST_REV_INDEX] = index;
         s[ST_REV_T_START] = t_cross;
@@ -110,8 +139,9 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
         if (hmin[b] < s[ST_REV_H_MIN + b]) s[ST_REV_H_MIN + b] = hmin[b];
         if (pmax[b] > s[ST_REV_P_MAX + b]) s[ST_REV_P_MAX + b] = pmax[b];
         if (radius[b] > s[ST_REV_RADIUS + b]) s[ST_REV_RADIUS + b] = radius[b];
-        if (hmin[b] < s[ST_STEP_H_MIN + b]) s[ST_STEP_H_MIN + b] = hmin[b];
-        if (pmax[b] > s[ST_STEP_P_MAX + b]) s[ST_STEP_P_MAX + b] = pmax[b];
+        if (contact[b][0] > s[ST_REV_CONTACT_FORCE + b]) s[ST_REV_CONTACT_FORCE + b] = contact[b][0];
+        if (contact[b][2] < s[ST_REV_FILM_PARAMETER + b]) s[ST_REV_FILM_PARAMETER + b] = contact[b][2];
+        s[ST_LAST_WORK + b] = s[ST_CONTACT_WORK + b];
     }
     return 1;
 }
@@ -119,7 +149,7 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
 /* Integrate the state buffer s in place to t_end (integrator.NewmarkIntegrator.advance).
  * Completed revolutions go to rows (max_rows of ROW_SIZE); when it is full the call returns
  * ADVANCE_ROWS_FULL after a whole step and is to be called again. ADVANCE_FAILED: fail holds the last failure
- * (contract.h's FAIL_*: kind, bearing, eps, film, contact, change, the time and step of it); the
+ * (contract.h's FAIL_*: kind, bearing, eps, film parameter, pressure, limit, change, the time and step of it); the
  * state is left at the last accepted step. */
 static int advance(Kernel *kernel, double *s, double t_end, double *rows, int max_rows, int *n_rows, double *fail)
 {
