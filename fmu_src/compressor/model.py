@@ -234,7 +234,7 @@ class CompressorModel:
         state = NewmarkState.from_dict(d["integrator"])
         if len(state.x) != 1 + self.system.ndof:
             raise InputError(f"the saved state has {len(state.x) - 1} shaft DOFs, this model "
-                             f"{self.system.ndof}: it was saved with another shaft mesh")
+                             f"{self.system.ndof}: it was saved with another shaft mesh or reduction")
         tracker = RevolutionTracker.from_dict(d["tracker"])
         per_step = {k: [math.inf if x is None else float(x) for x in d[k]] for k in self._per_step()}
         inputs, t0 = dict(d["inputs"]), float(d["t0"])
