@@ -10,8 +10,8 @@ Prints, side by side from one run on this machine:
   runs taken alternately; FMU overhead = FMU time / library time (both native), through fmpy's
   simulate_fmu and through a bare FMI loop (doStep only; doStep + getReal of all outputs); the FMU's
   RTF of the bearing models alternated in each repeat, for their ratios;
-- accuracy: per-revolution minimum film thickness and maximum film pressure (upper bearing) against
-  a tight reference run (steps <= 2 us, corrector tolerance 1e-10);
+- accuracy: per-revolution minimum film thickness and maximum film pressure of both bearings
+  against a tight reference run (steps <= 2 us, corrector tolerance 1e-10; solve_ivp: the upper);
 - the same equations by scipy.integrate.solve_ivp (Radau, BDF, LSODA), evaluated by the same
   compiled kernel (its assembly and LU: only the integrator differs), with their error and the time
   ratio to ours over the same interval;
@@ -78,8 +78,12 @@ def timed(fn, *args, **kwargs):
     return time.perf_counter() - start, out
 
 
+# the per-revolution extremes compared with the tight reference, both bearings
+EXTREMES = ("upper_h_min", "upper_p_max", "lower_h_min", "lower_p_max")
+
+
 def revolution_extremes(revs):
-    return np.array([[r["upper_h_min"], r["upper_p_max"]] for r in revs])
+    return np.array([[r[k] for k in EXTREMES] for r in revs])
 
 
 def library_run(model, t_end, engine="native", **changes):
@@ -257,9 +261,13 @@ def extremes_from_dense(system, sol, t_end, theta0, dt=2e-6):
 
 
 def errors(values, reference):
-    m = min(len(values), len(reference))
-    rel = np.abs(values[1:m] / reference[1:m] - 1.0)  # skip the first (start-up) revolution
-    return rel[:, 0].max(), rel[:, 1].max()
+    """Largest relative error per column of `values` (the first columns of EXTREMES) against the
+    reference, the first (start-up) revolution skipped."""
+    m, n = min(len(values), len(reference)), values.shape[1] if values.ndim == 2 else len(EXTREMES)
+    if m < 2:
+        return (math.nan,) * n   # no revolution after the first
+    rel = np.abs(values[1:m] / reference[1:m, :n] - 1.0)
+    return tuple(float(e) for e in rel.max(axis=0))
 
 
 def main(argv=None):
@@ -277,7 +285,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     figures = {"machine": machine(), "python_loop_s": python_loop_s()}
     print(f"machine: {figures['machine']}; a Python loop of 1e7 additions takes {figures['python_loop_s']:.2f} s")
-    print(f"\n{'case':<28}{'wall (s)':>10}{'RTF':>8}{'h_min err':>11}{'p_max err':>11}")
+    print(f"\n{'case':<28}{'wall (s)':>10}{'RTF':>8}   per-revolution errors: upper h_min / p_max, lower h_min / p_max")
     reference_revs = {}
     for model in args.models:
         wall_ref, ref = library_run(model, min(args.t_end, 0.2), integrator__max_step=2e-6,
@@ -295,17 +303,18 @@ def main(argv=None):
         wall_step, wall_read = min(walls_step), min(walls_read)
         wall_py, py = min((library_run(model, args.python_t_end, engine="python") for _ in range(args.repeats)),
                           key=lambda r: r[0])
-        e_h, e_p = errors(revolution_extremes(lib.revolutions), reference_revs[model])
-        e_hp, e_pp = errors(revolution_extremes(py.revolutions), reference_revs[model])
+        e_lib = errors(revolution_extremes(lib.revolutions), reference_revs[model])
+        e_py = errors(revolution_extremes(py.revolutions), reference_revs[model])
         rtf_lib, rtf_py = wall_lib / args.t_end, wall_py / args.python_t_end
         figures[model] = {"library_rtf": rtf_lib, "python_engine_rtf": rtf_py, "fmu_rtf": wall_fmu / args.t_end,
                           "fmu_overhead": wall_fmu / wall_lib, "fmu_dostep_overhead": wall_step / wall_lib,
-                          "fmu_dostep_getreal_overhead": wall_read / wall_lib, "h_min_error": e_h, "p_max_error": e_p,
+                          "fmu_dostep_getreal_overhead": wall_read / wall_lib,
+                          **dict(zip(("h_min_error", "p_max_error", "lower_h_min_error", "lower_p_max_error"), e_lib)),
                           "steps_per_s": lib.steps / args.t_end, "rejected": lib.rejected,
                           "us_per_step": wall_lib / lib.steps * 1e6, "python_us_per_step": wall_py / py.steps * 1e6}
-        print(f"{'library native ' + model:<28}{wall_lib:>10.2f}{rtf_lib:>8.2f}{e_h:>11.2e}{e_p:>11.2e}")
-        print(f"{'library python ' + model:<28}{wall_py:>10.2f}{rtf_py:>8.2f}{e_hp:>11.2e}{e_pp:>11.2e}"
-              f"   over {args.python_t_end:g} s: native is {rtf_py / rtf_lib:.1f}x faster")
+        print(f"{'library native ' + model:<28}{wall_lib:>10.2f}{rtf_lib:>8.2f}   " + " / ".join(f"{e:.2e}" for e in e_lib))
+        print(f"{'library python ' + model:<28}{wall_py:>10.2f}{rtf_py:>8.2f}   " + " / ".join(f"{e:.2e}" for e in e_py)
+              + f"   over {args.python_t_end:g} s: native is {rtf_py / rtf_lib:.1f}x faster")
         print(f"{'fmu (fmpy) ' + model:<28}{wall_fmu:>10.2f}{wall_fmu / args.t_end:>8.2f}"
               f"{'':>11}{'':>11}   overhead {wall_fmu / wall_lib - 1:+.1%}, "
               f"{lib.steps / args.t_end:.0f} steps/s, {lib.rejected} rejected")
