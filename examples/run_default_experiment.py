@@ -8,38 +8,20 @@ this repository's build (`python build_fmu.py`) unless --fmu names one.
     python examples/run_default_experiment.py [--fmu PATH] [--parameter-set NAME_OR_PATH] [--out DIR]
                                               [--stop-time S]
 """
-import argparse
 import math
-from pathlib import Path
 
 from fmpy import read_model_description, simulate_fmu
 from fmpy.util import write_csv
 import matplotlib
 import numpy as np
 
-from compressor.parameters import load_parameters
 from compressor.plotting import RPM, UM, Orbit, degrees_after_tdc, orbit_panel, plt, save
 from compressor.results import last_revolution
+from fmu_example import parameter_set_value, setup
 
 matplotlib.use("Agg")   # the scripts write files and open no window
 
-ROOT = Path(__file__).resolve().parents[1]
 OUTPUT_INTERVAL = 2e-4   # s
-
-
-def find_fmu(path):
-    """The FMU to run: `path` if given, else compressor.fmu of this repository, else of the current folder."""
-    candidates = [Path(path)] if path else [ROOT / "compressor.fmu", Path.cwd() / "compressor.fmu"]
-    for candidate in candidates:
-        if candidate.is_file():
-            return candidate.resolve()
-    raise SystemExit(f"no FMU at {' or '.join(str(c) for c in candidates)}: build it with "
-                     f"`python {ROOT / 'build_fmu.py'}` or pass --fmu PATH")
-
-
-def parameter_set_value(name_or_path):
-    """The FMU's `parameter_set` string: a bundled name as is, a file as its absolute path."""
-    return str(Path(name_or_path).resolve()) if Path(name_or_path).suffix == ".toml" else name_or_path
 
 
 def plot_orbits(result, params, label, path):
@@ -62,17 +44,8 @@ def plot_orbits(result, params, label, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--fmu", help="compressor.fmu to run (default: the repository's build)")
-    parser.add_argument("--parameter-set", default="table1",
-                        help="a bundled parameter set's name or the path of a .toml file (default: table1)")
-    parser.add_argument("--out", default="out", help="output folder (default: ./out)")
-    parser.add_argument("--stop-time", type=float, help="simulated time (s; default: the FMU's default experiment)")
-    args = parser.parse_args(argv)
-    fmu = find_fmu(args.fmu)
-    params = load_parameters(args.parameter_set)   # reports a bad set here, with every problem in it
-    out = Path(args.out).resolve()
-    out.mkdir(parents=True, exist_ok=True)
+    args, fmu, params, out = setup(__doc__.splitlines()[0], "table1", argv,
+                                   stop_time_help="simulated time (s; default: the FMU's default experiment)")
     md = read_model_description(str(fmu))
     stop = args.stop_time if args.stop_time is not None else md.defaultExperiment.stopTime
     result = simulate_fmu(str(fmu), stop_time=stop, output_interval=OUTPUT_INTERVAL,

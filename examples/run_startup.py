@@ -10,33 +10,20 @@ folder; the FMU is this repository's build (`python build_fmu.py`) unless --fmu 
 
     python examples/run_startup.py [--fmu PATH] [--parameter-set NAME_OR_PATH] [--out DIR] [--stop-time S]
 """
-import argparse
-from pathlib import Path
 
 from fmpy import simulate_fmu
 from fmpy.util import write_csv
 import matplotlib
 import numpy as np
 
-from compressor.parameters import load_parameters
 from compressor.plotting import RPM, plt, save
+from fmu_example import parameter_set_value, setup
 
 matplotlib.use("Agg")   # the scripts write files and open no window
 
-ROOT = Path(__file__).resolve().parents[1]
 OUTPUT_INTERVAL = 1e-3   # s: the extremes over each interval are in the *_film_parameter outputs
 COLUMNS = ("crank_speed", *(f"{b}_{k}" for b in ("upper", "lower")
                            for k in ("film_parameter", "contact_force", "contact_work", "friction_torque")))
-
-
-def find_fmu(path):
-    """The FMU to run: `path` if given, else compressor.fmu of this repository, else of the current folder."""
-    candidates = [Path(path)] if path else [ROOT / "compressor.fmu", Path.cwd() / "compressor.fmu"]
-    for candidate in candidates:
-        if candidate.is_file():
-            return candidate.resolve()
-    raise SystemExit(f"no FMU at {' or '.join(str(c) for c in candidates)}: build it with "
-                     f"`python {ROOT / 'build_fmu.py'}` or pass --fmu PATH")
 
 
 def plot_startup(result, label, path):
@@ -64,20 +51,9 @@ def plot_startup(result, label, path):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--fmu", help="compressor.fmu to run (default: the repository's build)")
-    parser.add_argument("--parameter-set", default="startup",
-                        help="a bundled parameter set's name or the path of a .toml file (default: startup)")
-    parser.add_argument("--out", default="out", help="output folder (default: ./out)")
-    parser.add_argument("--stop-time", type=float, default=0.6, help="simulated time (s; default 0.6)")
-    args = parser.parse_args(argv)
-    fmu = find_fmu(args.fmu)
-    params = load_parameters(args.parameter_set)   # reports a bad set here, with every problem in it
-    out = Path(args.out).resolve()
-    out.mkdir(parents=True, exist_ok=True)
-    value = str(Path(args.parameter_set).resolve()) if args.parameter_set.endswith(".toml") else args.parameter_set
+    args, fmu, params, out = setup(__doc__.splitlines()[0], "startup", argv, stop_time=0.6)
     result = simulate_fmu(str(fmu), stop_time=args.stop_time, output_interval=OUTPUT_INTERVAL,
-                          start_values={"parameter_set": value}, output=["crank_speed", *COLUMNS[1:]])
+                          start_values={"parameter_set": parameter_set_value(args.parameter_set)}, output=["crank_speed", *COLUMNS[1:]])
     csv_path = out / f"{params.name}.csv"
     write_csv(str(csv_path), result)
     png_path = plot_startup(result, f"{fmu.name}, parameter set {params.name}", out / f"{params.name}.png")

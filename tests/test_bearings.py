@@ -167,7 +167,7 @@ def test_velocity_jacobian_is_exact_and_position_jacobian_consistent(model):
 @pytest.mark.parametrize("model", ["short", "long"])
 def test_the_film_is_held_at_its_eccentricity_limit(model):
     """Beyond eccentricity_limit (0.995) the film keeps the force matrix of the limit: under a pure
-    squeeze (omega = 0, W = v) its force no longer grows as the journal nears the wall, stays finite
+    squeeze (omega = 0, W = v) its force stops growing as the journal nears the wall, stays finite
     up to eccentricity 1, and smooth surfaces (no contact model) stop at 1 with MetalContactError."""
     b = bearing(model)
     assert b.eccentricity_limit == 0.995

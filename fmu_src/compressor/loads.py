@@ -116,12 +116,14 @@ class GasCycle:
         a valve stays open while the pressure would pass its plateau, so p stays in [p_s, p_d] even
         where the actual stroke ends a little beyond the nominal volumes.
         """
-        ps, pd, n = self.suction_pressure, self.discharge_pressure, self.polytropic_exponent
-        if compressing:  # polytropic compression, then discharge at constant pressure
-            p = ps * (self.v_max / volume) ** n
-        else:  # re-expansion of the clearance volume, then suction at constant pressure
-            p = pd * (self.v_clear / volume) ** n
-        return min(max(p, ps), pd)
+        return min(max(self.polytrope(volume, compressing), self.suction_pressure), self.discharge_pressure)
+
+    def polytrope(self, volume: float, compressing: bool) -> float:
+        """The stroke's polytrope at `volume` (m^3), without the valves (Pa): compression from p_s at
+        v_max, or re-expansion of the clearance volume from p_d."""
+        if compressing:
+            return self.suction_pressure * (self.v_max / volume) ** self.polytropic_exponent
+        return self.discharge_pressure * (self.v_clear / volume) ** self.polytropic_exponent
 
     def stroke(self, volume: float, piston_velocity: float, compressing: bool) -> bool:
         """The stroke at `volume` (m^3) and `piston_velocity` (m/s, > 0 compresses), from the stroke
@@ -130,9 +132,8 @@ class GasCycle:
         trapped gas is a spring: a piston that turns back in mid-stroke (stall, coast-down) rides
         the same polytrope back. In running forward the piston turns only at the dead centres,
         where a valve is open: there this is the piston's direction."""
-        ps, pd, n = self.suction_pressure, self.discharge_pressure, self.polytropic_exponent
-        p = ps * (self.v_max / volume) ** n if compressing else pd * (self.v_clear / volume) ** n
-        return piston_velocity > 0.0 if p <= ps or p >= pd else compressing
+        p = self.polytrope(volume, compressing)
+        return piston_velocity > 0.0 if p <= self.suction_pressure or p >= self.discharge_pressure else compressing
 
     def pressure(self, theta: float) -> float:
         """Cylinder pressure (Pa) at crank angle theta (rad); theta in [pi, 2 pi) is the compression stroke."""

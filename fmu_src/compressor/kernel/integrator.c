@@ -83,7 +83,8 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
     Crank crank = crank_of(kernel, x, v);   /* the stroke this step ended on (system.update_stroke) */
     Kinematics kin;
     if (!kinematics(kernel, &crank, &kin, &kernel->fail)) return 0;
-    s[ST_STROKE] = cylinder_stroke(kernel, cylinder_volume(kernel, kin.xb), kin.dxb, s[ST_STROKE] != 0.0);
+    double p;
+    s[ST_STROKE] = cylinder_stroke(kernel, cylinder_volume(kernel, kin.xb), kin.dxb, s[ST_STROKE] != 0.0, &p);
     kernel->inputs[IN_STROKE] = s[ST_STROKE];
     for (int b = 0; b < 2; b++) {
         int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];

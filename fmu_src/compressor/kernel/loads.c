@@ -18,15 +18,26 @@ static double shaft_torque(const Kernel *kernel, double speed)
                                                       : motor_torque(kernel, speed);
 }
 
-/* the stroke at volume (m^3) and piston velocity dxb (m/s), from the stroke `compressing` of the
- * last step (loads.GasCycle.stroke): the piston's direction while a valve is open, else unchanged */
-static int cylinder_stroke(const Kernel *kernel, double volume, double dxb, int compressing)
+/* the stroke's polytrope at volume (m^3), without the valves (Pa) (loads.GasCycle.polytrope) */
+static double polytrope(const Kernel *kernel, double volume, int compressing)
 {
     const double *config = kernel->config;
     double n = config[CFG_POLYTROPIC_EXPONENT];
-    double p = compressing ? config[CFG_SUCTION_PRESSURE] * pow(config[CFG_MAX_VOLUME] / volume, n)
-                           : config[CFG_DISCHARGE_PRESSURE] * pow(config[CFG_CLEARANCE_VOLUME] / volume, n);
-    if (p <= config[CFG_SUCTION_PRESSURE] || p >= config[CFG_DISCHARGE_PRESSURE]) return dxb > 0.0;
+    return compressing ? config[CFG_SUCTION_PRESSURE] * pow(config[CFG_MAX_VOLUME] / volume, n)
+                       : config[CFG_DISCHARGE_PRESSURE] * pow(config[CFG_CLEARANCE_VOLUME] / volume, n);
+}
+
+/* the stroke at volume (m^3) and piston velocity dxb (m/s), from the stroke `compressing` of the
+ * last step (loads.GasCycle.stroke): the piston's direction while a valve is open, else unchanged;
+ * that stroke's polytrope (Pa) into *p */
+static int cylinder_stroke(const Kernel *kernel, double volume, double dxb, int compressing, double *p)
+{
+    *p = polytrope(kernel, volume, compressing);
+    if (*p <= kernel->config[CFG_SUCTION_PRESSURE] || *p >= kernel->config[CFG_DISCHARGE_PRESSURE]) {
+        int turned = dxb > 0.0;
+        if (turned != compressing) *p = polytrope(kernel, volume, turned);
+        return turned;
+    }
     return compressing;
 }
 
@@ -41,13 +52,9 @@ static double cylinder_volume(const Kernel *kernel, double xb)
 static double cylinder_pressure(const Kernel *kernel, double xb, double dxb)
 {
     if (kernel->inputs[IN_USE_PRESSURE_INPUT] != 0.0) return kernel->inputs[IN_GAS_PRESSURE];
-    const double *config = kernel->config;
-    double volume = cylinder_volume(kernel, xb), p;
-    double n = config[CFG_POLYTROPIC_EXPONENT];
-    if (cylinder_stroke(kernel, volume, dxb, kernel->inputs[IN_STROKE] != 0.0))
-        p = config[CFG_SUCTION_PRESSURE] * pow(config[CFG_MAX_VOLUME] / volume, n);
-    else p = config[CFG_DISCHARGE_PRESSURE] * pow(config[CFG_CLEARANCE_VOLUME] / volume, n);
-    if (p < config[CFG_SUCTION_PRESSURE]) p = config[CFG_SUCTION_PRESSURE];
-    if (p > config[CFG_DISCHARGE_PRESSURE]) p = config[CFG_DISCHARGE_PRESSURE];
+    double p;
+    cylinder_stroke(kernel, cylinder_volume(kernel, xb), dxb, kernel->inputs[IN_STROKE] != 0.0, &p);
+    if (p < kernel->config[CFG_SUCTION_PRESSURE]) p = kernel->config[CFG_SUCTION_PRESSURE];
+    if (p > kernel->config[CFG_DISCHARGE_PRESSURE]) p = kernel->config[CFG_DISCHARGE_PRESSURE];
     return p;
 }
