@@ -12,6 +12,8 @@ Prints, side by side from one run on this machine:
   RTF of the bearing models alternated in each repeat, for their ratios;
 - accuracy: per-revolution minimum film thickness and maximum film pressure of both bearings
   against a tight reference run (steps <= 2 us, corrector tolerance 1e-10; solve_ivp: the upper);
+- the step-control configurations side by side (CONFIGURATIONS: the 50 us cap alone, the
+  error-controlled default, and that with the Craig-Bampton shaft), library and FMU;
 - the same equations by scipy.integrate.solve_ivp (Radau, BDF, LSODA), evaluated by the same
   compiled kernel (its assembly and LU: only the integrator differs), with their error and the time
   ratio to ours over the same interval;
@@ -93,11 +95,51 @@ def library_run(model, t_end, engine="native", **changes):
     return wall, result
 
 
-def fmu_run(model, t_end):
+def fmu_run(model, t_end, **start_values):
     from fmpy import simulate_fmu
     wall, _ = timed(simulate_fmu, str(FMU), stop_time=t_end, output_interval=1e-3,
-                    start_values={"bearing_model": model})
+                    start_values={"bearing_model": model, **start_values})
     return wall
+
+
+# step-control configurations compared side by side: name -> (library parameter changes, FMU start
+# values or None where the FMU has no parameter for it)
+CONFIGURATIONS = {
+    "50 us cap alone": ({"integrator__error_tolerance": 0.0, "integrator__max_step": 5e-5},
+                        {"error_tolerance": 0.0, "max_step": 5e-5}),
+    "error-controlled (default)": ({}, {}),
+    "error-controlled, reduced": ({"shaft__reduction": "craig_bampton"}, None),
+}
+
+
+def configurations_side_by_side(models, t_end, repeats, reference_revs):
+    """Library and FMU RTF, steps, rejections, us per step and errors of each CONFIGURATIONS entry
+    per bearing model, the configurations alternated in every repeat; prints and returns them."""
+    print(f"\nstep control side by side over {t_end:g} s (best of {repeats}, configurations alternated):")
+    print(f"{'configuration':<28}{'model':<8}{'RTF lib':>8}{'RTF fmu':>8}{'steps/s':>9}{'rej/s':>7}{'us/step':>8}"
+          "   errors: upper h_min / p_max, lower h_min / p_max")
+    figures = {}
+    for model in models:
+        walls = {name: ([], []) for name in CONFIGURATIONS}
+        runs = {}
+        for _ in range(repeats):
+            for name, (changes, starts) in CONFIGURATIONS.items():
+                wall, runs[name] = library_run(model, t_end, **changes)
+                walls[name][0].append(wall)
+                if starts is not None:
+                    walls[name][1].append(fmu_run(model, t_end, **starts))
+        for name, (lib_walls, fmu_walls) in walls.items():
+            run = runs[name]
+            rtf_lib = min(lib_walls) / t_end
+            rtf_fmu = min(fmu_walls) / t_end if fmu_walls else math.nan
+            e = errors(revolution_extremes(run.revolutions), reference_revs[model])
+            figures[f"{name} {model}"] = {"library_rtf": rtf_lib, "fmu_rtf": rtf_fmu, "steps_per_s": run.steps / t_end,
+                                          "rejected_per_s": run.rejected / t_end,
+                                          "us_per_step": min(lib_walls) / run.steps * 1e6, "errors": e}
+            fmu_text = f"{rtf_fmu:>8.3f}" if fmu_walls else f"{'-':>8}"
+            print(f"{name:<28}{model:<8}{rtf_lib:>8.3f}{fmu_text}{run.steps / t_end:>9.0f}{run.rejected / t_end:>7.0f}"
+                  f"{min(lib_walls) / run.steps * 1e6:>8.1f}   " + " / ".join(f"{x:.1e}" for x in e))
+    return figures
 
 
 def fmu_loop(model, t_end, read_outputs, step=1e-3):
@@ -289,7 +331,8 @@ def main(argv=None):
     reference_revs = {}
     for model in args.models:
         wall_ref, ref = library_run(model, min(args.t_end, 0.2), integrator__max_step=2e-6,
-                                    integrator__initial_step=1e-6, integrator__tolerance=1e-10)
+                                    integrator__initial_step=1e-6, integrator__tolerance=1e-10,
+                                    integrator__error_tolerance=0.0)
         reference_revs[model] = revolution_extremes(ref.revolutions)
         # library and FMU alternately, best of `repeats` each: the ratio is taken side by side
         walls_lib, walls_fmu, walls_step, walls_read = [], [], [], []
@@ -322,6 +365,8 @@ def main(argv=None):
               f"   overhead {wall_step / wall_lib - 1:+.1%}")
         print(f"{'  fmi loop: + getReal(all)':<28}{wall_read:>10.2f}{wall_read / args.t_end:>8.2f}{'':>22}"
               f"   overhead {wall_read / wall_lib - 1:+.1%}")
+    figures["configurations"] = configurations_side_by_side(args.models, min(args.t_end, 0.2), args.repeats,
+                                                            reference_revs)
     # the models one after the other in each repeat: the load of this shared machine changes between
     # the blocks above, so their ratios are taken here, side by side
     side = {m: [] for m in args.models}

@@ -80,3 +80,40 @@ def test_a_step_that_never_converges_is_a_clear_error():
     integ = NewmarkIntegrator(Diverging(), StepControl(initial_step=1e-2, min_step=1e-6, max_step=1e-2))
     with pytest.raises(ConvergenceError, match="min_step"):
         integ.advance(integ.initial_state(0.0, np.array([1.0]), np.array([0.0])), 0.2)
+
+
+def test_error_controlled_steps_converge_as_the_two_thirds_power_of_the_tolerance():
+    """A local error of order h^3 held at the tolerance gives steps h ~ tol^(1/3) and, for this
+    second-order rule, a global error ~ h^2 ~ tol^(2/3): 8x tighter is 2x the steps, 4x the accuracy.
+    Read at a zero crossing (t = 1.25 periods), where x's error is the phase error itself."""
+    p = Oscillator()
+    runs = []
+    for tol in (1e-6, 1.25e-7):
+        control = StepControl(initial_step=1e-4, min_step=1e-9, max_step=0.1, tolerance=1e-12,
+                              growth=1.5, error_tolerance=tol)
+        integ = NewmarkIntegrator(p, control)
+        state = integ.advance(integ.initial_state(0.0, np.array([1.0]), np.array([0.0])), 1.25)
+        runs.append((abs(state.x[0] - math.cos(2.5 * math.pi)), state.steps))
+    (e1, n1), (e2, n2) = runs
+    assert 3.5 < e1 / e2 < 4.6, (e1, e2)
+    assert 1.8 < n2 / n1 < 2.2, (n1, n2)
+
+
+def test_error_controlled_steps_shorten_where_the_load_changes_fast():
+    """A force pulse of width 1 ms on a slow oscillator: the steps inside it are much shorter than
+    outside, and the response matches a run of fixed tiny steps."""
+    class Pulsed(Oscillator):
+        def equations(self, t, x, v):
+            a, rhs = super().equations(t, x, v)
+            return a, rhs + 1000.0 * math.exp(-((t - 0.5) / 1e-3) ** 2)
+    times = [0.0]
+    control = StepControl(initial_step=1e-4, min_step=1e-9, max_step=0.05, tolerance=1e-12, error_tolerance=1e-7)
+    integ = NewmarkIntegrator(Pulsed(), control)
+    state = integ.advance(integ.initial_state(0.0, np.array([1.0]), np.array([0.0])), 1.0,
+                          on_step=lambda s: times.append(s.t))
+    t = np.array(times)
+    h = np.diff(t)
+    mid = 0.5 * (t[1:] + t[:-1])
+    assert np.median(h[np.abs(mid - 0.5) < 1e-3]) < 0.1 * np.median(h[mid > 0.8])
+    fine = run(Pulsed(), 4e-5, 1.0)[0]
+    assert state.x[0] == pytest.approx(fine.x[0], abs=2e-4)

@@ -35,6 +35,7 @@ that converged in at most EASY_ITERATIONS iterations the step grows by `growth` 
 back up to `max_step`.
 """
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -53,6 +54,17 @@ SHORT_STEP_FLOOR = 0.1
 # predictor's tangent goes stale there (measured, the stall set's first 2 ms: 3337 steps with a
 # fixed tangent, 221 with this). Off the asperities the tangent stays the predictor's.
 REFRESH_RATIO = 0.5
+# error-controlled steps: the next step is SAFETY (1 / error ratio)^(1/3) times this one (the
+# estimate is third order in h), at least SHRINK_LIMIT times it. SAFETY is below the usual 0.9: on
+# the default experiment 0.9 rejects 19 % of the steps on the error, 0.75 rejects 3 % and takes 12 %
+# more steps, fewer in all (measured over 0.2 s, short bearing, error_tolerance 1e-4 .. 3e-4)
+SAFETY = 0.75
+SHRINK_LIMIT = 0.2
+# the factor is rounded down to a power of 2^(1/FACTOR_LEVELS): steps from a discrete ladder, so that
+# the last-bit differences of two engines (or two platforms' libm) do not pass into the step size
+# and from there into every later step (a continuous factor left the engines 3e-8 apart in
+# p_max after 0.03 s; with the ladder they take the same steps as with the cap alone)
+FACTOR_LEVELS = 4
 
 from .errors import CompressorError, ConvergenceError, MetalContactError
 
@@ -101,12 +113,13 @@ class StepControl:
     max_iterations: int = 8
     predictor: str = "taylor"
     growth: float = 1.25
+    error_tolerance: float = 0.0
 
     @classmethod
     def from_parameters(cls, params):
         g = params.integrator
         return cls(g.newmark_gamma, g.newmark_beta, g.initial_step, g.min_step, g.max_step,
-                   g.tolerance, g.max_iterations, g.predictor, g.step_growth)
+                   g.tolerance, g.max_iterations, g.predictor, g.step_growth, g.error_tolerance)
 
 
 class NewmarkIntegrator:
@@ -180,6 +193,21 @@ class NewmarkIntegrator:
             self.last_failure = f"{exc} at t = {t1:.6g} s, h = {h:.3g} s"
         return None
 
+    def error_ratio(self, s, new, h):
+        """The step's local error over its bound: the Zienkiewicz-Xie estimate of Newmark's
+        displacement error, |beta - 1/6| h^2 |a_{n+1} - a_n| (third order in h), per DOF over
+        error_tolerance x scale, the largest."""
+        c = self.control
+        return abs(c.beta - 1.0 / 6.0) * h * h * np.max(np.abs(new.a - s.a) / self.problem.scale) \
+            / c.error_tolerance
+
+    def step_factor(self, ratio):
+        """The factor on h for a local error `ratio` (error_ratio): SAFETY ratio^(-1/3) between
+        SHRINK_LIMIT and the step growth, rounded down to a power of 2^(1/FACTOR_LEVELS)."""
+        c = self.control
+        f = c.growth if ratio <= 0.0 else min(c.growth, max(SHRINK_LIMIT, SAFETY * ratio ** (-1.0 / 3.0)))
+        return 2.0 ** (math.floor(FACTOR_LEVELS * math.log2(f)) / FACTOR_LEVELS)
+
     def advance(self, s, t_end, on_step=None):
         """Integrate from state s to t_end (s) with step rejection and growth; returns the new state.
 
@@ -201,7 +229,18 @@ class NewmarkIntegrator:
                     raise ConvergenceError(f"step rejected down to {state.h:.3g} s < min_step "
                                            f"{c.min_step:.3g} s: {self.last_failure}")
                 continue
-            if new.iterations <= EASY_ITERATIONS and h >= state.h * 0.999:   # not cut short by t_end
+            full = h >= state.h * 0.999   # not cut short by t_end
+            if c.error_tolerance > 0.0 and not self.problem.on_asperities(new.x):
+                ratio = self.error_ratio(state, new, h)
+                factor = self.step_factor(ratio)
+                if ratio > 1.0 and h * factor >= c.min_step:   # the error bound missed: a shorter step
+                    state = state.copy()
+                    state.h = h * factor
+                    state.rejected += 1
+                    continue
+                if full and (factor < 1.0 or new.iterations <= EASY_ITERATIONS):
+                    new.h = min(h * factor, c.max_step)
+            elif new.iterations <= EASY_ITERATIONS and full:
                 new.h = min(state.h * c.growth, c.max_step)
             state = new
             if on_step is not None:

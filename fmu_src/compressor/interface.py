@@ -67,6 +67,8 @@ _PARAMETER_KEYS = (
     ("suction_pressure", "Real", "Pa", "gas.suction_pressure", "Suction pressure of the internal gas cycle"),
     ("discharge_pressure", "Real", "Pa", "gas.discharge_pressure", "Discharge pressure of the internal gas cycle"),
     ("max_step", "Real", "s", "integrator.max_step", "Largest internal Newmark step"),
+    ("error_tolerance", "Real", "1", "integrator.error_tolerance",
+     "Local error bound of an internal step, relative to the clearance (0: steps set by max_step alone)"),
 )
 
 

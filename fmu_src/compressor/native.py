@@ -30,7 +30,7 @@ from .cache import user_cache
 from . import asperity
 from .errors import ConvergenceError, InputError, MetalContactError, SeizureError
 from .bearings import STIFFNESS_STEP
-from .integrator import EASY_ITERATIONS, REFRESH_RATIO, SHORT_STEP_FLOOR, NewmarkState
+from .integrator import EASY_ITERATIONS, FACTOR_LEVELS, REFRESH_RATIO, SAFETY, SHORT_STEP_FLOOR, SHRINK_LIMIT, NewmarkState
 from .kernel_contract import Advance, Failure
 from .system import MOTOR_SLOPE_STEP
 
@@ -340,6 +340,7 @@ class NativeKernel:
             "max_step": control.max_step, "tolerance": control.tolerance, "max_iterations": control.max_iterations,
             "heun": float(control.predictor == "heun"), "step_growth": control.growth,
             "easy_iterations": EASY_ITERATIONS, "refresh_ratio": REFRESH_RATIO, "short_step_floor": SHORT_STEP_FLOOR, "stiffness_step": STIFFNESS_STEP, "motor_slope_step": MOTOR_SLOPE_STEP,
+            "error_tolerance": control.error_tolerance, "safety": SAFETY, "shrink_limit": SHRINK_LIMIT, "factor_levels": FACTOR_LEVELS,
         }
         self._config = np.zeros(CONFIG.size)
         for name, size in contract.CONFIG:   # kernel_contract's order, field by field

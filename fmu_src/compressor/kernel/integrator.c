@@ -73,6 +73,32 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
     return 0;
 }
 
+/* the step's local error over its bound (integrator.NewmarkIntegrator.error_ratio): the
+ * Zienkiewicz-Xie estimate |beta - 1/6| h^2 |a_{n+1} - a_n| per DOF over error_tolerance x scale */
+static double error_ratio(const Kernel *kernel, const double *s, const double *next, double h)
+{
+    const double *a0 = ST_A(s), *a1 = ST_A(next);
+    double largest = 0.0;
+    for (int i = 0; i < kernel->n; i++) {
+        double d = fabs(a1[i] - a0[i]) / kernel->scale[i];
+        if (d > largest) largest = d;
+    }
+    return fabs(kernel->config[CFG_NEWMARK_BETA] - 1.0 / 6.0) * h * h * largest / kernel->config[CFG_ERROR_TOLERANCE];
+}
+
+/* the factor on h for a local error ratio (integrator.NewmarkIntegrator.step_factor) */
+static double step_factor(const double *config, double ratio)
+{
+    double f = config[CFG_STEP_GROWTH];
+    if (ratio > 0.0) {
+        double g = config[CFG_SAFETY] * pow(ratio, -1.0 / 3.0);   /* as Python's ratio ** (-1 / 3) */
+        if (g < config[CFG_SHRINK_LIMIT]) g = config[CFG_SHRINK_LIMIT];
+        if (g < f) f = g;
+    }
+    double levels = config[CFG_FACTOR_LEVELS];
+    return pow(2.0, floor(levels * log2(f)) / levels);   /* the ladder of integrator.FACTOR_LEVELS */
+}
+
 /* per-step film and contact extremes, the asperity friction work and the revolution bookkeeping
  * (model.CompressorModel._on_step, results.RevolutionTracker.update) */
 static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
@@ -175,8 +201,16 @@ static int advance(Kernel *kernel, double *s, double t_end, double *rows, int ma
             if (s[ST_H] < config[CFG_MIN_STEP]) { code = ADVANCE_FAILED; break; }
             continue;
         }
-        /* an easy step, not cut short by t_end: the step grows */
-        if (next[ST_ITERATIONS] <= config[CFG_EASY_ITERATIONS] && h >= s[ST_H] * 0.999) {
+        int full = h >= s[ST_H] * 0.999, easy = next[ST_ITERATIONS] <= config[CFG_EASY_ITERATIONS];   /* full: not cut short by t_end */
+        if (config[CFG_ERROR_TOLERANCE] > 0.0 && !system_on_asperities(kernel, ST_X(next))) {   /* integrator.py: not on the asperities */
+            double ratio = error_ratio(kernel, s, next, h), factor = step_factor(config, ratio);
+            if (ratio > 1.0 && h * factor >= config[CFG_MIN_STEP]) {   /* the error bound missed: a shorter step */
+                s[ST_H] = h * factor;
+                s[ST_REJECTED] += 1.0;
+                continue;
+            }
+            if (full && (factor < 1.0 || easy)) next[ST_H] = h * factor < config[CFG_MAX_STEP] ? h * factor : config[CFG_MAX_STEP];
+        } else if (easy && full) {   /* an easy step: the step grows */
             double grown = s[ST_H] * config[CFG_STEP_GROWTH];
             next[ST_H] = grown < config[CFG_MAX_STEP] ? grown : config[CFG_MAX_STEP];
         }
