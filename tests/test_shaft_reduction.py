@@ -18,7 +18,8 @@ from compressor.rotor import ReducedRotor, shaft_from_parameters
 
 MODES = 6           # the recommended number of fixed-interface modes (docs/model.md)
 ALL = 28            # every interior DOF of table1's mesh: the full model in other coordinates
-FIXED = {"integrator.initial_step": 1e-5, "integrator.max_step": 1e-5, "integrator.step_growth": 1.0}
+FIXED = {"integrator.initial_step": 1e-5, "integrator.max_step": 1e-5, "integrator.step_growth": 1.0,
+         "integrator.error_tolerance": 0.0}
 T_END = 0.12        # s: 5 revolutions of the start-up
 
 
@@ -187,3 +188,12 @@ def test_a_state_of_the_full_shaft_is_refused_by_the_reduced_model():
         model = CompressorModel(load_parameters("table1", overrides=reduced(**{"integrator.engine": engine})))
         with pytest.raises(InputError, match="another shaft mesh or reduction"):
             model.set_state(saved)
+
+
+def test_a_reduced_state_of_another_mesh_is_refused():
+    """A reduced shaft has 16 + modes coordinates on any mesh: the state carries its mesh."""
+    saved = CompressorModel(load_parameters("table1", overrides=reduced(**{"shaft.max_element_length": 0.04}))).get_state()
+    model = CompressorModel(load_parameters("table1", overrides=reduced()))
+    assert len(saved["integrator"]["x"]) == len(model.get_state()["integrator"]["x"])
+    with pytest.raises(InputError, match="another shaft mesh or reduction"):
+        model.set_state(saved)

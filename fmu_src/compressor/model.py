@@ -226,15 +226,24 @@ class CompressorModel:
         inp = self.inputs
         return {"integrator": self.state.to_dict(), "tracker": self.tracker.to_dict(with_history),
                 **{k: [None if math.isinf(x) else x for x in v] for k, v in self._per_step().items()},
-                "inputs": dict(vars(inp)), "t0": self.t0}
+                "inputs": dict(vars(inp)), "t0": self.t0, "shaft": self._shaft_signature()}
+
+    def _shaft_signature(self) -> list[int]:
+        """[FE DOFs of the mesh, shaft coordinates]: a reduced shaft has as many coordinates on
+        any mesh, so the size of X alone does not tell the mesh a state was saved with."""
+        rotor = self.system.shaft.rotor
+        return [rotor.full.ndof, rotor.ndof]
 
     def set_state(self, d: dict[str, Any]) -> None:
         """Restore a `get_state`; a state that does not fit (another mesh, a value that is not
         finite where the run has only finite values) raises and changes nothing."""
         state = NewmarkState.from_dict(d["integrator"])
-        if len(state.x) != 1 + self.system.ndof:
-            raise InputError(f"the saved state has {len(state.x) - 1} shaft DOFs, this model "
-                             f"{self.system.ndof}: it was saved with another shaft mesh or reduction")
+        saved = list(d.get("shaft", ()))
+        if saved != self._shaft_signature() or len(state.x) != 1 + self.system.ndof:
+            mesh, coordinates = self._shaft_signature()
+            raise InputError(f"the saved state's shaft ({saved}: FE DOFs, coordinates) is not this model's "
+                             f"({mesh} FE DOFs in {coordinates} coordinates): it was saved with another "
+                             "shaft mesh or reduction")
         tracker = RevolutionTracker.from_dict(d["tracker"])
         per_step = {k: [math.inf if x is None else float(x) for x in d[k]] for k in self._per_step()}
         inputs, t0 = dict(d["inputs"]), float(d["t0"])
