@@ -120,3 +120,23 @@ def test_a_piston_rocking_in_mid_stroke_sees_a_conservative_gas_spring():
     assert abs(work) < 1e-9 * forward_work
     by_direction = [gas.pressure_at(volume, v > 0.0) for volume, v in zip(path, velocity)]
     assert -np.trapezoid(by_direction, path) > 0.2 * forward_work   # 0.088 J of 0.37
+
+
+@pytest.mark.parametrize("with_speed, tolerance", [(True, 4e-7), (False, 1e-3)])
+def test_per_revolution_mean_speed_is_that_of_the_exact_revolution(with_speed, tolerance):
+    """A crank angle with a 10 % speed ripple once per revolution, sampled every 1 ms: theta(t) =
+    w t + a sin(w t), so a revolution takes exactly 2 pi / w and its mean speed is w. The cubic
+    Hermite of angle and speed misses a passage by at most a w^4 dt^4 / 384 / w (8 ns here: 4e-7 of
+    a revolution); the chord by up to a w^2 dt^2 / 8 / w (measured: 1e-7 and 4e-5)."""
+    from compressor.results import per_revolution
+    w, a = 311.0, 0.1
+    t = np.arange(0.0, 0.2, 1e-3)
+    series = {"time": t, "crank_angle_total": w * t + a * np.sin(w * t)}
+    if with_speed:
+        series["crank_speed"] = w * (1.0 + a * np.cos(w * t))
+    rows = per_revolution(series, {}, origin=0.5)
+    assert len(rows) >= 8
+    errors = [abs(r["mean speed"] / w - 1.0) for r in rows]
+    assert max(errors) < tolerance
+    if not with_speed:
+        assert max(errors) > 1e-5   # measurably worse: what the speed samples are for

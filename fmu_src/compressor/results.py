@@ -13,6 +13,9 @@ import numpy as np
 from .system import BEARING_NAMES
 
 BDC = math.pi
+# Newton iterations for a passage time on the cubic Hermite (quadratic convergence from the
+# chord's estimate, a few percent of a sample interval off: 4 reach the rounding)
+HERMITE_ITERATIONS = 4
 SUMMARY_NAMES = ("revolution", "t_start", "t_end", "mean_speed",
                  *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius")],
                  *[f"{b}_{k}" for b in BEARING_NAMES for k in ("contact_force_max", "film_parameter_min", "contact_work")])
@@ -115,22 +118,47 @@ def last_revolution(theta_total, origin=BDC):
     return revolutions[-1]
 
 
-def mean_speed(time, theta_total, mask):
-    """Mean crank speed (rad/s) over the samples of `mask`: angle turned over time taken."""
-    t, theta = np.asarray(time)[mask], np.asarray(theta_total)[mask]
-    return float((theta[-1] - theta[0]) / (t[-1] - t[0]))
+def passage_time(time, theta_total, level, speed=None):
+    """Time (s) at which the sampled continuous crank angle (rad) first reaches `level` (rad): on
+    the cubic Hermite of angle and speed (rad/s) between two samples where `speed` is given (error
+    ~ theta^(4) dt^4), else on the chord (error ~ theta^(2) dt^2: 2e-4 of a mean speed at 1 ms
+    samples with this compressor's speed ripple)."""
+    t, theta = np.asarray(time, dtype=float), np.asarray(theta_total, dtype=float)
+    i = int(np.argmax(theta >= level)) - 1
+    if i < 0:
+        return float(t[0])
+    dt, d0, d1 = t[i + 1] - t[i], theta[i], theta[i + 1]
+    s = (level - d0) / (d1 - d0)
+    if speed is None:
+        return float(t[i] + s * dt)
+    w0, w1 = dt * speed[i], dt * speed[i + 1]
+    for _ in range(HERMITE_ITERATIONS):   # Newton on p(s) = level, from the chord's s
+        s2, s3 = s * s, s * s * s
+        p = (2 * s3 - 3 * s2 + 1) * d0 + (s3 - 2 * s2 + s) * w0 + (3 * s2 - 2 * s3) * d1 + (s3 - s2) * w1
+        dp = (6 * s2 - 6 * s) * (d0 - d1) + (3 * s2 - 4 * s + 1) * w0 + (3 * s2 - 2 * s) * w1
+        if dp <= 0.0:
+            break
+        s = min(1.0, max(0.0, s - (p - level) / dp))
+    return float(t[i] + s * dt)
 
 
 def per_revolution(series, reductions, origin=None):
     """One row per complete revolution of sampled `series` (a mapping name -> array or a structured
     array, with "time" and "crank_angle_total"): {quantity: reduce(series[signal])} for reductions =
-    {quantity: (signal, reduce)} whose signal the series has, and "mean speed"."""
+    {quantity: (signal, reduce)} whose signal the series has, and "mean speed": 2 pi over the time
+    between the revolution's passages (passage_time; with crank_speed where the series has it)."""
     names = series.dtype.names if hasattr(series, "dtype") else series
+    theta = np.asarray(series["crank_angle_total"], dtype=float)
+    speed = np.asarray(series["crank_speed"], dtype=float) if "crank_speed" in names else None
+    start = theta[0] if origin is None else origin
+    index = revolution_index(theta, origin)
     rows = []
-    for mask in complete_revolutions(series["crank_angle_total"], origin):
+    for mask in complete_revolutions(theta, origin):
         row = {name: float(reduce(np.asarray(series[signal])[mask]))
                for name, (signal, reduce) in reductions.items() if signal in names}
-        row["mean speed"] = mean_speed(series["time"], series["crank_angle_total"], mask)
+        level = start + 2.0 * math.pi * index[mask][0]
+        t0, t1 = (passage_time(series["time"], theta, a, speed) for a in (level, level + 2.0 * math.pi))
+        row["mean speed"] = 2.0 * math.pi / (t1 - t0)
         rows.append(row)
     return rows
 
