@@ -30,9 +30,11 @@ implicit rule rather than the paper's explicit Euler: first-order Euler drifts b
 revolution in the angle, and the torque balance couples theta'' to the stiff film anyway.
 
 A step whose iteration does not converge in `max_iterations` (or meets metal contact or a
-non-finite value) is rejected and retried with half the step (the paper's flowchart); after a step
-that converged in at most EASY_ITERATIONS iterations the step grows by `growth` (1.25x in table1)
-back up to `max_step`.
+non-finite value) is rejected and retried with half the step (the paper's flowchart). Step size:
+with `error_tolerance` > 0 (and no journal on its asperities) the local error estimate sets it
+below `max_step` (error_ratio, step_factor: a step above the bound is taken again, shorter);
+otherwise, the paper's rule: after a step that converged in at most EASY_ITERATIONS iterations the
+step grows by `growth` (1.25x in table1) back up to `max_step`.
 """
 from dataclasses import dataclass
 import math
