@@ -15,7 +15,8 @@ void cf_free(Kernel *kernel)
     free(kernel->mass); free(kernel->stiffness); free(kernel->damping); free(kernel->gyroscopic);
     free(kernel->band_lo); free(kernel->band_hi); free(kernel->scale); free(kernel->base);
     free(kernel->a); free(kernel->rhs); free(kernel->z); free(kernel->work); free(kernel->row_end);
-    free(kernel->row_start0); free(kernel->row_end0); free(kernel->row_limit); free(kernel->next);
+    free(kernel->row_start0); free(kernel->row_end0); free(kernel->row_limit); free(kernel->copy_start);
+    free(kernel->next);
     free(kernel);
 }
 
@@ -64,11 +65,12 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
     kernel->row_start0 = malloc(sizeof(int) * 2 * kernel->nz);
     kernel->row_end0 = malloc(sizeof(int) * kernel->nz);
     kernel->row_limit = malloc(sizeof(int) * 2 * kernel->nz);
+    kernel->copy_start = malloc(sizeof(int) * kernel->nz);
     kernel->next = malloc(sizeof(double) * state_size(kernel));
     if (!(kernel->mass && kernel->stiffness && kernel->damping && kernel->gyroscopic && kernel->band_lo
           && kernel->band_hi && kernel->scale && kernel->base && kernel->a && kernel->rhs && kernel->z
           && kernel->work && kernel->row_end && kernel->row_start0 && kernel->row_end0 && kernel->row_limit
-          && kernel->next)) {
+          && kernel->copy_start && kernel->next)) {
         cf_free(kernel);
         return NULL;
     }

@@ -117,6 +117,8 @@ typedef struct {
                                                           * row_limit twice, without and with the torque row's
                                                           * coupling to the journals (coupled) */
     int coupled;                          /* the matrix holds the asperity friction's chord (add_chord) */
+    int factored;                         /* a holds a completed LU: row i nonzero in [i, row_end[i]) only */
+    int *copy_start;                      /* per row: the first column the assembly writes (either structure) */
     double inputs[IN_SIZE];
     ContactTable contact_table;
     Failure fail;

@@ -64,6 +64,8 @@ static void find_structure(Kernel *kernel)
         kernel->row_start0[i] = i < nd ? kernel->band_lo[i] : crank_lo;
         kernel->row_start0[nz + i] = i == nd + TORQUE_ROW ? torque_lo : kernel->row_start0[i];
         kernel->row_end0[i] = i < nd && !crank_row ? kernel->band_hi[i] : nz;
+        int first = kernel->row_start0[i] < kernel->row_start0[nz + i] ? kernel->row_start0[i] : kernel->row_start0[nz + i];
+        kernel->copy_start[i] = first < i ? first : i;
     }
     for (int coupled = 0; coupled < 2; coupled++) {
         const int *start = kernel->row_start0 + coupled * nz;
@@ -84,7 +86,17 @@ static int equations(Kernel *kernel, const double *x, const double *v)
     if (!kinematics(kernel, &s, &k, &kernel->fail)) return 0;
     double p = cylinder_pressure(kernel, k.xb, k.dxb);
     double gas_force = -(p - kernel->config[CFG_SHELL_PRESSURE]) * kernel->config[CFG_PISTON_AREA];
-    memcpy(kernel->a, kernel->base, sizeof(double) * kernel->nz * kernel->nz);
+    int nz = kernel->nz;
+    if (kernel->factored) {   /* the last LU left row i nonzero in [i, row_end[i]) only: copy the base over
+                               * that and the assembly's columns, not the whole matrix (12 % of a step) */
+        for (int i = 0; i < nz; i++) {
+            int lo = kernel->copy_start[i], hi = kernel->row_end[i] > kernel->row_end0[i] ? kernel->row_end[i] : kernel->row_end0[i];
+            memcpy(kernel->a + i * nz + lo, kernel->base + i * nz + lo, sizeof(double) * (hi - lo));
+        }
+    } else {
+        memcpy(kernel->a, kernel->base, sizeof(double) * nz * nz);
+    }
+    kernel->factored = 0;
     kernel->coupled = 0;   /* until add_chord puts the asperity friction's chord in */
     const double *q = x + 1, *dq = v + 1;
     int nd = kernel->ndof;
@@ -250,6 +262,7 @@ static int solve(Kernel *kernel)
         kernel->z[k] = s / rk[k];
         if (!isfinite(kernel->z[k])) { kernel->fail.kind = FAILURE_NONFINITE_SOLUTION; return 0; }
     }
+    kernel->factored = 1;
     return 1;
 }
 
