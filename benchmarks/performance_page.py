@@ -1,6 +1,6 @@
 """docs/performance.md from the figures of one run of benchmarks/run.py (`--write-docs`): the
-machine, the default experiment per bearing model, FMU overhead, start-up, memory, the kernel's
-film evaluation, and solve_ivp on the same equations when it ran."""
+machine, the default experiment per bearing model, the step-control configurations side by side, FMU
+overhead, start-up, memory, the kernel's film evaluation, and solve_ivp on the same equations when it ran."""
 from pathlib import Path
 
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "performance.md"
@@ -48,13 +48,28 @@ def render(figures, command):
         "",
         "RTF = wall seconds per simulated second of the default experiment (1 ms communication steps, all",
         "outputs recorded), best of the repeats, library and FMU runs alternated so that their ratio is",
-        "taken side by side. Errors are the largest per-revolution relative error of the upper bearing's",
+        "taken side by side. Errors are the largest per-revolution relative error of each bearing's",
         "minimum film and maximum pressure against a tight reference (steps <= 2 us, corrector tolerance",
         "1e-10), the first revolution skipped. The engine is the native kernel unless said.",
         "",
         "## The default experiment, per bearing model",
         "",
         head, *rows,
+        "",
+        "## Step control side by side",
+        "",
+        "The step-control configurations of `benchmarks/run.py` (CONFIGURATIONS), alternated in every repeat",
+        "over the reference's interval: the 50 us cap alone, the error-controlled default, and that with the",
+        "Craig-Bampton shaft (6 modes; the FMU has no parameter for it).",
+        "",
+        "| configuration | model | RTF library | RTF FMU | steps / s | rejected / s | us / step | "
+        "errors: upper h_min / p_max, lower h_min / p_max |",
+        "|---|---|---|---|---|---|---|---|",
+        *(f"| {name.rsplit(' ', 1)[0]} | {name.rsplit(' ', 1)[1]} | {f['library_rtf']:.2f} | "
+          + (f"{f['fmu_rtf']:.2f}" if f['fmu_rtf'] == f['fmu_rtf'] else "-")
+          + f" | {f['steps_per_s']:.0f} | {f['rejected_per_s']:.0f} | {f['us_per_step']:.1f} | "
+          + " / ".join(f"{e:.1e}" for e in f["errors"]) + " |"
+          for name, f in figures["configurations"].items()),
         "",
         "## Start-up, memory, tables",
         "",
