@@ -46,3 +46,17 @@ def test_integrals_from_zero_equal_the_general_ones(eps):
     from compressor.bearings import film_integrals, integrals_from_zero
     for phi in (0.5, 3.0, 6.0, 8.0):
         np.testing.assert_allclose(integrals_from_zero(eps, phi), film_integrals(eps, 0.0, phi), rtol=1e-12, atol=1e-12)
+
+
+def test_the_kernels_assembly_after_an_lu_equals_the_assembly_from_the_base():
+    """After a completed LU the kernel copies the base matrix over each row's reach only (system.c,
+    equations): the matrix must be the one assembled over a full copy of the base, bit for bit."""
+    model = CompressorModel(PARAMS.replace(integrator__engine="native"))
+    model.advance_to(0.012)   # ends on a converged step: the kernel's matrix holds its LU
+    kernel, st = model.kernel, model.state
+    after_lu, rhs_after_lu = kernel.equations(st.x, st.v)
+    from_base, rhs_from_base = kernel.equations(st.x, st.v)   # no LU in between: the full copy
+    np.testing.assert_array_equal(after_lu, from_base)
+    np.testing.assert_array_equal(rhs_after_lu, rhs_from_base)
+    kernel.solve(st.x + 1e-3 * model.system.scale, st.v)   # an LU at another state, then again
+    np.testing.assert_array_equal(kernel.equations(st.x, st.v)[0], from_base)
