@@ -104,7 +104,8 @@ class NewmarkState:
 
 @dataclass
 class StepControl:
-    """Newmark parameters and step limits (s); tolerance on scaled iterate changes (1)."""
+    """Newmark parameters and step limits (s); tolerance on scaled iterate changes (1);
+    error_tolerance, the bound on a step's scaled local error (1; 0: the cap rule alone)."""
 
     gamma: float = 0.5
     beta: float = 0.25
