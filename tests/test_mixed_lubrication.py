@@ -220,3 +220,24 @@ def test_the_example_study_at_its_lowest_viscosity_completes_with_its_contact_fi
         assert summary["upper_max_contact_force"] > 1.0
         assert summary["upper_min_film_parameter"] < 3.0
         assert summary["upper_contact_work_per_revolution"] > 0.0
+
+
+def test_a_start_from_rest_follows_the_converged_run_at_every_communication_step():
+    """The `startup` set to 0.04 s in chunks of 0.5, 1, 2, 2.5 and 10 ms (native engine, full
+    shaft): the squeeze film's kink at zero velocity makes the step path chaotic (1 000 to 25 000
+    steps), but each run carries the load onto the film as the converged run does (steps <= 5 us,
+    tolerance 1e-8): contact force within 2.5 % (measured 19.31-19.64 N against 19.65 N) and speed
+    within 0.5 %. A run whose steps collapse onto the corrector's short-step floor lets the
+    velocities drift and stays on the asperities (64 N, 30.8 rad/s: docs/model.md)."""
+    params = load_parameters("startup")
+    converged = CompressorModel(params.with_values({"integrator.max_step": 5e-6, "integrator.initial_step": 5e-6,
+                                                    "integrator.tolerance": 1e-8}))
+    converged.advance_to(0.04)
+    ref = converged.outputs()
+    for chunk in (5e-4, 1e-3, 2e-3, 2.5e-3, 1e-2):
+        model = CompressorModel(params)
+        for k in range(1, int(round(0.04 / chunk)) + 1):
+            model.advance_to(k * chunk)
+        out = model.outputs()
+        assert out["upper_contact_force"] == pytest.approx(ref["upper_contact_force"], rel=2.5e-2), chunk
+        assert out["crank_speed"] == pytest.approx(ref["crank_speed"], rel=5e-3), chunk
