@@ -116,7 +116,11 @@ class GasCycle:
         a valve stays open while the pressure would pass its plateau, so p stays in [p_s, p_d] even
         where the actual stroke ends a little beyond the nominal volumes.
         """
-        return min(max(self.polytrope(volume, compressing), self.suction_pressure), self.discharge_pressure)
+        return self.valves(self.polytrope(volume, compressing))
+
+    def valves(self, pressure: float) -> float:
+        """A polytrope's pressure (Pa) with the valves: held at p_s or p_d while one is open."""
+        return min(max(pressure, self.suction_pressure), self.discharge_pressure)
 
     def polytrope(self, volume: float, compressing: bool) -> float:
         """The stroke's polytrope at `volume` (m^3), without the valves (Pa): compression from p_s at
@@ -132,8 +136,16 @@ class GasCycle:
         trapped gas is a spring: a piston that turns back in mid-stroke (stall, coast-down) rides
         the same polytrope back. In running forward the piston turns only at the dead centres,
         where a valve is open: there this is the piston's direction."""
+        return self.stroke_and_polytrope(volume, piston_velocity, compressing)[0]
+
+    def stroke_and_polytrope(self, volume: float, piston_velocity: float, compressing: bool) -> tuple[bool, float]:
+        """`stroke` and that stroke's polytrope at `volume` (Pa, without the valves): one evaluation
+        of the polytrope where the stroke stays, two where it turns."""
         p = self.polytrope(volume, compressing)
-        return piston_velocity > 0.0 if p <= self.suction_pressure or p >= self.discharge_pressure else compressing
+        if self.suction_pressure < p < self.discharge_pressure:   # both valves closed: the gas is a spring
+            return compressing, p
+        turned = piston_velocity > 0.0
+        return turned, p if turned == compressing else self.polytrope(volume, turned)
 
     def pressure(self, theta: float) -> float:
         """Cylinder pressure (Pa) at crank angle theta (rad); theta in [pi, 2 pi) is the compression stroke."""

@@ -150,15 +150,19 @@ def per_revolution(series, reductions, origin=None):
     names = series.dtype.names if hasattr(series, "dtype") else series
     theta = np.asarray(series["crank_angle_total"], dtype=float)
     speed = np.asarray(series["crank_speed"], dtype=float) if "crank_speed" in names else None
+    time = np.asarray(series["time"], dtype=float)
     start = theta[0] if origin is None else origin
     index = revolution_index(theta, origin)
+    masks = complete_revolutions(theta, origin)
+    first = index[masks[0]][0] if masks else 0
+    # each revolution's start and end passages: a revolution ends where the next one starts
+    passages = [passage_time(time, theta, start + 2.0 * math.pi * k, speed)
+                for k in range(first, first + len(masks) + 1)]
     rows = []
-    for mask in complete_revolutions(theta, origin):
+    for k, mask in enumerate(masks):
         row = {name: float(reduce(np.asarray(series[signal])[mask]))
                for name, (signal, reduce) in reductions.items() if signal in names}
-        level = start + 2.0 * math.pi * index[mask][0]
-        t0, t1 = (passage_time(series["time"], theta, a, speed) for a in (level, level + 2.0 * math.pi))
-        row["mean speed"] = 2.0 * math.pi / (t1 - t0)
+        row["mean speed"] = 2.0 * math.pi / (passages[k + 1] - passages[k])
         rows.append(row)
     return rows
 

@@ -127,14 +127,15 @@ class CompressorSystem:
         the `Kinematics` kin (the crank-centre motion moves the piston too) on its stroke."""
         if self.inputs.use_pressure_input:
             return self.inputs.gas_pressure
-        return self.gas.pressure_at(self.gas.volume_at(kin.xb), self._stroke_of(kin))
+        return self.gas.valves(self._stroke_of(kin)[1])
 
-    def _stroke_of(self, kin) -> bool:
-        return self.gas.stroke(self.gas.volume_at(kin.xb), kin.dxb, self.stroke[0] != 0.0)
+    def _stroke_of(self, kin) -> tuple[bool, float]:
+        """The stroke at the `Kinematics` kin after the last step's and its polytrope (Pa)."""
+        return self.gas.stroke_and_polytrope(self.gas.volume_at(kin.xb), kin.dxb, self.stroke[0] != 0.0)
 
     def update_stroke(self, x, v) -> None:
         """After an accepted step at (x, v): the stroke it ended on becomes the next step's."""
-        self.stroke[0] = float(self._stroke_of(self.mechanism.kinematics(self.crank_state(x, v))))
+        self.stroke[0] = float(self._stroke_of(self.mechanism.kinematics(self.crank_state(x, v)))[0])
 
     def start_stroke(self, x, v) -> None:
         """The stroke at the initial state (x, v): the piston's direction."""

@@ -88,7 +88,7 @@ static int equations(Kernel *kernel, const double *x, const double *v)
     double gas_force = -(p - kernel->config[CFG_SHELL_PRESSURE]) * kernel->config[CFG_PISTON_AREA];
     int nz = kernel->nz;
     if (kernel->factored) {   /* the last LU left row i nonzero in [i, row_end[i]) only: copy the base over
-                               * that and the assembly's columns, not the whole matrix (12 % of a step) */
+                               * that and the assembly's columns, not the whole matrix (20 % of the kernel's instructions) */
         for (int i = 0; i < nz; i++) {
             int lo = kernel->copy_start[i], hi = kernel->row_end[i] > kernel->row_end0[i] ? kernel->row_end[i] : kernel->row_end0[i];
             memcpy(kernel->a + i * nz + lo, kernel->base + i * nz + lo, sizeof(double) * (hi - lo));
