@@ -53,6 +53,40 @@ def test_energy_is_conserved_on_an_undamped_oscillator():
     assert np.ptp(energies) < 1e-12 * energies[0]
 
 
+class OnAsperities(Oscillator):
+    """The oscillator as a journal on its asperities: every step takes the contact rule."""
+
+    def on_asperities(self, x):
+        return True
+
+
+@pytest.mark.parametrize("alpha", [0.0, 0.05, 0.2])
+def test_on_the_asperities_a_stiff_mode_decays_by_the_damped_rules_spectral_radius(alpha):
+    """A step that starts on the asperities takes Newmark's rule with gamma = 1/2 + alpha and beta =
+    (1 + alpha)^2 / 4 (StepControl.contact_damping = alpha). Far above the step's frequency
+    (omega h = 628) its amplification has the double eigenvalue -(1 - alpha) / (1 + alpha)
+    (Hughes, The Finite Element Method, 9.1): the amplitude falls by that factor a step, within
+    1e-3 (the finite omega h); alpha = 0 is the average-acceleration rule, which keeps it."""
+    p = OnAsperities(k=(2 * math.pi * 1e3) ** 2)
+    h, w = 0.1, 2 * math.pi * 1e3
+    control = StepControl(initial_step=h, min_step=h, max_step=h, tolerance=1e-8, contact_damping=alpha)
+    integ = NewmarkIntegrator(p, control)
+    amplitudes = []
+    integ.advance(integ.initial_state(0.0, np.array([1.0]), np.array([0.0])), 30.0,
+                  lambda s: amplitudes.append(math.hypot(s.x[0], s.v[0] / w)))
+    rate = (amplitudes[299] / amplitudes[199]) ** (1.0 / 100.0)
+    assert rate == pytest.approx((1.0 - alpha) / (1.0 + alpha), rel=1e-3)
+    if alpha == 0.0:
+        assert rate == pytest.approx(1.0, abs=1e-9)
+
+
+def test_off_the_asperities_the_contact_damping_leaves_the_rule_alone():
+    """contact_damping acts only where a journal touches its asperities: the undamped oscillator off
+    them conserves its energy with it as without it."""
+    _, energies = run(Oscillator(), 0.05, 20.0, contact_damping=0.2)
+    assert np.ptp(energies) < 1e-12 * energies[0]
+
+
 def test_non_converging_steps_are_rejected_and_the_result_stays_accurate():
     # plain substitution on a stiff spring converges only for beta h^2 k / m < 1: h < 2 / w
     p = Oscillator(k=1e6, tangent=False)

@@ -187,8 +187,9 @@ def test_from_rest_both_engines_follow_the_converged_run():
     """A start from rest (the `startup` set) over its first 10 ms, the journals on their asperities:
     the squeeze film of a journal at rest has a kink at zero velocity, so the two engines' last-bit
     differences take them on different steps (they agree step for step only while the journals
-    turn). Each follows the converged run (steps <= 5 us, tolerance 1e-8) within 2e-3 in crank
-    speed and 5e-3 in contact force (measured: native 3.6e-4 / 3.3e-4, Python 8.3e-4 / 9.1e-4)."""
+    turn: 473 and 453 steps here). Each follows the converged run (steps <= 5 us, tolerance 1e-8)
+    within 2e-4 in crank speed and 5e-4 in contact force (measured: native 6.4e-5 / 1.4e-5, Python
+    7.1e-5 / 5.6e-5; with the plain rule on the asperities 3.6e-4 / 3.3e-4 and 8.3e-4 / 9.1e-4)."""
     params = load_parameters("startup")
     converged = CompressorModel(params.with_values({"integrator.max_step": 5e-6, "integrator.initial_step": 5e-6,
                                                     "integrator.tolerance": 1e-8}))
@@ -198,9 +199,9 @@ def test_from_rest_both_engines_follow_the_converged_run():
         model = CompressorModel(params.with_values({"integrator.engine": engine}))
         model.advance_to(0.01)
         out = model.outputs()
-        assert out["crank_speed"] == pytest.approx(ref["crank_speed"], rel=2e-3), engine
+        assert out["crank_speed"] == pytest.approx(ref["crank_speed"], rel=2e-4), engine
         for b in ("upper", "lower"):
-            assert out[f"{b}_contact_force"] == pytest.approx(ref[f"{b}_contact_force"], rel=5e-3), (engine, b)
+            assert out[f"{b}_contact_force"] == pytest.approx(ref[f"{b}_contact_force"], rel=5e-4), (engine, b)
 
 
 @pytest.mark.parametrize("model", ["short", "finite"])
@@ -222,22 +223,32 @@ def test_the_example_study_at_its_lowest_viscosity_completes_with_its_contact_fi
         assert summary["upper_contact_work_per_revolution"] > 0.0
 
 
-def test_a_start_from_rest_follows_the_converged_run_at_every_communication_step():
-    """The `startup` set to 0.04 s in chunks of 0.5, 1, 2, 2.5 and 10 ms (native engine, full
-    shaft): the squeeze film's kink at zero velocity makes the step path chaotic (1 000 to 25 000
-    steps), but each run carries the load onto the film as the converged run does (steps <= 5 us,
-    tolerance 1e-8): contact force within 2.5 % (measured 19.31-19.64 N against 19.65 N) and speed
-    within 0.5 %. A run whose steps collapse onto the corrector's short-step floor lets the
-    velocities drift and stays on the asperities (64 N, 30.8 rad/s: docs/model.md)."""
-    params = load_parameters("startup")
-    converged = CompressorModel(params.with_values({"integrator.max_step": 5e-6, "integrator.initial_step": 5e-6,
-                                                    "integrator.tolerance": 1e-8}))
+@pytest.fixture(scope="module")
+def converged_start():
+    """The `startup` set's state at 0.04 s from steps <= 5 us, tolerance 1e-8 (full shaft)."""
+    converged = CompressorModel(load_parameters("startup").with_values(
+        {"integrator.max_step": 5e-6, "integrator.initial_step": 5e-6, "integrator.tolerance": 1e-8}))
     converged.advance_to(0.04)
-    ref = converged.outputs()
+    return converged.outputs()
+
+
+@pytest.mark.parametrize("reduction", ["full", "craig_bampton"])
+def test_a_start_from_rest_follows_the_converged_run_at_every_communication_step(converged_start, reduction):
+    """The `startup` set to 0.04 s in chunks of 0.5, 1, 2, 2.5 and 10 ms (native engine), with the
+    full and the reduced shaft: the steps that start on the asperities take Newmark's numerically
+    damped rule (integrator.contact_damping), so the journals' stiff ringing on the asperities dies
+    out instead of driving the iterates across the squeeze film's kink at zero velocity. Every run
+    then lands where the converged full-shaft run does: both contact forces within 1e-3 (measured
+    2.2e-4) and the speed within 1e-4 (1.4e-5), in fewer than 2 000 steps (1 038-1 399). With the
+    plain rule the step path was chaotic: 967 to 24 631 steps, contact forces 2 % apart, and a
+    reduced shaft in 2.5 ms chunks stuck on the asperities (63.6 N against 19.6 N: docs/model.md)."""
+    params = load_parameters("startup").with_values({"shaft.reduction": reduction})
     for chunk in (5e-4, 1e-3, 2e-3, 2.5e-3, 1e-2):
         model = CompressorModel(params)
         for k in range(1, int(round(0.04 / chunk)) + 1):
             model.advance_to(k * chunk)
         out = model.outputs()
-        assert out["upper_contact_force"] == pytest.approx(ref["upper_contact_force"], rel=2.5e-2), chunk
-        assert out["crank_speed"] == pytest.approx(ref["crank_speed"], rel=5e-3), chunk
+        assert model.state.steps < 2000, chunk
+        for b in ("upper", "lower"):
+            assert out[f"{b}_contact_force"] == pytest.approx(converged_start[f"{b}_contact_force"], rel=1e-3), (chunk, b)
+        assert out["crank_speed"] == pytest.approx(converged_start["crank_speed"], rel=1e-4), chunk

@@ -117,12 +117,21 @@ class StepControl:
     predictor: str = "taylor"
     growth: float = 1.25
     error_tolerance: float = 0.0
+    contact_damping: float = 0.0
 
     @classmethod
     def from_parameters(cls, params):
         g = params.integrator
         return cls(g.newmark_gamma, g.newmark_beta, g.initial_step, g.min_step, g.max_step,
-                   g.tolerance, g.max_iterations, g.predictor, g.step_growth, g.error_tolerance)
+                   g.tolerance, g.max_iterations, g.predictor, g.step_growth, g.error_tolerance,
+                   g.contact_damping)
+
+    def contact_parameters(self):
+        """(gamma, beta) of a step that starts with a journal on its asperities: Newmark's rule
+        with numerical damping alpha = contact_damping, gamma = 1/2 + alpha, beta = (1 + alpha)^2 / 4
+        (Hughes, The Finite Element Method, 9.1), or the rule's own where that damps more."""
+        gamma = max(self.gamma, 0.5 + self.contact_damping)
+        return gamma, max(self.beta, 0.25 * (gamma + 0.5) ** 2)
 
 
 class NewmarkIntegrator:
@@ -159,14 +168,15 @@ class NewmarkIntegrator:
         c = self.control
         p = self.problem
         t1 = s.t + h
-        xp = s.x + h * s.v + h * h * (0.5 - c.beta) * s.a
-        vp = s.v + h * (1.0 - c.gamma) * s.a
+        gamma, beta = c.contact_parameters() if p.on_asperities(s.x) else (c.gamma, c.beta)
+        xp = s.x + h * s.v + h * h * (0.5 - beta) * s.a
+        vp = s.v + h * (1.0 - gamma) * s.a
         try:
             if c.predictor == "heun":
                 a_k = self._solve(t1, s.x + h * s.v, s.v + h * s.a)[p.accel_index]
             else:
                 a_k = s.a.copy()
-            bh2, gh = c.beta * h * h, c.gamma * h
+            bh2, gh = beta * h * h, gamma * h
             limit = c.tolerance * max(h / c.max_step, SHORT_STEP_FLOOR)
             kt, ct = p.tangents(t1, xp + bh2 * a_k, vp + gh * a_k)
             chord = bh2 * kt + gh * ct

@@ -54,6 +54,7 @@ CONFIG = (
     ("newmark_gamma", 1), ("newmark_beta", 1), ("min_step", 1), ("max_step", 1), ("tolerance", 1),
     ("max_iterations", 1), ("heun", 1), ("step_growth", 1), ("easy_iterations", 1), ("refresh_ratio", 1), ("short_step_floor", 1), ("stiffness_step", 1),
     ("motor_slope_step", 1), ("error_tolerance", 1), ("safety", 1), ("shrink_limit", 1), ("factor_levels", 1),
+    ("contact_gamma", 1), ("contact_beta", 1),   # StepControl.contact_parameters
 )
 
 # system.Inputs in its order, then the cylinder's stroke (system.CompressorSystem.stroke: carried

@@ -120,12 +120,13 @@ SCHEMA = {
         "predictor": ("text", ("taylor", "heun")),
         "step_growth": ("1", ">0"),
         "error_tolerance": ("1", ">=0"),
+        "contact_damping": ("1", "[0,1)"),
         "engine": ("text", ("native", "python")),
     },
 }
 
 # keys a file may leave out, with the value then taken
-OPTIONAL = {"integrator.engine": "native", "integrator.error_tolerance": 0.0, "shaft.reduction": "full", "shaft.fixed_interface_modes": 6}
+OPTIONAL = {"integrator.engine": "native", "integrator.error_tolerance": 0.0, "integrator.contact_damping": 0.0, "shaft.reduction": "full", "shaft.fixed_interface_modes": 6}
 
 
 class Section:

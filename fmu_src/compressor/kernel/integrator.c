@@ -13,10 +13,12 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
 {
     const double *config = kernel->config;
     int n = kernel->n;
-    double beta = config[CFG_NEWMARK_BETA], gamma = config[CFG_NEWMARK_GAMMA];
+    const double *x = ST_X(s), *v = ST_V(s), *a = ST_A(s);
+    int damped = system_on_asperities(kernel, x);   /* StepControl.contact_parameters */
+    double beta = config[damped ? CFG_CONTACT_BETA : CFG_NEWMARK_BETA];
+    double gamma = config[damped ? CFG_CONTACT_GAMMA : CFG_NEWMARK_GAMMA];
     double *xp = kernel->work, *vp = xp + n, *a_k = vp + n, *x_k = a_k + n, *v_k = x_k + n, *a_new = v_k + n;
     double *tan_x = a_new + n, *tan_v = tan_x + n;
-    const double *x = ST_X(s), *v = ST_V(s), *a = ST_A(s);
     double t1 = s[ST_T] + h;
     for (int i = 0; i < n; i++) {
         xp[i] = x[i] + h * v[i] + h * h * (0.5 - beta) * a[i];
