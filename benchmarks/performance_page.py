@@ -56,17 +56,19 @@ def render(figures, command):
         "",
         head, *rows,
         "",
-        "## Step control side by side",
+        "## Configurations side by side",
         "",
-        "The step-control configurations of `benchmarks/run.py` (CONFIGURATIONS), alternated in every repeat",
-        "over the reference's interval: the 50 us cap alone, the error-controlled default, and that with the",
-        "Craig-Bampton shaft (6 modes; the FMU has no parameter for it).",
+        "The configurations of `benchmarks/run.py` (CONFIGURATIONS), alternated in every repeat over the",
+        "reference's interval: the 50 us cap with the full FE shaft, error-controlled steps with the full",
+        "shaft, and the default, error-controlled steps with the Craig-Bampton shaft (6 modes). The FMU",
+        "runs the full shaft from a parameter set (`parameter_set` = a .toml on table1 with",
+        "`shaft.reduction = \"full\"`).",
         "",
         "| configuration | model | RTF library | RTF FMU | steps / s | rejected / s | us / step | "
         "errors: upper h_min / p_max, lower h_min / p_max |",
         "|---|---|---|---|---|---|---|---|",
         *(f"| {name.rsplit(' ', 1)[0]} | {name.rsplit(' ', 1)[1]} | {f['library_rtf']:.2f} | "
-          + (f"{f['fmu_rtf']:.2f}" if f['fmu_rtf'] == f['fmu_rtf'] else "-")
+          + f"{f['fmu_rtf']:.2f}"
           + f" | {f['steps_per_s']:.0f} | {f['rejected_per_s']:.0f} | {f['us_per_step']:.1f} | "
           + " / ".join(f"{e:.1e}" for e in f["errors"]) + " |"
           for name, f in figures["configurations"].items()),

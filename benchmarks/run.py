@@ -11,9 +11,10 @@ Prints, side by side from one run on this machine:
   simulate_fmu and through a bare FMI loop (doStep only; doStep + getReal of all outputs); the FMU's
   RTF of the bearing models alternated in each repeat, for their ratios;
 - accuracy: per-revolution minimum film thickness and maximum film pressure of both bearings
-  against a tight reference run (steps <= 2 us, corrector tolerance 1e-10; solve_ivp: the upper);
-- the step-control configurations side by side (CONFIGURATIONS: the 50 us cap alone, the
-  error-controlled default, and that with the Craig-Bampton shaft), library and FMU;
+  against a tight reference run (steps <= 2 us, corrector tolerance 1e-10, full shaft; solve_ivp: the upper);
+- the configurations side by side (CONFIGURATIONS: the 50 us cap with the full shaft, error-
+  controlled steps with the full shaft, and the default: error-controlled steps with the
+  Craig-Bampton shaft), library and FMU;
 - the same equations by scipy.integrate.solve_ivp (Radau, BDF, LSODA), evaluated by the same
   compiled kernel (its assembly and LU: only the integrator differs), with their error and the time
   ratio to ours over the same interval;
@@ -25,6 +26,7 @@ Prints, side by side from one run on this machine:
 Needs compressor.fmu built (python build_fmu.py).
 """
 import argparse
+import functools
 import json
 import math
 import os
@@ -102,13 +104,23 @@ def fmu_run(model, t_end, **start_values):
     return wall
 
 
-# step-control configurations compared side by side: name -> (library parameter changes, FMU start
-# values or None where the FMU has no parameter for it)
+@functools.cache
+def full_shaft_set():
+    """The path of a parameter set: table1 with the full FE shaft (the FMU has no parameter for the
+    shaft reduction; its parameter_set takes a file), written once into a temporary folder."""
+    path = Path(tempfile.gettempdir()) / "compressor_benchmark_full_shaft.toml"
+    path.write_text('[meta]\nname = "full_shaft"\nbase = "table1"\ndescription = "table1, full FE shaft"\n\n'
+                    '[shaft]\nreduction = "full"\n')
+    return str(path)
+
+
+# configurations compared side by side: name -> (library parameter changes, FMU start values)
+FULL_SHAFT = {"shaft__reduction": "full"}
+CAP_ALONE = {"integrator__error_tolerance": 0.0, "integrator__max_step": 5e-5}
 CONFIGURATIONS = {
-    "50 us cap alone": ({"integrator__error_tolerance": 0.0, "integrator__max_step": 5e-5},
-                        {"error_tolerance": 0.0, "max_step": 5e-5}),
-    "error-controlled (default)": ({}, {}),
-    "error-controlled, reduced": ({"shaft__reduction": "craig_bampton"}, None),
+    "50 us cap, full shaft": ({**CAP_ALONE, **FULL_SHAFT}, {"error_tolerance": 0.0, "max_step": 5e-5, "parameter_set": "full"}),
+    "error-controlled, full shaft": (FULL_SHAFT, {"parameter_set": "full"}),
+    "error-controlled, reduced (default)": ({}, {}),
 }
 
 
@@ -126,18 +138,17 @@ def configurations_side_by_side(models, t_end, repeats, reference_revs):
             for name, (changes, starts) in CONFIGURATIONS.items():
                 wall, runs[name] = library_run(model, t_end, **changes)
                 walls[name][0].append(wall)
-                if starts is not None:
-                    walls[name][1].append(fmu_run(model, t_end, **starts))
+                starts = {k: (full_shaft_set() if k == "parameter_set" else v) for k, v in starts.items()}
+                walls[name][1].append(fmu_run(model, t_end, **starts))
         for name, (lib_walls, fmu_walls) in walls.items():
             run = runs[name]
             rtf_lib = min(lib_walls) / t_end
-            rtf_fmu = min(fmu_walls) / t_end if fmu_walls else math.nan
+            rtf_fmu = min(fmu_walls) / t_end
             e = errors(revolution_extremes(run.revolutions), reference_revs[model])
             figures[f"{name} {model}"] = {"library_rtf": rtf_lib, "fmu_rtf": rtf_fmu, "steps_per_s": run.steps / t_end,
                                           "rejected_per_s": run.rejected / t_end,
                                           "us_per_step": min(lib_walls) / run.steps * 1e6, "errors": e}
-            fmu_text = f"{rtf_fmu:>8.3f}" if fmu_walls else f"{'-':>8}"
-            print(f"{name:<28}{model:<8}{rtf_lib:>8.3f}{fmu_text}{run.steps / t_end:>9.0f}{run.rejected / t_end:>7.0f}"
+            print(f"{name:<28}{model:<8}{rtf_lib:>8.3f}{rtf_fmu:>8.3f}{run.steps / t_end:>9.0f}{run.rejected / t_end:>7.0f}"
                   f"{min(lib_walls) / run.steps * 1e6:>8.1f}   " + " / ".join(f"{x:.1e}" for x in e))
     return figures
 
@@ -332,7 +343,7 @@ def main(argv=None):
     for model in args.models:
         wall_ref, ref = library_run(model, min(args.t_end, 0.2), integrator__max_step=2e-6,
                                     integrator__initial_step=1e-6, integrator__tolerance=1e-10,
-                                    integrator__error_tolerance=0.0)
+                                    integrator__error_tolerance=0.0, shaft__reduction="full")
         reference_revs[model] = revolution_extremes(ref.revolutions)
         # library and FMU alternately, best of `repeats` each: the ratio is taken side by side
         walls_lib, walls_fmu, walls_step, walls_read = [], [], [], []

@@ -44,10 +44,9 @@ FIXED = {"integrator.initial_step": 1e-5, "integrator.max_step": 1e-5, "integrat
 
 def overrides(modes, model="short"):
     """Parameter changes of a case: modes None = the full shaft."""
-    changes = {"bearings.model": model}
-    if modes is not None:
-        changes.update({"shaft.reduction": "craig_bampton", "shaft.fixed_interface_modes": modes})
-    return changes
+    if modes is None:
+        return {"bearings.model": model, "shaft.reduction": "full"}
+    return {"bearings.model": model, "shaft.reduction": "craig_bampton", "shaft.fixed_interface_modes": modes}
 
 
 def label(modes):

@@ -26,7 +26,7 @@ VARIANTS = {   # name -> parameter changes; each runs the same algorithm both wa
     "finite dynamic": {"bearings__model": "finite"},
     "short fixed heun": {"bearings__region": "fixed", "integrator__predictor": "heun",   # the paper's scheme
                          "integrator__max_step": 2e-5, "integrator__error_tolerance": 0.0,
-                         "integrator__contact_damping": 0.0},
+                         "integrator__contact_damping": 0.0, "shaft__reduction": "full"},
     "short capped steps": {"integrator__error_tolerance": 0.0, "integrator__max_step": 5e-5},
 }
 

@@ -8,6 +8,7 @@ from compressor.parameters import load_parameters
 from compressor.rotor import Rotor, shaft_from_parameters
 
 E, RHO, D, LEN = 2.1e11, 7850.0, 0.016, 0.5
+FE_SHAFT = {"shaft.reduction": "full"}   # the compressor's shaft with every FE DOF (the default is reduced)
 AREA, INERTIA = math.pi * D ** 2 / 4, math.pi * D ** 4 / 64
 
 
@@ -54,7 +55,7 @@ def test_spinning_shaft_whirl_splits_as_the_rayleigh_beam():
 
 
 def test_compressor_shaft_mesh_is_converged():
-    params = load_parameters("table1")
+    params = load_parameters("table1", overrides=FE_SHAFT)
     coarse = shaft_from_parameters(params)
     fine = shaft_from_parameters(params.replace(shaft__max_element_length=5e-3))
     # 5e7 N/m: the order of the films' direct stiffness at the 85 N preload (upper bearing at
@@ -66,7 +67,7 @@ def test_compressor_shaft_mesh_is_converged():
 
 
 def test_disks_add_mass_and_gyroscopic_coupling():
-    params = load_parameters("table1")
+    params = load_parameters("table1", overrides=FE_SHAFT)
     shaft = shaft_from_parameters(params)
     r = shaft.rotor
     total_x = r.mass[0::4, 0::4].sum()
@@ -77,7 +78,7 @@ def test_disks_add_mass_and_gyroscopic_coupling():
 
 
 def test_campbell_forward_whirl_rises_and_backward_falls_with_speed():
-    params = load_parameters("table1")
+    params = load_parameters("table1", overrides=FE_SHAFT)
     shaft = shaft_from_parameters(params)
     springs = {shaft.rotor.dof(n, d): 5e7 for n in (shaft.lower_node, shaft.upper_node) for d in (0, 1)}  # as above
     table = shaft.rotor.campbell([0.0, 300.0, 600.0], support_stiffness=springs)

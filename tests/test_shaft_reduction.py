@@ -23,13 +23,16 @@ FIXED = {"integrator.initial_step": 1e-5, "integrator.max_step": 1e-5, "integrat
 T_END = 0.12        # s: 5 revolutions of the start-up
 
 
+FULL = {"shaft.reduction": "full"}
+
+
 def reduced(modes=MODES, **changes):
     return {"shaft.reduction": "craig_bampton", "shaft.fixed_interface_modes": modes, **changes}
 
 
 def shafts(modes=MODES):
     params = load_parameters("table1")
-    return shaft_from_parameters(params), shaft_from_parameters(params.with_values(reduced(modes)))
+    return shaft_from_parameters(params.with_values(FULL)), shaft_from_parameters(params.with_values(reduced(modes)))
 
 
 def journal_dofs(shaft):
@@ -94,7 +97,7 @@ def test_a_rigid_line_has_zero_modal_coordinates_and_no_elastic_force():
 
 
 def test_the_initial_state_is_the_full_models_at_the_physical_nodes():
-    full = CompressorModel(load_parameters("table1"))
+    full = CompressorModel(load_parameters("table1", overrides=FULL))
     cb = CompressorModel(load_parameters("table1", overrides=reduced()))
     rotor = cb.system.shaft.rotor
     np.testing.assert_array_equal(rotor.expand(cb.state.x[1:])[[rotor.full.dof(n, d) for n in rotor.boundary_nodes
@@ -110,7 +113,7 @@ def runs(model, modes_list):
     """Per-revolution rows of fixed-step runs to T_END: the full shaft (None) and each mode count."""
     out = {}
     for modes in modes_list:
-        changes = {"bearings.model": model, **FIXED, **({} if modes is None else reduced(modes))}
+        changes = {"bearings.model": model, **FIXED, **(FULL if modes is None else reduced(modes))}
         m = CompressorModel(load_parameters("table1", overrides=changes))
         assert m.engine == "native"
         m.advance_to(T_END)
@@ -170,20 +173,20 @@ def test_a_bad_reduction_is_refused_naming_the_key(changes, says):
     assert says in str(info.value)
 
 
-def test_a_coarser_mesh_allows_fewer_modes_and_a_full_set_is_the_default():
+def test_a_coarser_mesh_allows_fewer_modes_and_the_recommended_reduction_is_the_default():
     params = load_parameters("table1")
-    assert params.shaft.reduction == "full"
+    assert (params.shaft.reduction, params.shaft.fixed_interface_modes) == ("craig_bampton", MODES)
     with pytest.raises(ParameterError, match="only 12 interior DOFs"):   # 40 mm elements: nodes at 0, 100, 160 mm
         params.with_values(reduced(14, **{"shaft.max_element_length": 0.04}))
     assert shaft_from_parameters(params.with_values(reduced(0))).rotor.ndof == 16
     with pytest.raises(ValueError, match="interior to the reduced shaft"):
         shaft_from_parameters(params.with_values(reduced())).rotor.dof(0, 0)
     with pytest.raises(ValueError, match="even number"):
-        ReducedRotor(shaft_from_parameters(params).rotor, [2, 4, 8, 9], 5)
+        ReducedRotor(shaft_from_parameters(params.with_values(FULL)).rotor, [2, 4, 8, 9], 5)
 
 
 def test_a_state_of_the_full_shaft_is_refused_by_the_reduced_model():
-    saved = CompressorModel(load_parameters("table1")).get_state()
+    saved = CompressorModel(load_parameters("table1", overrides=FULL)).get_state()
     for engine in ("python", "native"):
         model = CompressorModel(load_parameters("table1", overrides=reduced(**{"integrator.engine": engine})))
         with pytest.raises(InputError, match="another shaft mesh or reduction"):

@@ -1,6 +1,7 @@
 """Error-controlled Newmark steps on the compressor: per-revolution extremes of both bearings
-against a tight reference run (steps <= 2 us, corrector tolerance 1e-10: the error of the
-integrator itself, not of the model), for the three film models and for a clearance study.
+against a tight reference run (steps <= 2 us, corrector tolerance 1e-10, the full shaft: the error
+of the default integrator and reduced shaft together), for the three film models and for a
+clearance study.
 
 Targets (issue "Ten times faster"): h_min within 1e-3 and p_max within 1e-2, relative, in every
 revolution after the first (the start from bottom dead centre with a guessed orbit).
@@ -17,7 +18,7 @@ T_END = 0.1   # 5 revolutions at 2990 rpm
 EXTREMES = ("upper_h_min", "upper_p_max", "lower_h_min", "lower_p_max")
 TARGETS = np.array([1e-3, 1e-2, 1e-3, 1e-2])
 TIGHT = {"integrator__max_step": 2e-6, "integrator__initial_step": 1e-6, "integrator__tolerance": 1e-10,
-         "integrator__error_tolerance": 0.0}
+         "integrator__error_tolerance": 0.0, "shaft__reduction": "full"}   # the full model's integration
 
 
 def extremes(params):
