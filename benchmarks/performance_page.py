@@ -50,7 +50,7 @@ def render(figures, command):
         "outputs recorded), best of the repeats, library and FMU runs alternated so that their ratio is",
         "taken side by side. Errors are the largest per-revolution relative error of each bearing's",
         "minimum film and maximum pressure against a tight reference (steps <= 2 us, corrector tolerance",
-        "1e-10), the first revolution skipped. The engine is the native kernel unless said.",
+        "1e-10, full shaft), the first revolution skipped. The engine is the native kernel unless said.",
         "",
         "## The default experiment, per bearing model",
         "",

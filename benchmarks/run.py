@@ -128,7 +128,7 @@ def configurations_side_by_side(models, t_end, repeats, reference_revs):
     """Library and FMU RTF, steps, rejections, us per step and errors of each CONFIGURATIONS entry
     per bearing model, the configurations alternated in every repeat; prints and returns them."""
     print(f"\nstep control side by side over {t_end:g} s (best of {repeats}, configurations alternated):")
-    print(f"{'configuration':<28}{'model':<8}{'RTF lib':>8}{'RTF fmu':>8}{'steps/s':>9}{'rej/s':>7}{'us/step':>8}"
+    print(f"{'configuration':<38}{'model':<8}{'RTF lib':>8}{'RTF fmu':>8}{'steps/s':>9}{'rej/s':>7}{'us/step':>8}"
           "   errors: upper h_min / p_max, lower h_min / p_max")
     figures = {}
     for model in models:
@@ -148,7 +148,7 @@ def configurations_side_by_side(models, t_end, repeats, reference_revs):
             figures[f"{name} {model}"] = {"library_rtf": rtf_lib, "fmu_rtf": rtf_fmu, "steps_per_s": run.steps / t_end,
                                           "rejected_per_s": run.rejected / t_end,
                                           "us_per_step": min(lib_walls) / run.steps * 1e6, "errors": e}
-            print(f"{name:<28}{model:<8}{rtf_lib:>8.3f}{rtf_fmu:>8.3f}{run.steps / t_end:>9.0f}{run.rejected / t_end:>7.0f}"
+            print(f"{name:<38}{model:<8}{rtf_lib:>8.3f}{rtf_fmu:>8.3f}{run.steps / t_end:>9.0f}{run.rejected / t_end:>7.0f}"
                   f"{min(lib_walls) / run.steps * 1e6:>8.1f}   " + " / ".join(f"{x:.1e}" for x in e))
     return figures
 
