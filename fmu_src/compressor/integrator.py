@@ -35,6 +35,12 @@ with `error_tolerance` > 0 (and no journal on its asperities) the local error es
 below `max_step` (error_ratio, step_factor: a step above the bound is taken again, shorter);
 otherwise, the paper's rule: after a step that converged in at most EASY_ITERATIONS iterations the
 step grows by `growth` (1.25x in table1) back up to `max_step`.
+
+A step that starts with a journal on its asperities takes Newmark's rule with numerical damping
+alpha = `contact_damping` (StepControl.contact_parameters): the contact's and the squeeze film's
+modes there lie far above 1/h, the average-acceleration rule keeps them ringing, and the ringing
+drives the iterates across the squeeze film's kink at zero velocity (docs/model.md, "Numerical
+damping on the asperities"). Elsewhere the rule is `gamma`, `beta` as given.
 """
 from dataclasses import dataclass
 import math
@@ -105,7 +111,8 @@ class NewmarkState:
 @dataclass
 class StepControl:
     """Newmark parameters and step limits (s); tolerance on scaled iterate changes (1);
-    error_tolerance, the bound on a step's scaled local error (1; 0: the cap rule alone)."""
+    error_tolerance, the bound on a step's scaled local error (1; 0: the cap rule alone);
+    contact_damping, Newmark's numerical damping alpha on the asperities (1; 0: none)."""
 
     gamma: float = 0.5
     beta: float = 0.25
