@@ -6,6 +6,7 @@ import pytest
 from compressor import films
 from compressor.bearings import JournalBearing
 from compressor.model import CompressorModel
+from compressor.native import NativeKernel
 from compressor.parameters import load_parameters
 
 PARAMS = load_parameters("table1")
@@ -49,14 +50,37 @@ def test_integrals_from_zero_equal_the_general_ones(eps):
 
 
 def test_the_kernels_assembly_after_an_lu_equals_the_assembly_from_the_base():
-    """After a completed LU the kernel copies the base matrix over each row's reach only (system.c,
-    equations): the matrix must be the one assembled over a full copy of the base, bit for bit."""
+    """After a completed LU the kernel copies the base matrix over each row's reach only, and after
+    an assembly it copies nothing, writing the same entries again (system.c, equations): the matrix
+    must be the one assembled over a full copy of the base, bit for bit."""
     model = CompressorModel(PARAMS.replace(integrator__engine="native"))
     model.advance_to(0.012)   # ends on a converged step: the kernel's matrix holds its LU
     kernel, st = model.kernel, model.state
     after_lu, rhs_after_lu = kernel.equations(st.x, st.v)
-    from_base, rhs_from_base = kernel.equations(st.x, st.v)   # no LU in between: the full copy
+    fresh = NativeKernel(model.system, model.integrator.control)
+    from_base, rhs_from_base = fresh.equations(st.x, st.v)   # its first assembly: over a full copy
     np.testing.assert_array_equal(after_lu, from_base)
     np.testing.assert_array_equal(rhs_after_lu, rhs_from_base)
+    kernel.equations(st.x + 1e-3 * model.system.scale, st.v)   # an assembly at another state, then again
+    np.testing.assert_array_equal(kernel.equations(st.x, st.v)[0], from_base)
     kernel.solve(st.x + 1e-3 * model.system.scale, st.v)   # an LU at another state, then again
     np.testing.assert_array_equal(kernel.equations(st.x, st.v)[0], from_base)
+
+
+@pytest.mark.parametrize("engine", ["python", "native"])
+@pytest.mark.parametrize("parameter_set", ["table1", "startup"])
+def test_one_lu_a_step_converges_to_the_newmark_equation(engine, parameter_set):
+    """The corrector factors the matrix of a step's first iterate once and corrects the later
+    iterates by the system's residual (integrator.py, integrator.c): its fixed point is still the
+    system at the new state. A step taken with a tight tolerance leaves a residual |rhs - A z| below
+    1e-9 of |rhs| (running, and from rest on the asperities, where the tangent is taken again)."""
+    params = load_parameters(parameter_set).replace(integrator__engine=engine, integrator__tolerance=1e-12,
+                                                   integrator__max_iterations=30)
+    model = CompressorModel(params)
+    model.advance_to(0.004)
+    s = model.state
+    model.advance_to(s.t + s.h)   # one step, or more where it is rejected
+    new = model.state
+    assert new.iterations >= 2
+    a, rhs = model.system.equations(new.t, new.x, new.v)
+    assert np.max(np.abs(a @ new.z - rhs)) <= 1e-9 * np.max(np.abs(rhs))

@@ -16,7 +16,8 @@ void cf_free(Kernel *kernel)
     free(kernel->band_lo); free(kernel->band_hi); free(kernel->scale); free(kernel->base);
     free(kernel->a); free(kernel->rhs); free(kernel->z); free(kernel->work); free(kernel->row_end);
     free(kernel->row_start0); free(kernel->row_end0); free(kernel->row_limit); free(kernel->copy_start);
-    free(kernel->next);
+    free(kernel->next); free(kernel->res_a); free(kernel->res_rhs); free(kernel->pivot); free(kernel->op_start);
+    free(kernel->op_row); free(kernel->op_factor);
     free(kernel);
 }
 
@@ -60,7 +61,13 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
     kernel->a = malloc(sizeof(double) * kernel->nz * kernel->nz);
     kernel->rhs = malloc(sizeof(double) * kernel->nz);
     kernel->z = malloc(sizeof(double) * kernel->nz);
-    kernel->work = malloc(sizeof(double) * (8 * kernel->n + kernel->nz));
+    kernel->work = malloc(sizeof(double) * (8 * kernel->n + 3 * kernel->nz));
+    kernel->res_a = malloc(sizeof(double) * kernel->nz * kernel->nz);
+    kernel->res_rhs = malloc(sizeof(double) * kernel->nz);
+    kernel->pivot = malloc(sizeof(int) * kernel->nz);
+    kernel->op_start = malloc(sizeof(int) * (kernel->nz + 1));
+    kernel->op_row = malloc(sizeof(int) * kernel->nz * kernel->nz);
+    kernel->op_factor = malloc(sizeof(double) * kernel->nz * kernel->nz);
     kernel->row_end = malloc(sizeof(int) * kernel->nz);
     kernel->row_start0 = malloc(sizeof(int) * 2 * kernel->nz);
     kernel->row_end0 = malloc(sizeof(int) * kernel->nz);
@@ -70,7 +77,8 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
     if (!(kernel->mass && kernel->stiffness && kernel->damping && kernel->gyroscopic && kernel->band_lo
           && kernel->band_hi && kernel->scale && kernel->base && kernel->a && kernel->rhs && kernel->z
           && kernel->work && kernel->row_end && kernel->row_start0 && kernel->row_end0 && kernel->row_limit
-          && kernel->copy_start && kernel->next)) {
+          && kernel->copy_start && kernel->next && kernel->res_a && kernel->res_rhs && kernel->pivot
+          && kernel->op_start && kernel->op_row && kernel->op_factor)) {
         cf_free(kernel);
         return NULL;
     }

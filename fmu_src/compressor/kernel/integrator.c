@@ -38,16 +38,23 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
     for (int i = 0; i < n; i++) { tan_x[i] = xp[i] + bh2 * a_k[i]; tan_v[i] = vp[i] + gh * a_k[i]; }
     if (!tangents(kernel, tan_x, tan_v, tan)) return 0;
     for (int i = 0; i < n; i++) x_k[i] = xp[i] + bh2 * a_k[i];
-    int max_iter = (int)config[CFG_MAX_ITERATIONS];
+    int max_iter = (int)config[CFG_MAX_ITERATIONS], factored = 0;
     double change = INFINITY, previous = INFINITY;
+    double *r = kernel->work + 8 * n + kernel->nz, *dz = r + kernel->nz;
     for (int it = 1; it <= max_iter; it++) {
         for (int i = 0; i < n; i++) v_k[i] = vp[i] + gh * a_k[i];
         /* not contracting on the asperities: the tangent at the iterate (integrator.REFRESH_RATIO) */
-        if (change > config[CFG_REFRESH_RATIO] * previous && system_on_asperities(kernel, x_k)
-            && !tangents(kernel, x_k, v_k, tan)) return 0;
-        if (!equations(kernel, x_k, v_k)) return 0;
-        add_chord(kernel, tan, bh2, gh, a_k);
-        if (!solve(kernel)) return 0;
+        int refresh = change > config[CFG_REFRESH_RATIO] * previous && system_on_asperities(kernel, x_k);
+        if (refresh && !tangents(kernel, x_k, v_k, tan)) return 0;
+        if (!factored || refresh) {   /* the matrix with the chord, factored */
+            if (!equations(kernel, x_k, v_k)) return 0;
+            add_chord(kernel, tan, bh2, gh, a_k);
+            if (!solve(kernel)) return 0;
+            factored = 1;
+        } else {   /* that LU corrects the iterate by the system's residual (integrator.py) */
+            if (!residual(kernel, x_k, v_k, r) || !resolve(kernel, r, dz)) return 0;
+            for (int i = 0; i < kernel->nz; i++) kernel->z[i] += dz[i];
+        }
         accelerations(kernel, a_new);
         previous = change;
         change = 0.0;

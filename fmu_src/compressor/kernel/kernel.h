@@ -111,13 +111,17 @@ typedef struct {
     int *band_lo, *band_hi;               /* nonzero column range of each shaft row (union) */
     double *scale;                        /* n */
     double *base;                         /* nz x nz: shaft mass block, built once */
-    double *a, *rhs, *z, *work;           /* nz x nz, nz, nz, 8 n + nz */
+    double *a, *rhs, *z, *work;           /* nz x nz, nz, nz, 8 n + 3 nz */
+    double *res_a, *res_rhs;              /* nz x nz, nz: an iterate's assembly beside the LU in a (residual) */
+    int *pivot, *op_start, *op_row;       /* the last LU's row swaps (nz) and eliminations (op_start: nz + 1, */
+    double *op_factor;                    /*   op_row, op_factor: nz x nz), replayed on a new right-hand side */
     double *next;                         /* the state buffer of a step being tried */
     int *row_end, *row_start0, *row_end0, *row_limit;   /* LU work; structure of the system: row_start0 and
                                                           * row_limit twice, without and with the torque row's
                                                           * coupling to the journals (coupled) */
     int coupled;                          /* the matrix holds the asperity friction's chord (add_chord) */
     int factored;                         /* a holds a completed LU: row i nonzero in [i, row_end[i]) only */
+    int assembled, res_assembled;         /* a (res_a) holds the base and one assembly's own entries only */
     int *copy_start;                      /* per row: the first column the assembly writes (either structure) */
     double inputs[IN_SIZE];
     ContactTable contact_table;

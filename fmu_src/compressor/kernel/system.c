@@ -1,6 +1,7 @@
 /* system.c: the coupled matrix system of mechanism, shaft and films (system.py, paper eq. 13):
- * assembly, the corrector's tangents and chord, and the LU that works on the system's structure
- * (banded apart from the crank-node and mechanism rows and columns). */
+ * assembly, the corrector's tangents and chord, the LU that works on the system's structure
+ * (banded apart from the crank-node and mechanism rows and columns) and keeps its operations to
+ * solve again with a new right-hand side, and the residual at an iterate. */
 /* sum of a[j] x[j], lo <= j < hi, as if in twice the working precision (Ogita, Rump and Oishi's
  * Dot2: exact products by fma, exact sums by TwoSum). The shaft's elastic and damping forces are
  * sums of terms up to ~1e6 N that cancel to ~1 N (a rigid-body motion of the shaft has no elastic
@@ -93,10 +94,11 @@ static int equations(Kernel *kernel, const double *x, const double *v)
             int lo = kernel->copy_start[i], hi = kernel->row_end[i] > kernel->row_end0[i] ? kernel->row_end[i] : kernel->row_end0[i];
             memcpy(kernel->a + i * nz + lo, kernel->base + i * nz + lo, sizeof(double) * (hi - lo));
         }
-    } else {
+    } else if (!kernel->assembled) {   /* else the assembly below writes the same entries again */
         memcpy(kernel->a, kernel->base, sizeof(double) * nz * nz);
     }
     kernel->factored = 0;
+    kernel->assembled = 1;   /* until add_chord or solve change other entries */
     kernel->coupled = 0;   /* until add_chord puts the asperity friction's chord in */
     const double *q = x + 1, *dq = v + 1;
     int nd = kernel->ndof;
@@ -168,6 +170,7 @@ static int tangents(Kernel *kernel, const double *x, const double *v, double *ta
 /* add the chord bh2 Kt + gh Ct to the X-DOF block and chord a_k to the right-hand side */
 static void add_chord(Kernel *kernel, const double *tan, double bh2, double gh, const double *a_k)
 {
+    kernel->assembled = 0;
     int nd = kernel->ndof, m0 = nd;
     const double *ak = a_k + 1;
     for (int i = 0; i < nd; i++) {
@@ -212,6 +215,8 @@ static void add_chord(Kernel *kernel, const double *tan, double bh2, double gh, 
  * no row below row_limit[k] has a nonzero in column k, before or after eliminations and swaps
  * (row_limit grows with k). So a column's pivot search and eliminations visit only the rows
  * down to row_limit[k], and each row operation stops at the pivot row's last nonzero. */
+static int back_substitute(Kernel *kernel, const double *b, double *out);
+
 static int solve(Kernel *kernel)
 {
     int n = kernel->nz;
@@ -220,6 +225,7 @@ static int solve(Kernel *kernel)
     const int *start = kernel->row_start0 + (kernel->coupled ? n : 0);
     const int *limit = kernel->row_limit + (kernel->coupled ? n : 0);
     double *inv_row_max = kernel->work + 8 * kernel->n;   /* implicit row scaling for the pivot choice */
+    int ops = 0;
     memcpy(end, kernel->row_end0, sizeof(int) * n);
     for (int i = 0; i < n; i++) {
         double big = 0.0;
@@ -235,6 +241,8 @@ static int solve(Kernel *kernel)
             if (v > best) { best = v; p = i; }
         }
         if (!(best > 0.0)) { kernel->fail.kind = FAILURE_SINGULAR; return 0; }
+        kernel->pivot[k] = p;
+        kernel->op_start[k] = ops;
         if (p != k) {
             int e = end[p] > end[k] ? end[p] : end[k];
             for (int j = k; j < e; j++) { double t = a[k * n + j]; a[k * n + j] = a[p * n + j]; a[p * n + j] = t; }
@@ -250,19 +258,70 @@ static int solve(Kernel *kernel)
             if (ri[k] == 0.0) continue;
             double f = ri[k] * inv;
             ri[k] = 0.0;
+            kernel->op_row[ops] = i;
+            kernel->op_factor[ops++] = f;
             for (int j = k + 1; j < ek; j++) ri[j] -= f * rk[j];
             b[i] -= f * b[k];
             if (ek > end[i]) end[i] = ek;
         }
     }
+    kernel->op_start[n] = ops;
+    kernel->factored = 1;
+    kernel->assembled = 0;
+    return back_substitute(kernel, b, kernel->z);
+}
+
+/* out = U^-1 b with the U the last LU left in kernel->a; 0 on a non-finite value */
+static int back_substitute(Kernel *kernel, const double *b, double *out)
+{
+    int n = kernel->nz;
+    const int *end = kernel->row_end;
     for (int k = n - 1; k >= 0; k--) {
         double s = b[k];
-        const double *rk = a + k * n;
-        for (int j = k + 1; j < end[k]; j++) s -= rk[j] * kernel->z[j];
-        kernel->z[k] = s / rk[k];
-        if (!isfinite(kernel->z[k])) { kernel->fail.kind = FAILURE_NONFINITE_SOLUTION; return 0; }
+        const double *rk = kernel->a + k * n;
+        for (int j = k + 1; j < end[k]; j++) s -= rk[j] * out[j];
+        out[k] = s / rk[k];
+        if (!isfinite(out[k])) { kernel->fail.kind = FAILURE_NONFINITE_SOLUTION; return 0; }
     }
-    kernel->factored = 1;
+    return 1;
+}
+
+/* out = M^-1 b with the matrix M of the last LU (solve): its row swaps and eliminations replayed on
+ * b (overwritten), then its U */
+static int resolve(Kernel *kernel, double *b, double *out)
+{
+    for (int k = 0; k < kernel->nz; k++) {
+        int p = kernel->pivot[k];
+        if (p != k) { double t = b[k]; b[k] = b[p]; b[p] = t; }
+        for (int o = kernel->op_start[k]; o < kernel->op_start[k + 1]; o++) b[kernel->op_row[o]] -= kernel->op_factor[o] * b[k];
+    }
+    return back_substitute(kernel, b, out);
+}
+
+/* r = rhs - A z at X = x, V = v for the iterate z = kernel->z: the system assembled into res_a,
+ * res_rhs, so that the LU in kernel->a stays */
+static int residual(Kernel *kernel, const double *x, const double *v, double *r)
+{
+    double *a = kernel->a, *rhs = kernel->rhs;
+    int factored = kernel->factored, assembled = kernel->assembled, coupled = kernel->coupled, nz = kernel->nz;
+    kernel->a = kernel->res_a;
+    kernel->rhs = kernel->res_rhs;
+    kernel->factored = 0;
+    kernel->assembled = kernel->res_assembled;
+    int ok = equations(kernel, x, v);
+    kernel->res_assembled = kernel->assembled;
+    kernel->a = a;
+    kernel->rhs = rhs;
+    kernel->factored = factored;
+    kernel->assembled = assembled;
+    kernel->coupled = coupled;
+    if (!ok) return 0;
+    for (int i = 0; i < nz; i++) {
+        double s = kernel->res_rhs[i];
+        const double *ri = kernel->res_a + i * nz;
+        for (int j = kernel->row_start0[i]; j < kernel->row_end0[i]; j++) s -= ri[j] * kernel->z[j];
+        r[i] = s;
+    }
     return 1;
 }
 
