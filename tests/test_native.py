@@ -120,11 +120,11 @@ def test_global_matrix_and_right_hand_side_equal_system_py(mid_run):
 
 
 def test_implicit_scipy_methods_converge_on_the_kernel_as_on_numpy():
-    # The elastic terms of a shaft row reach 6e5 N and cancel to ~1 N. Plainly summed, their
-    # rounding (~1e-10 N) made the kernel's right-hand side rough where numpy's BLAS matvec is
-    # not, and scipy's BDF, whose Jacobians are finite differences, needed more evaluations: 5182
-    # and 7034 against 3457 over 10 ms (measured), 3.8 million against 17 000 over 60 ms. Dot2 sums
-    # bring it back (2869).
+    # The elastic terms of a shaft row reach 6e5 N and cancel to ~1 N. Summed plainly over the
+    # whole motion, their rounding (~1e-10 N) makes the kernel's right-hand side rough where numpy's
+    # BLAS matvec is not, and scipy's BDF, whose Jacobians are finite differences, needs more
+    # evaluations: 3.8 million against 17 000 over 60 ms (measured). The kernel sums over the motion
+    # off the journals' rigid line (system.c, equations): 3 009 against numpy's 3 155 here.
     from scipy.integrate import solve_ivp
     model = CompressorModel(PARAMS)
     sysm, kernel = model.system, model.kernel

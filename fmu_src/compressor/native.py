@@ -144,7 +144,7 @@ class ContractField(ctypes.Structure):
 _ptr_t, _dbl, _int = ctypes.c_void_p, ctypes.c_double, ctypes.c_int
 _SIGNATURES = {   # name: (restype, argtypes), as in kernel/api.c; pointers are to double unless named
     "cf_contract": (ctypes.POINTER(ContractField), [ctypes.POINTER(_int)]),
-    "cf_new": (_ptr_t, [_ptr_t, _int, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),   # config, count, M, K, D, G,
+    "cf_new": (_ptr_t, [_ptr_t, _int, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),   # config, count, M, K, D, G, rigid,
                                                                                           # scale, contact table
     "cf_free": (None, [_ptr_t]),                                                   # kernel
     "cf_set_table": (None, [_ptr_t, _int, _ptr_t, _ptr_t]),                        # kernel, bearing, values, dims
@@ -349,8 +349,15 @@ class NativeKernel:
         self._matrices = [np.ascontiguousarray(m, float) for m in
                           (shaft.mass, shaft.stiffness, shaft.damping, shaft.gyroscopic)]
         self._scale = np.ascontiguousarray(sysm.scale, float)
+        # the rigid-body lines of unit upper x, lower x, upper y, lower y journal motion (columns), and
+        # K and D times them: the kernel sums the shaft's forces over the motion off that line
+        rigid = np.column_stack([sysm.rigid_line(*shape) for shape in
+                                 (((1.0, 0.0), (0.0, 0.0)), ((0.0, 0.0), (1.0, 0.0)),
+                                  ((0.0, 1.0), (0.0, 0.0)), ((0.0, 0.0), (0.0, 1.0)))])
+        self._rigid = np.ascontiguousarray(np.concatenate([m.ravel() for m in
+                                                           (rigid, shaft.stiffness @ rigid, shaft.damping @ rigid)]))
         kernel = self.lib.cf_new(_ptr(self._config), CONFIG.size, *[_ptr(m) for m in self._matrices],
-                                 _ptr(self._scale), _ptr(contact_table()))
+                                 _ptr(self._rigid), _ptr(self._scale), _ptr(contact_table()))
         if not kernel:
             raise KernelUnavailable("the kernel refused the configuration")
         self._kernel = ctypes.c_void_p(kernel)

@@ -215,15 +215,21 @@ class CompressorSystem:
         x0 = np.zeros(1 + self.ndof)
         v0 = np.zeros(1 + self.ndof)
         x0[0], v0[0] = op.initial_crank_angle, op.initial_speed
-        rotor = self.shaft.rotor
         pos = [brg.equilibrium(self.inputs.preload_x, self.inputs.preload_y, op.initial_speed)
                for brg in self.bearings]
-        zu, zl = rotor.z[self.shaft.upper_node], rotor.z[self.shaft.lower_node]
-        line = np.zeros(4 * len(rotor.z))   # at every physical node, (x, y, rot_x, rot_y) each
-        for k, zk in enumerate(rotor.z):  # rigid-body line through both journal positions
-            w = (zk - zl) / (zu - zl)
-            px = pos[1][0] + w * (pos[0][0] - pos[1][0])
-            py = pos[1][1] + w * (pos[0][1] - pos[1][1])
-            line[4 * k: 4 * k + 4] = (px, py, -(pos[0][1] - pos[1][1]) / (zu - zl), (pos[0][0] - pos[1][0]) / (zu - zl))
-        x0[1:] = rotor.rigid_coordinates(line)   # a reduced shaft: its boundary DOFs, modal coordinates 0
+        x0[1:] = self.rigid_line(pos[0], pos[1])
         return x0, v0
+
+    def rigid_line(self, upper, lower):
+        """Shaft coordinates of the rigid-body line through the journal positions upper = (x, y) and
+        lower = (x, y) (m): at every physical node (x, y, rot_x, rot_y); a reduced shaft's boundary
+        DOFs, modal coordinates 0."""
+        rotor = self.shaft.rotor
+        zu, zl = rotor.z[self.shaft.upper_node], rotor.z[self.shaft.lower_node]
+        line = np.zeros(4 * len(rotor.z))
+        for k, zk in enumerate(rotor.z):
+            w = (zk - zl) / (zu - zl)
+            px = lower[0] + w * (upper[0] - lower[0])
+            py = lower[1] + w * (upper[1] - lower[1])
+            line[4 * k: 4 * k + 4] = (px, py, -(upper[1] - lower[1]) / (zu - zl), (upper[0] - lower[0]) / (zu - zl))
+        return rotor.rigid_coordinates(line)

@@ -17,19 +17,16 @@ void cf_free(Kernel *kernel)
     free(kernel->a); free(kernel->rhs); free(kernel->z); free(kernel->work); free(kernel->row_end);
     free(kernel->row_start0); free(kernel->row_end0); free(kernel->row_limit); free(kernel->copy_start);
     free(kernel->next); free(kernel->res_a); free(kernel->res_rhs); free(kernel->pivot); free(kernel->op_start);
-    free(kernel->op_row); free(kernel->op_factor);
+    free(kernel->op_row); free(kernel->op_factor); free(kernel->rigid); free(kernel->off_line);
     free(kernel);
 }
 
 Kernel *cf_new(const double *config, int count, const double *mass, const double *stiff, const double *damp,
-               const double *gyro, const double *scale, const double *contact_table)
+               const double *gyro, const double *rigid, const double *scale, const double *contact_table)
 {
     if (count != CFG_SIZE) return NULL;
     Kernel *kernel = calloc(1, sizeof(Kernel));
     if (!kernel) return NULL;
-#if defined(__GNUC__) && defined(__x86_64__)
-    if (__builtin_cpu_supports("fma")) dot2 = dot2_fma;
-#endif
     memcpy(kernel->config, config, sizeof(kernel->config));
     int nd = kernel->ndof = (int)config[CFG_NDOF];
     kernel->n = nd + 1;
@@ -54,6 +51,7 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
     kernel->motor_dofs[1] = (int)config[CFG_MOTOR_DOFS + 1];
     size_t mat = sizeof(double) * nd * nd;
     kernel->mass = malloc(mat); kernel->stiffness = malloc(mat);
+    kernel->rigid = malloc(sizeof(double) * 12 * nd); kernel->off_line = malloc(sizeof(double) * 2 * nd);
     kernel->damping = malloc(mat); kernel->gyroscopic = malloc(mat);
     kernel->band_lo = malloc(sizeof(int) * nd); kernel->band_hi = malloc(sizeof(int) * nd);
     kernel->scale = malloc(sizeof(double) * kernel->n);
@@ -78,12 +76,13 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
           && kernel->band_hi && kernel->scale && kernel->base && kernel->a && kernel->rhs && kernel->z
           && kernel->work && kernel->row_end && kernel->row_start0 && kernel->row_end0 && kernel->row_limit
           && kernel->copy_start && kernel->next && kernel->res_a && kernel->res_rhs && kernel->pivot
-          && kernel->op_start && kernel->op_row && kernel->op_factor)) {
+          && kernel->op_start && kernel->op_row && kernel->op_factor && kernel->rigid && kernel->off_line)) {
         cf_free(kernel);
         return NULL;
     }
     memcpy(kernel->mass, mass, mat); memcpy(kernel->stiffness, stiff, mat);
     memcpy(kernel->damping, damp, mat); memcpy(kernel->gyroscopic, gyro, mat);
+    memcpy(kernel->rigid, rigid, sizeof(double) * 12 * nd);
     memcpy(kernel->scale, scale, sizeof(double) * kernel->n);
     find_structure(kernel);
     return kernel;

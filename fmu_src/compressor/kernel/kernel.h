@@ -18,8 +18,9 @@
  * rows and columns, and the LU (system.c, solve) works on that structure. The state buffer
  * exchanged with Python holds z in system.py's order (mechanism unknowns first).
  *
- * Where the arithmetic differs from numpy's on purpose: the shaft forces are Dot2 sums (dot2) and
- * the LU pivots on scaled rows (solve); both are more accurate, see there.
+ * Where the arithmetic differs from numpy's on purpose: the shaft forces are summed over the motion
+ * off the journals' rigid line (equations) and the LU pivots on scaled rows (solve); both are more
+ * accurate, see there.
  */
 #ifndef KERNEL_H
 #define KERNEL_H
@@ -108,6 +109,9 @@ typedef struct {
     ContactCache contact_cache[2];        /* theirs */
     int journal_dofs[2][2], crank_dofs[4], motor_dofs[2];   /* shaft DOF indices (x, y [, rot_x, rot_y]) */
     double *mass, *stiffness, *damping, *gyroscopic;   /* ndof x ndof, row-major */
+    double *rigid;                        /* ndof x 4 each: the rigid lines of unit upper x, lower x, upper y,
+                                           * lower y journal motion, then K and D times them (row-major) */
+    double *off_line;                     /* 2 ndof: positions and velocities less their rigid line (equations) */
     int *band_lo, *band_hi;               /* nonzero column range of each shaft row (union) */
     double *scale;                        /* n */
     double *base;                         /* nz x nz: shaft mass block, built once */

@@ -2,33 +2,6 @@
  * assembly, the corrector's tangents and chord, the LU that works on the system's structure
  * (banded apart from the crank-node and mechanism rows and columns) and keeps its operations to
  * solve again with a new right-hand side, and the residual at an iterate. */
-/* sum of a[j] x[j], lo <= j < hi, as if in twice the working precision (Ogita, Rump and Oishi's
- * Dot2: exact products by fma, exact sums by TwoSum). The shaft's elastic and damping forces are
- * sums of terms up to ~1e6 N that cancel to ~1 N (a rigid-body motion of the shaft has no elastic
- * force): summed plainly, their rounding (~1e-10 N) makes the forces rough in the positions, which
- * finite-difference Jacobians (scipy's) cannot take. numpy's BLAS matvec is accurate there too. */
-#define DOT2_BODY(FMA)                                        \
-    double s = 0.0, c = 0.0;                                  \
-    for (int j = lo; j < hi; j++) {                           \
-        double p = a[j] * x[j];                               \
-        double ep = FMA(a[j], x[j], -p);                      \
-        double t = s + p, z = t - s;                          \
-        c += ep + ((s - (t - z)) + (p - z));                  \
-        s = t;                                                \
-    }                                                         \
-    return s + c;
-
-static double dot2_libm(const double *a, const double *x, int lo, int hi) { DOT2_BODY(fma) }
-static double (*dot2)(const double *, const double *, int, int) = dot2_libm;
-#if defined(__GNUC__) && defined(__x86_64__)
-/* the same with the fma instruction inlined, chosen at run time where the CPU has it (the libm
- * call costs ~5 us a step); the results are identical, fma being exact either way */
-__attribute__((target("fma"))) static double dot2_fma(const double *a, const double *x, int lo, int hi)
-{
-    DOT2_BODY(__builtin_fma)
-}
-#endif
-
 /* where each row of the system can have nonzeros (set up once, from the shaft matrices): a shaft
  * row in its band, the rows and columns of the crank node and the mechanism */
 static void find_structure(Kernel *kernel)
@@ -102,14 +75,33 @@ static int equations(Kernel *kernel, const double *x, const double *v)
     kernel->coupled = 0;   /* until add_chord puts the asperity friction's chord in */
     const double *q = x + 1, *dq = v + 1;
     int nd = kernel->ndof;
+    /* The shaft's elastic forces are sums of terms up to ~1e6 N that cancel to ~1 N for a rigid-body
+     * motion, which has none: summed plainly, their rounding (~1e-10 N) makes the forces rough in
+     * the positions, which finite-difference Jacobians (scipy's) cannot take. So K q and D q' are
+     * summed over the motion off the rigid line through the journals, and that line's forces
+     * (kernel->rigid's K and D columns, ~0) added: the terms are then those of the elastic
+     * deflection alone. Three separate sums, as system.py: summed together, the damping terms would
+     * be rounded at the level of the elastic ones. */
+    const int *ju = kernel->journal_dofs[0], *jl = kernel->journal_dofs[1];
+    double cq[4] = {q[ju[0]], q[jl[0]], q[ju[1]], q[jl[1]]}, cv[4] = {dq[ju[0]], dq[jl[0]], dq[ju[1]], dq[jl[1]]};
+    const double *line = kernel->rigid, *k_line = line + 4 * nd, *d_line = k_line + 4 * nd;
+    double *qe = kernel->off_line, *ve = qe + nd;
+    for (int j = 0; j < nd; j++) {
+        const double *r = line + 4 * j;
+        qe[j] = q[j] - (r[0] * cq[0] + r[1] * cq[1] + r[2] * cq[2] + r[3] * cq[3]);
+        ve[j] = dq[j] - (r[0] * cv[0] + r[1] * cv[1] + r[2] * cv[2] + r[3] * cv[3]);
+    }
     for (int i = 0; i < nd; i++) {
-        /* three separate sums, as system.py: summed together, the damping terms would be rounded
-         * at the level of the elastic ones */
         int lo = kernel->band_lo[i], hi = kernel->band_hi[i];
-        double gd = 0.0;
-        for (int j = lo; j < hi; j++) gd += kernel->gyroscopic[i * nd + j] * dq[j];
-        kernel->rhs[i] = -dot2(kernel->damping + i * nd, dq, lo, hi) - s.dtheta * gd
-                         - dot2(kernel->stiffness + i * nd, q, lo, hi);
+        const double *kl = k_line + 4 * i, *dl = d_line + 4 * i;
+        double gd = 0.0, kq = kl[0] * cq[0] + kl[1] * cq[1] + kl[2] * cq[2] + kl[3] * cq[3];
+        double dv = dl[0] * cv[0] + dl[1] * cv[1] + dl[2] * cv[2] + dl[3] * cv[3];
+        for (int j = lo; j < hi; j++) {
+            gd += kernel->gyroscopic[i * nd + j] * dq[j];
+            kq += kernel->stiffness[i * nd + j] * qe[j];
+            dv += kernel->damping[i * nd + j] * ve[j];
+        }
+        kernel->rhs[i] = -dv - s.dtheta * gd - kq;
     }
     mechanism_rows(kernel, &s, &k, gas_force, shaft_torque(kernel, s.dtheta));
     for (int b = 0; b < 2; b++) {
