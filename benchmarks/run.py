@@ -114,14 +114,21 @@ def full_shaft_set():
     return str(path)
 
 
-# configurations compared side by side: name -> (library parameter changes, FMU start values)
+# configurations compared side by side: name -> (library parameter changes, FMU start values; the
+# FMU takes a library change of the shaft reduction from full_shaft_set, see fmu_starts)
 FULL_SHAFT = {"shaft__reduction": "full"}
-CAP_ALONE = {"integrator__error_tolerance": 0.0, "integrator__max_step": 5e-5}
 CONFIGURATIONS = {
-    "50 us cap, full shaft": ({**CAP_ALONE, **FULL_SHAFT}, {"error_tolerance": 0.0, "max_step": 5e-5, "parameter_set": "full"}),
-    "error-controlled, full shaft": (FULL_SHAFT, {"parameter_set": "full"}),
+    "50 us cap, full shaft": ({"integrator__error_tolerance": 0.0, "integrator__max_step": 5e-5, **FULL_SHAFT},
+                              {"error_tolerance": 0.0, "max_step": 5e-5}),
+    "error-controlled, full shaft": (FULL_SHAFT, {}),
     "error-controlled, reduced (default)": ({}, {}),
 }
+
+
+def fmu_starts(changes, starts):
+    """The FMU start values of a configuration: its own, and the full-shaft parameter set where
+    the library changes name the full shaft (the FMU has no parameter for the reduction)."""
+    return {**starts, "parameter_set": full_shaft_set()} if changes.get("shaft__reduction") == "full" else starts
 
 
 def configurations_side_by_side(models, t_end, repeats, reference_revs):
@@ -138,8 +145,7 @@ def configurations_side_by_side(models, t_end, repeats, reference_revs):
             for name, (changes, starts) in CONFIGURATIONS.items():
                 wall, runs[name] = library_run(model, t_end, **changes)
                 walls[name][0].append(wall)
-                starts = {k: (full_shaft_set() if k == "parameter_set" else v) for k, v in starts.items()}
-                walls[name][1].append(fmu_run(model, t_end, **starts))
+                walls[name][1].append(fmu_run(model, t_end, **fmu_starts(changes, starts)))
         for name, (lib_walls, fmu_walls) in walls.items():
             run = runs[name]
             rtf_lib = min(lib_walls) / t_end

@@ -187,9 +187,9 @@ def test_from_rest_both_engines_follow_the_converged_run():
     """A start from rest (the `startup` set) over its first 10 ms, the journals on their asperities:
     the squeeze film of a journal at rest has a kink at zero velocity, so the two engines' last-bit
     differences take them on different steps (they agree step for step only while the journals
-    turn: 473 and 453 steps here). Each follows the converged run (steps <= 5 us, tolerance 1e-8)
-    within 2e-4 in crank speed and 5e-4 in contact force (measured: native 6.4e-5 / 1.4e-5, Python
-    7.1e-5 / 5.6e-5; with the plain rule on the asperities 3.6e-4 / 3.3e-4 and 8.3e-4 / 9.1e-4)."""
+    turn: 446 and 460 steps here). Each follows the converged run (steps <= 5 us, tolerance 1e-8)
+    within 2e-4 in crank speed and 5e-4 in contact force (measured: native 8.2e-5 / 2.7e-5, Python
+    7.4e-5 / 3.2e-5; with the plain rule on the asperities 3.6e-4 / 3.3e-4 and 8.3e-4 / 9.1e-4)."""
     params = load_parameters("startup")
     converged = CompressorModel(params.with_values({"integrator.max_step": 5e-6, "integrator.initial_step": 5e-6,
                                                     "integrator.tolerance": 1e-8}))
@@ -227,7 +227,8 @@ def test_the_example_study_at_its_lowest_viscosity_completes_with_its_contact_fi
 def converged_start():
     """The `startup` set's state at 0.04 s from steps <= 5 us, tolerance 1e-8 (full shaft)."""
     converged = CompressorModel(load_parameters("startup").with_values(
-        {"integrator.max_step": 5e-6, "integrator.initial_step": 5e-6, "integrator.tolerance": 1e-8}))
+        {"integrator.max_step": 5e-6, "integrator.initial_step": 5e-6, "integrator.tolerance": 1e-8,
+         "shaft.reduction": "full"}))
     converged.advance_to(0.04)
     return converged.outputs()
 
@@ -239,9 +240,10 @@ def test_a_start_from_rest_follows_the_converged_run_at_every_communication_step
     damped rule (integrator.contact_damping), so the journals' stiff ringing on the asperities dies
     out instead of driving the iterates across the squeeze film's kink at zero velocity. Every run
     then lands where the converged full-shaft run does: both contact forces within 1e-3 (measured
-    2.2e-4) and the speed within 1e-4 (1.4e-5), in fewer than 2 000 steps (1 038-1 399). With the
-    plain rule the step path was chaotic: 967 to 24 631 steps, contact forces 2 % apart, and a
-    reduced shaft in 2.5 ms chunks stuck on the asperities (63.6 N against 19.6 N: docs/model.md)."""
+    1.3e-4 full, 6.9e-4 reduced) and the speed within 1e-4 (1.3e-5, 2.8e-5), in fewer than 2 000
+    steps (1 000-1 161). With the plain rule (contact_damping 0) the step path is chaotic: 967 to
+    24 631 steps, contact forces 2 % apart, and a reduced shaft in 2.5 ms chunks stuck on the
+    asperities (63.6 N against 19.6 N: docs/model.md)."""
     params = load_parameters("startup").with_values({"shaft.reduction": reduction})
     for chunk in (5e-4, 1e-3, 2e-3, 2.5e-3, 1e-2):
         model = CompressorModel(params)

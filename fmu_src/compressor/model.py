@@ -238,9 +238,9 @@ class CompressorModel:
         """Restore a `get_state`; a state that does not fit (another mesh, a value that is not
         finite where the run has only finite values) raises and changes nothing."""
         state = NewmarkState.from_dict(d["integrator"])
-        saved = list(d.get("shaft", ()))
-        if saved != self._shaft_signature() or len(state.x) != 1 + self.system.ndof:
-            mesh, coordinates = self._shaft_signature()
+        saved, own = list(d.get("shaft", ())), self._shaft_signature()
+        if saved != own or len(state.x) != 1 + self.system.ndof:
+            mesh, coordinates = own
             raise InputError(f"the saved state's shaft ({saved}: FE DOFs, coordinates) is not this model's "
                              f"({mesh} FE DOFs in {coordinates} coordinates): it was saved with another "
                              "shaft mesh or reduction")

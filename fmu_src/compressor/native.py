@@ -319,6 +319,7 @@ class NativeKernel:
         self.control = control
         p, sysm = system.params, system
         mech, gas, shaft = sysm.mechanism, sysm.gas, sysm.shaft.rotor
+        contact_gamma, contact_beta = control.contact_parameters()
         values = {
             "ndof": sysm.ndof, "crank_radius": mech.crank_radius, "rod_length": mech.rod_length,
             "pin_offset": mech.pin_offset, "piston_area": mech.piston_area, "piston_mass": mech.piston_mass,
@@ -341,7 +342,7 @@ class NativeKernel:
             "heun": float(control.predictor == "heun"), "step_growth": control.growth,
             "easy_iterations": EASY_ITERATIONS, "refresh_ratio": REFRESH_RATIO, "short_step_floor": SHORT_STEP_FLOOR, "stiffness_step": STIFFNESS_STEP, "motor_slope_step": MOTOR_SLOPE_STEP,
             "error_tolerance": control.error_tolerance, "safety": SAFETY, "shrink_limit": SHRINK_LIMIT, "factor_levels": FACTOR_LEVELS,
-            "contact_gamma": control.contact_parameters()[0], "contact_beta": control.contact_parameters()[1],
+            "contact_gamma": contact_gamma, "contact_beta": contact_beta,
         }
         self._config = np.zeros(CONFIG.size)
         for name, size in contract.CONFIG:   # kernel_contract's order, field by field

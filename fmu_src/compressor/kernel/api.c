@@ -85,6 +85,7 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
     memcpy(kernel->rigid, rigid, sizeof(double) * 12 * nd);
     memcpy(kernel->scale, scale, sizeof(double) * kernel->n);
     find_structure(kernel);
+    memcpy(kernel->res_a, kernel->base, sizeof(double) * kernel->nz * kernel->nz);
     return kernel;
 }
 

@@ -125,7 +125,7 @@ typedef struct {
                                                           * coupling to the journals (coupled) */
     int coupled;                          /* the matrix holds the asperity friction's chord (add_chord) */
     int factored;                         /* a holds a completed LU: row i nonzero in [i, row_end[i]) only */
-    int assembled, res_assembled;         /* a (res_a) holds the base and one assembly's own entries only */
+    int assembled;                        /* a holds the base and one assembly's own entries only (res_a always) */
     int *copy_start;                      /* per row: the first column the assembly writes (either structure) */
     double inputs[IN_SIZE];
     ContactTable contact_table;

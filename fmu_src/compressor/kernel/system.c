@@ -299,9 +299,8 @@ static int residual(Kernel *kernel, const double *x, const double *v, double *r)
     kernel->a = kernel->res_a;
     kernel->rhs = kernel->res_rhs;
     kernel->factored = 0;
-    kernel->assembled = kernel->res_assembled;
+    kernel->assembled = 1;   /* res_a holds the base (cf_new) and the assembly's entries only */
     int ok = equations(kernel, x, v);
-    kernel->res_assembled = kernel->assembled;
     kernel->a = a;
     kernel->rhs = rhs;
     kernel->factored = factored;
