@@ -88,6 +88,7 @@ def claims(runs):
     corr = np.corrcoef(s["upper_force_x"], s["cylinder_pressure"])[0, 1]
     h_short, h_long = s["upper_h_min"].min(), lg["upper_h_min"].min()
     away = np.abs(deg) > 90.0          # the half revolution around BDC, away from the load peak
+    away_long = np.abs(lg["crank_angle_deg"]) > 90.0   # the long run's own samples of it
     sizes = [radius[c] for c in short_cases]
     return [
         ("max film pressure > 6x cylinder pressure", f"{ratio:.1f}x (upper bearing)", ratio > 6),
@@ -101,8 +102,8 @@ def claims(runs):
         ("short/long min film thickness differ ~20 %", f"short {h_short * 1e6:.2f} um, long {h_long * 1e6:.2f} um "
          f"({(h_long / h_short - 1) * 100:+.0f} %)", 0.1 < abs(h_long / h_short - 1) < 0.3),
         ("long bearing: thicker film away from the peak", "mean h_min 90..270 deg: "
-         f"short {np.mean(s['upper_h_min'][away]) * 1e6:.2f} um, long {np.mean(lg['upper_h_min'][away]) * 1e6:.2f} um",
-         np.mean(lg["upper_h_min"][away]) > np.mean(s["upper_h_min"][away])),
+         f"short {np.mean(s['upper_h_min'][away]) * 1e6:.2f} um, long {np.mean(lg['upper_h_min'][away_long]) * 1e6:.2f} um",
+         np.mean(lg["upper_h_min"][away_long]) > np.mean(s["upper_h_min"][away])),
     ]
 
 

@@ -87,37 +87,44 @@ def test_a_start_from_rest_runs_up_to_speed_and_lifts_the_journals_off_their_asp
     assert works[0] > 0.0 and works[-1] == works[-3]   # friction work while on the asperities only
 
 
-def test_a_start_against_the_full_pressure_difference_stalls_in_the_compression_stroke():
+def test_a_start_against_the_full_pressure_difference_stalls_and_creeps_over_top_dead_centre_as_the_gas_leaks():
     """The bundled `stall` set (a 0.3 N.m low-starting-torque motor, 1.1 / 15 bar, at rest at bottom
     dead centre): the crank runs into the compression stroke on its asperities, the gas spring stops
-    it short of top dead centre and drives it back, and it goes on rocking within the stroke (the
-    valves closed: a conservative spring), without a failed step."""
-    model = CompressorModel(load_parameters("stall"))
+    it short of top dead centre and drives it back, and it rocks within the stroke. The gas leaks
+    past the piston, the rocking dies out, and the motor creeps the crank forward on its asperities
+    (~0.2 rad/s at 10 s, the lower journal's contact carrying more than a third of the preload); at
+    ~11 s it passes top dead centre and runs up (measured); no failed step."""
+    params = load_parameters("stall")
+    model = CompressorModel(params)
     start = model.outputs()
     assert min(start["upper_contact_force"], start["lower_contact_force"]) == pytest.approx(85.0, rel=1e-3)
-    theta0, speeds, angles = start["crank_angle_total"], [], []
-    for t in np.arange(0.01, 0.4001, 0.01):
+    theta0, times, out = start["crank_angle_total"], np.arange(0.01, 13.0001, 0.01), []
+    for t in times:
         model.advance_to(t)
-        out = model.outputs()
-        speeds.append(out["crank_speed"])
-        angles.append(out["crank_angle_total"] - theta0)
-    assert speeds[0] > 0.0 and min(speeds) < 0.0 and max(speeds[20:]) > 0.0   # forward, back, forward again
-    assert 0.0 < max(angles) < math.pi                                         # never at top dead centre
-    assert min(angles) > -math.pi                                              # nor back past bottom dead centre
-    assert max(out["upper_contact_work"], out["lower_contact_work"]) > 0.0
+        out.append(model.outputs())
+    speed = np.array([o["crank_speed"] for o in out])
+    angle = np.array([o["crank_angle_total"] for o in out]) - theta0
+    rocking = times < 0.4
+    assert speed[0] > 0.0 and min(speed[rocking]) < 0.0 and max(speed[20:40]) > 0.0   # forward, back, forward
+    assert 0.0 < max(angle[rocking]) < math.pi and min(angle[rocking]) > -math.pi      # within the stroke
+    creeping = (times > 9.8) & (times < 10.4)
+    assert np.all((speed[creeping] > 0.0) & (speed[creeping] < 1.0))
+    assert min(o["lower_contact_force"] for o, c in zip(out, creeping) if c) > 0.33 * params.operation.preload_x
+    assert angle[-1] > 4.0 * math.pi and speed[-1] > 0.5 * params.motor.synchronous_speed   # over and running
+    assert max(out[-1]["upper_contact_work"], out[-1]["lower_contact_work"]) > 0.0
 
 
-def test_with_the_torque_at_zero_the_compressor_coasts_down_and_rocks_on_the_gas_spring():
+def test_with_the_torque_at_zero_the_compressor_coasts_to_rest_and_the_journals_settle_on_their_asperities():
     """From steady running, crank_torque = 0: the gas and the friction brake the crank; it stops short
-    of a top dead centre within 1.5 s and rocks back and forth on the gas, between the compression
-    of the stroke it stopped in and, turning backwards through bottom dead centre, the compression
-    of the stroke before, never through a top dead centre; the rocking dies out (film friction),
-    the films thinner than in running; no failed step."""
+    of a top dead centre within 1.5 s and rocks on the gas, never through a top dead centre. The gas
+    leaks past the piston and the films shear, the rocking dies out, and once the journals touch
+    their asperities their friction holds the crank (at ~19 s; measured). Then the gas is back at the
+    shell pressure and the journals sink onto their asperities, which take the preload (82.7 N of
+    85 N at 39 s, the squeeze film carrying the rest: measured); no failed step."""
     model = CompressorModel(TABLE1)
     model.advance_to(0.1)
-    running = min(model.outputs()["upper_film_parameter"], model.outputs()["lower_film_parameter"])
     model.inputs.use_torque_input, model.inputs.crank_torque = True, 0.0
-    times = np.arange(0.2, 2.5001, 0.02)
+    times = np.arange(0.2, 40.0001, 0.1)
     out = []
     for t in times:
         model.advance_to(t)
@@ -125,12 +132,17 @@ def test_with_the_torque_at_zero_the_compressor_coasts_down_and_rocks_on_the_gas
     speed = np.array([o["crank_speed"] for o in out])
     angle = np.array([o["crank_angle_total"] for o in out])
     stopped = np.argmax(speed < 0.0)
-    assert speed[0] > 200.0 and 0 < stopped and times[stopped] < 1.5
+    assert speed[0] > 200.0 and 0 < stopped and times[stopped] <= 1.5 + 1e-9
     turns = np.floor(angle[stopped:] / (2.0 * math.pi))   # top dead centres at multiples of 2 pi
     assert turns.min() == turns.max()
-    early, late = np.abs(speed[stopped:stopped + 25]).max(), np.abs(speed[-25:]).max()
-    assert late < early
-    assert min(out[-1]["upper_film_parameter"], out[-1]["lower_film_parameter"]) < 0.5 * running
+    at_rest = times > 25.0
+    assert np.abs(speed[at_rest]).max() < 1e-3 and np.ptp(angle[at_rest]) < 1e-3
+    assert out[-1]["cylinder_pressure"] == pytest.approx(TABLE1.gas.shell_pressure, rel=2e-3)
+    preload = TABLE1.operation.preload_x
+    for side in ("upper", "lower"):
+        force = np.array([o[f"{side}_contact_force"] for o in out])[at_rest]
+        assert np.all(np.diff(force) > 0.0) and force[-1] > 0.95 * preload
+        assert out[-1][f"{side}_film_parameter"] < 0.5
 
 
 def test_motor_work_is_indicated_work_plus_film_and_asperity_friction():

@@ -43,14 +43,23 @@ def test_orbits_stay_inside_the_clearance_and_speed_settles_near_the_papers(run)
 
 
 def test_motor_energy_per_revolution_equals_the_indicated_work_plus_the_film_friction(run):
-    # periodic state: kinetic energy returns, so input work = gas work + the films' viscous losses
+    """Periodic state: the kinetic energy returns, so input work = gas work + the films' viscous
+    losses (0.5 %; what is left: squeeze films, shaft damping, the trapezoidal rule: 0.25 %
+    measured). The indicated work lies within 2 % below the ideal cycle's on the nominal kinematics
+    (measured 1.3 %: the crank centre's motion enlarges the dead volume at top dead centre, whose
+    re-expansion returns more work, and the leak)."""
     rev = run.revolutions[-1]
     m = (run.time >= rev["t_start"]) & (run.time <= rev["t_end"])
-    energy = np.trapezoid(run["applied_torque"][m] * run["crank_speed"][m], run.time[m])
-    friction = np.trapezoid((run["upper_friction_torque"][m] + run["lower_friction_torque"][m])
-                            * run["crank_speed"][m], run.time[m])
+
+    def work(power):
+        return np.trapezoid(power[m], run.time[m])
+
+    energy = work(run["applied_torque"] * run["crank_speed"])
+    friction = work((run["upper_friction_torque"] + run["lower_friction_torque"]) * run["crank_speed"])
+    indicated = -work(run["gas_force"] * run["piston_velocity"])
     assert 0.02 < friction / energy < 0.06    # Petroff's estimate: ~2 x 2.7e-3 N m of ~0.23 N m
-    assert energy == pytest.approx(GasCycle.from_parameters(PARAMS).indicated_work() + friction, rel=5e-3)
+    assert energy == pytest.approx(indicated + friction, rel=5e-3)
+    assert 0.98 < indicated / GasCycle.from_parameters(PARAMS).indicated_work() < 1.0
 
 
 def test_the_papers_observations_hold(run):
@@ -87,39 +96,95 @@ def test_csv_stream_holds_every_sample_including_the_last(tmp_path):
     assert times == list(result.time) and times[-1] == pytest.approx(0.0025)
 
 
-def test_the_stroke_turns_with_the_piston_only_while_a_valve_is_open():
-    """loads.GasCycle.stroke: at the dead centres (a valve open: p on its plateau) the stroke is the
-    piston's direction; in mid-stroke (valves closed) a piston that turns back keeps its stroke."""
-    gas = GasCycle.from_parameters(PARAMS)
-    # mid-compression at half the largest volume (2.3 bar), mid-re-expansion at twice the clearance volume (7 bar)
-    for compressing, volume in ((True, 0.5 * gas.v_max), (False, 2.0 * gas.v_clear)):
-        assert gas.ps < gas.pressure_at(volume, compressing) < gas.pd                # valves closed
-        for velocity in (-1.0, 1.0):
-            assert gas.stroke(volume, velocity, compressing) is compressing
-    # at bottom dead centre (suction valve open) and top dead centre (discharge valve open)
-    assert gas.stroke(gas.v_max, 0.5, False) and not gas.stroke(gas.v_max, -0.5, False)
-    assert not gas.stroke(gas.v_clear, -0.5, True) and gas.stroke(gas.v_clear, 0.5, True)
+NO_LEAK = PARAMS.with_values({"gas.piston_clearance": 0.0})
 
 
-def test_a_piston_rocking_in_mid_stroke_sees_a_conservative_gas_spring():
-    """A crank that turns back in mid-compression (stall, coast-down) with the valves closed: the gas
-    does no net work over the back-and-forth (the pressure returns along its polytrope), where
-    the piston's direction alone would jump to the re-expansion curve (here at p_s) and keep a
-    quarter of the forward work (table1's gas, 1.1 / 15 bar: 0.088 J of 0.37 J)."""
-    gas = GasCycle.from_parameters(PARAMS)
+def nominal_path(gas, thetas):
+    """Volumes (m^3) and volume rates per unit crank speed (m^3/rad) along the nominal kinematics."""
+    rc, l = gas.rc, gas.l  # noqa: E741
+    s, c = np.sin(thetas), np.cos(thetas)
+    root = np.sqrt(l ** 2 - (rc * s) ** 2)
+    x = rc * c + root
+    dx = -rc * s - rc ** 2 * s * c / root
+    return [gas.volume_at(xi) for xi in x], -gas.piston_area * dx
+
+
+@pytest.mark.parametrize("degrees", [1.0, 0.5])
+def test_the_gas_stepped_along_the_nominal_kinematics_is_the_ideal_cycle(degrees):
+    """Without leak, the gas state stepped along the nominal slider-crank at 1 and 0.5 deg per step
+    (two revolutions from bottom dead centre, 1 rad/s) gives the ideal cycle p(theta) of
+    GasCycle.pressure at every step: its polytropes start where the piston turns, which the step
+    finds from the linear rate within 3e-6 of p (measured 8.2e-7 / 2.0e-7: second order in the
+    step), where the step's start volume would miss the top dead centre by ~(omega h)^2."""
+    gas = GasCycle.from_parameters(NO_LEAK)
+    h = math.radians(degrees)
+    thetas = math.pi + 0.3 * h + h * np.arange(int(4 * math.pi / h))
+    volumes, rates = nominal_path(gas, thetas)
+    state = gas.start(volumes[0], rates[0])
+    errors = []
+    for theta, volume, rate in zip(thetas[1:], volumes[1:], rates[1:]):
+        p = gas.pressure_on(state, volume)               # the step's pressure at its end ...
+        state = gas.after_step(state, volume, rate, h)   # ... and the state it leaves
+        errors.append(abs(state[0] - gas.pressure(theta)) / gas.pd)
+        assert p == pytest.approx(state[0], abs=3e-3 * gas.pd)   # a turn within the step: the start volume's
+    assert max(errors) < 3e-6 * degrees ** 2
+
+
+def test_a_piston_rocking_in_mid_stroke_sees_a_conservative_gas_spring_without_leak():
+    """A crank that turns back in mid-compression (stall, coast-down) with the valves closed and no
+    leak: the gas does no net work over the back-and-forth (the pressure returns along its
+    polytrope), where the piston's direction alone would jump to the re-expansion curve (here at
+    p_s) and keep a quarter of the forward work (table1's gas, 1.1 / 15 bar: 0.088 J of 0.37 J)."""
+    gas = GasCycle.from_parameters(NO_LEAK)
     forward = np.linspace(gas.v_max, 0.6 * gas.v_max, 400)          # compression, then back
     path = np.concatenate((forward, forward[::-1]))
-    velocity = np.concatenate((np.ones(400), -np.ones(400)))       # > 0 compresses
-    stroke, pressures = False, []
-    for volume, v in zip(path, velocity):
-        stroke = gas.stroke(volume, v, stroke)
-        pressures.append(gas.pressure_at(volume, stroke))
+    rate = np.concatenate((-np.ones(400), np.ones(400)))            # < 0 compresses
+    state, pressures = gas.start(path[0], rate[0]), []
+    for volume, r in zip(path, rate):
+        pressures.append(gas.pressure_on(state, volume))
+        state = gas.after_step(state, volume, r, 1e-4)
     work = -np.trapezoid(pressures, path)                           # work done on the gas (J)
     forward_work = -np.trapezoid(pressures[:400], forward)
     assert forward_work > 0.1
     assert abs(work) < 1e-9 * forward_work
-    by_direction = [gas.pressure_at(volume, v > 0.0) for volume, v in zip(path, velocity)]
+    by_direction = [gas.valves(gas.polytrope(volume, r < 0.0)) for volume, r in zip(path, rate)]
     assert -np.trapezoid(by_direction, path) > 0.2 * forward_work   # 0.088 J of 0.37
+
+
+def test_gas_trapped_at_rest_leaks_as_laminar_flow_through_the_piston_gap():
+    """A piston at rest in mid-compression (valves closed, 8 bar, table1's 5 um gap): the pressure
+    decays as the isothermal laminar gap flow says, mass flow = rho_mean (pi D c^3 / (12 mu L))
+    (p - p_shell) with rho_mean = (p + p_shell) / (2 R T), while p V^n / m^n stays (the trapped
+    gas's polytrope): dp/dt = -n (pi D c^3 / (24 mu L)) (p^2 - p_shell^2) / V, solved in closed
+    form. 1 ms steps over 3 s (8 to 2.4 bar) within 1e-3 of the decay (first order in the step);
+    at the shell pressure the suction valve holds it."""
+    gas = GasCycle.from_parameters(PARAMS)
+    g = PARAMS.gas
+    diameter = PARAMS.mechanism.piston_diameter
+    conductance = math.pi * diameter * g.piston_clearance ** 3 / (12.0 * g.gas_viscosity * g.piston_seal_length) / 2.0
+    volume, p0, shell = 0.3 * gas.v_max, 8e5, gas.p_shell
+    a = gas.n * conductance / volume
+    state, h = [p0, volume, 0.0], 1e-3
+    for k in range(1, 3001):
+        state = gas.after_step(state, volume, 0.0, h)
+        t = k * h
+        # d p / dt = -a (p^2 - s^2): (p - s) / (p + s) = (p0 - s) / (p0 + s) exp(-2 s a t)
+        r = (p0 - shell) / (p0 + shell) * math.exp(-2.0 * shell * a * t)
+        exact = shell * (1.0 + r) / (1.0 - r)
+        assert state[0] == pytest.approx(exact, rel=1e-3)
+    assert gas.after_step([shell, volume, 0.0], volume, 0.0, h)[0] == shell
+
+
+def test_a_valve_opened_by_the_leak_lets_the_next_polytrope_start_where_the_piston_turns():
+    """After the gas has leaked down to p_s in mid-stroke (suction valve open, the piston drawing
+    back), a piston that turns forward compresses from p_s at the volume where it turned: the
+    pressure stays continuous (the ideal cycle's polytrope from v_max would jump to 1.9 bar)."""
+    gas = GasCycle.from_parameters(PARAMS)
+    volume = 0.6 * gas.v_max
+    state = [gas.ps, volume, 1e-6]                            # suction valve open, volume growing
+    state = gas.after_step(state, volume + 1e-10, -1e-6, 2e-4)  # turned within the step
+    assert gas.pressure_on(state, volume) == pytest.approx(gas.ps, rel=1e-3)
+    assert gas.polytrope(volume, True) > 1.5 * gas.ps
 
 
 @pytest.mark.parametrize("with_speed, tolerance", [(True, 4e-7), (False, 1e-3)])

@@ -78,9 +78,10 @@ def test_one_lu_a_step_converges_to_the_newmark_equation(engine, parameter_set):
                                                    integrator__max_iterations=30)
     model = CompressorModel(params)
     model.advance_to(0.004)
-    s = model.state
+    s, gas = model.state, list(model.system.cylinder_gas)
     model.advance_to(s.t + s.h)   # one step, or more where it is rejected
     new = model.state
     assert new.iterations >= 2
+    model.system.cylinder_gas[:] = gas   # the step's own gas: that of its start
     a, rhs = model.system.equations(new.t, new.x, new.v)
     assert np.max(np.abs(a @ new.z - rhs)) <= 1e-9 * np.max(np.abs(rhs))

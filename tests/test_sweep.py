@@ -124,14 +124,13 @@ def test_the_summary_follows_the_revolutions_after_settle_and_the_energy_balance
     assert summary["lower_p_max"] == max(r["lower_p_max"] for r in revs)
     assert summary["mean_speed"] == pytest.approx(np.mean([r["mean_speed"] for r in revs]), rel=1e-4)
     # periodic state: the shaft work per revolution is the indicated gas work plus the films'
-    # friction work (test_model holds this to 0.5 % for one revolution), so mean power =
-    # W n / 2 pi + the mean friction power over the same revolutions
-    work = GasCycle.from_parameters(params).indicated_work()
+    # friction work (test_model holds this to 0.5 % for one revolution), so mean power = the mean
+    # indicated power + the mean friction power over the same revolutions
     window = (run.time >= revs[0]["t_start"]) & (run.time <= revs[-1]["t_end"])
     friction = np.mean(((run["upper_friction_torque"] + run["lower_friction_torque"]) * run["crank_speed"])[window])
+    indicated = np.mean(-(run["gas_force"] * run["piston_velocity"])[window])
     assert 0.02 < friction / summary["mean_shaft_power"] < 0.06   # Petroff: ~4 % of the shaft work
-    assert summary["mean_shaft_power"] == pytest.approx(work * summary["mean_speed"] / (2 * math.pi) + friction,
-                                                        rel=5e-3)
+    assert summary["mean_shaft_power"] == pytest.approx(indicated + friction, rel=5e-3)
     # the largest upper film force is the crank statics at the peak gas force (lever rule: the
     # rod acts pin_offset below the crank node, beyond the upper bearing) less the 85 N preload
     # the journal carries in +X; 10 %: piston and rod inertia near top dead centre are ~50 N

@@ -41,15 +41,35 @@ def test_motor_fmu_is_the_library_torque_speed_curve(system_dir):
     motor.free()
 
 
-def test_cylinder_fmu_is_the_gas_cycle_on_the_nominal_kinematics(system_dir):
+def test_cylinder_fmu_is_the_librarys_gas_stepped_at_its_communication_points(system_dir):
+    """cylinder.fmu along the nominal kinematics at 300 rad/s, 1 deg per communication step over a
+    revolution from bottom dead centre: after each doStep its pressure at the next position is the
+    library's gas (GasCycle.after_step at each communication point, then pressure_on) to the last
+    bits, with the leak (table1's gap); on those kinematics without the leak that gas is the
+    ideal cycle (test_model)."""
     cylinder = Component(str(system_dir / "cylinder.fmu"), "cylinder")
     gas = GasCycle.from_parameters(PARAMS)
-    rc, l = PARAMS.mechanism.crank_radius, PARAMS.mechanism.rod_length
-    for theta in np.linspace(0.01, 2 * math.pi - 0.01, 37):
-        x = rc * math.cos(theta) + math.sqrt(l ** 2 - (rc * math.sin(theta)) ** 2)
-        v = -math.sin(theta)   # sign of dx/dtheta (exact sign for the slider-crank)
+    rc, l = PARAMS.mechanism.crank_radius, PARAMS.mechanism.rod_length  # noqa: E741
+    omega, h = 300.0, math.radians(1.0) / 300.0
+
+    def piston(theta):
+        s, c = math.sin(theta), math.cos(theta)
+        root = math.sqrt(l ** 2 - (rc * s) ** 2)
+        return rc * c + root, (-rc * s - rc ** 2 * s * c / root) * omega
+
+    state = gas.start(gas.volume_at(l - rc), 0.0)   # the FMU's start values: at bottom dead centre, at rest
+    pressures = []
+    for k in range(361):
+        x, v = piston(math.pi + 0.3 + omega * h * k)
+        if k:
+            cylinder.set(piston_position=x, piston_velocity=v)
+            expected = gas.pressure_on(state, gas.volume_at(x))
+            assert cylinder.get("gas_pressure")[0] == pytest.approx(expected, rel=1e-12)
+            pressures.append(expected)
         cylinder.set(piston_position=x, piston_velocity=v)
-        assert cylinder.get("gas_pressure")[0] == pytest.approx(gas.pressure(theta), rel=1e-12)
+        cylinder.fmu.doStep(currentCommunicationPoint=h * k, communicationStepSize=h)
+        state = gas.after_step(state, gas.volume_at(x), -gas.piston_area * v, h if k else 0.0)
+    assert max(pressures) == PARAMS.gas.discharge_pressure and min(pressures) == PARAMS.gas.suction_pressure
     cylinder.free()
 
 

@@ -69,6 +69,8 @@ _PARAMETER_KEYS = (
     ("max_step", "Real", "s", "integrator.max_step", "Largest internal Newmark step"),
     ("error_tolerance", "Real", "1", "integrator.error_tolerance",
      "Local error bound of an internal step, relative to the clearance (0: steps set by max_step alone)"),
+    ("piston_clearance", "Real", "m", "gas.piston_clearance",
+     "Radial gap of the piston in its bore: the gas trapped between the valves leaks through it (0: no leak)"),
 )
 
 
@@ -236,11 +238,11 @@ def cylinder_variables(models=None):
             ("discharge_pressure", "Pa", "gas.discharge_pressure", "Discharge pressure (discharge valve opens above it)"),
             ("polytropic_exponent", "1", "gas.polytropic_exponent", "Polytropic exponent of compression and re-expansion"),
             ("clearance_volume_ratio", "1", "gas.clearance_volume_ratio", "Dead volume over swept volume"),
+            ("piston_clearance", "m", "gas.piston_clearance", "Radial gap of the piston in its bore (0: no leak)"),
             ("crank_radius", "m", "mechanism.crank_radius", "Crank radius (half stroke)"),
             ("rod_length", "m", "mechanism.rod_length", "Connecting-rod length (top dead centre at rc + l)"),
             ("piston_diameter", "m", "mechanism.piston_diameter", "Piston diameter"),
         ), base),
         Variable("gas_pressure", "output", "Real", "Pa", "Absolute cylinder pressure",
-                 depends_on=("piston_position", "piston_velocity"),
-                 initial_depends_on=("piston_position", "piston_velocity")),
+                 depends_on=("piston_position",), initial_depends_on=("piston_position", "piston_velocity")),
     )

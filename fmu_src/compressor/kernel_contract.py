@@ -45,7 +45,7 @@ CONFIG = (
     ("crank_cm_offset", 1), ("polar_inertia", 1), ("synchronous_speed", 1), ("breakdown_torque", 1),
     ("breakdown_slip", 1), ("locked_rotor_torque", 1), ("start_breakdown_slip", 1), ("start_cutout_speed", 1),
     ("suction_pressure", 1), ("discharge_pressure", 1), ("shell_pressure", 1),
-    ("polytropic_exponent", 1), ("clearance_volume", 1), ("max_volume", 1), ("unbalance", 1),
+    ("polytropic_exponent", 1), ("clearance_volume", 1), ("leak_conductance", 1), ("unbalance", 1),
     ("unbalance_phase", 1),
     *((f"{b}_bearing", len(BEARING)) for b in BEARINGS),
     ("journal_dofs", 4),   # upper x, y, lower x, y: shaft DOF indices
@@ -57,9 +57,10 @@ CONFIG = (
     ("contact_gamma", 1), ("contact_beta", 1),   # StepControl.contact_parameters
 )
 
-# system.Inputs in its order, then the cylinder's stroke (system.CompressorSystem.stroke: carried
-# from step to step, passed with the inputs to every call; cf_advance takes it from the state)
-INPUT = (*((f.name, 1) for f in dataclass_fields(Inputs)), ("stroke", 1))
+# system.Inputs in its order, then the cylinder's gas pressure (Pa) and volume (m^3) at the last
+# accepted step (system.CompressorSystem.cylinder_gas: carried from step to step, passed with the
+# inputs to every call; cf_advance takes it from the state)
+INPUT = (*((f.name, 1) for f in dataclass_fields(Inputs)), ("cylinder_gas", 2))
 
 # the state buffer's fixed part; the arrays X, V, a (1 + ndof each) and z (ndof + 12) follow it
 STATE = (
@@ -71,8 +72,9 @@ STATE = (
     # friction power at the last step, the per-step extremes (model.CompressorModel._per_step)
     ("rev_contact_force", 2), ("rev_film_parameter", 2), ("rev_work_start", 2), ("last_work", 2),
     ("contact_work", 2), ("contact_power", 2), ("step_contact_pressure", 2), ("step_film_parameter", 2),
-    # the cylinder's stroke at the last accepted step (system.CompressorSystem.stroke)
-    ("stroke", 1),
+    # the cylinder's gas at the last accepted step: pressure, volume, volume rate
+    # (system.CompressorSystem.cylinder_gas)
+    ("cylinder_gas", 3),
 )
 
 # a completed revolution: the tracker's row

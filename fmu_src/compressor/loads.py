@@ -9,13 +9,15 @@ breakdown slip s_bs through the locked-rotor torque T_LR,
 T = T_LR (1 / s_bs + s_bs) / (s / s_bs + s_bs / s). Positive torque drives the shaft in the +theta
 direction.
 
-Gas: an ideal cycle of a household refrigeration compressor, a function of the cylinder volume
-(from the actual piston position) and the stroke direction, or of the crank angle theta (theta = 0
-at top dead centre) on the nominal slider-crank kinematics: polytropic compression
-p V^n = const from suction pressure at bottom dead centre until the discharge pressure is reached
-(discharge valve opens), discharge at constant pressure until top dead centre, polytropic
-re-expansion of the clearance volume down to the suction pressure, then suction at constant
-pressure. The net gas force on the piston is -(p - p_shell) A_p along X (toward the crank).
+Gas: the cylinder of a household refrigeration compressor, as a function of the cylinder volume
+(from the actual piston position): polytropic compression p V^n = const until the discharge
+pressure is reached (discharge valve opens), discharge at constant pressure until the piston
+turns, polytropic re-expansion down to the suction pressure (suction valve opens), suction at
+constant pressure until the piston turns. Each polytrope starts where the piston turned, and with
+both valves closed the trapped gas leaks past the piston into the shell. On the nominal slider-crank
+kinematics without leak this is the ideal cycle p(theta) (theta = 0 at top dead centre), from p_s at
+bottom dead centre and from p_d at top dead centre. The net gas force on the piston is
+-(p - p_shell) A_p along X (toward the crank).
 """
 from __future__ import annotations
 
@@ -62,16 +64,19 @@ class InductionMotor:
 
 
 class GasCycle:
-    """Ideal cylinder pressure p(theta) of a reciprocating compressor (Pa).
+    """Cylinder pressure of a reciprocating compressor (Pa): polytropic gas, ideal valves and the
+    leak past the piston.
 
     crank_radius, rod_length (m); piston_area (m^2); suction, discharge and shell pressures (Pa);
-    polytropic_exponent n (1); clearance volume as a fraction of the swept volume (1). The short
-    names rc, l, area, ps, pd, p_shell, n are read-only aliases.
+    polytropic_exponent n (1); clearance volume as a fraction of the swept volume (1); the leak
+    past the piston: radial clearance (m), sealing length (m) and the gas's viscosity (Pa s). The
+    short names rc, l, area, ps, pd, p_shell, n are read-only aliases.
     """
 
     def __init__(self, crank_radius: float, rod_length: float, piston_area: float, suction_pressure: float,
                  discharge_pressure: float, shell_pressure: float, polytropic_exponent: float,
-                 clearance_volume_ratio: float) -> None:
+                 clearance_volume_ratio: float, piston_clearance: float, piston_seal_length: float,
+                 gas_viscosity: float) -> None:
         self.crank_radius = crank_radius
         self.rod_length = rod_length
         self.piston_area = piston_area
@@ -82,6 +87,10 @@ class GasCycle:
         self.swept = 2.0 * crank_radius * piston_area            # swept volume (m^3)
         self.v_clear = clearance_volume_ratio * self.swept      # clearance volume (m^3)
         self.v_max = self.v_clear + self.swept                  # volume at bottom dead centre (m^3)
+        # laminar flow through the concentric annular gap around the piston, isothermal at the gas's
+        # own temperature: mass flow = G (p^2 - p_shell^2) / (R T), G = pi D c^3 / (24 mu L) (m^3/(Pa s))
+        diameter = math.sqrt(4.0 * piston_area / math.pi)
+        self.leak_conductance = math.pi * diameter * piston_clearance ** 3 / (24.0 * gas_viscosity * piston_seal_length)
 
     rc = property(lambda self: self.crank_radius, doc="crank_radius (m)")
     l = property(lambda self: self.rod_length, doc="rod_length (m)")  # noqa: E741
@@ -96,7 +105,8 @@ class GasCycle:
         m, g = params.mechanism, params.gas
         return cls(m.crank_radius, m.rod_length, piston_area(params),
                    g.suction_pressure, g.discharge_pressure, g.shell_pressure,
-                   g.polytropic_exponent, g.clearance_volume_ratio)
+                   g.polytropic_exponent, g.clearance_volume_ratio,
+                   g.piston_clearance, g.piston_seal_length, g.gas_viscosity)
 
     def volume(self, theta: float) -> float:
         """Cylinder volume (m^3) at crank angle theta (rad) on the nominal kinematics."""
@@ -108,49 +118,63 @@ class GasCycle:
         """Cylinder volume (m^3) for a piston (wrist-pin) position along X (m) from the crank axis."""
         return self.v_clear + self.piston_area * (self.crank_radius + self.rod_length - piston_position)
 
-    def pressure_at(self, volume: float, compressing: bool) -> float:
-        """Cylinder pressure (Pa) at `volume` (m^3) on the compression stroke (True) or the expansion one.
-
-        Ideal valves: the suction valve closes at bottom dead centre (v_max), the discharge valve at
-        top dead centre (v_clear), so the pressure is a function of volume and stroke direction only;
-        a valve stays open while the pressure would pass its plateau, so p stays in [p_s, p_d] even
-        where the actual stroke ends a little beyond the nominal volumes.
-        """
-        return self.valves(self.polytrope(volume, compressing))
-
     def valves(self, pressure: float) -> float:
         """A polytrope's pressure (Pa) with the valves: held at p_s or p_d while one is open."""
         return min(max(pressure, self.suction_pressure), self.discharge_pressure)
 
     def polytrope(self, volume: float, compressing: bool) -> float:
-        """The stroke's polytrope at `volume` (m^3), without the valves (Pa): compression from p_s at
-        v_max, or re-expansion of the clearance volume from p_d."""
+        """The ideal cycle's polytrope at `volume` (m^3), without the valves (Pa): compression from p_s
+        at v_max, or re-expansion of the clearance volume from p_d."""
         if compressing:
             return self.suction_pressure * (self.v_max / volume) ** self.polytropic_exponent
         return self.discharge_pressure * (self.v_clear / volume) ** self.polytropic_exponent
 
-    def stroke(self, volume: float, piston_velocity: float, compressing: bool) -> bool:
-        """The stroke at `volume` (m^3) and `piston_velocity` (m/s, > 0 compresses), from the stroke
-        `compressing` of the last step. The stroke follows the piston's direction only while a valve
-        is open (the pressure on the stroke's curve at p_s or p_d); with both valves closed the
-        trapped gas is a spring: a piston that turns back in mid-stroke (stall, coast-down) rides
-        the same polytrope back. In running forward the piston turns only at the dead centres,
-        where a valve is open: there this is the piston's direction."""
-        return self.stroke_and_polytrope(volume, piston_velocity, compressing)[0]
+    # -------------------------------------------------------------- the trapped gas, step by step
+    # Its state `gas` = [pressure (Pa), volume (m^3), volume rate (m^3/s)] at the last accepted step.
+    # Within a step the gas follows its polytrope p V^n = const from there, the valves holding p in
+    # [p_s, p_d]; at the step's end a closed cylinder loses gas through the leak.
 
-    def stroke_and_polytrope(self, volume: float, piston_velocity: float, compressing: bool) -> tuple[bool, float]:
-        """`stroke` and that stroke's polytrope at `volume` (Pa, without the valves): one evaluation
-        of the polytrope where the stroke stays, two where it turns."""
-        p = self.polytrope(volume, compressing)
-        if self.suction_pressure < p < self.discharge_pressure:   # both valves closed: the gas is a spring
-            return compressing, p
-        turned = piston_velocity > 0.0
-        return turned, p if turned == compressing else self.polytrope(volume, turned)
+    def start(self, volume: float, rate: float) -> list[float]:
+        """The gas state at `volume` (m^3) and `rate` (m^3/s) of a start: the ideal cycle's pressure
+        on the stroke of the piston's direction (compressing where the volume shrinks)."""
+        return [self.valves(self.polytrope(volume, rate < 0.0)), volume, rate]
+
+    def pressure_on(self, gas, volume: float) -> float:
+        """Cylinder pressure (Pa) at `volume` (m^3) within the step after the gas state `gas`."""
+        return self.valves(gas[0] * (gas[1] / volume) ** self.polytropic_exponent)
+
+    def after_step(self, gas, volume: float, rate: float, h: float) -> list[float]:
+        """The gas state after a step of h (s) from the state `gas` to `volume` (m^3), `rate` (m^3/s).
+
+        A valve open at the step's start closes where the piston turns within the step: the
+        polytrope starts there (`turning_volume`). With both valves closed at the step's end the
+        gas leaks for h at the end's pressure (`leak_rate`)."""
+        pressure, start_volume, start_rate = gas
+        if pressure in (self.suction_pressure, self.discharge_pressure) and start_rate * rate < 0.0:
+            start_volume = self.turning_volume(start_volume, start_rate, volume, rate, h)
+        p = pressure * (start_volume / volume) ** self.polytropic_exponent
+        if self.suction_pressure < p < self.discharge_pressure:
+            p *= math.exp(-h * self.leak_rate(p, volume))
+        return [self.valves(p), volume, rate]
+
+    @staticmethod
+    def turning_volume(v0: float, rate0: float, v1: float, rate1: float, h: float) -> float:
+        """The volume (m^3) where the piston turns within a step of h (s) from v0 (rate rate0, m^3/s)
+        to v1 (rate1 of the other sign), the rate taken linear in time; never inside [v0, v1]."""
+        turn = v0 + 0.5 * rate0 * h * rate0 / (rate0 - rate1)
+        return max(turn, v0, v1) if rate0 > 0.0 else min(turn, v0, v1)
+
+    def leak_rate(self, pressure: float, volume: float) -> float:
+        """Relative rate (1/s) at which the trapped gas's p V^n falls by the leak at `pressure` (Pa) and
+        `volume` (m^3): n G (p^2 - p_shell^2) / (p V), the gas constant and temperature cancelling
+        between the leak's mass flow and the trapped mass."""
+        return (self.polytropic_exponent * self.leak_conductance
+                * (pressure * pressure - self.shell_pressure * self.shell_pressure) / (pressure * volume))
 
     def pressure(self, theta: float) -> float:
         """Cylinder pressure (Pa) at crank angle theta (rad); theta in [pi, 2 pi) is the compression stroke."""
         phase = theta % (2.0 * math.pi)
-        return self.pressure_at(self.volume(phase), phase >= math.pi)
+        return self.valves(self.polytrope(self.volume(phase), phase >= math.pi))
 
     def force(self, pressure: float) -> float:
         """Net gas force on the piston along X (N) for cylinder pressure `pressure` (Pa)."""

@@ -91,7 +91,7 @@ class CompressorModel:
         if t0 is not None:
             self.t0 = t0
         x0, v0 = self.system.initial_conditions()
-        self.system.start_stroke(x0, v0)
+        self.system.start_gas(x0, v0)
         self.state = self.integrator.initial_state(self.t0, x0, v0)
         self.tracker = RevolutionTracker(x0[0], self.t0)
         self._contact_work = [0.0, 0.0]
@@ -127,9 +127,9 @@ class CompressorModel:
         self._step_film_parameter = [f[8] for f in films]
 
     def _on_step(self, state):
-        self.system.update_stroke(state.x, state.v)
-        q, dq, omega = state.x[1:], state.v[1:], state.v[0]
         h = state.t - self.tracker.last[0]
+        self.system.update_gas(state.x, state.v, h)
+        q, dq, omega = state.x[1:], state.v[1:], state.v[0]
         extremes, orbits, contact = [], [], []
         for k, (brg, (i, j)) in enumerate(zip(self.system.bearings, self.system.journal_dofs)):
             h_min, p_max = brg.extremes(q[i], q[j], dq[i], dq[j], omega)
@@ -161,7 +161,7 @@ class CompressorModel:
                 "step_contact_pressure": self._step_contact_pressure,
                 "step_film_parameter": self._step_film_parameter,
                 "contact_work": self._contact_work, "contact_power": self._contact_power,
-                "stroke": self.system.stroke}
+                "cylinder_gas": self.system.cylinder_gas}
 
     @property
     def engine(self) -> str:

@@ -40,8 +40,9 @@ SOURCE = KERNEL_DIR / "newmark_kernel.c"     # the unity file: includes the othe
 CONTRACT_HEADER = "contract.h"               # generated into the build folder, never committed
 CFLAGS = ("-O2", "-std=c99", "-fPIC", "-shared")   # no -ffast-math: IEEE results and NaN checks
 
-CONFIG, STATE, FAIL, OUTPUT, ROW, BEARING_VALUE = (contract.layout(g) for g in
-                                                    ("config", "state", "fail", "output", "row", "bearing_value"))
+CONFIG, STATE, FAIL, OUTPUT, ROW, BEARING_VALUE, INPUT = (contract.layout(g) for g in
+                                                           ("config", "state", "fail", "output", "row",
+                                                            "bearing_value", "input"))
 INPUT_KEYS = tuple(name for name, _ in contract.INPUT[:-1])   # system.Inputs' fields, the kernel's order
 MAX_ROWS = contract.MAX_ROWS
 
@@ -332,7 +333,7 @@ class NativeKernel:
             "start_cutout_speed": sysm.motor.start_cutout_speed,
             "suction_pressure": gas.suction_pressure, "discharge_pressure": gas.discharge_pressure,
             "shell_pressure": gas.shell_pressure, "polytropic_exponent": gas.polytropic_exponent,
-            "clearance_volume": gas.v_clear, "max_volume": gas.v_max,
+            "clearance_volume": gas.v_clear, "leak_conductance": gas.leak_conductance,
             "unbalance": p.motor_rotor.unbalance, "unbalance_phase": p.motor_rotor.unbalance_phase,
             "upper_bearing": upper, "lower_bearing": lower,
             "journal_dofs": (*sysm.journal_dofs[0], *sysm.journal_dofs[1]), "crank_dofs": tuple(sysm.crank_dofs),
@@ -376,7 +377,7 @@ class NativeKernel:
         self._slots = {name: slice(a, b) for name, a, b in zip(("x", "v", "a", "z"), ends, ends[1:])}
         self._rows = np.zeros((MAX_ROWS, ROW.size))
         self._fail = np.zeros(FAIL.size)
-        self._in = np.zeros(len(contract.INPUT))
+        self._in = np.zeros(INPUT.size)
         self._out = np.zeros(OUTPUT.size)
         self._count = ctypes.c_int(0)
         # addresses of the buffers that live as long as the kernel (ndarray.ctypes.data costs ~2 us)
@@ -391,8 +392,8 @@ class NativeKernel:
     def _inputs(self) -> int:
         """Address of the input buffer, filled with the system's current inputs."""
         inp = self.system.inputs
-        self._in[:-1] = [float(getattr(inp, k)) for k in INPUT_KEYS]
-        self._in[-1] = self.system.stroke[0]
+        self._in[:len(INPUT_KEYS)] = [float(getattr(inp, k)) for k in INPUT_KEYS]
+        self._in[_span(INPUT.cylinder_gas)] = self.system.cylinder_gas[:2]
         return self._p_in
 
     def _vectors(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

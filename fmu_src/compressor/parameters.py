@@ -102,6 +102,9 @@ SCHEMA = {
         "shell_pressure": ("pressure", ">=0"),
         "polytropic_exponent": ("1", ">0"),
         "clearance_volume_ratio": ("1", "(0,1)"),
+        "piston_clearance": ("length", ">=0"),
+        "piston_seal_length": ("length", ">0"),
+        "gas_viscosity": ("viscosity", ">0"),
     },
     "operation": {
         "initial_speed": ("angular_speed", ">=0"),

@@ -83,9 +83,9 @@ class CompressorSystem:
         # its suction pressure, its preload
         self.inputs = Inputs(crank_torque=self.gas.mean_torque(), gas_pressure=params.gas.suction_pressure,
                              preload_x=params.operation.preload_x, preload_y=params.operation.preload_y)
-        # the cylinder's stroke at the last accepted step, 1.0 compressing, 0.0 not (loads.GasCycle.stroke):
-        # a list changed in place, one of the model's per-step quantities
-        self.stroke = [0.0]
+        # the cylinder's gas at the last accepted step (loads.GasCycle.after_step): pressure (Pa),
+        # volume (m^3), volume rate (m^3/s); a list changed in place, one of the model's per-step quantities
+        self.cylinder_gas = [params.gas.suction_pressure, self.gas.v_max, 0.0]
         self.ndof = rotor.ndof
         self.size = N_UNKNOWNS + self.ndof
         nodes = [getattr(self.shaft, f"{side}_node") for side in BEARING_NAMES]
@@ -123,23 +123,24 @@ class CompressorSystem:
         return self.inputs.crank_torque if self.inputs.use_torque_input else self.motor.torque(dtheta)
 
     def cylinder_pressure(self, kin):
-        """Cylinder pressure (Pa): the input, or the ideal gas cycle at the actual piston position of
-        the `Kinematics` kin (the crank-centre motion moves the piston too) on its stroke."""
+        """Cylinder pressure (Pa): the input, or the gas on its polytrope from the last step at the
+        actual piston position of the `Kinematics` kin (the crank-centre motion moves the piston too)."""
         if self.inputs.use_pressure_input:
             return self.inputs.gas_pressure
-        return self.gas.valves(self._stroke_of(kin)[1])
+        return self.gas.pressure_on(self.cylinder_gas, self.gas.volume_at(kin.xb))
 
-    def _stroke_of(self, kin) -> tuple[bool, float]:
-        """The stroke at the `Kinematics` kin after the last step's and its polytrope (Pa)."""
-        return self.gas.stroke_and_polytrope(self.gas.volume_at(kin.xb), kin.dxb, self.stroke[0] != 0.0)
+    def _volume_and_rate(self, x, v) -> tuple[float, float]:
+        """Cylinder volume (m^3) and its rate (m^3/s) at the state (x, v)."""
+        kin = self.mechanism.kinematics(self.crank_state(x, v))
+        return float(self.gas.volume_at(kin.xb)), float(-self.gas.piston_area * kin.dxb)
 
-    def update_stroke(self, x, v) -> None:
-        """After an accepted step at (x, v): the stroke it ended on becomes the next step's."""
-        self.stroke[0] = float(self._stroke_of(self.mechanism.kinematics(self.crank_state(x, v)))[0])
+    def update_gas(self, x, v, h) -> None:
+        """After an accepted step of h (s) ending at (x, v): the gas it ended with becomes the next step's."""
+        self.cylinder_gas[:] = self.gas.after_step(self.cylinder_gas, *self._volume_and_rate(x, v), h)
 
-    def start_stroke(self, x, v) -> None:
-        """The stroke at the initial state (x, v): the piston's direction."""
-        self.stroke[0] = float(self.mechanism.kinematics(self.crank_state(x, v)).dxb > 0.0)
+    def start_gas(self, x, v) -> None:
+        """The gas at the initial state (x, v): the ideal cycle's, on the piston's stroke."""
+        self.cylinder_gas[:] = self.gas.start(*self._volume_and_rate(x, v))
 
     def crank_state(self, x, v):
         q, dq = x[1:], v[1:]

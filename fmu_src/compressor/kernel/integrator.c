@@ -115,12 +115,12 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
     const double *x = ST_X(s), *v = ST_V(s);
     double hmin[2], pmax[2], radius[2], contact[2][4];
     double h = s[ST_T] - s[ST_LAST_T];
-    Crank crank = crank_of(kernel, x, v);   /* the stroke this step ended on (system.update_stroke) */
+    Crank crank = crank_of(kernel, x, v);   /* the gas this step ended with (system.update_gas) */
     Kinematics kin;
     if (!kinematics(kernel, &crank, &kin, &kernel->fail)) return 0;
-    double p;
-    s[ST_STROKE] = cylinder_stroke(kernel, cylinder_volume(kernel, kin.xb), kin.dxb, s[ST_STROKE] != 0.0, &p);
-    kernel->inputs[IN_STROKE] = s[ST_STROKE];
+    gas_after_step(kernel, s + ST_CYLINDER_GAS, cylinder_volume(kernel, kin.xb), -kernel->config[CFG_PISTON_AREA] * kin.dxb, h);
+    kernel->inputs[IN_CYLINDER_GAS] = s[ST_CYLINDER_GAS];
+    kernel->inputs[IN_CYLINDER_GAS + 1] = s[ST_CYLINDER_GAS + 1];
     for (int b = 0; b < 2; b++) {
         int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
         double o[5];

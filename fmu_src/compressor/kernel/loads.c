@@ -18,43 +18,48 @@ static double shaft_torque(const Kernel *kernel, double speed)
                                                       : motor_torque(kernel, speed);
 }
 
-/* the stroke's polytrope at volume (m^3), without the valves (Pa) (loads.GasCycle.polytrope) */
-static double polytrope(const Kernel *kernel, double volume, int compressing)
-{
-    const double *config = kernel->config;
-    double n = config[CFG_POLYTROPIC_EXPONENT];
-    return compressing ? config[CFG_SUCTION_PRESSURE] * pow(config[CFG_MAX_VOLUME] / volume, n)
-                       : config[CFG_DISCHARGE_PRESSURE] * pow(config[CFG_CLEARANCE_VOLUME] / volume, n);
-}
-
-/* the stroke at volume (m^3) and piston velocity dxb (m/s), from the stroke `compressing` of the
- * last step (loads.GasCycle.stroke): the piston's direction while a valve is open, else unchanged;
- * that stroke's polytrope (Pa) into *p */
-static int cylinder_stroke(const Kernel *kernel, double volume, double dxb, int compressing, double *p)
-{
-    *p = polytrope(kernel, volume, compressing);
-    if (*p <= kernel->config[CFG_SUCTION_PRESSURE] || *p >= kernel->config[CFG_DISCHARGE_PRESSURE]) {
-        int turned = dxb > 0.0;
-        if (turned != compressing) *p = polytrope(kernel, volume, turned);
-        return turned;
-    }
-    return compressing;
-}
-
 static double cylinder_volume(const Kernel *kernel, double xb)
 {
     const double *config = kernel->config;
     return config[CFG_CLEARANCE_VOLUME] + config[CFG_PISTON_AREA] * (config[CFG_CRANK_RADIUS] + config[CFG_ROD_LENGTH] - xb);
 }
 
-/* cylinder pressure (Pa) at piston position xb (m) and velocity dxb (m/s) on the stroke after the
- * kernel's current one, inputs[IN_STROKE] (system.CompressorSystem.cylinder_pressure) */
-static double cylinder_pressure(const Kernel *kernel, double xb, double dxb)
+/* a polytrope's pressure (Pa) with the valves: held at p_s or p_d while one is open (loads.GasCycle.valves) */
+static double valves(const Kernel *kernel, double p)
 {
-    if (kernel->inputs[IN_USE_PRESSURE_INPUT] != 0.0) return kernel->inputs[IN_GAS_PRESSURE];
-    double p;
-    cylinder_stroke(kernel, cylinder_volume(kernel, xb), dxb, kernel->inputs[IN_STROKE] != 0.0, &p);
     if (p < kernel->config[CFG_SUCTION_PRESSURE]) p = kernel->config[CFG_SUCTION_PRESSURE];
     if (p > kernel->config[CFG_DISCHARGE_PRESSURE]) p = kernel->config[CFG_DISCHARGE_PRESSURE];
     return p;
+}
+
+/* cylinder pressure (Pa) at piston position xb (m): the input, or the gas on its polytrope from the
+ * last accepted step, inputs[IN_CYLINDER_GAS] = (pressure, volume) (system.CompressorSystem.cylinder_pressure) */
+static double cylinder_pressure(const Kernel *kernel, double xb)
+{
+    if (kernel->inputs[IN_USE_PRESSURE_INPUT] != 0.0) return kernel->inputs[IN_GAS_PRESSURE];
+    const double *gas = kernel->inputs + IN_CYLINDER_GAS;
+    return valves(kernel, gas[0] * pow(gas[1] / cylinder_volume(kernel, xb), kernel->config[CFG_POLYTROPIC_EXPONENT]));
+}
+
+/* the gas state gas = (pressure, volume, volume rate) after a step of h (s) to volume (m^3) and
+ * rate (m^3/s) (loads.GasCycle.after_step): a valve open at the step's start closes where the piston
+ * turns within it; with both valves closed at the end the gas leaks for h at the end's pressure */
+static void gas_after_step(const Kernel *kernel, double *gas, double volume, double rate, double h)
+{
+    const double *config = kernel->config;
+    double ps = config[CFG_SUCTION_PRESSURE], pd = config[CFG_DISCHARGE_PRESSURE], n = config[CFG_POLYTROPIC_EXPONENT];
+    double start = gas[1];
+    if ((gas[0] == ps || gas[0] == pd) && gas[2] * rate < 0.0) {   /* loads.GasCycle.turning_volume */
+        double turn = gas[1] + 0.5 * gas[2] * h * gas[2] / (gas[2] - rate);
+        if (gas[2] > 0.0) start = fmax(fmax(turn, gas[1]), volume);
+        else start = fmin(fmin(turn, gas[1]), volume);
+    }
+    double p = gas[0] * pow(start / volume, n);
+    if (ps < p && p < pd) {   /* loads.GasCycle.leak_rate */
+        double shell = config[CFG_SHELL_PRESSURE];
+        p *= exp(-h * (n * config[CFG_LEAK_CONDUCTANCE] * (p * p - shell * shell) / (p * volume)));
+    }
+    gas[0] = valves(kernel, p);
+    gas[1] = volume;
+    gas[2] = rate;
 }

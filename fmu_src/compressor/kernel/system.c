@@ -58,7 +58,7 @@ static int equations(Kernel *kernel, const double *x, const double *v)
     Crank s = crank_of(kernel, x, v);
     Kinematics k;
     if (!kinematics(kernel, &s, &k, &kernel->fail)) return 0;
-    double p = cylinder_pressure(kernel, k.xb, k.dxb);
+    double p = cylinder_pressure(kernel, k.xb);
     double gas_force = -(p - kernel->config[CFG_SHELL_PRESSURE]) * kernel->config[CFG_PISTON_AREA];
     int nz = kernel->nz;
     if (kernel->factored) {   /* the last LU left row i nonzero in [i, row_end[i]) only: copy the base over
@@ -340,7 +340,7 @@ static int outputs(Kernel *kernel, const double *x, const double *v, double *out
     Kinematics k;
     if (!kinematics(kernel, &s, &k, &kernel->fail)) return 0;
     out[OUTPUT_PISTON_POSITION] = k.xb; out[OUTPUT_PISTON_VELOCITY] = k.dxb; out[OUTPUT_ROD_ANGLE] = k.alpha;
-    out[OUTPUT_CYLINDER_PRESSURE] = cylinder_pressure(kernel, k.xb, k.dxb);
+    out[OUTPUT_CYLINDER_PRESSURE] = cylinder_pressure(kernel, k.xb);
     out[OUTPUT_SHAFT_TORQUE] = shaft_torque(kernel, s.dtheta);
     for (int b = 0; b < 2; b++) {
         int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];

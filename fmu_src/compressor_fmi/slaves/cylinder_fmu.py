@@ -1,9 +1,11 @@
 """FMI 2.0 co-simulation adapter: the cylinder of the library (compressor.loads.GasCycle).
 
-Polytropic compression and re-expansion with ideal suction and discharge valves: stateless, the
-pressure follows from the volume (piston position) and the stroke direction (sign of the velocity),
-evaluated when read (direct feedthrough). A position outside the stroke (e.g. a master's zero
-initial value) is clamped to the stroke with a warning; a non-finite input is an error (Discard).
+Polytropic compression and re-expansion with ideal suction and discharge valves and the leak past
+the piston. The pressure follows from the volume (piston position) on the gas's polytrope from the
+last communication point, evaluated when read (direct feedthrough); each doStep moves the gas to
+its inputs (loads.GasCycle.after_step), so the gas is this FMU's state. A position outside the
+stroke (e.g. a master's zero initial value) is clamped to the stroke with a warning; a non-finite
+input is an error (Discard).
 """
 import math
 
@@ -15,24 +17,49 @@ from compressor.interface import cylinder_variables
 from compressor.loads import GasCycle
 from compressor_fmi.guard import FeedthroughSlave
 
+GAS_STATE = "cylinder_gas"   # key of the gas (and its time) in the saved FMU state
+
 
 class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's modelIdentifier
     author = "compressor-fmu developers"
-    description = "Compressor cylinder: polytropic gas with ideal valves (piston motion in, gas pressure out)"
+    description = ("Compressor cylinder: polytropic gas with ideal valves and the leak past the piston "
+                   "(piston motion in, gas pressure out)")
     version = __version__
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3)
 
     variables = staticmethod(cylinder_variables)
     build = staticmethod(GasCycle.from_parameters)
 
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._gas, self._gas_time = None, 0.0   # loads.GasCycle's gas state and its time (s)
+
     def check(self, gas):
         x, v = self._values["piston_position"], self._values["piston_velocity"]
         if not (math.isfinite(x) and math.isfinite(v)):
             raise InputError(f"inputs piston_position = {x!r} m, piston_velocity = {v!r} m/s must be finite")
 
-    def evaluate(self, gas):
+    def _volume_and_rate(self, gas):
+        """The cylinder volume (m^3, clamped to the stroke) and its rate (m^3/s) of the inputs."""
         volume = min(max(gas.volume_at(self._values["piston_position"]), gas.v_clear), gas.v_max)
-        return gas.pressure_at(volume, self._values["piston_velocity"] > 0.0)
+        return volume, -gas.piston_area * self._values["piston_velocity"]
+
+    def evaluate(self, gas):
+        return gas.pressure_on(self._gas, self._volume_and_rate(gas)[0])
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._gas_time = start_time
+
+    def exit_initialization_mode(self):
+        if not super().exit_initialization_mode():
+            return False
+        try:
+            self.check(self._object)
+        except InputError as exc:
+            self.report(exc, "initialization")
+            return False
+        self._gas = self._object.start(*self._volume_and_rate(self._object))
+        return True
 
     def do_step(self, current_time, step_size):
         ok = super().do_step(current_time, step_size)
@@ -41,4 +68,21 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
         if ok and not gas.v_clear - slack <= gas.volume_at(x) <= gas.v_max + slack:
             self.log_warning(f"t = {current_time:.9g} s: piston_position {x!r} m lies outside the stroke; "
                              "the volume is clamped to it", "logInput")
+        if ok:   # the gas from the last communication point to this one's inputs
+            self._gas = gas.after_step(self._gas, *self._volume_and_rate(gas), current_time - self._gas_time)
+            self._gas_time = current_time
         return ok
+
+    def _get_fmu_state(self):
+        return {**super()._get_fmu_state(), GAS_STATE: [self._gas, self._gas_time]}
+
+    def _set_fmu_state(self, state):
+        if not isinstance(state, dict) or GAS_STATE not in state:
+            self.report(InputError("the state's variables are not this FMU's"), "setFMUstate")
+            return False
+        values = dict(state)
+        gas = values.pop(GAS_STATE)
+        if not super()._set_fmu_state(values):
+            return False
+        self._gas, self._gas_time = gas
+        return True
