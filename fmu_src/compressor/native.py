@@ -14,6 +14,7 @@ loaded.
 import ctypes
 import functools
 import hashlib
+from operator import attrgetter, itemgetter
 import os
 from pathlib import Path
 import shlex
@@ -305,9 +306,21 @@ def _failure(fail: np.ndarray, names: tuple[str, str], control=None) -> Exceptio
     return ConvergenceError(f"step rejected down to {0.5 * h:.3g} s < min_step {control.min_step:.3g} s: {what}")
 
 
-# RevolutionTracker's contact fields -> their state-buffer fields
-_TRACKED = {"contact_force": "rev_contact_force", "film_parameter": "rev_film_parameter",
-            "work_start": "rev_work_start", "last_work": "last_work"}
+# the tracker's contact fields and their state buffer fields (slices of 2)
+_TRACKED = {"contact_force": STATE.rev_contact_force, "film_parameter": STATE.rev_film_parameter,
+            "work_start": STATE.rev_work_start, "last_work": STATE.last_work}
+_STATE_SPANS = {name: _span(getattr(STATE, name)) for name, _ in contract.STATE}
+_HEADER = [STATE.t, STATE.h, STATE.steps, STATE.rejected, STATE.iterations]
+_REVOLUTION = [STATE.theta0, STATE.rev_index, STATE.rev_t_start]
+_LAST = [STATE.last_t, STATE.last_theta]
+_INPUT_VALUES, _CYLINDER_GAS = slice(0, len(INPUT_KEYS)), _span(INPUT.cylinder_gas)
+_input_values = attrgetter(*INPUT_KEYS)   # system.Inputs -> the kernel's input values, in order
+# cf_outputs' vector -> NativeKernel.outputs: the mechanism's values, then each bearing's
+_HEAD_OUTPUTS = itemgetter(*(getattr(OUTPUT, k) for k in ("piston_position", "piston_velocity", "rod_angle",
+                                                        "cylinder_pressure", "shaft_torque")))
+_BEARING_OUTPUTS = [itemgetter(*(getattr(OUTPUT, f"{b}_{k}") for k in (
+    "fx", "fy", "eccentricity", "h_min", "p_max", "friction_torque", "contact_force", "contact_pressure",
+    "film_parameter", "contact_friction_torque"))) for b in contract.BEARINGS]
 
 
 class NativeKernel:
@@ -375,13 +388,17 @@ class NativeKernel:
         if ends[-1] != self.size:
             raise KernelUnavailable(f"kernel state of {self.size} values, native.py expects {ends[-1]}")
         self._slots = {name: slice(a, b) for name, a, b in zip(("x", "v", "a", "z"), ends, ends[1:])}
+        self._offsets = [8 * ends[0], 8 * ends[1]]   # bytes from the state buffer's start to x and to v
         self._rows = np.zeros((MAX_ROWS, ROW.size))
         self._fail = np.zeros(FAIL.size)
         self._in = np.zeros(INPUT.size)
         self._out = np.zeros(OUTPUT.size)
+        self._state = np.zeros(self.size)   # the state buffer of advance
+        self._packed = None                  # the NewmarkState it holds, if any
         self._count = ctypes.c_int(0)
         # addresses of the buffers that live as long as the kernel (ndarray.ctypes.data costs ~2 us)
-        self._p_rows, self._p_fail, self._p_in, self._p_out = map(_ptr, (self._rows, self._fail, self._in, self._out))
+        self._p_rows, self._p_fail, self._p_in, self._p_out, self._p_state = map(
+            _ptr, (self._rows, self._fail, self._in, self._out, self._state))
         self._names = tuple(b.name for b in sysm.bearings)
 
     def __del__(self):
@@ -391,9 +408,8 @@ class NativeKernel:
 
     def _inputs(self) -> int:
         """Address of the input buffer, filled with the system's current inputs."""
-        inp = self.system.inputs
-        self._in[:len(INPUT_KEYS)] = [float(getattr(inp, k)) for k in INPUT_KEYS]
-        self._in[_span(INPUT.cylinder_gas)] = self.system.cylinder_gas[:2]
+        self._in[_INPUT_VALUES] = _input_values(self.system.inputs)
+        self._in[_CYLINDER_GAS] = self.system.cylinder_gas[:2]
         return self._p_in
 
     def _vectors(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -426,31 +442,34 @@ class NativeKernel:
         """(piston position m, velocity m/s, rod angle rad, cylinder pressure Pa, shaft torque N m,
         [(fx N, fy N, eccentricity, h_min m, p_max Pa, friction torque N m, contact force N, contact
         pressure Pa, film parameter, contact friction torque N m) per bearing]) at a `NewmarkState`."""
-        x, v = self._vectors(state.x, state.v)
-        if self.lib.cf_outputs(self._kernel, self._inputs(), _ptr(x), _ptr(v), self._p_out, self._p_fail):
+        if state is self._packed:   # x and v where the state buffer holds them
+            px, pv = self._p_state + self._offsets[0], self._p_state + self._offsets[1]
+        else:
+            x, v = self._vectors(state.x, state.v)
+            px, pv = _ptr(x), _ptr(v)
+        if self.lib.cf_outputs(self._kernel, self._inputs(), px, pv, self._p_out, self._p_fail):
             raise _failure(self._fail, self._names)
-        values = dict(zip((name for name, _ in contract.OUTPUT), self._out.tolist()))
-        return (values["piston_position"], values["piston_velocity"], values["rod_angle"], values["cylinder_pressure"],
-                values["shaft_torque"],
-                [tuple(values[f"{b}_{k}"] for k in ("fx", "fy", "eccentricity", "h_min", "p_max", "friction_torque",
-                                                     "contact_force", "contact_pressure", "film_parameter",
-                                                     "contact_friction_torque"))
-                 for b in contract.BEARINGS])
+        values = self._out.tolist()
+        return (*_HEAD_OUTPUTS(values), [bearing(values) for bearing in _BEARING_OUTPUTS])
 
     # ------------------------------------------------------------------ state buffer
-    def _pack(self, s: NewmarkState) -> np.ndarray:
-        """The kernel's state buffer for a `NewmarkState`."""
-        buf = np.zeros(self.size)
-        buf[[STATE.t, STATE.h, STATE.steps, STATE.rejected, STATE.iterations]] = \
-            (s.t, s.h, s.steps, s.rejected, s.iterations)
+    def _pack(self, s: NewmarkState) -> None:
+        """The state buffer for a `NewmarkState`, unless it holds it already (advance's last result)."""
+        if s is self._packed:
+            return
+        buf = self._state
+        buf[_HEADER] = (s.t, s.h, s.steps, s.rejected, s.iterations)
         for name, value in (("x", s.x), ("v", s.v), ("a", s.a), ("z", s.z)):
             buf[self._slots[name]] = value
-        return buf
+        self._packed = s
 
-    def _unpack(self, buf: np.ndarray) -> NewmarkState:
-        x, v, a, z = (buf[self._slots[k]] for k in ("x", "v", "a", "z"))
-        return NewmarkState(float(buf[STATE.t]), x, v, a, z, float(buf[STATE.h]), int(buf[STATE.steps]),
-                            int(buf[STATE.rejected]), int(buf[STATE.iterations]))
+    def _unpack(self) -> NewmarkState:
+        """The state buffer as a new `NewmarkState` (its own arrays: states are never changed in place)."""
+        buf = self._state
+        x, v, a, z = (buf[self._slots[k]].copy() for k in ("x", "v", "a", "z"))
+        self._packed = NewmarkState(float(buf[STATE.t]), x, v, a, z, float(buf[STATE.h]), int(buf[STATE.steps]),
+                                    int(buf[STATE.rejected]), int(buf[STATE.iterations]))
+        return self._packed
 
     # ------------------------------------------------------------------ integration
     def advance(self, state: NewmarkState, t_end: float, tracker, per_step: dict) -> NewmarkState:
@@ -459,17 +478,18 @@ class NativeKernel:
         integrator's per-step callback does; returns the new state. On failure nothing is changed
         and the Python integrator's exception is raised."""
         inputs = self._inputs()
-        buf = self._pack(state)
-        buf[STATE.theta0], buf[STATE.rev_index], buf[STATE.rev_t_start] = tracker.theta0, tracker.index, tracker.t_start
+        self._pack(state)
+        buf, p_buf = self._state, self._p_state
+        buf[_REVOLUTION] = (tracker.theta0, tracker.index, tracker.t_start)
         buf[STATE.rev_h_min] = tracker.h_min
         buf[STATE.rev_p_max] = tracker.p_max
         buf[STATE.rev_radius] = tracker.radius
-        buf[STATE.last_t], buf[STATE.last_theta] = tracker.last
+        buf[_LAST] = tracker.last
         for name, field in _TRACKED.items():
-            buf[getattr(STATE, field)] = getattr(tracker, name)
+            buf[field] = getattr(tracker, name)
         for name, values in per_step.items():
-            buf[_span(getattr(STATE, name))] = values
-        rows, p_buf = [], _ptr(buf)
+            buf[_STATE_SPANS[name]] = values
+        rows = []
         while True:
             code = self.lib.cf_advance(self._kernel, inputs, p_buf, float(t_end), self._p_rows,
                                        MAX_ROWS, ctypes.byref(self._count), self._p_fail)
@@ -477,15 +497,16 @@ class NativeKernel:
             if code == Advance.DONE:
                 break
             if code == Advance.FAILED:
+                self._packed = None   # the buffer moved on to the last accepted step
                 raise _failure(self._fail, self._names, self.control)
         tracker.rows.extend(rows)
         tracker.index, tracker.t_start = int(buf[STATE.rev_index]), float(buf[STATE.rev_t_start])
-        tracker.h_min = [float(v) for v in buf[STATE.rev_h_min]]
-        tracker.p_max = [float(v) for v in buf[STATE.rev_p_max]]
-        tracker.radius = [float(v) for v in buf[STATE.rev_radius]]
-        tracker.last = (float(buf[STATE.last_t]), float(buf[STATE.last_theta]))
+        tracker.h_min = buf[STATE.rev_h_min].tolist()
+        tracker.p_max = buf[STATE.rev_p_max].tolist()
+        tracker.radius = buf[STATE.rev_radius].tolist()
+        tracker.last = tuple(buf[_LAST].tolist())
         for name, field in _TRACKED.items():
-            setattr(tracker, name, [float(v) for v in buf[getattr(STATE, field)]])
+            setattr(tracker, name, buf[field].tolist())
         for name, values in per_step.items():
-            values[:] = [float(v) for v in buf[_span(getattr(STATE, name))]]
-        return self._unpack(buf)
+            values[:] = buf[_STATE_SPANS[name]].tolist()
+        return self._unpack()
