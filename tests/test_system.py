@@ -43,10 +43,10 @@ def test_motor_fmu_is_the_library_torque_speed_curve(system_dir):
 
 def test_cylinder_fmu_is_the_librarys_gas_stepped_at_its_communication_points(system_dir):
     """cylinder.fmu along the nominal kinematics at 300 rad/s, 1 deg per communication step over a
-    revolution from bottom dead centre: after each doStep its pressure at the next position is the
-    library's gas (GasCycle.after_step at each communication point, then pressure_on) to the last
-    bits, with the leak (table1's gap); on those kinematics without the leak that gas is the
-    ideal cycle (test_model)."""
+    revolution from bottom dead centre: after each doStep its pressure at the next inputs is the
+    library's gas at the end of a step there (GasCycle.after_step at each communication point, then
+    end_pressure) to the last bits, with the leak (table1's gap); on those kinematics without the
+    leak that gas is the ideal cycle (test_model)."""
     cylinder = Component(str(system_dir / "cylinder.fmu"), "cylinder")
     gas = GasCycle.from_parameters(PARAMS)
     rc, l = PARAMS.mechanism.crank_radius, PARAMS.mechanism.rod_length  # noqa: E741
@@ -63,7 +63,7 @@ def test_cylinder_fmu_is_the_librarys_gas_stepped_at_its_communication_points(sy
         x, v = piston(math.pi + 0.3 + omega * h * k)
         if k:
             cylinder.set(piston_position=x, piston_velocity=v)
-            expected = gas.pressure_on(state, gas.volume_at(x))
+            expected = gas.end_pressure(state, gas.volume_at(x), -gas.piston_area * v, h)
             assert cylinder.get("gas_pressure")[0] == pytest.approx(expected, rel=1e-12)
             pressures.append(expected)
         cylinder.set(piston_position=x, piston_velocity=v)

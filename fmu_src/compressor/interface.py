@@ -244,5 +244,6 @@ def cylinder_variables(models=None):
             ("piston_diameter", "m", "mechanism.piston_diameter", "Piston diameter"),
         ), base),
         Variable("gas_pressure", "output", "Real", "Pa", "Absolute cylinder pressure",
-                 depends_on=("piston_position",), initial_depends_on=("piston_position", "piston_velocity")),
+                 depends_on=("piston_position", "piston_velocity"),
+                 initial_depends_on=("piston_position", "piston_velocity")),
     )

@@ -143,19 +143,23 @@ class GasCycle:
         """Cylinder pressure (Pa) at `volume` (m^3) within the step after the gas state `gas`."""
         return self.valves(gas[0] * (gas[1] / volume) ** self.polytropic_exponent)
 
-    def after_step(self, gas, volume: float, rate: float, h: float) -> list[float]:
-        """The gas state after a step of h (s) from the state `gas` to `volume` (m^3), `rate` (m^3/s).
-
-        A valve open at the step's start closes where the piston turns within the step: the
-        polytrope starts there (`turning_volume`). With both valves closed at the step's end the
-        gas leaks for h at the end's pressure (`leak_rate`)."""
+    def end_pressure(self, gas, volume: float, rate: float, h: float) -> float:
+        """Cylinder pressure (Pa) at the end of a step of h (s) from the gas state `gas` to `volume`
+        (m^3), `rate` (m^3/s), before the leak: a valve open at the step's start closes where the
+        piston turns within the step, and the polytrope starts there (`turning_volume`)."""
         pressure, start_volume, start_rate = gas
         if pressure in (self.suction_pressure, self.discharge_pressure) and start_rate * rate < 0.0:
             start_volume = self.turning_volume(start_volume, start_rate, volume, rate, h)
-        p = pressure * (start_volume / volume) ** self.polytropic_exponent
+        return self.valves(pressure * (start_volume / volume) ** self.polytropic_exponent)
+
+    def after_step(self, gas, volume: float, rate: float, h: float) -> list[float]:
+        """The gas state after a step of h (s) from the state `gas` to `volume` (m^3), `rate` (m^3/s):
+        the `end_pressure`, less the leak over h at that pressure where both valves are closed
+        (`leak_rate`)."""
+        p = self.end_pressure(gas, volume, rate, h)
         if self.suction_pressure < p < self.discharge_pressure:
-            p *= math.exp(-h * self.leak_rate(p, volume))
-        return [self.valves(p), volume, rate]
+            p = self.valves(p * math.exp(-h * self.leak_rate(p, volume)))
+        return [p, volume, rate]
 
     @staticmethod
     def turning_volume(v0: float, rate0: float, v1: float, rate1: float, h: float) -> float:

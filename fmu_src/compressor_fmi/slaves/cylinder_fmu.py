@@ -1,9 +1,10 @@
 """FMI 2.0 co-simulation adapter: the cylinder of the library (compressor.loads.GasCycle).
 
 Polytropic compression and re-expansion with ideal suction and discharge valves and the leak past
-the piston. The pressure follows from the volume (piston position) on the gas's polytrope from the
-last communication point, evaluated when read (direct feedthrough); each doStep moves the gas to
-its inputs (loads.GasCycle.after_step), so the gas is this FMU's state. A position outside the
+the piston. The pressure is that at the end of a step from the last communication point to the
+current inputs (loads.GasCycle.end_pressure: on the gas's polytrope, from where the piston turned if
+a valve was open), evaluated when read (direct feedthrough); each doStep moves the gas to its inputs
+(loads.GasCycle.after_step), so the gas is this FMU's state. A position outside the
 stroke (e.g. a master's zero initial value) is clamped to the stroke with a warning; a non-finite
 input is an error (Discard).
 """
@@ -32,7 +33,8 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self._gas, self._gas_time = None, 0.0   # loads.GasCycle's gas state and its time (s)
+        # loads.GasCycle's gas state, its time (s) and the step (s) from there to the next communication point
+        self._gas, self._gas_time, self._step = None, 0.0, 0.0
 
     def check(self, gas):
         x, v = self._values["piston_position"], self._values["piston_velocity"]
@@ -45,7 +47,7 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
         return volume, -gas.piston_area * self._values["piston_velocity"]
 
     def evaluate(self, gas):
-        return gas.pressure_on(self._gas, self._volume_and_rate(gas)[0])
+        return gas.end_pressure(self._gas, *self._volume_and_rate(gas), self._step)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._gas_time = start_time
@@ -70,11 +72,11 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
                              "the volume is clamped to it", "logInput")
         if ok:   # the gas from the last communication point to this one's inputs
             self._gas = gas.after_step(self._gas, *self._volume_and_rate(gas), current_time - self._gas_time)
-            self._gas_time = current_time
+            self._gas_time, self._step = current_time, step_size
         return ok
 
     def _get_fmu_state(self):
-        return {**super()._get_fmu_state(), GAS_STATE: [self._gas, self._gas_time]}
+        return {**super()._get_fmu_state(), GAS_STATE: [self._gas, self._gas_time, self._step]}
 
     def _set_fmu_state(self, state):
         if not isinstance(state, dict) or GAS_STATE not in state:
@@ -84,5 +86,5 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
         gas = values.pop(GAS_STATE)
         if not super()._set_fmu_state(values):
             return False
-        self._gas, self._gas_time = gas
+        self._gas, self._gas_time, self._step = gas
         return True
