@@ -44,8 +44,6 @@ OUTPUT_NAMES = (
     *[f"{b}_friction_torque" for b in BEARING_NAMES],
     *[f"{b}_{o}" for b in BEARING_NAMES for o in CONTACT_OUTPUTS],
 )   # public: the FMU's output order; a new output goes at the end
-_BEARING_KEYS = tuple(tuple(f"{b}_{o}" for o in BEARING_OUTPUTS) for b in BEARING_NAMES)
-_CONTACT_KEYS = tuple(tuple(f"{b}_{o}" for o in CONTACT_OUTPUTS) for b in BEARING_NAMES)
 
 
 def _check_finite(values, may_be_infinite=()):
@@ -168,32 +166,25 @@ class CompressorModel:
         """The integrator in use: "native" (compiled kernel) or "python"."""
         return "native" if self.kernel is not None else "python"
 
-    def outputs(self) -> dict[str, float]:
-        """All outputs at the current time as {name: SI value}."""
+    def output_values(self) -> list[float]:
+        """All outputs at the current time in OUTPUT_NAMES order, SI units."""
         s, sysm = self.state, self.system
         cs = sysm.crank_state(s.x, s.v)
         xb, dxb, alpha, pressure, torque, films = self._state_values(s)
-        out = {
-            "crank_angle": cs.theta % (2.0 * math.pi), "crank_angle_total": cs.theta,
-            "crank_speed": cs.dtheta, "piston_position": xb, "piston_velocity": dxb,
-            "rod_angle": alpha, "crank_center_x": cs.xc, "crank_center_y": cs.yc,
-            "crank_tilt_x": cs.beta, "crank_tilt_y": cs.gamma,
-        }
-        q = s.x[1:]
-        for k, (keys, (fx, fy, eps, h_min, p_max, friction, *_), (i, j), b) in enumerate(
-                zip(_BEARING_KEYS, films, sysm.journal_dofs, BEARING_NAMES)):
-            out.update(zip(keys, (q[i], q[j], eps, fx, fy, h_min, p_max, self._step_h_min[k], self._step_p_max[k])))
-            out[f"{b}_friction_torque"] = friction
-        z = s.z
-        out.update({
-            "gas_force": sysm.gas.force(pressure), "piston_side_force": z[I_N],
-            "crank_pin_force_x": -z[I_FA], "crank_pin_force_y": -z[I_FA + 1],
-            "applied_torque": torque, "cylinder_pressure": pressure,
-        })
-        for k, (keys, film) in enumerate(zip(_CONTACT_KEYS, films)):
-            out.update(zip(keys, (film[6], self._step_contact_pressure[k], self._step_film_parameter[k], film[9],
-                                  self._contact_work[k])))
-        return out
+        q, z = s.x[1:], s.z
+        values = [cs.theta % (2.0 * math.pi), cs.theta, cs.dtheta, xb, dxb, alpha, cs.xc, cs.yc, cs.beta, cs.gamma]
+        for k, ((fx, fy, eps, h_min, p_max, *_), (i, j)) in enumerate(zip(films, sysm.journal_dofs)):
+            values += (q[i], q[j], eps, fx, fy, h_min, p_max, self._step_h_min[k], self._step_p_max[k])
+        values += (sysm.gas.force(pressure), z[I_N], -z[I_FA], -z[I_FA + 1], torque, pressure)
+        values += [film[5] for film in films]   # friction torques, film + asperities
+        for k, film in enumerate(films):
+            values += (film[6], self._step_contact_pressure[k], self._step_film_parameter[k], film[9],
+                       self._contact_work[k])
+        return [float(v) for v in values]
+
+    def outputs(self) -> dict[str, float]:
+        """All outputs at the current time as {name: SI value}."""
+        return dict(zip(OUTPUT_NAMES, self.output_values(), strict=True))
 
     def revolutions(self) -> list[dict[str, float]]:
         """Completed revolutions as a list of dicts with the SUMMARY_NAMES keys."""
