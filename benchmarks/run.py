@@ -267,7 +267,10 @@ class OutOfTime(Exception):
 
 def scipy_run(method, rtol, t_end, budget):
     """The same equations (paper eq. 13) as a first-order ODE for solve_ivp; per-revolution extremes.
-    The right-hand side is the native kernel's assembly and solve, as in our integrator.
+    The right-hand side is the native kernel's assembly and solve, as in our integrator. solve_ivp
+    has no accepted steps to carry the cylinder's gas from, so each evaluation takes the gas of the
+    ideal cycle on the piston's direction at its state (GasCycle.start): on this short run the
+    same pressures within the crank centre's shift of the dead volume (~1e-2 at top dead centre).
 
     Returns (wall s, extremes or None, evaluations, finished); a run is stopped after `budget` s.
     """
@@ -287,6 +290,7 @@ def scipy_run(method, rtol, t_end, budget):
         count[0] += 1
         if time.perf_counter() - start > budget:
             raise OutOfTime
+        system.start_gas(y[:n], y[n:])
         return np.concatenate((y[n:], kernel.solve(y[:n], y[n:])[system.accel_index]))
 
     try:
