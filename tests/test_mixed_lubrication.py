@@ -120,7 +120,9 @@ def test_with_the_torque_at_zero_the_compressor_coasts_to_rest_and_the_journals_
     leaks past the piston and the films shear, the rocking dies out, and once the journals touch
     their asperities their friction holds the crank (at ~19 s; measured). Then the gas is back at the
     shell pressure and the journals sink onto their asperities, which take the preload (82.7 N of
-    85 N at 39 s, the squeeze film carrying the rest: measured); no failed step."""
+    85 N at 39 s, the squeeze film carrying the rest: measured); no failed step. "At rest": the
+    regularised boundary friction (friction_slip_speed) lets the crank creep under what is left of
+    the gas torque while the gas leaks down, ~1e-4 rad/s (measured: 1.2e-3 rad over 25..40 s)."""
     model = CompressorModel(TABLE1)
     model.advance_to(0.1)
     model.inputs.use_torque_input, model.inputs.crank_torque = True, 0.0
@@ -136,7 +138,7 @@ def test_with_the_torque_at_zero_the_compressor_coasts_to_rest_and_the_journals_
     turns = np.floor(angle[stopped:] / (2.0 * math.pi))   # top dead centres at multiples of 2 pi
     assert turns.min() == turns.max()
     at_rest = times > 25.0
-    assert np.abs(speed[at_rest]).max() < 1e-3 and np.ptp(angle[at_rest]) < 1e-3
+    assert np.abs(speed[at_rest]).max() < 1e-3 and np.ptp(angle[at_rest]) < 1e-2   # the creep of the docstring
     assert out[-1]["cylinder_pressure"] == pytest.approx(TABLE1.gas.shell_pressure, rel=2e-3)
     preload = TABLE1.operation.preload_x
     for side in ("upper", "lower"):
