@@ -5,7 +5,8 @@ The default case is the bundled `startup` set: pressures equalized at 4 bar, the
 on their asperities under the preload; the motor's start winding accelerates the crank, the films
 lift the journals off their asperities within the first revolutions, and the compressor runs up
 to speed. `--parameter-set stall` starts against the full pressure difference instead: the crank
-stalls in the compression stroke and the journals settle back on their asperities. Works from any
+stalls in the compression stroke and rocks on the gas; as the gas leaks past the piston the motor
+creeps it forward on its asperities, and after ~11 s over top dead centre. Works from any
 folder; the FMU is this repository's build (`python build_fmu.py`) unless --fmu names one.
 
     python examples/run_startup.py [--fmu PATH] [--parameter-set NAME_OR_PATH] [--out DIR] [--stop-time S]

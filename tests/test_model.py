@@ -187,6 +187,19 @@ def test_a_valve_opened_by_the_leak_lets_the_next_polytrope_start_where_the_pist
     assert gas.polytrope(volume, True) > 1.5 * gas.ps
 
 
+def test_a_saved_state_whose_cylinder_gas_does_not_fit_is_refused():
+    """set_state checks the gas: three values, a pressure the valves allow and a volume > 0."""
+    from compressor.errors import InputError
+    from compressor.model import CompressorModel
+    model = CompressorModel(PARAMS)
+    good = model.get_state()
+    for gas, message in (([2e5], "cylinder_gas has 1 values"), ([2e6, 1e-6, 0.0], "outside the valves"),
+                         ([2e5, -1e-6, 0.0], "no volume")):
+        with pytest.raises(InputError, match=message):
+            model.set_state({**good, "cylinder_gas": gas})
+    model.set_state(good)
+
+
 @pytest.mark.parametrize("with_speed, tolerance", [(True, 4e-7), (False, 1e-3)])
 def test_per_revolution_mean_speed_is_that_of_the_exact_revolution(with_speed, tolerance):
     """A crank angle with a 10 % speed ripple once per revolution, sampled every 1 ms: theta(t) =

@@ -19,7 +19,6 @@ import pyarrow.parquet as pq
 import pytest
 
 from compressor.errors import ParameterError
-from compressor.loads import GasCycle
 from compressor.parameters import load_parameters
 from compressor.simulation import simulate
 from compressor.sweep import case_summary, generate_cases, load_study, run_study

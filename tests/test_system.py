@@ -43,10 +43,10 @@ def test_motor_fmu_is_the_library_torque_speed_curve(system_dir):
 
 def test_cylinder_fmu_is_the_librarys_gas_stepped_at_its_communication_points(system_dir):
     """cylinder.fmu along the nominal kinematics at 300 rad/s, 1 deg per communication step over a
-    revolution from bottom dead centre: after each doStep its pressure at the next inputs is the
-    library's gas at the end of a step there (GasCycle.after_step at each communication point, then
-    end_pressure) to the last bits, with the leak (table1's gap); on those kinematics without the
-    leak that gas is the ideal cycle (test_model)."""
+    revolution from 17 deg past bottom dead centre: after each doStep its pressure at the next inputs
+    is the library's gas at the end of a step there (GasCycle.start at the first doStep's inputs,
+    after_step at each later one, then end_pressure) within 1e-12, with the leak (table1's gap); on
+    those kinematics without the leak that gas is the ideal cycle (test_model)."""
     cylinder = Component(str(system_dir / "cylinder.fmu"), "cylinder")
     gas = GasCycle.from_parameters(PARAMS)
     rc, l = PARAMS.mechanism.crank_radius, PARAMS.mechanism.rod_length  # noqa: E741
@@ -57,8 +57,7 @@ def test_cylinder_fmu_is_the_librarys_gas_stepped_at_its_communication_points(sy
         root = math.sqrt(l ** 2 - (rc * s) ** 2)
         return rc * c + root, (-rc * s - rc ** 2 * s * c / root) * omega
 
-    state = gas.start(gas.volume_at(l - rc), 0.0)   # the FMU's start values: at bottom dead centre, at rest
-    pressures = []
+    state, pressures = None, []
     for k in range(361):
         x, v = piston(math.pi + 0.3 + omega * h * k)
         if k:
@@ -68,8 +67,23 @@ def test_cylinder_fmu_is_the_librarys_gas_stepped_at_its_communication_points(sy
             pressures.append(expected)
         cylinder.set(piston_position=x, piston_velocity=v)
         cylinder.fmu.doStep(currentCommunicationPoint=h * k, communicationStepSize=h)
-        state = gas.after_step(state, gas.volume_at(x), -gas.piston_area * v, h if k else 0.0)
+        volume, rate = gas.volume_at(x), -gas.piston_area * v
+        state = gas.start(volume, rate) if state is None else gas.after_step(state, volume, rate, h)
     assert max(pressures) == PARAMS.gas.discharge_pressure and min(pressures) == PARAMS.gas.suction_pressure
+    cylinder.free()
+
+
+def test_cylinder_fmu_refuses_a_step_at_another_time_or_of_no_length(system_dir):
+    """The gas advances by the time between communication points: a doStep at another time than the
+    FMU's, or with a step that is not finite and > 0, is refused (Discard), the gas unchanged."""
+    cylinder = Component(str(system_dir / "cylinder.fmu"), "cylinder")
+    cylinder.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    before = cylinder.get("gas_pressure")[0]
+    for t, h in ((-5.0, 1e-3), (0.0, 1e-3), (1e-3, 0.0), (1e-3, math.nan), (math.nan, 1e-3)):
+        with pytest.raises(FMICallException):
+            cylinder.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+    assert cylinder.get("gas_pressure")[0] == before
+    cylinder.fmu.doStep(currentCommunicationPoint=1e-3, communicationStepSize=1e-3)   # the FMU's time: taken
     cylinder.free()
 
 

@@ -110,7 +110,7 @@ def parameters(base):
         Variable("use_torque_input", "parameter", "Boolean", "",
                  "true: crank_torque drives the shaft; false: the internal motor torque-speed curve", False),
         Variable("use_pressure_input", "parameter", "Boolean", "",
-                 "true: gas_pressure acts on the piston; false: the internal ideal gas cycle", False),
+                 "true: gas_pressure acts on the piston; false: the internal cylinder gas (valves, leak)", False),
     ]
     film_texts = _film_texts()
     for name, vtype, unit, key, text in _PARAMETER_KEYS:

@@ -1,4 +1,4 @@
-"""External loads of the compressor: motor torque-speed curve and the ideal gas cycle in the cylinder.
+"""External loads of the compressor: motor torque-speed curve and the gas in the cylinder.
 
 Motor: the 2-pole single-phase induction motor of a hermetic compressor, on its run winding a
 Kloss curve T = 2 T_b / (s / s_b + s_b / s) with slip s = 1 - omega / omega_sync (the run

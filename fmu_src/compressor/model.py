@@ -237,6 +237,15 @@ class CompressorModel:
                              "shaft mesh or reduction")
         tracker = RevolutionTracker.from_dict(d["tracker"])
         per_step = {k: [math.inf if x is None else float(x) for x in d[k]] for k in self._per_step()}
+        for key, values in per_step.items():
+            if len(values) != len(self._per_step()[key]):
+                raise InputError(f"the saved state's {key} has {len(values)} values, this model's "
+                                 f"{len(self._per_step()[key])}")
+        gas = self.system.gas
+        pressure, volume = per_step["cylinder_gas"][:2]
+        if not (gas.suction_pressure <= pressure <= gas.discharge_pressure and volume > 0.0):
+            raise InputError(f"the saved state's cylinder gas ({pressure!r} Pa, {volume!r} m^3) lies outside "
+                             f"the valves' [{gas.suction_pressure}, {gas.discharge_pressure}] Pa or has no volume")
         inputs, t0 = dict(d["inputs"]), float(d["t0"])
         _check_finite({"integrator.t": state.t, "integrator.h": state.h, "integrator.x": state.x,
                        "integrator.v": state.v, "integrator.a": state.a, "integrator.z": state.z,

@@ -10,7 +10,7 @@ at a bearing is the journal orbit. Newmark DOFs are X = (theta, q). With shaft.r
 motor nodes' DOFs stay physical, so everything above reads them as before.
 
 Loads: crank torque (motor curve or input) less the bearings' friction torque (film and asperities), cylinder
-pressure (ideal cycle or input), preload at each journal (N), and the motor-rotor unbalance
+pressure (the cylinder's gas or input), preload at each journal (N), and the motor-rotor unbalance
 m e theta'^2 rotating with the crank (its tangential part m e theta'' and the torque it takes are
 left out: ~2 % of the 1.8 N unbalance force).
 """

@@ -2,7 +2,7 @@
 
 Fixed communication step H, Gauss-Seidel order: the compressor steps first with the torque and
 pressure computed from its state at the start of the step (zero-order hold); then the motor and
-the cylinder (stateless, direct feedthrough) take the compressor's new speed and piston motion and
+the cylinder (direct feedthrough; the cylinder's gas advances at its doStep) take the compressor's new speed and piston motion and
 give the inputs of the next step. Before each compressor step its FMU state is saved; a step the
 compressor rejects (fmi2Discard: no convergence, contact) is retried from the saved state with half
 the step, and the step grows back to H afterwards. Inputs are consistent at the start: the motor

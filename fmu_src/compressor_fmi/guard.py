@@ -100,7 +100,8 @@ class GuardedSlave(Fmi2Slave):
 
 
 class FeedthroughSlave(GuardedSlave):
-    """A stateless companion FMU: its one output is a library function of its inputs, read on demand.
+    """A companion FMU: its one output is a library function of its inputs (and of a state a subclass
+    keeps), read on demand.
 
     Subclasses give `variables(models)` (their interface table), `build(params)` (the library object
     from the validated parameters), `check(obj)` (raise InputError for unusable inputs) and

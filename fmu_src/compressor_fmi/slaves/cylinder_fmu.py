@@ -4,9 +4,11 @@ Polytropic compression and re-expansion with ideal suction and discharge valves 
 the piston. The pressure is that at the end of a step from the last communication point to the
 current inputs (loads.GasCycle.end_pressure: on the gas's polytrope, from where the piston turned if
 a valve was open), evaluated when read (direct feedthrough); each doStep moves the gas to its inputs
-(loads.GasCycle.after_step), so the gas is this FMU's state. A position outside the
-stroke (e.g. a master's zero initial value) is clamped to the stroke with a warning; a non-finite
-input is an error (Discard).
+(loads.GasCycle.after_step), so the gas is this FMU's state. The gas starts at the first doStep, from the
+inputs the host has set by then (the ideal cycle's pressure on the piston's direction, GasCycle.start);
+before, the pressure read is that start's. A position outside the stroke (e.g. a master's zero initial
+value) is clamped to the stroke with a warning; a non-finite input, or a doStep at another time than
+the FMU's or with a step that is not > 0, is an error (Discard).
 """
 import math
 
@@ -33,7 +35,8 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        # loads.GasCycle's gas state, its time (s) and the step (s) from there to the next communication point
+        # loads.GasCycle's gas state (None until the first doStep), its time (s) and the step (s) from
+        # there to the next communication point
         self._gas, self._gas_time, self._step = None, 0.0, 0.0
 
     def check(self, gas):
@@ -47,23 +50,24 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
         return volume, -gas.piston_area * self._values["piston_velocity"]
 
     def evaluate(self, gas):
-        return gas.end_pressure(self._gas, *self._volume_and_rate(gas), self._step)
+        volume, rate = self._volume_and_rate(gas)
+        if self._gas is None:
+            return gas.start(volume, rate)[0]
+        return gas.end_pressure(self._gas, volume, rate, self._step)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._gas_time = start_time
 
-    def exit_initialization_mode(self):
-        if not super().exit_initialization_mode():
-            return False
-        try:
-            self.check(self._object)
-        except InputError as exc:
-            self.report(exc, "initialization")
-            return False
-        self._gas = self._object.start(*self._volume_and_rate(self._object))
-        return True
-
     def do_step(self, current_time, step_size):
+        if self._object is None:
+            self.log_error("doStep refused: the instance is not initialised")
+            return False
+        expected = self._gas_time + self._step
+        if not (math.isfinite(current_time) and math.isfinite(step_size) and step_size > 0.0
+                and abs(current_time - expected) <= 1e-9 * max(1.0, abs(expected))):
+            self.report(InputError(f"doStep needs the FMU's time {expected!r} s and a finite step > 0, got "
+                                   f"t = {current_time!r} s, step {step_size!r} s"), "doStep")
+            return False
         ok = super().do_step(current_time, step_size)
         x, gas = self._values["piston_position"], self._object
         slack = 1e-12 * gas.swept   # the rounding of rc + l - x at the stroke ends (its start value): inside
@@ -71,7 +75,9 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
             self.log_warning(f"t = {current_time:.9g} s: piston_position {x!r} m lies outside the stroke; "
                              "the volume is clamped to it", "logInput")
         if ok:   # the gas from the last communication point to this one's inputs
-            self._gas = gas.after_step(self._gas, *self._volume_and_rate(gas), current_time - self._gas_time)
+            volume, rate = self._volume_and_rate(gas)
+            self._gas = (gas.start(volume, rate) if self._gas is None
+                         else gas.after_step(self._gas, volume, rate, current_time - self._gas_time))
             self._gas_time, self._step = current_time, step_size
         return ok
 
@@ -79,11 +85,13 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
         return {**super()._get_fmu_state(), GAS_STATE: [self._gas, self._gas_time, self._step]}
 
     def _set_fmu_state(self, state):
-        if not isinstance(state, dict) or GAS_STATE not in state:
+        gas = state.get(GAS_STATE) if isinstance(state, dict) else None
+        if not (isinstance(gas, list) and len(gas) == 3
+                and (gas[0] is None or (isinstance(gas[0], list) and len(gas[0]) == 3))):
             self.report(InputError("the state's variables are not this FMU's"), "setFMUstate")
             return False
         values = dict(state)
-        gas = values.pop(GAS_STATE)
+        values.pop(GAS_STATE)
         if not super()._set_fmu_state(values):
             return False
         self._gas, self._gas_time, self._step = gas
