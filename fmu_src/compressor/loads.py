@@ -118,6 +118,10 @@ class GasCycle:
         """Cylinder volume (m^3) for a piston (wrist-pin) position along X (m) from the crank axis."""
         return self.v_clear + self.piston_area * (self.crank_radius + self.rod_length - piston_position)
 
+    def volume_rate(self, piston_velocity: float) -> float:
+        """Rate of the cylinder volume (m^3/s) at a piston velocity along X (m/s, > 0 toward the head)."""
+        return -self.piston_area * piston_velocity
+
     def valves(self, pressure: float) -> float:
         """A polytrope's pressure (Pa) with the valves: held at p_s or p_d while one is open."""
         return min(max(pressure, self.suction_pressure), self.discharge_pressure)

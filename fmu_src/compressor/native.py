@@ -390,7 +390,8 @@ class NativeKernel:
         if ends[-1] != self.size:
             raise KernelUnavailable(f"kernel state of {self.size} values, native.py expects {ends[-1]}")
         self._slots = {name: slice(a, b) for name, a, b in zip(("x", "v", "a", "z"), ends, ends[1:])}
-        self._offsets = [8 * ends[0], 8 * ends[1]]   # bytes from the state buffer's start to x and to v
+        width = np.dtype(float).itemsize
+        self._offsets = [ends[0] * width, ends[1] * width]   # bytes from the state buffer's start to x and to v
         self._rows = np.zeros((MAX_ROWS, ROW.size))
         self._fail = np.zeros(FAIL.size)
         self._in = np.zeros(INPUT.size)

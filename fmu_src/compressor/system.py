@@ -132,7 +132,7 @@ class CompressorSystem:
     def _volume_and_rate(self, x, v) -> tuple[float, float]:
         """Cylinder volume (m^3) and its rate (m^3/s) at the state (x, v)."""
         kin = self.mechanism.kinematics(self.crank_state(x, v))
-        return float(self.gas.volume_at(kin.xb)), float(-self.gas.piston_area * kin.dxb)
+        return float(self.gas.volume_at(kin.xb)), float(self.gas.volume_rate(kin.dxb))
 
     def update_gas(self, x, v, h) -> None:
         """After an accepted step of h (s) ending at (x, v): the gas it ended with becomes the next step's."""

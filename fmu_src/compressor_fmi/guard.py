@@ -7,6 +7,7 @@ Fmi2Status.error are fmi2Error (the instance is unusable). Slaves built on `Guar
 failure with status Error in its own category and return such a result instead of raising.
 Messages reach the host as data (never as a printf format).
 """
+import math
 from pathlib import Path
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String
@@ -18,6 +19,16 @@ from compressor.parameters import load_parameters
 _TYPES = {"Real": Real, "Boolean": Boolean, "String": String}
 _CATEGORY = {InputError: "logInput", ParameterError: "logParameter", MetalContactError: "logContact",
              ConvergenceError: "logConvergence"}
+
+
+def check_communication_point(current_time, step_size, own_time):
+    """InputError unless a doStep from `current_time` (s) by `step_size` (s) is one a slave at
+    `own_time` (s) can take: finite, a step > 0, at its own time (within 1e-9 relative)."""
+    if not (math.isfinite(current_time) and math.isfinite(step_size) and step_size > 0.0):
+        raise InputError(f"doStep needs a finite time and a step > 0, got t = {current_time!r} s, "
+                         f"step {step_size!r} s")
+    if abs(current_time - own_time) > 1e-9 * max(1.0, abs(current_time)):
+        raise InputError(f"doStep at t = {current_time!r} s but the FMU is at t = {own_time!r} s")
 
 
 class GuardedSlave(Fmi2Slave):

@@ -165,8 +165,7 @@ int cf_advance(Kernel *kernel, const double *inputs, double *s, double t_end, do
                int *n_rows, double *fail)
 {
     memcpy(kernel->inputs, inputs, sizeof(kernel->inputs));
-    kernel->inputs[IN_CYLINDER_GAS] = s[ST_CYLINDER_GAS];   /* the state's, updated at each accepted step */
-    kernel->inputs[IN_CYLINDER_GAS + 1] = s[ST_CYLINDER_GAS + 1];
+    gas_inputs_from(kernel, s);   /* the state's, updated at each accepted step */
     return advance(kernel, s, t_end, rows, max_rows, n_rows, fail);
 }
 

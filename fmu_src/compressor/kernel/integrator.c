@@ -119,8 +119,7 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
     Kinematics kin;
     if (!kinematics(kernel, &crank, &kin, &kernel->fail)) return 0;
     gas_after_step(kernel, s + ST_CYLINDER_GAS, cylinder_volume(kernel, kin.xb), -kernel->config[CFG_PISTON_AREA] * kin.dxb, h);
-    kernel->inputs[IN_CYLINDER_GAS] = s[ST_CYLINDER_GAS];
-    kernel->inputs[IN_CYLINDER_GAS + 1] = s[ST_CYLINDER_GAS + 1];
+    gas_inputs_from(kernel, s);
     for (int b = 0; b < 2; b++) {
         int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
         double o[5];

@@ -41,6 +41,13 @@ static double cylinder_pressure(const Kernel *kernel, double xb)
     return valves(kernel, gas[0] * pow(gas[1] / cylinder_volume(kernel, xb), kernel->config[CFG_POLYTROPIC_EXPONENT]));
 }
 
+/* the in-step law's gas (inputs[IN_CYLINDER_GAS]: pressure, volume) from the state buffer s */
+static void gas_inputs_from(Kernel *kernel, const double *s)
+{
+    kernel->inputs[IN_CYLINDER_GAS] = s[ST_CYLINDER_GAS];
+    kernel->inputs[IN_CYLINDER_GAS + 1] = s[ST_CYLINDER_GAS + 1];
+}
+
 /* the gas state gas = (pressure, volume, volume rate) after a step of h (s) to volume (m^3) and
  * rate (m^3/s) (loads.GasCycle.after_step): a valve open at the step's start closes where the piston
  * turns within it; with both valves closed at the end the gas leaks for h at the end's pressure */

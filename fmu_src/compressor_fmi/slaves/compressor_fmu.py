@@ -12,7 +12,6 @@ which that state could not be restored is fmi2Error. The saved FMU state has a f
 the revolution in progress, not the completed ones (the FMU does not output them).
 """
 from dataclasses import fields
-import math
 from operator import itemgetter
 
 from pythonfmu.default_experiment import DefaultExperiment
@@ -24,7 +23,7 @@ from compressor.interface import inputs, outputs, parameters
 from compressor.model import CompressorModel
 from compressor.system import Inputs
 from compressor.parameters import load_parameters
-from compressor_fmi.guard import GuardedSlave
+from compressor_fmi.guard import GuardedSlave, check_communication_point
 
 
 def _fmu_name(problem, fmu_parameters):
@@ -118,11 +117,7 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
         saved = None
         try:
             saved = self._model.snapshot()
-            if not (math.isfinite(current_time) and math.isfinite(step_size) and step_size > 0.0):
-                raise InputError(f"doStep needs a finite time and a step > 0, got t = {current_time!r} s, "
-                                 f"step {step_size!r} s")
-            if abs(current_time - self._model.time) > 1e-9 * max(1.0, abs(current_time)):
-                raise InputError(f"doStep at t = {current_time!r} s but the FMU is at t = {self._model.time!r} s")
+            check_communication_point(current_time, step_size, self._model.time)
             self._apply_inputs()
             self._model.advance_to(current_time + step_size)
             self._out = self._model.outputs()

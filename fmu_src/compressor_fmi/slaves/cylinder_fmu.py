@@ -18,7 +18,7 @@ from compressor import __version__
 from compressor.errors import InputError
 from compressor.interface import cylinder_variables
 from compressor.loads import GasCycle
-from compressor_fmi.guard import FeedthroughSlave
+from compressor_fmi.guard import FeedthroughSlave, check_communication_point
 
 GAS_STATE = "cylinder_gas"   # key of the gas (and its time) in the saved FMU state
 
@@ -47,7 +47,7 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
     def _volume_and_rate(self, gas):
         """The cylinder volume (m^3, clamped to the stroke) and its rate (m^3/s) of the inputs."""
         volume = min(max(gas.volume_at(self._values["piston_position"]), gas.v_clear), gas.v_max)
-        return volume, -gas.piston_area * self._values["piston_velocity"]
+        return volume, gas.volume_rate(self._values["piston_velocity"])
 
     def evaluate(self, gas):
         volume, rate = self._volume_and_rate(gas)
@@ -62,11 +62,10 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
         if self._object is None:
             self.log_error("doStep refused: the instance is not initialised")
             return False
-        expected = self._gas_time + self._step
-        if not (math.isfinite(current_time) and math.isfinite(step_size) and step_size > 0.0
-                and abs(current_time - expected) <= 1e-9 * max(1.0, abs(expected))):
-            self.report(InputError(f"doStep needs the FMU's time {expected!r} s and a finite step > 0, got "
-                                   f"t = {current_time!r} s, step {step_size!r} s"), "doStep")
+        try:
+            check_communication_point(current_time, step_size, self._gas_time + self._step)
+        except InputError as exc:
+            self.report(exc, "doStep")
             return False
         ok = super().do_step(current_time, step_size)
         x, gas = self._values["piston_position"], self._object
