@@ -84,6 +84,15 @@ def test_greenwood_tripp_integrals_match_quadrature_over_the_tabulated_range():
         assert gw_parabolic_cylinder(2.5, t) == pytest.approx(gw_integral(2.5, t), rel=1e-8, abs=0.0), t
 
 
+def test_the_table_quadrature_is_converged_at_its_panel_count():
+    """The table's quadrature (asperity.QUADRATURE_PANELS panels) against 8x the panels, at every
+    node: the same to rounding (measured 3e-15), so the cheaper count changes nothing."""
+    t = asperity.T_LOW + asperity.T_STEP * np.arange(asperity.table().count)
+    for n in (2.5, 1.5):
+        fine = asperity.integral_quadrature(n, t, panels=8 * asperity.QUADRATURE_PANELS)
+        assert np.abs(asperity.integral_quadrature(n, t) / fine - 1.0).max() < 1e-13, n
+
+
 def test_no_asperity_pressure_at_or_beyond_t_high_and_f2_at_zero_is_one_half():
     """Beyond T_HIGH the model takes p_c = 0 (asperity.py); F_2(0) = 1/2 analytically."""
     for t in (asperity.T_HIGH, asperity.T_HIGH + 1e-12, 7.0, 75.0, math.inf):

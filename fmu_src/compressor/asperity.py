@@ -61,16 +61,18 @@ CONTACT_POINTS = 16
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(CONTACT_POINTS)
 UNIT_NODES = tuple(0.5 * (float(x) + 1.0) for x in _NODES)   # on [0, 1]
 UNIT_WEIGHTS = tuple(0.5 * float(w) for w in _WEIGHTS)
+# panels of 20 Gauss-Legendre points for F_n (integral_quadrature): 10 give the table of F_5/2 and
+# F_3/2 within 3e-15 of 80 (rounding; tests) in 1/15 of the time, which an FMU pays at every instantiation
+QUADRATURE_PANELS = 10
 
 
-def integral_quadrature(n: float, t) -> np.ndarray:
+def integral_quadrature(n: float, t, panels: int = QUADRATURE_PANELS) -> np.ndarray:
     """F_n(t) by quadrature (for the table and as a reference): with s - t = w^2,
     F_n = (2 / sqrt(2 pi)) integral_0^inf w^(2n+1) exp(-(w^2 + t)^2 / 2) dw, composite Gauss-Legendre
-    over w up to where the integrand has fallen by e^-50 from its peak."""
+    (`panels` of 20 points) over w up to where the integrand has fallen by e^-50 from its peak."""
     t = np.atleast_1d(np.asarray(t, float))
     top = np.sqrt(np.sqrt(np.maximum(t, 0.0) ** 2 + 100.0) - t)
     x, w = np.polynomial.legendre.leggauss(20)
-    panels = 80
     edges = np.linspace(0.0, 1.0, panels + 1)
     u = (edges[:-1, None] + 0.5 * (x[None, :] + 1.0) / panels).ravel()        # on [0, 1]
     wu = np.tile(0.5 * w / panels, panels)
@@ -113,7 +115,7 @@ class IntegralTable:
 
 @functools.cache
 def table() -> IntegralTable:
-    """The F_5/2 table (computed once, ~0.1 s)."""
+    """The F_5/2 table (computed once per process, ~8 ms)."""
     t = T_LOW + T_STEP * np.arange(int(round((T_HIGH - T_LOW) / T_STEP)) + 2)
     f52, f32 = integral_quadrature(2.5, t), integral_quadrature(1.5, t)
     return IntegralTable(np.log(f52), -2.5 * f32 / f52)
@@ -171,19 +173,30 @@ class AsperityContact:
         self.pressure_scale = PRESSURE_FACTOR * asperity_density ** 2 * math.sqrt(asperity_slope) * composite_modulus
         self.area_scale = AREA_FACTOR * asperity_density ** 2
 
+    def _peak(self, eps: float) -> tuple[float, float]:
+        """(h_min / sigma, peak asperity pressure in Pa; inf below the table) at eccentricity ratio eps."""
+        t_min = self.clearance / self.roughness * (1.0 - eps)
+        if t_min >= T_HIGH:
+            return t_min, 0.0
+        if t_min < T_LOW:
+            return t_min, math.inf
+        return t_min, self.pressure_scale * (f52(t_min)[0] - table().at_high)
+
+    def seizes(self, eps: float) -> bool:
+        """Whether the contact at eccentricity ratio eps is beyond the seizure pressure or below the
+        table (where `state` raises SeizureError)."""
+        return self._peak(eps)[1] >= self.seizure_pressure
+
     def state(self, eps: float) -> ContactState:
         """The contact at eccentricity ratio eps (may exceed 1); SeizureError beyond the seizure
         pressure or below the table."""
         ratio = self.clearance / self.roughness
-        t_min = ratio * (1.0 - eps)
+        t_min, p_peak = self._peak(eps)
         if t_min >= T_HIGH:
             return ContactState(0.0, 0.0, 0.0, 0.0, 0.0, t_min)
-        if t_min < T_LOW:
-            raise SeizureError(self.name, t_min, math.inf, self.seizure_pressure)
-        shift = table().at_high
-        p_peak = self.pressure_scale * (f52(t_min)[0] - shift)
         if p_peak >= self.seizure_pressure:
             raise SeizureError(self.name, t_min, p_peak, self.seizure_pressure)
+        shift = table().at_high
         edge = (1.0 - T_HIGH / ratio) / eps
         arc = math.acos(edge) if edge > -1.0 else math.pi
         force = slope = area = area_slope = 0.0

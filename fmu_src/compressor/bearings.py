@@ -162,14 +162,6 @@ def _bisect(below, lo, hi):
             hi = mid
 
 
-def _seizes(contact, eps):
-    try:
-        contact.state(eps)
-    except SeizureError:
-        return True
-    return False
-
-
 class JournalBearing:
     """A plain journal bearing whose film is computed by the film theory `model` names, with the
     asperity contact `contact` of its rough surfaces.
@@ -405,7 +397,7 @@ class JournalBearing:
             hi = 1.0 - 1e-9
         else:   # up to seizure
             lo, hi = 0.0, 1.0 - asperity.T_LOW * self.contact.roughness / self.clearance
-            hi = _bisect(lambda eps: not _seizes(self.contact, eps), lo, hi)[0]
+            hi = _bisect(lambda eps: not self.contact.seizes(eps), lo, hi)[0]
         if self.static_load(hi, omega) < load:   # not carried before seizure
             if self.contact is None:
                 raise MetalContactError(f"{self.name}: the film cannot carry {load:.4g} N at {omega:.4g} rad/s "
