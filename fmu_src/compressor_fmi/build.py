@@ -20,6 +20,7 @@ import functools
 import json
 import os
 from pathlib import Path
+import py_compile
 import shlex
 import shutil
 import subprocess
@@ -329,6 +330,20 @@ def _carried_code(tmp):
     return package, fmu_side
 
 
+def _bytecode(name, source, tmp):
+    """(name, bytes) of the compiled module of the source file `name` in the FMU (bytes `source`),
+    for this Python, in its __pycache__ beside it. Checked by the source's hash, not its time: a
+    host unpacks an FMU with new file times, so that a time-checked .pyc would be compiled again at
+    every instantiation (the FMU's 30 modules: ~0.08 s). Another Python version compiles the
+    sources as usual."""
+    folder, file = name.rsplit("/", 1)
+    source_file, compiled = Path(tmp) / "source.py", Path(tmp) / "compiled.pyc"
+    source_file.write_bytes(source)
+    py_compile.compile(str(source_file), cfile=str(compiled), dfile=name, doraise=True,
+                       invalidation_mode=py_compile.PycInvalidationMode.CHECKED_HASH)
+    return f"{folder}/__pycache__/{file[:-3]}.{sys.implementation.cache_tag}.pyc", compiled.read_bytes()
+
+
 def build_one(name, dest, targets=None, self_contained=False):
     """Build FMU `name` (a key of FMUS) into `dest` for the platforms `targets` (default: all this
     machine can build, platforms()), with a Python runtime for each if self_contained, and return
@@ -367,6 +382,8 @@ def build_one(name, dest, targets=None, self_contained=False):
                 if item.filename == "modelDescription.xml":
                     data = _complete_model_description(data, variables())
                 zout.writestr(item, data)
+                if item.filename.startswith("resources/") and item.filename.endswith(".py"):
+                    zout.writestr(*_bytecode(item.filename, data, tmp))
             for platform, (entry, core) in binaries.items():
                 zout.write(entry, f"binaries/{platform}/{name}{SUFFIX[platform]}")
                 zout.write(core, f"binaries/{platform}/{core.name}")
