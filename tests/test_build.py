@@ -43,6 +43,26 @@ def test_an_fmu_carries_exactly_the_code_the_fmus_import(system_dir, name):
     assert carried == imported, f"carried, never imported: {sorted(carried - imported)}; imported, not carried: {sorted(imported - carried)}"
 
 
+@pytest.mark.parametrize("name", ["compressor", "motor", "cylinder"])
+def test_every_python_file_of_an_fmu_has_bytecode_checked_by_its_hash(system_dir, name):
+    """Each resources/*.py has this Python's .pyc beside it, hash-checked (PEP 552 flags 0b11: a
+    host's unpacking gives new file times) and made from that very source."""
+    import importlib.util
+    with zipfile.ZipFile(system_dir / f"{name}.fmu") as fmu:
+        names = set(fmu.namelist())
+        sources = [n for n in names if n.startswith("resources/") and n.endswith(".py")
+                   and not n.startswith("resources/python/")]
+        assert sources
+        for source in sources:
+            folder, file = source.rsplit("/", 1)
+            compiled = f"{folder}/__pycache__/{file[:-3]}.{sys.implementation.cache_tag}.pyc"
+            assert compiled in names, compiled
+            pyc = fmu.read(compiled)
+            assert pyc[:4] == importlib.util.MAGIC_NUMBER, compiled
+            assert int.from_bytes(pyc[4:8], "little") == 0b11, compiled
+            assert pyc[8:16] == importlib.util.source_hash(fmu.read(source)), compiled
+
+
 @pytest.mark.skipif(os.environ.get("CI") != "true" and not os.environ.get("COMPRESSOR_FMU_INSTALL_TEST"),
                     reason="creates a virtual environment and installs into it: CI runs it "
                            "(or set COMPRESSOR_FMU_INSTALL_TEST=1)")
