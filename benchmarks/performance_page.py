@@ -94,23 +94,26 @@ def render(figures, command):
     ]
     scipy = figures.get("scipy")
     if scipy:
+        err = lambda e: " / ".join(f"{x:.1e}" for x in e)
         text += ["", "## Against scipy's stiff solvers", "",
                  "`solve_ivp` on the same equations (paper eq. 13 as a first-order ODE), evaluated by the same "
                  f"compiled kernel (assembly and LU: only the integrator differs), 0..{figures['scipy_t_end']:g} s "
-                 "from the same initial state:", "",
-                 "| method | rtol | wall / ours | evaluations | h_min error | p_max error |", "|---|---|---|---|---|---|",
-                 f"| ours (Newmark, default) | | 1 ({scipy['ours_wall']:.2f} s) | | {scipy['ours_errors'][0]:.1e} | "
-                 f"{scipy['ours_errors'][1]:.1e} |"]
+                 "from the same initial state, short bearing. Errors per revolution (upper h_min / p_max, lower "
+                 "h_min / p_max, the first revolution skipped): ours against the tight reference, solve_ivp's "
+                 "against Radau at rtol 1e-9 on the same right-hand side (it takes the ideal cycle's gas at "
+                 "each evaluation, having no steps to carry the gas state).", "",
+                 "| method | rtol | steps / s | evaluations a step | wall / ours | errors |", "|---|---|---|---|---|---|",
+                 f"| ours (Newmark, default) | | {scipy['ours_steps']:.0f} | | 1 ({scipy['ours_wall']:.2f} s) | "
+                 f"{err(scipy['ours_errors'])} |"]
         for key, value in scipy.items():
-            if key.startswith(("ours_",)):
+            if key.startswith("ours_"):
                 continue
             method, rtol = key.split("_")
             if "wall" in value:
-                text.append(f"| {method} | {rtol} | {value['wall'] / scipy['ours_wall']:.0f}x | {value['nfev']} | "
-                            f"{value['errors'][0]:.1e} | {value['errors'][1]:.1e} |")
+                text.append(f"| {method} | {rtol} | {value['steps']:.0f} | {value['nfev'] / (value['steps'] * figures['scipy_t_end']):.1f} | "
+                            f"{value['wall'] / scipy['ours_wall']:.0f}x | {err(value['errors'])} |")
             else:
-                text.append(f"| {method} | {rtol} | > {value['wall_at_least'] / scipy['ours_wall']:.0f}x (stopped) | "
-                            f"{value['nfev']} | | |")
+                text.append(f"| {method} | {rtol} | | | > {value['wall_at_least'] / scipy['ours_wall']:.0f}x (stopped) | |")
     text += ["", "The speed of design studies is in [studies.md](studies.md#speed-of-a-sweep)."]
     return "\n".join(text) + "\n"
 

@@ -1,6 +1,6 @@
 """Benchmarks of the compressor model: speed, accuracy, FMU overhead, start-up, memory.
 
-    python benchmarks/run.py [--t-end 1.0] [--python-t-end 0.2] [--scipy-t-end 0.06] [--memory-long 10]
+    python benchmarks/run.py [--t-end 1.0] [--python-t-end 0.2] [--scipy-t-end 0.1] [--memory-long 10]
                              [--skip-scipy] [--write-docs]
 
 Prints, side by side from one run on this machine:
@@ -11,13 +11,14 @@ Prints, side by side from one run on this machine:
   simulate_fmu and through a bare FMI loop (doStep only; doStep + getReal of all outputs); the FMU's
   RTF of the bearing models alternated in each repeat, for their ratios;
 - accuracy: per-revolution minimum film thickness and maximum film pressure of both bearings
-  against a tight reference run (steps <= 2 us, corrector tolerance 1e-10, full shaft; solve_ivp: the upper);
+  against a tight reference run (steps <= 2 us, corrector tolerance 1e-10, full shaft);
 - the configurations side by side (CONFIGURATIONS: the 50 us cap with the full shaft, error-
   controlled steps with the full shaft, and the default: error-controlled steps with the
   Craig-Bampton shaft), library and FMU;
 - the same equations by scipy.integrate.solve_ivp (Radau, BDF, LSODA), evaluated by the same
-  compiled kernel (its assembly and LU: only the integrator differs), with their error and the time
-  ratio to ours over the same interval;
+  compiled kernel (its assembly and LU: only the integrator differs): steps per simulated second,
+  evaluations a step, both bearings' errors against Radau at rtol 1e-9 on the same right-hand side,
+  and the time ratio to ours over the same interval;
 - start-up: fmi2Instantiate to the end of fmi2ExitInitializationMode (finite bearing: with a cold and
   a warm table cache);
 - one film evaluation with its tangents (force, stiffness, damping, h_min, p_max) in the kernel, per
@@ -266,13 +267,14 @@ class OutOfTime(Exception):
 
 
 def scipy_run(method, rtol, t_end, budget):
-    """The same equations (paper eq. 13) as a first-order ODE for solve_ivp; per-revolution extremes.
-    The right-hand side is the native kernel's assembly and solve, as in our integrator. solve_ivp
-    has no accepted steps to carry the cylinder's gas from, so each evaluation takes the gas of the
-    ideal cycle on the piston's direction at its state (GasCycle.start): on this short run the
-    same pressures within the crank centre's shift of the dead volume (~1e-2 at top dead centre).
+    """The same equations (paper eq. 13) as a first-order ODE for solve_ivp; per-revolution extremes
+    of both bearings. The right-hand side is the native kernel's assembly and solve, as in our
+    integrator. solve_ivp has no accepted steps to carry the cylinder's gas from, so each evaluation
+    takes the gas of the ideal cycle on the piston's direction at its state (GasCycle.start): its
+    errors are taken against Radau at SCIPY_REFERENCE_RTOL on the same right-hand side.
 
-    Returns (wall s, extremes or None, evaluations, finished); a run is stopped after `budget` s.
+    Returns (wall s, extremes or None, evaluations, accepted steps, finished); a run is stopped
+    after `budget` s.
     """
     from scipy.integrate import solve_ivp
     from compressor.integrator import StepControl
@@ -297,29 +299,32 @@ def scipy_run(method, rtol, t_end, budget):
         sol = solve_ivp(rhs, (0.0, t_end), np.concatenate((x0, v0)), method=method, rtol=rtol,
                         atol=np.concatenate((system.scale, system.scale * 1e3)) * rtol, dense_output=True)
     except OutOfTime:
-        return time.perf_counter() - start, None, count[0], False
+        return time.perf_counter() - start, None, count[0], 0, False
     except Exception:  # a film state outside the clearance, a singular system: the method failed
-        return time.perf_counter() - start, None, count[0], True
+        return time.perf_counter() - start, None, count[0], 0, True
     wall = time.perf_counter() - start
     if not sol.success:
-        return wall, None, sol.nfev, True
-    return wall, extremes_from_dense(system, sol.sol, t_end, x0[0]), sol.nfev, True
+        return wall, None, sol.nfev, len(sol.t) - 1, True
+    return wall, extremes_from_dense(system, sol.sol, t_end, x0[0]), sol.nfev, len(sol.t) - 1, True
 
 
 def extremes_from_dense(system, sol, t_end, theta0, dt=2e-6):
-    """Upper-bearing minimum film and maximum pressure per revolution from a dense solution."""
+    """Per revolution, both bearings' minimum film and maximum pressure (EXTREMES' order) from a
+    dense solution sampled every dt."""
     n = system.ndof + 1
-    i, j = system.journal_dofs[0]
-    rows, current, k_rev = [], [math.inf, 0.0], 0
+    rows, k_rev = [], 0
+    current = [math.inf, 0.0, math.inf, 0.0]
     for t in np.arange(0.0, t_end, dt):
         y = sol(t)
         x, v = y[:n], y[n:]
         k = int((x[0] - theta0) // (2 * math.pi))
         if k > k_rev:
             rows.append(tuple(current))
-            current, k_rev = [math.inf, 0.0], k
-        f = system.bearings[0].film(x[1 + i], x[1 + j], v[1 + i], v[1 + j], v[0])
-        current = [min(current[0], f.h_min), max(current[1], f.p_max)]
+            current, k_rev = [math.inf, 0.0, math.inf, 0.0], k
+        for b, (bearing, (i, j)) in enumerate(zip(system.bearings, system.journal_dofs)):
+            h_min, p_max = bearing.extremes(x[1 + i], x[1 + j], v[1 + i], v[1 + j], v[0])
+            current[2 * b] = min(current[2 * b], h_min)
+            current[2 * b + 1] = max(current[2 * b + 1], p_max)
     return np.array(rows)
 
 
@@ -333,11 +338,50 @@ def errors(values, reference):
     return tuple(float(e) for e in rel.max(axis=0))
 
 
+# solve_ivp's runs: (method, rtol); its reference: Radau at this rtol on the same right-hand side
+SCIPY_RUNS = (("Radau", 1e-2), ("Radau", 3e-3), ("Radau", 1e-3), ("BDF", 1e-3), ("BDF", 1e-4), ("LSODA", 1e-4))
+SCIPY_REFERENCE_RTOL = 1e-9
+
+
+def scipy_comparison(args, reference_revs):
+    """solve_ivp against ours on the short bearing over --scipy-t-end: steps and evaluations per
+    simulated second, wall time against ours, per-revolution errors of both bearings (ours against
+    the tight Newmark reference, solve_ivp's against its own tight Radau run)."""
+    t_s = args.scipy_t_end
+    wall_ours, ours = min((library_run("short", t_s) for _ in range(3)), key=lambda r: r[0])
+    e_ours = errors(revolution_extremes(ours.revolutions), reference_revs)
+    figures = {"ours_wall": wall_ours, "ours_errors": e_ours, "ours_steps": ours.steps / t_s}
+    print(f"\nsolve_ivp on the same equations, 0..{t_s:g} s, short bearing; per-revolution errors, upper h_min / "
+          f"p_max, lower h_min / p_max, first revolution skipped; ours against the tight reference: "
+          f"{wall_ours:.2f} s, {ours.steps / t_s:.0f} steps/s, " + " / ".join(f"{e:.1e}" for e in e_ours))
+    _, reference, nfev, steps, finished = scipy_run("Radau", SCIPY_REFERENCE_RTOL, t_s, 20 * args.scipy_budget)
+    if reference is None:
+        print(f"  its reference, Radau rtol {SCIPY_REFERENCE_RTOL:g}, did not finish: no solve_ivp comparison")
+        return figures
+    print(f"  against Radau rtol {SCIPY_REFERENCE_RTOL:g} on the same right-hand side ({steps / t_s:.0f} steps/s):")
+    for method, rtol in SCIPY_RUNS:
+        wall, ext, nfev, steps, finished = scipy_run(method, rtol, t_s, args.scipy_budget)
+        key = f"{method}_{rtol:g}"
+        if not finished:
+            figures[key] = {"wall_at_least": wall, "nfev": nfev}
+            print(f"  {method:<6} rtol {rtol:g}: not done after {wall:.0f} s (>= {wall / wall_ours:.0f}x ours), "
+                  f"{nfev} evaluations")
+            continue
+        if ext is None or len(ext) < 2:
+            print(f"  {method:<6} rtol {rtol:g}: failed after {wall:.1f} s ({nfev} evaluations)")
+            continue
+        e = errors(ext, reference)
+        figures[key] = {"wall": wall, "errors": e, "nfev": nfev, "steps": steps / t_s}
+        print(f"  {method:<6} rtol {rtol:g}: {wall:8.2f} s ({wall / wall_ours:6.1f}x ours), {steps / t_s:.0f} steps/s, "
+              f"{nfev / steps:.1f} evaluations a step, errors " + " / ".join(f"{x:.1e}" for x in e))
+    return figures
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--t-end", type=float, default=1.0)
     parser.add_argument("--python-t-end", type=float, default=0.2, help="simulated s for the Python engine")
-    parser.add_argument("--scipy-t-end", type=float, default=0.06)
+    parser.add_argument("--scipy-t-end", type=float, default=0.1)
     parser.add_argument("--memory-long", type=float, default=10.0)
     parser.add_argument("--repeats", type=int, default=5, help="runs of library and FMU, best taken")
     parser.add_argument("--skip-scipy", action="store_true")
@@ -406,27 +450,7 @@ def main(argv=None):
     figures["finite_tables"] = {"dynamic_mib": mib, "dynamic_build_s": build, "reynolds_mib": reynolds_mib}
     print(f"finite tables per L/D: dynamic {mib:.2f} MiB (built in {build:.2f} s), reynolds {reynolds_mib:.2f} MiB")
     if not args.skip_scipy:
-        t_s = args.scipy_t_end
-        wall_ours, ours = min((library_run("short", t_s) for _ in range(3)), key=lambda r: r[0])
-        e_ours = errors(revolution_extremes(ours.revolutions), reference_revs["short"])
-        print(f"\nsolve_ivp on the same equations, 0..{t_s:g} s (errors against the reference, "
-              f"first revolution skipped); ours: {wall_ours:.2f} s, h_min err {e_ours[0]:.2e}, p_max err {e_ours[1]:.2e}")
-        figures["scipy"], figures["scipy_t_end"] = {"ours_wall": wall_ours, "ours_errors": e_ours}, t_s
-        for method in ("Radau", "BDF", "LSODA"):
-            for rtol in (1e-4, 1e-6):
-                wall, ext, nfev, finished = scipy_run(method, rtol, t_s, args.scipy_budget)
-                if not finished:
-                    figures["scipy"][f"{method}_{rtol:g}"] = {"wall_at_least": wall, "nfev": nfev}
-                    print(f"  {method:<6} rtol {rtol:g}: not done after {wall:.0f} s (>= {wall / wall_ours:.0f}x ours), "
-                          f"{nfev} evaluations")
-                    continue
-                if ext is None or len(ext) < 2:
-                    print(f"  {method:<6} rtol {rtol:g}: failed after {wall:.1f} s ({nfev} evaluations)")
-                    continue
-                e = errors(ext, reference_revs["short"])
-                figures["scipy"][f"{method}_{rtol:g}"] = {"wall": wall, "errors": e, "nfev": nfev}
-                print(f"  {method:<6} rtol {rtol:g}: {wall:8.2f} s ({wall / wall_ours:6.1f}x ours), "
-                      f"{nfev} evaluations, h_min err {e[0]:.2e}, p_max err {e[1]:.2e}")
+        figures["scipy"], figures["scipy_t_end"] = scipy_comparison(args, reference_revs["short"]), args.scipy_t_end
     fast, slow = startup()
     fresh = startup_fresh()
     figures["startup"] = [fast, slow, fresh]
