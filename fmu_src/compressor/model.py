@@ -169,10 +169,11 @@ class CompressorModel:
     def output_values(self) -> list[float]:
         """All outputs at the current time in OUTPUT_NAMES order, SI units."""
         s, sysm = self.state, self.system
-        cs = sysm.crank_state(s.x, s.v)
         xb, dxb, alpha, pressure, torque, films = self._state_values(s)
-        q, z = s.x[1:], s.z
-        values = [cs.theta % (2.0 * math.pi), cs.theta, cs.dtheta, xb, dxb, alpha, cs.xc, cs.yc, cs.beta, cs.gamma]
+        x, v, z = s.x.tolist(), s.v.tolist(), s.z.tolist()   # Python floats: ~20x cheaper to index than numpy's
+        q = x[1:]
+        theta, (xc, yc, beta, gamma) = x[0], (q[k] for k in sysm.crank_dofs)   # as system.crank_state
+        values = [theta % (2.0 * math.pi), theta, v[0], xb, dxb, alpha, xc, yc, beta, gamma]
         for k, ((fx, fy, eps, h_min, p_max, *_), (i, j)) in enumerate(zip(films, sysm.journal_dofs)):
             values += (q[i], q[j], eps, fx, fy, h_min, p_max, self._step_h_min[k], self._step_p_max[k])
         values += (sysm.gas.force(pressure), z[I_N], -z[I_FA], -z[I_FA + 1], torque, pressure)

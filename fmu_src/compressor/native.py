@@ -308,14 +308,18 @@ def _failure(fail: np.ndarray, names: tuple[str, str], control=None) -> Exceptio
     return ConvergenceError(f"step rejected down to {0.5 * h:.3g} s < min_step {control.min_step:.3g} s: {what}")
 
 
-# the tracker's contact fields and their state buffer fields (slices of 2)
-_TRACKED = {"contact_force": STATE.rev_contact_force, "film_parameter": STATE.rev_film_parameter,
-            "work_start": STATE.rev_work_start, "last_work": STATE.last_work}
-_STATE_SPANS = {name: _span(getattr(STATE, name)) for name, _ in contract.STATE}
-_HEADER = [STATE.t, STATE.h, STATE.steps, STATE.rejected, STATE.iterations]
-_REVOLUTION = [STATE.theta0, STATE.rev_index, STATE.rev_t_start]
-_LAST = [STATE.last_t, STATE.last_theta]
-_INPUT_VALUES, _CYLINDER_GAS = slice(0, len(INPUT_KEYS)), _span(INPUT.cylinder_gas)
+_HEADER = slice(STATE.t, STATE.iterations + 1)   # t, h, steps, rejected, iterations
+# The state buffer from theta0 to the end of its fixed part holds the revolution tracker's fields and
+# the model's per-step values (model.CompressorModel._per_step, by field name); advance exchanges it
+# with Python in one piece (each numpy access costs ~1 us). Each field's place in that piece:
+_SYNCED, _SYNCED_SIZE = slice(STATE.theta0, STATE.size), STATE.size - STATE.theta0
+_IN_SYNCED = {name: slice(_span(getattr(STATE, name)).start - STATE.theta0, _span(getattr(STATE, name)).stop - STATE.theta0)
+              for name, _ in contract.STATE if _span(getattr(STATE, name)).start >= STATE.theta0}
+# the tracker's attribute of each of its per-bearing fields there (lists of 2)
+_TRACKED = {"rev_h_min": "h_min", "rev_p_max": "p_max", "rev_radius": "radius", "rev_contact_force": "contact_force",
+            "rev_film_parameter": "film_parameter", "rev_work_start": "work_start", "last_work": "last_work"}
+_LAST = slice(_IN_SYNCED["last_t"].start, _IN_SYNCED["last_theta"].stop)   # tracker.last: (t, theta)
+_THETA0, _REV_INDEX, _REV_T_START = (_IN_SYNCED[k].start for k in ("theta0", "rev_index", "rev_t_start"))
 _input_values = attrgetter(*INPUT_KEYS)   # system.Inputs -> the kernel's input values, in order
 # cf_outputs' vector -> NativeKernel.outputs: the mechanism's values, then each bearing's
 _HEAD_OUTPUTS = itemgetter(*(getattr(OUTPUT, k) for k in ("piston_position", "piston_velocity", "rod_angle",
@@ -411,8 +415,7 @@ class NativeKernel:
 
     def _inputs(self) -> int:
         """Address of the input buffer, filled with the system's current inputs."""
-        self._in[_INPUT_VALUES] = _input_values(self.system.inputs)
-        self._in[_CYLINDER_GAS] = self.system.cylinder_gas[:2]
+        self._in[:] = (*_input_values(self.system.inputs), *self.system.cylinder_gas[:2])   # INPUT's order
         return self._p_in
 
     def _vectors(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -470,8 +473,8 @@ class NativeKernel:
         """The state buffer as a new `NewmarkState` (its own arrays: states are never changed in place)."""
         buf = self._state
         x, v, a, z = (buf[self._slots[k]].copy() for k in ("x", "v", "a", "z"))
-        self._packed = NewmarkState(float(buf[STATE.t]), x, v, a, z, float(buf[STATE.h]), int(buf[STATE.steps]),
-                                    int(buf[STATE.rejected]), int(buf[STATE.iterations]))
+        t, h, steps, rejected, iterations = buf[_HEADER].tolist()
+        self._packed = NewmarkState(t, x, v, a, z, h, int(steps), int(rejected), int(iterations))
         return self._packed
 
     # ------------------------------------------------------------------ integration
@@ -483,15 +486,14 @@ class NativeKernel:
         inputs = self._inputs()
         self._pack(state)
         buf, p_buf = self._state, self._p_state
-        buf[_REVOLUTION] = (tracker.theta0, tracker.index, tracker.t_start)
-        buf[STATE.rev_h_min] = tracker.h_min
-        buf[STATE.rev_p_max] = tracker.p_max
-        buf[STATE.rev_radius] = tracker.radius
-        buf[_LAST] = tracker.last
-        for name, field in _TRACKED.items():
-            buf[field] = getattr(tracker, name)
+        synced = [0.0] * _SYNCED_SIZE
+        synced[_THETA0], synced[_REV_INDEX], synced[_REV_T_START] = tracker.theta0, tracker.index, tracker.t_start
+        synced[_LAST] = tracker.last
+        for field, name in _TRACKED.items():
+            synced[_IN_SYNCED[field]] = getattr(tracker, name)
         for name, values in per_step.items():
-            buf[_STATE_SPANS[name]] = values
+            synced[_IN_SYNCED[name]] = values
+        buf[_SYNCED] = synced   # raises where a field's values had another length than its slot
         rows = []
         while True:
             code = self.lib.cf_advance(self._kernel, inputs, p_buf, float(t_end), self._p_rows,
@@ -503,13 +505,11 @@ class NativeKernel:
                 self._packed = None   # the buffer moved on to the last accepted step
                 raise _failure(self._fail, self._names, self.control)
         tracker.rows.extend(rows)
-        tracker.index, tracker.t_start = int(buf[STATE.rev_index]), float(buf[STATE.rev_t_start])
-        tracker.h_min = buf[STATE.rev_h_min].tolist()
-        tracker.p_max = buf[STATE.rev_p_max].tolist()
-        tracker.radius = buf[STATE.rev_radius].tolist()
-        tracker.last = tuple(buf[_LAST].tolist())
-        for name, field in _TRACKED.items():
-            setattr(tracker, name, buf[field].tolist())
+        synced = buf[_SYNCED].tolist()
+        tracker.index, tracker.t_start = int(synced[_REV_INDEX]), synced[_REV_T_START]
+        tracker.last = tuple(synced[_LAST])
+        for field, name in _TRACKED.items():
+            setattr(tracker, name, synced[_IN_SYNCED[field]])
         for name, values in per_step.items():
-            values[:] = buf[_STATE_SPANS[name]].tolist()
+            values[:] = synced[_IN_SYNCED[name]]
         return self._unpack()
