@@ -87,6 +87,49 @@ def test_cylinder_fmu_refuses_a_step_at_another_time_or_of_no_length(system_dir)
     cylinder.free()
 
 
+def test_cylinder_fmu_takes_the_parameters_of_a_state_from_another_instance(system_dir):
+    """A state of an instance with a 4x wider piston gap (64x the leak), deserialized into an
+    instance of table1's gap, carries on as the wider one would: the same pressure after the next
+    steps of gas trapped in mid-stroke (the library object is rebuilt with the state's parameters)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    path = str(system_dir / "cylinder.fmu")
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    rc, l = PARAMS.mechanism.crank_radius, PARAMS.mechanism.rod_length  # noqa: E741
+
+    def instance(name, clearance):
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.coSimulation.modelIdentifier,
+                        instanceName=name)
+        fmu.instantiate()
+        fmu.setReal([vr["piston_clearance"]], [clearance])
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        return fmu
+
+    def step(fmu, k, x, v, h=1e-4):
+        fmu.setReal([vr["piston_position"], vr["piston_velocity"]], [x, v])
+        fmu.doStep(currentCommunicationPoint=h * k, communicationStepSize=h)
+        return fmu.getReal([vr["gas_pressure"]])[0]
+
+    narrow, wide = instance("narrow", PARAMS.gas.piston_clearance), instance("wide", 4 * PARAMS.gas.piston_clearance)
+    x_bdc, x_mid = l - rc, l + 0.3 * rc   # compressed from bottom dead centre (valves shut), then held
+    for k in range(20):
+        x = x_bdc + (x_mid - x_bdc) * (k + 1) / 20
+        for fmu in (narrow, wide):
+            step(fmu, k, x, (x_mid - x_bdc) / 20 / 1e-4)
+    blob = wide.serializeFMUstate(wide.getFMUstate())
+    narrow.setFMUstate(narrow.deSerializeFMUstate(blob))
+    held = [(step(narrow, k, x_mid, 0.0), step(wide, k, x_mid, 0.0)) for k in range(20, 40)]
+    assert held[-1][1] < 0.999 * held[0][1]   # the wide gap's leak shows over these steps
+    for restored, own in held:
+        assert restored == own
+    for fmu in (narrow, wide):
+        fmu.terminate()
+        fmu.freeInstance()
+
+
 def test_coupled_system_agrees_with_the_standalone_compressor(system_dir):
     fmus = [str(system_dir / f"{n}.fmu") for n in ("compressor", "motor", "cylinder")]
     system = GaussSeidelMaster(*fmus)

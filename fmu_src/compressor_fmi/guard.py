@@ -147,14 +147,28 @@ class FeedthroughSlave(GuardedSlave):
         if not isinstance(state, dict) or set(state) != names:
             self.report(InputError("the state's variables are not this FMU's"), "setFMUstate")
             return False
+        kept, parameters = super()._get_fmu_state(), self._parameter_values()
         super()._set_fmu_state(state)
+        if self._object is not None and self._parameter_values() != parameters:
+            try:   # a state of an instance with other parameters: their library object
+                self._object = self._built()
+            except Exception as exc:
+                super()._set_fmu_state(kept)
+                self.report(exc, "setFMUstate")
+                return False
         return True
+
+    def _parameter_values(self):
+        return [self._values[var.name] for var in self._table if var.kind == "parameter"]
+
+    def _built(self):
+        """The library object of the current parameter values."""
+        return self.build(load_parameters("table1", models=self.models).with_values(
+            {var.key: self._values[var.name] for var in self._table if var.key}))
 
     def exit_initialization_mode(self):
         try:
-            params = load_parameters("table1", models=self.models).with_values(
-                {var.key: self._values[var.name] for var in self._table if var.key})
-            self._object = self.build(params)
+            self._object = self._built()
         except Exception as exc:
             self.report(exc, "initialization")
             return False
