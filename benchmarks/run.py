@@ -41,6 +41,7 @@ import time
 import numpy as np
 
 import performance_page
+from compressor.simulation import TIGHT_REFERENCE
 
 ROOT = Path(__file__).resolve().parents[1]
 FMU = ROOT / "compressor.fmu"
@@ -395,9 +396,7 @@ def main(argv=None):
     print(f"\n{'case':<28}{'wall (s)':>10}{'RTF':>8}   per-revolution errors: upper h_min / p_max, lower h_min / p_max")
     reference_revs = {}
     for model in args.models:
-        wall_ref, ref = library_run(model, min(args.t_end, 0.2), integrator__max_step=2e-6,
-                                    integrator__initial_step=1e-6, integrator__tolerance=1e-10,
-                                    integrator__error_tolerance=0.0, shaft__reduction="full")
+        wall_ref, ref = library_run(model, min(args.t_end, 0.2), **TIGHT_REFERENCE)
         reference_revs[model] = revolution_extremes(ref.revolutions)
         # library and FMU alternately, best of `repeats` each: the ratio is taken side by side
         walls_lib, walls_fmu, walls_step, walls_read = [], [], [], []

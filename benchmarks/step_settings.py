@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from compressor.parameters import load_parameters
-from compressor.simulation import simulate
+from compressor.simulation import TIGHT_REFERENCE, simulate
 
 # (error_tolerance, max_step s); the first is table1's default
 SETTINGS = ((6e-4, 5e-5), (2e-3, 1e-4), (2e-3, 2e-4), (5e-3, 2e-4), (5e-3, 5e-4), (1e-2, 5e-4), (2e-2, 1e-3))
@@ -33,9 +33,7 @@ def main():
     parser.add_argument("--t-end", type=float, default=0.4, help="simulated s")
     args = parser.parse_args()
     base = load_parameters("table1").replace(bearings__model=args.model)
-    reference = extremes(simulate(base.replace(integrator__max_step=2e-6, integrator__initial_step=1e-6,
-                                               integrator__tolerance=1e-10, integrator__error_tolerance=0.0,
-                                               shaft__reduction="full"), t_end=args.t_end, output_interval=1e-3))
+    reference = extremes(simulate(base.replace(**TIGHT_REFERENCE), t_end=args.t_end, output_interval=1e-3))
     default_rtf = None
     print(f"{args.model} bearing, {args.t_end:g} s; errors per revolution: h_min upper / lower, p_max upper / lower, "
           "mean speed, orbit radius upper / lower")

@@ -12,13 +12,11 @@ import numpy as np
 import pytest
 
 from compressor.parameters import load_parameters
-from compressor.simulation import simulate
+from compressor.simulation import TIGHT_REFERENCE, simulate
 
 T_END = 0.1   # 5 revolutions at 2990 rpm
 EXTREMES = ("upper_h_min", "upper_p_max", "lower_h_min", "lower_p_max")
 TARGETS = np.array([1e-3, 1e-2, 1e-3, 1e-2])
-TIGHT = {"integrator__max_step": 2e-6, "integrator__initial_step": 1e-6, "integrator__tolerance": 1e-10,
-         "integrator__error_tolerance": 0.0, "shaft__reduction": "full"}   # the full model's integration
 
 
 def extremes(params):
@@ -34,7 +32,7 @@ CASES = {"short": {}, "long": {"bearings__model": "long"}, "finite": {"bearings_
 @functools.cache
 def reference(case):
     """The tight run of CASES[case]: its extremes and result (computed once per session)."""
-    return extremes(load_parameters("table1").replace(**CASES[case], **TIGHT))
+    return extremes(load_parameters("table1").replace(**CASES[case], **TIGHT_REFERENCE))
 
 
 @pytest.mark.parametrize("case", CASES)
@@ -54,6 +52,6 @@ def test_the_step_cap_alone_misses_the_lower_bearing_peak_pressure():
     resolved (2.8e-2 over these 0.1 s, 3.1e-2 over 0.2 s, measured): what the error control is for."""
     params = load_parameters("table1").replace(integrator__error_tolerance=0.0, integrator__max_step=5e-5)
     got, _ = extremes(params)
-    ref, _ = reference("short")   # TIGHT replaces what this run changes
+    ref, _ = reference("short")   # TIGHT_REFERENCE replaces what this run changes
     errors = np.max(np.abs(got[1:] / ref[1:] - 1.0), axis=0)
     assert errors[3] > TARGETS[3]

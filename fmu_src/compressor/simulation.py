@@ -13,6 +13,12 @@ from .model import OUTPUT_NAMES, SUMMARY_NAMES, CompressorModel
 from .parameters import Parameters, load_parameters
 
 
+# The tight reference the integrator's accuracy is measured against (docs/model.md, "Step size"):
+# steps <= 2 us, the corrector to 1e-10, the full FE shaft; as Parameters.replace changes
+TIGHT_REFERENCE = {"integrator__max_step": 2e-6, "integrator__initial_step": 1e-6, "integrator__tolerance": 1e-10,
+                   "integrator__error_tolerance": 0.0, "shaft__reduction": "full"}
+
+
 @dataclass
 class SimulationResult:
     """Time series (name -> array, SI) at the output instants, and one summary row per revolution."""
