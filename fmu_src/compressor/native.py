@@ -313,8 +313,9 @@ _HEADER = slice(STATE.t, STATE.iterations + 1)   # t, h, steps, rejected, iterat
 # the model's per-step values (model.CompressorModel._per_step, by field name); advance exchanges it
 # with Python in one piece (each numpy access costs ~1 us). Each field's place in that piece:
 _SYNCED, _SYNCED_SIZE = slice(STATE.theta0, STATE.size), STATE.size - STATE.theta0
-_IN_SYNCED = {name: slice(_span(getattr(STATE, name)).start - STATE.theta0, _span(getattr(STATE, name)).stop - STATE.theta0)
-              for name, _ in contract.STATE if _span(getattr(STATE, name)).start >= STATE.theta0}
+_IN_SYNCED = {name: slice(span.start - STATE.theta0, span.stop - STATE.theta0)
+              for name, span in ((name, _span(getattr(STATE, name))) for name, _ in contract.STATE)
+              if span.start >= STATE.theta0}
 # the tracker's attribute of each of its per-bearing fields there (lists of 2)
 _TRACKED = {"rev_h_min": "h_min", "rev_p_max": "p_max", "rev_radius": "radius", "rev_contact_force": "contact_force",
             "rev_film_parameter": "film_parameter", "rev_work_start": "work_start", "last_work": "last_work"}
