@@ -207,8 +207,9 @@ class CompressorModel:
         self.state, rows, tracked, per_step, inputs = snap
         vars(tr).update({k: list(v) if isinstance(v, list) else v for k, v in tracked.items()})
         del tr.rows[rows:]
+        current = self._per_step()
         for key, values in per_step.items():
-            self._per_step()[key][:] = values
+            current[key][:] = values
         for key, value in inputs.items():
             setattr(self.inputs, key, value)
 
@@ -237,11 +238,12 @@ class CompressorModel:
                              f"({mesh} FE DOFs in {coordinates} coordinates): it was saved with another "
                              "shaft mesh or reduction")
         tracker = RevolutionTracker.from_dict(d["tracker"])
-        per_step = {k: [math.inf if x is None else float(x) for x in d[k]] for k in self._per_step()}
+        current = self._per_step()
+        per_step = {k: [math.inf if x is None else float(x) for x in d[k]] for k in current}
         for key, values in per_step.items():
-            if len(values) != len(self._per_step()[key]):
+            if len(values) != len(current[key]):
                 raise InputError(f"the saved state's {key} has {len(values)} values, this model's "
-                                 f"{len(self._per_step()[key])}")
+                                 f"{len(current[key])}")
         gas = self.system.gas
         pressure, volume = per_step["cylinder_gas"][:2]
         if not (gas.suction_pressure <= pressure <= gas.discharge_pressure and volume > 0.0):
@@ -260,7 +262,7 @@ class CompressorModel:
             raise InputError(f"the saved state's inputs {sorted(inputs)} are not this model's")
         self.state, self.tracker, self.t0 = state, tracker, t0
         for key, values in per_step.items():
-            self._per_step()[key][:] = values
+            current[key][:] = values
         for key, value in inputs.items():
             setattr(self.inputs, key, value)
 

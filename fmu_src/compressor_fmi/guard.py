@@ -147,19 +147,18 @@ class FeedthroughSlave(GuardedSlave):
         if not isinstance(state, dict) or set(state) != names:
             self.report(InputError("the state's variables are not this FMU's"), "setFMUstate")
             return False
-        kept, parameters = super()._get_fmu_state(), self._parameter_values()
+        rebuild = self._object is not None and any(state[var.name] != self._values[var.name]
+                                                    for var in self._table if var.kind == "parameter")
+        kept = super()._get_fmu_state() if rebuild else None
         super()._set_fmu_state(state)
-        if self._object is not None and self._parameter_values() != parameters:
-            try:   # a state of an instance with other parameters: their library object
+        if rebuild:   # a state of an instance with other parameters: their library object
+            try:
                 self._object = self._built()
             except Exception as exc:
                 super()._set_fmu_state(kept)
                 self.report(exc, "setFMUstate")
                 return False
         return True
-
-    def _parameter_values(self):
-        return [self._values[var.name] for var in self._table if var.kind == "parameter"]
 
     def _built(self):
         """The library object of the current parameter values."""
