@@ -27,7 +27,7 @@ CLEAN = {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", "/root"), "WINE
 
 
 def build(dest):
-    from compressor_fmi import build as fmu_build
+    from compressor_build import fmus as fmu_build, platforms as fmu_platforms
     lean = fmu_build.build_one("compressor", dest / "lean")
     contained = fmu_build.build_one("compressor", dest / "self_contained", self_contained=True)
     return lean, contained, fmu_build
@@ -79,9 +79,9 @@ def main():
             ident, guid, vr = prepare(fmu, dest / f"x-{kind}")
             figures["linux64", kind] = measure([str(cc_host)], str(dest / f"x-{kind}"), ident, guid, vr, args.repeats)
         wine = "/usr/lib/wine/wine64"
-        if fmu_build.cross_compiler() and os.path.exists(wine):
+        if fmu_platforms.cross_compiler() and os.path.exists(wine):
             win_host = dest / "fmi2_host.exe"
-            subprocess.run([*fmu_build.cross_compiler(), "-O1", "-o", str(win_host), str(HOST)], check=True)
+            subprocess.run([*fmu_platforms.cross_compiler(), "-O1", "-o", str(win_host), str(HOST)], check=True)
             ident, guid, vr = prepare(contained, dest / "x-self-contained")
             folder = "Z:" + str((dest / "x-self-contained").resolve())
             figures["win64 (wine)", "self-contained"] = measure([wine, str(win_host)], folder, ident, guid, vr,

@@ -3,7 +3,7 @@
     python examples/run_system.py [--stop 0.2] [--step 1e-4] [--study] [--out out/system]
 
 1. compressor_system.ssp with fmpy's SSP runner (its own fixed-step Jacobi loop);
-2. the Gauss-Seidel master of compressor_fmi.cosim_master (rollback on rejected steps);
+2. the Gauss-Seidel master of compressor_hosts.cosim_master (rollback on rejected steps);
 3. compressor.fmu alone, driven by the same motor curve and gas cycle internally.
 Writes the three results as CSV, a comparison plot, and prints the per-revolution agreement.
 --study adds the communication-step table (1e-5 .. 1e-3 s) of the README (slow: minutes).
@@ -23,7 +23,7 @@ import numpy as np
 from compressor.parameters import load_parameters
 from compressor.plotting import UM, plt, save
 from compressor.results import last_revolution_summary
-from compressor_fmi.cosim_master import RECORDED, GaussSeidelMaster
+from compressor_hosts.cosim_master import RECORDED, GaussSeidelMaster
 
 matplotlib.use("Agg")   # the scripts write files and open no window
 

@@ -1,7 +1,7 @@
-"""Shared fixtures: the FMUs are built once per test session, fresh, by compressor_fmi.build."""
+"""Shared fixtures: the FMUs are built once per test session, fresh, by compressor_build.fmus."""
 import pytest
 
-from compressor_fmi.build import build_system
+from compressor_build.fmus import build_system
 
 
 @pytest.fixture(scope="session")

@@ -13,7 +13,7 @@ from fmpy import simulate_fmu
 from compressor import films
 from compressor.parameters import load_parameters
 from compressor.simulation import simulate
-from compressor_fmi.cosim_master import GaussSeidelMaster
+from compressor_hosts.cosim_master import GaussSeidelMaster
 
 STORE = Path(__file__).resolve().parent / "data" / "identity.npz"
 THEORIES = films.names()   # the registry's theories when this module is imported: every bundled one

@@ -15,7 +15,7 @@ from fmpy import simulate_fmu
 from fmpy.util import read_csv, validate_result, validate_signal
 
 from compressor.results import per_revolution
-from compressor_fmi.cosim_master import GaussSeidelMaster
+from compressor_hosts.cosim_master import GaussSeidelMaster
 
 REFERENCES = Path(__file__).resolve().parents[1] / "models" / "crosscheck"
 # per-revolution quantity -> (signal, reduction, relative tolerance)

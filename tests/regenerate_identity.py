@@ -5,7 +5,7 @@ import tempfile
 
 import numpy as np
 
-from compressor_fmi.build import build_system
+from compressor_build.fmus import build_system
 import identity_cases
 
 

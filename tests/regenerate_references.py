@@ -10,7 +10,7 @@ import tempfile
 
 from fmpy.util import write_csv
 
-from compressor_fmi.build import build_system
+from compressor_build.fmus import build_system
 from reference_check import CASES, REFERENCES, case_files, run_case
 
 

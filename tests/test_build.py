@@ -1,5 +1,6 @@
-"""What the build puts into an FMU: the code it imports and nothing else, and the core install
-(`pip install -e .`, no extras) that builds and runs it."""
+"""What the build puts into an FMU: the two packages of the code that runs there, whole, and
+nothing of the build or the host-side tools; and the core install (`pip install -e .`, no extras)
+that builds and runs it."""
 import json
 import os
 from pathlib import Path
@@ -10,8 +11,12 @@ import zipfile
 
 import pytest
 
+from compressor import native
+
 ROOT = Path(__file__).resolve().parents[1]
-OURS = ("compressor", "compressor_fmi")
+SOURCES = ROOT / "fmu_src"
+CARRIED = ("compressor", "compressor_fmi")       # the library, and what runs inside an FMU
+NOT_CARRIED = ("compressor_build", "compressor_hosts")   # build time, host side
 
 IMPORTS = """
 import json, sys
@@ -30,17 +35,37 @@ def _module(path):
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
+def _package_sources(package):
+    """The source files (.py, .c, .h) of `package` in the repository, relative to fmu_src/."""
+    folder = SOURCES / package
+    return {p.relative_to(SOURCES).as_posix() for p in folder.rglob("*")
+            if p.suffix in (".py", ".c", ".h") and "__pycache__" not in p.parts}
+
+
 @pytest.mark.parametrize("name", ["compressor", "motor", "cylinder"])
-def test_an_fmu_carries_exactly_the_code_the_fmus_import(system_dir, name):
+def test_an_fmu_carries_its_two_packages_whole_and_nothing_of_the_build_or_the_hosts(system_dir, name):
+    with zipfile.ZipFile(system_dir / f"{name}.fmu") as fmu:
+        resources = {n.removeprefix("resources/") for n in fmu.namelist() if n.startswith("resources/")}
+    ours = {n for n in resources if n.split("/")[0] in CARRIED + NOT_CARRIED and "__pycache__" not in n}
+    with zipfile.ZipFile(system_dir / f"{name}.fmu") as fmu:
+        platforms = {n.split("/")[1] for n in fmu.namelist() if n.startswith("binaries/")}
+    kernels = {f"compressor/{native.library_name(platform)}" for platform in platforms}   # compiled by the build
+    expected = set().union(*(_package_sources(p) for p in CARRIED)) | kernels
+    assert ours == expected, (f"carried, not in the packages: {sorted(ours - expected)}; "
+                              f"in the packages, not carried: {sorted(expected - ours)}")
+
+
+def test_what_the_fmus_import_is_carried(system_dir):
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     done = subprocess.run([sys.executable, "-c", IMPORTS, str(system_dir)], capture_output=True, text=True,
                           timeout=300, env=env, cwd=system_dir)
     assert done.returncode == 0, done.stderr[-3000:]
-    imported = set(json.loads(done.stdout.splitlines()[-1])) | {"compressor_fmi.runtime"}   # run by the binary, not imported
-    with zipfile.ZipFile(system_dir / f"{name}.fmu") as fmu:
+    imported = set(json.loads(done.stdout.splitlines()[-1]))
+    with zipfile.ZipFile(system_dir / "compressor.fmu") as fmu:
         carried = {_module(n) for n in fmu.namelist()
-                   if n.startswith("resources/") and n.endswith(".py") and Path(n).parts[1] in OURS}
-    assert carried == imported, f"carried, never imported: {sorted(carried - imported)}; imported, not carried: {sorted(imported - carried)}"
+                   if n.startswith("resources/") and n.endswith(".py") and Path(n).parts[1] in CARRIED}
+    assert "compressor.native" in imported and "compressor_fmi.guard" in imported
+    assert imported <= carried, f"imported, not carried: {sorted(imported - carried)}"
 
 
 @pytest.mark.parametrize("name", ["compressor", "motor", "cylinder"])

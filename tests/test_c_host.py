@@ -90,13 +90,13 @@ def test_a_host_running_another_python_version_is_refused(host, fmu_path, tmp_pa
 
 def test_a_moved_python_is_found_again_on_path(host, fmu_path, tmp_path, monkeypatch):
     """The recorded interpreter is gone (another machine): the FMU takes python3.X from PATH."""
-    from compressor_fmi import build
-    real = build.python_runtime()
-    monkeypatch.setattr(build, "python_runtime", lambda: dict(
+    from compressor_build import binaries
+    real = binaries.python_runtime()
+    monkeypatch.setattr(binaries, "python_runtime", lambda: dict(
         real, PYTHON_EXECUTABLE=str(tmp_path / "gone" / "python"), PYTHON_LIBRARY=str(tmp_path / "gone" / "libpython.so")))
     command = _command(host, fmu_path, tmp_path / "fmu")
     guid = read_model_description(fmu_path).guid
-    entry, _ = build.build_native_binaries(guid, tmp_path)
+    entry, _ = binaries.build_native_binaries(guid, tmp_path)
     os.replace(entry, tmp_path / "fmu" / "binaries" / "linux64" / "compressor.so")
     env = dict(CLEAN_ENV, PATH=f"{Path(sys.executable).parent}:{CLEAN_ENV['PATH']}")
     done = subprocess.run(command, capture_output=True, text=True, timeout=300, env=env)

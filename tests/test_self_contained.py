@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from compressor_fmi import build
+from compressor_build import fmus, platforms, runtimes
 
 HOST_SOURCE = Path(__file__).resolve().parents[1] / "examples" / "c_host" / "fmi2_host.c"
 CLEAN_ENV = {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", "/root")}
@@ -30,7 +30,7 @@ PREFIX = Path(sysconfig.get_config_var("prefix")).resolve()   # the build's Pyth
 @pytest.fixture(scope="module")
 def self_contained(tmp_path_factory):
     """compressor.fmu built with --self-contained (only this FMU: the runtimes make it ~1 min)."""
-    return build.build_one("compressor", tmp_path_factory.mktemp("self_contained"), self_contained=True)
+    return fmus.build_one("compressor", tmp_path_factory.mktemp("self_contained"), self_contained=True)
 
 
 def _unzip(fmu, folder):
@@ -46,9 +46,9 @@ def _rows(stdout):
 
 def test_the_fmu_carries_a_runtime_per_platform(self_contained):
     names = set(zipfile.ZipFile(self_contained).namelist())
-    for platform in build.platforms():
-        program, library = build.CARRIED[platform]
-        folder = f"{build.RUNTIME_FOLDER}/{platform}"
+    for platform in platforms.platforms():
+        program, library = runtimes.CARRIED[platform]
+        folder = f"{runtimes.RUNTIME_FOLDER}/{platform}"
         assert f"{folder}/{program}" in names and f"{folder}/{library.format(nodot='311')}" in names
         assert any(n.startswith(folder) and "/numpy/" in n for n in names)
         assert any(n.startswith(folder) and "/pythonfmu/" in n for n in names)
@@ -95,7 +95,7 @@ def _wine():
     return wine_program()
 
 
-windows_only = pytest.mark.skipif(build.cross_compiler() is None or _wine() is None,
+windows_only = pytest.mark.skipif(platforms.cross_compiler() is None or _wine() is None,
                                   reason="needs the mingw-w64 cross compiler and wine "
                                          "(apt-get install gcc-mingw-w64-x86-64 wine wine64)")
 
@@ -103,7 +103,7 @@ windows_only = pytest.mark.skipif(build.cross_compiler() is None or _wine() is N
 @pytest.fixture(scope="module")
 def windows_host(tmp_path_factory):
     path = tmp_path_factory.mktemp("winhost") / "fmi2_host.exe"
-    subprocess.run([*build.cross_compiler(), "-O1", "-o", str(path), str(HOST_SOURCE)], check=True)
+    subprocess.run([*platforms.cross_compiler(), "-O1", "-o", str(path), str(HOST_SOURCE)], check=True)
     return path
 
 

@@ -17,7 +17,7 @@ from compressor.loads import GasCycle, InductionMotor
 from compressor.parameters import load_parameters
 
 from compressor.results import last_revolution_summary
-from compressor_fmi.cosim_master import Component, GaussSeidelMaster
+from compressor_hosts.cosim_master import Component, GaussSeidelMaster
 
 ROOT = Path(__file__).resolve().parents[1]
 

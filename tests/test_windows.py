@@ -1,7 +1,7 @@
 """The win64 binaries of the FMUs, cross-compiled on Linux, run in a Windows host under wine.
 
 The host is Windows fmpy 0.3.32 (simulate_fmu, and simulate_ssp for the system) in the pinned
-Windows CPython 3.11 (compressor_fmi.windows_python)
+Windows CPython 3.11 (compressor_build.windows_python)
 started by wine; its FMUs are the session's build, which has binaries/win64 when the mingw-w64
 cross compiler is installed. The win64 outputs equal the linux64 FMU's (fmpy on Linux) within
 1e-8 of each output's scale: the same C sources, compiled by another compiler for another C
@@ -19,7 +19,7 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
-from compressor_fmi import build
+from compressor_build import fmus, platforms
 
 WHEELS = Path(__file__).with_name("data") / "windows_test_wheels.txt"
 RTOL = 1e-8
@@ -34,7 +34,7 @@ def wine_program():
 
 
 pytestmark = [
-    pytest.mark.skipif(build.cross_compiler() is None,
+    pytest.mark.skipif(platforms.cross_compiler() is None,
                        reason="no mingw-w64 cross compiler (apt-get install gcc-mingw-w64-x86-64): no win64 build"),
     pytest.mark.skipif(wine_program() is None, reason="no wine (apt-get install wine wine64) to run win64 binaries"),
 ]
@@ -64,7 +64,7 @@ def run_wine(args, timeout=600, **extra):
 @pytest.fixture(scope="session")
 def windows_python():
     """python.exe of the pinned full Windows CPython 3.11 and a site folder with Windows fmpy."""
-    from compressor_fmi.windows_python import cache_dir, unpacked
+    from compressor_build.windows_python import cache_dir, unpacked
     python = unpacked("dev") / "python.exe"
     site = cache_dir() / "test-site"
     done = site / ".complete"
@@ -118,7 +118,7 @@ def assert_close(linux, windows):
 
 def test_every_fmu_has_win64_binaries_and_the_kernel_for_each_platform(system_dir):
     from compressor import native
-    for name in build.FMUS:
+    for name in fmus.FMUS:
         names = zipfile.ZipFile(system_dir / f"{name}.fmu").namelist()
         assert f"binaries/win64/{name}.dll" in names and "binaries/win64/python_core.dll" in names
         assert f"binaries/linux64/{name}.so" in names
@@ -135,7 +135,7 @@ def test_win64_fmu_in_windows_fmpy_equals_linux64(windows_python, system_dir, tm
 
 
 def test_an_fmu_with_both_platforms_validates(system_dir):
-    for name in build.FMUS:
+    for name in fmus.FMUS:
         assert validate_fmu(str(system_dir / f"{name}.fmu")) == [], name
 
 

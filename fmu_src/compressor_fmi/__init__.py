@@ -1,6 +1,5 @@
-"""compressor_fmi: the compressor library as FMI 2.0 co-simulation FMUs.
-
-slaves/ holds the pythonfmu adapters (no physics), guard.py their failure reporting, runtime.py and
-fmi2/ the FMU's own binary and its Python side; build.py packs them (`python build_fmu.py`);
-cosim_master.py couples the three FMUs. Of this package only `guard`, `runtime` and this file travel inside an FMU.
+"""compressor_fmi: what runs inside an FMU, carried whole into each one (with the library
+`compressor`): the pythonfmu slaves (slaves/: adapters over the library, no physics), their
+failure guard (guard.py) and the Python side of the FMU's own binary (runtime.py). The build is
+compressor_build's, the host-side tools are compressor_hosts'.
 """

@@ -12,8 +12,8 @@ itself too imports it before the first FMU: the FMU then shares the host's copy 
 where the FMU carries files); imported after, it would find the FMU's copy, which holds only the
 modules an FMU imports.
 
-Status codes are core_api.h's: 0 OK, 1 Warning, 2 Discard (not done, retry possible),
-3 Error (the instance is unusable).
+Status codes (RESULTS, below; core_api.h's core_result): 0 OK, 1 Warning, 2 Discard (not done, retry
+possible), 3 Error (the instance is unusable).
 
 The output cache: after each exitInitializationMode, doStep and setFMUstate that succeeds,
 python_core.c takes the current values of the slave's `cached_outputs()` in one call (the
@@ -33,10 +33,17 @@ from pathlib import Path
 import sys
 import types
 
-OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
-TYPES = ("Real", "Integer", "Boolean", "String")   # core_type order
+# The codes this file and the core exchange, declared once: each table numbers its names in order,
+# and the build generates the core's C enums (core_codes.h) from CODE_TABLES.
+RESULTS = ("ok", "warning", "discard", "error")   # a call's outcome (core_result)
+OK, WARNING, DISCARD, ERROR = range(len(RESULTS))
+TYPES = ("Real", "Integer", "Boolean", "String")   # a variable's type (core_type)
 CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local", "independent")
 VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
+CODE_TABLES = {   # C type: (enumerator prefix, names)
+    "core_result": ("CORE", RESULTS), "core_type": ("CORE", TYPES),
+    "core_causality": ("CAUSALITY", CAUSALITIES), "core_variability": ("VARIABILITY", VARIABILITIES),
+}
 NOT_OURS = {"pythonfmu"}   # pythonfmu is a dependency, used as the host has it
 REGISTRY = "_compressor_fmu_code"         # sys.modules entry: where this process's FMU code came from
 NO_CACHE = "COMPRESSOR_FMU_NO_OUTPUT_CACHE"   # set to 1: every fmi2GetReal asks the slave (benchmarks)

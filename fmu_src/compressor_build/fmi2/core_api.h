@@ -14,16 +14,12 @@
 
 #define CORE_API_VERSION 1
 
-/* the core's result of a call: OK; WARNING (done, something logged); DISCARD (not done, the
- * instance is unchanged and usable: retry with another step or other inputs); ERROR (the
- * instance is unusable) */
-typedef enum { CORE_OK = 0, CORE_WARNING = 1, CORE_DISCARD = 2, CORE_ERROR = 3 } core_result;
-
-typedef enum { CORE_REAL = 0, CORE_INTEGER = 1, CORE_BOOLEAN = 2, CORE_STRING = 3 } core_type;
-typedef enum { CAUSALITY_PARAMETER = 0, CAUSALITY_CALCULATED = 1, CAUSALITY_INPUT = 2,
-               CAUSALITY_OUTPUT = 3, CAUSALITY_LOCAL = 4, CAUSALITY_INDEPENDENT = 5 } core_causality;
-typedef enum { VARIABILITY_CONSTANT = 0, VARIABILITY_FIXED = 1, VARIABILITY_TUNABLE = 2,
-               VARIABILITY_DISCRETE = 3, VARIABILITY_CONTINUOUS = 4 } core_variability;
+/* The codes shared with the Python side (compressor_fmi/runtime.py's CODE_TABLES), generated into
+ * the build folder: core_result, a call's outcome: CORE_OK; CORE_WARNING (done, something logged);
+ * CORE_DISCARD (not done, the instance is unchanged and usable: retry with another step or other
+ * inputs); CORE_ERROR (the instance is unusable); core_type (CORE_REAL .. CORE_STRING),
+ * core_causality (CAUSALITY_*) and core_variability (VARIABILITY_*) of a variable. */
+#include "core_codes.h"
 
 typedef struct {
     unsigned int vr;
