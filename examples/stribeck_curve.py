@@ -83,7 +83,7 @@ def figures(bearing, load):
     half = optimize.brentq(lambda lw: point(bearing, load, math.exp(lw))[2] - 0.5,
                            math.log(0.1), math.log(100.0), xtol=1e-8)
     # lift-off: the equilibrium eccentricity where h_min = T_HIGH sigma
-    eps_off = 1.0 - asperity.T_HIGH * bearing.contact.roughness / bearing.clearance
+    eps_off = 1.0 - asperity.T_HIGH * bearing.contact.surface_roughness / bearing.clearance
     lift = optimize.brentq(lambda lw: point(bearing, load, math.exp(lw))[3] - eps_off,
                            math.log(1.0), math.log(1000.0), xtol=1e-10)
     return {"minimum": minimum, "half_contact": point(bearing, load, math.exp(half)),

@@ -117,7 +117,7 @@ def contact_pressure(contact, t, cut=True, integral=gw_integral):
 def contact_force(contact, eps, cut=True, integral=gw_integral):
     """W = 2 R L int_0^pi p_c(h(psi)) cos psi dpsi with h = c (1 - eps cos psi), by quad; the
     point where h / sigma = T_HIGH (where the model's p_c ends) is a break of the integrand."""
-    ratio = contact.clearance / contact.roughness
+    ratio = contact.clearance / contact.surface_roughness
 
     def integrand(psi):
         return contact_pressure(contact, ratio * (1.0 - eps * math.cos(psi)), cut, integral) * math.cos(psi)
@@ -138,7 +138,7 @@ def test_contact_force_is_the_pressure_integrated_over_the_bearing(film_paramete
     (p_c cut at T_HIGH, as asperity.py defines it), relative 1e-6 (measured: 3e-8 at t = -6, where
     the contact arc is widest, 3e-9 at -4, < 6e-11 from t = -2 on)."""
     contact = table1_bearing().contact
-    eps = 1.0 - film_parameter * contact.roughness / contact.clearance
+    eps = 1.0 - film_parameter * contact.surface_roughness / contact.clearance
     state = contact.state(eps)
     assert state.film_parameter == pytest.approx(film_parameter, rel=1e-12, abs=1e-12)
     assert state.force == pytest.approx(contact_force(contact, eps), rel=1e-6, abs=0.0)
@@ -151,7 +151,7 @@ def test_contact_stiffness_is_the_slope_of_the_force(film_parameter):
     1e-6 c: truncation ~1e-9, rounding ~1e-9), relative 1e-4 (measured: < 4e-8 up to t = 4)."""
     contact = table1_bearing().contact
     c = contact.clearance
-    e = (1.0 - film_parameter * contact.roughness / c) * c
+    e = (1.0 - film_parameter * contact.surface_roughness / c) * c
     step = 1e-6 * c
     difference = (contact.state((e + step) / c).force - contact.state((e - step) / c).force) / (2.0 * step)
     assert contact.state(e / c).stiffness == pytest.approx(difference, rel=1e-4, abs=0.0)
@@ -167,7 +167,7 @@ def test_friction_slopes_are_the_derivatives_of_the_friction_torque(film_paramet
     strength (its real contact area's slope dA_r/de = 2 F_1 ...): relative 1e-5 (truncation ~1e-9)."""
     bearing = table1_bearing(**{"bearings.upper_boundary_shear_strength": shear_strength})
     c = bearing.clearance
-    r = (1.0 - film_parameter * bearing.contact.roughness / c) * c
+    r = (1.0 - film_parameter * bearing.contact.surface_roughness / c) * c
     x, y = r * math.cos(math.radians(40.0)), r * math.sin(math.radians(40.0))
 
     def torque(x, y, w):
@@ -187,7 +187,7 @@ def resting_eccentricity(load):
     F_5/2) equals `load` (N): bisection between h_min = 6 sigma (no contact) and h_min = -4 sigma
     (~ 1.4e4 N on table1's bearing)."""
     contact = table1_bearing().contact
-    ratio = contact.clearance / contact.roughness
+    ratio = contact.clearance / contact.surface_roughness
     return optimize.bisect(lambda eps: contact_force(contact, eps, False, gw_parabolic_cylinder) - load,
                            1.0 - 6.0 / ratio, 1.0 + 4.0 / ratio, xtol=1e-11, rtol=1e-14)
 
@@ -215,7 +215,7 @@ def test_journal_at_rest_sits_on_its_asperities(load, direction_deg):
     assert (fx, fy) == pytest.approx((-load_x, -load_y), rel=1e-3, abs=1e-3 * load)
     contact_x, contact_y = -state.contact_force * x / e, -state.contact_force * y / e
     assert abs(fx - contact_x) + abs(fy - contact_y) <= 1e-12 * load        # film force: zero
-    assert (state.fx, state.fy) == (fx, fy)
+    assert (state.force_x, state.force_y) == (fx, fy)
     assert state.friction_torque == 0.0                                        # no sliding, no friction
     assert e / c == pytest.approx(resting_eccentricity(load), rel=1e-6)
 

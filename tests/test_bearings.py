@@ -185,9 +185,10 @@ def test_film_outputs_are_consistent():
     f = b.film(6e-6, 8e-6, 0.0, 0.0, W)
     assert f.eccentricity == pytest.approx(10e-6 / C)
     assert f.h_min == pytest.approx(C - 10e-6)
-    assert f.angle_h_min == pytest.approx(math.atan2(8e-6, 6e-6))
+    _, angle_h_min, angle_p_max = b.angles(6e-6, 8e-6, 0.0, 0.0, W)
+    assert angle_h_min == pytest.approx(math.atan2(8e-6, 6e-6))
     # steady load: the pressure peak lies ahead of the minimum film, upstream in the converging wedge
-    assert 0.0 < (f.angle_h_min - f.angle_p_max) % (2 * math.pi) < math.pi
+    assert 0.0 < (angle_h_min - angle_p_max) % (2 * math.pi) < math.pi
     angle, z, p = b.pressure(6e-6, 8e-6, 0.0, 0.0, W, n_circ=4001)
     assert p.shape == (len(z), len(angle))
     assert p.max() == pytest.approx(f.p_max, rel=1e-3)
@@ -201,7 +202,7 @@ def test_metal_contact_and_bad_input_are_clear_errors():
         b.force(1e-6, 0.0, float("nan"), 0.0, W)
     with pytest.raises(ParameterError, match="clearance must be a finite number > 0"):
         JournalBearing(R, L, -1e-6, MU)
-    with pytest.raises(ParameterError, match="model must be one of"):
+    with pytest.raises(ParameterError, match="model: must be one of"):
         JournalBearing(R, L, C, MU, model="medium")
     with pytest.raises(InputError, match="smooth surfaces carry no load at rest"):
         b.equilibrium(85.0, 0.0, 0.0)

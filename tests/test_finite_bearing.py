@@ -134,7 +134,7 @@ def test_pressure_field_and_film_outputs_agree():
     angle, z, p = b.pressure(*state, n_circ=2001, n_axial=21)
     assert p.shape == (21, 2001) and p.min() >= 0.0
     assert p.max() == pytest.approx(f.p_max, rel=3e-3)
-    assert (angle[np.argmax(p.max(axis=0))] - f.angle_p_max + math.pi) % (2 * math.pi) - math.pi == pytest.approx(0.0, abs=0.02)
+    assert (angle[np.argmax(p.max(axis=0))] - b.angles(*state)[2] + math.pi) % (2 * math.pi) - math.pi == pytest.approx(0.0, abs=0.02)
     assert np.allclose(p[[0, -1]], 0.0)   # ambient at both ends
 
 
@@ -160,9 +160,9 @@ def test_friction_torque_matches_raimondi_and_boyds_friction_variable():
 def test_contact_and_bad_parameters_are_clear_errors():
     with pytest.raises(ParameterError, match=r"L/D = 3 outside the finite model's range \[0.1, 2"):
         JournalBearing(R, 6 * R, C, MU, "finite")
-    with pytest.raises(ParameterError, match="region 'fixed' does not apply to the finite model"):
+    with pytest.raises(ParameterError, match="region: 'fixed' does not apply to the finite model"):
         JournalBearing(R, L, C, MU, "finite", "fixed")
-    with pytest.raises(ParameterError, match="region 'reynolds' does not apply to the short model"):
+    with pytest.raises(ParameterError, match="region: 'reynolds' does not apply to the short model"):
         JournalBearing(R, L, C, MU, "short", "reynolds")
 
 

@@ -209,7 +209,9 @@ def probe(fmu_path, settings, env=None):
 
 BAD_PARAMETERS = [   # refused when the model is built: exitInitializationMode returns fmi2Error
     ({"start": {"upper_clearance": -1e-6}}, "upper_clearance (bearings.upper_clearance: must be >0"),
-    ({"start": {"upper_clearance": 1e12}}, "upper_clearance (bearings.upper_clearance: 1e+12 m is 1.25e+14 times "
+    ({"start": {"upper_clearance": 1e12}}, "upper_clearance (bearings.upper_clearance: 1e+12 m is outside the plausible "
+     "range [1e-07 m, 0.001 m]"),
+    ({"start": {"upper_clearance": 0.2e-3}}, "upper_clearance (bearings.upper_clearance: 0.0002 m is 0.025 times "
      "the journal radius 0.008 m"),
     ({"start": {"parameter_set": "nosuch"}}, "no parameter set 'nosuch'"),
     ({"start": {"bearing_model": "medium"}}, "bearing_model (bearings.model: must be one of"),

@@ -1,35 +1,47 @@
 """The contract between native.py and the C kernel is written once (compressor/kernel_contract.py)
 and checked field by field: a kernel compiled with another contract is refused, with a message
 naming the first field that differs."""
+import dataclasses
 import re
 
 import pytest
 
-from compressor import kernel_contract, native
+from compressor import declarations, kernel_contract, native
 
 
 def test_the_loaded_kernel_reports_exactly_the_python_contract():
     lib = native.load_library()
     assert native.reported_contract(lib) == kernel_contract.expected()
     sizes = {(g, n): o for g, n, o, s in kernel_contract.expected() if n == "SIZE"}
-    assert sizes[("output", "SIZE")] == 25 and sizes[("row", "SIZE")] == 16 and sizes[("fail", "SIZE")] == 10
-    assert sizes[("tangent", "SIZE")] == 22
+    # the records of the model's fields have the sizes of their declarations
+    assert sizes[("row", "SIZE")] == len(declarations.SUMMARY_FIELDS) == 16
+    assert sizes[("film", "SIZE")] == len(declarations.FilmValues._fields) == 10
+    assert sizes[("output", "SIZE")] == len(declarations.EVALUATION_FIELDS) + 2 * 10
+    assert sizes[("input", "SIZE")] == len(declarations.INPUTS) + 2
+    assert sizes[("fail", "SIZE")] == 10 and sizes[("tangent", "SIZE")] == 22
 
 
 def test_a_python_table_with_two_fields_swapped_is_refused_naming_the_first(monkeypatch):
     lib = native.load_library()   # compiled from the table as it is
-    config = list(kernel_contract.CONFIG)
-    i, j = config.index(("crank_radius", 1)), config.index(("rod_length", 1))
-    config[i], config[j] = config[j], config[i]
-    monkeypatch.setitem(kernel_contract.RECORDS, "config", ("CFG", tuple(config)))
+    fields = list(kernel_contract.CONFIG.fields)
+    names = [f.name for f in fields]
+    i, j = names.index("crank_radius"), names.index("rod_length")
+    fields[i], fields[j] = fields[j], fields[i]
+    monkeypatch.setitem(kernel_contract.RECORDS, "config", dataclasses.replace(kernel_contract.CONFIG, fields=tuple(fields)))
     problem = kernel_contract.first_difference(native.reported_contract(lib))
-    assert problem is not None and "config.crank_radius at offset 1" in problem and "config.rod_length" in problem
+    assert problem is not None and f"config.crank_radius at offset {i}" in problem and "config.rod_length" in problem
+
+
+def _enum_line(header, name):
+    """The one line of the generated header that declares enumerator `name`."""
+    found = re.findall(rf"^    {name},.*\n", header, flags=re.M)
+    assert len(found) == 1, name
+    return found[0]
 
 
 def test_a_kernel_built_from_a_header_with_two_fields_swapped_is_refused_at_load(tmp_path):
     header = kernel_contract.header()
-    a, b = "    ST_REV_INDEX,\n", "    ST_REV_T_START,\n"
-    assert header.count(a) == 1 and header.count(b) == 1
+    a, b = _enum_line(header, "ST_REV_INDEX"), _enum_line(header, "ST_REV_T_START")
     swapped = header.replace(a, "@").replace(b, a).replace("@", b)
     target = tmp_path / "swapped.so"
     native.compile_kernel(target, header=swapped)
@@ -46,6 +58,6 @@ def test_a_code_table_that_differs_is_named():
 
 def test_the_generated_header_names_every_field_once():
     header = kernel_contract.header()
-    for group, (prefix, table) in kernel_contract.RECORDS.items():
-        for name, _ in table:
-            assert len(re.findall(rf"^    {prefix}_{name.upper()},", header, flags=re.M)) == 1, (group, name)
+    for record in kernel_contract.RECORDS.values():
+        for f in record.fields:
+            _enum_line(header, f"{record.prefix}_{f.name.upper()}")

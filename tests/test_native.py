@@ -65,22 +65,26 @@ SLOW_FILMS = {("finite", "reynolds")}   # its table takes ~70 s to build
 def test_film_force_tangents_and_extremes_equal_the_python_bearing(model, region):
     brg = bearing_from_parameters(PARAMS.with_values({"bearings.model": model, "bearings.region": region}), "upper")
     for st in states(200) + contact_states(20):
-        fx, fy, k, c, h_min, p_max = native.bearing_values(brg, *st)
-        ref_f = brg.force(*st)
+        film, k, c = native.bearing_values(brg, *st)
+        ref = brg.film(*st)
         ref_k, ref_c = brg.jacobian(*st)
-        ref_h, ref_p = brg.extremes(*st)
-        scale_f = max(math.hypot(*ref_f), 1e-12)
+        scale_f = max(math.hypot(ref.force_x, ref.force_y), 1e-12)
         # long dynamic: the arc's end is a root found to 1e-13 rad, the rest is closed form
         # (and at the film's eccentricity limit, 0.995, that root moves the force and the damping
         # by ~1e-10, measured 3.9e-10 for the damping of long dynamic)
         wall = math.hypot(*st[:2]) > 0.99 * 15e-6
-        assert math.hypot(fx - ref_f[0], fy - ref_f[1]) <= (1e-9 if wall else 1e-10) * scale_f
+        assert math.hypot(film.force_x - ref.force_x, film.force_y - ref.force_y) <= (1e-9 if wall else 1e-10) * scale_f
         assert np.max(np.abs(c - ref_c)) <= (1e-9 if wall else 1e-12) * np.max(np.abs(ref_c))
         # forward differences over 1e-6 c: force rounding (and the arc's root) / 1e-6, so 1e-4 at the
         # wall (measured 4e-6, long dynamic)
         assert np.max(np.abs(k - ref_k)) <= (1e-4 if wall else 1e-6) * max(np.max(np.abs(ref_k)), 1.0)
-        assert h_min == pytest.approx(ref_h, rel=1e-13)
-        assert p_max == pytest.approx(ref_p, rel=1e-11, abs=1e-6)
+        assert film.eccentricity == pytest.approx(ref.eccentricity, rel=1e-15)
+        assert film.h_min == pytest.approx(ref.h_min, rel=1e-13)
+        assert film.p_max == pytest.approx(ref.p_max, rel=1e-11, abs=1e-6)
+        # the friction torque: the Couette term plus e F_t / 2, the film force's rounding
+        assert film.friction_torque == pytest.approx(ref.friction_torque, rel=1e-9, abs=1e-15)
+        for name in ("contact_force", "contact_pressure", "film_parameter", "contact_friction_torque"):
+            assert getattr(film, name) == pytest.approx(getattr(ref, name), rel=1e-12, abs=1e-300), name
 
 
 def test_seizure_and_smooth_contact_are_reported_as_by_the_python_bearing():
@@ -274,7 +278,7 @@ def test_a_state_of_another_mesh_or_with_a_nan_is_refused_by_both_engines():
         state["integrator"]["v"][i] = math.nan
         with pytest.raises(InputError, match="not finite in integrator.v"):
             model.set_state(state)
-        for entry, path in (("tracker.h_min", ("tracker", "h_min")), ("step_h_min", ("step_h_min",)), ("t0", ())):
+        for entry, path in (("tracker.rev_h_min", ("tracker", "rev_h_min")), ("step_h_min", ("step_h_min",)), ("t0", ())):
             bad = model.get_state()
             if path:   # a NaN where +inf (no film seen yet) would be legal
                 holder = bad
@@ -294,5 +298,5 @@ def test_many_film_evaluations_in_one_call_equal_single_ones():
     sts = states(20, seed=4) + contact_states(5)
     many = native.bearing_values_many(brg, sts)
     for row, st in zip(many, sts):
-        fx, fy, k, c, h_min, p_max = native.bearing_values(brg, *st)
-        assert np.array_equal(row, np.concatenate(([fx, fy], k.ravel(), c.ravel(), [h_min, p_max])))
+        film, k, c = native.bearing_values(brg, *st)
+        assert np.array_equal(row, np.concatenate((film, k.ravel(), c.ravel())))

@@ -93,7 +93,7 @@ def test_the_finite_model_is_accepted_with_its_regions_and_its_l_over_d_range():
 
 
 @pytest.mark.parametrize("clearance, says", [
-    (1e12, "is 1.25e+14 times the journal radius 0.008 m"),       # a hostile host's value
+    (1e12, "1e+12 m is outside the plausible range [1e-07 m, 0.001 m] of its radial clearance"),   # a hostile host's value
     (0.2e-3, "is 0.025 times the journal radius 0.008 m"),         # c / R = 2.5 %: no longer a thin film
     (1e-6, "is not above 6 times bearings.upper_surface_roughness 2e-07 m"),
 ])

@@ -44,10 +44,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 import functools
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import SeizureError
+
+if TYPE_CHECKING:
+    from .parameters import Parameters
 
 T_LOW = -8.0      # lowest tabulated h / sigma: p_c there is ~180 K E', far beyond any hardness
 T_HIGH = 6.0      # F_5/2(6) / F_5/2(0) = 5e-11: no contact beyond
@@ -154,28 +158,38 @@ class ContactState:
 
 
 class AsperityContact:
-    """Greenwood-Tripp contact of one bearing (SI): combined rms roughness sigma (m), eta beta sigma
-    (1), sigma / beta (1), composite modulus E' (Pa), boundary friction coefficient mu_b (1), boundary
-    shear strength tau_0 (Pa), seizure pressure (Pa, the softer surface's hardness), sliding speed
-    v_s of the friction's regularisation (m/s); the journal radius R, bearing length L and radial
-    clearance c (m)."""
+    """Greenwood-Tripp contact of one bearing (SI), with the names of the parameter set's per-bearing
+    keys: combined rms roughness sigma (m), eta beta sigma (1), sigma / beta (1), composite modulus
+    E' (Pa), boundary friction coefficient mu_b (1), boundary shear strength tau_0 (Pa), seizure
+    pressure (Pa, the softer surface's hardness), sliding speed v_s of the friction's
+    regularisation (m/s); the journal radius R, bearing length L and radial clearance c (m)."""
 
-    def __init__(self, roughness: float, asperity_density: float, asperity_slope: float, composite_modulus: float,
-                 boundary_friction: float, shear_strength: float, seizure_pressure: float, slip_speed: float,
-                 radius: float, length: float, clearance: float, name: str = "bearing") -> None:
-        self.roughness = roughness
+    def __init__(self, surface_roughness: float, eta_beta_sigma: float, sigma_over_beta: float,
+                 composite_modulus: float, boundary_friction: float, boundary_shear_strength: float,
+                 seizure_pressure: float, friction_slip_speed: float, radius: float, length: float,
+                 clearance: float, name: str = "bearing") -> None:
+        self.surface_roughness = surface_roughness
         self.boundary_friction = boundary_friction
-        self.shear_strength = shear_strength
+        self.boundary_shear_strength = boundary_shear_strength
         self.seizure_pressure = seizure_pressure
-        self.slip_speed = slip_speed
+        self.friction_slip_speed = friction_slip_speed
         self.radius, self.length, self.clearance = radius, length, clearance
         self.name = name
-        self.pressure_scale = PRESSURE_FACTOR * asperity_density ** 2 * math.sqrt(asperity_slope) * composite_modulus
-        self.area_scale = AREA_FACTOR * asperity_density ** 2
+        self.pressure_scale = PRESSURE_FACTOR * eta_beta_sigma ** 2 * math.sqrt(sigma_over_beta) * composite_modulus
+        self.area_scale = AREA_FACTOR * eta_beta_sigma ** 2
+
+    @classmethod
+    def from_parameters(cls, params: Parameters, side: str) -> AsperityContact:
+        """The contact of bearing `side` ("upper" or "lower") of a parameter set."""
+        b = vars(params.bearings)
+        return cls(*(b[f"{side}_{key}"] for key in ("surface_roughness", "eta_beta_sigma", "sigma_over_beta",
+                                                     "composite_modulus", "boundary_friction",
+                                                     "boundary_shear_strength", "seizure_pressure")),
+                   b["friction_slip_speed"], *(b[f"{side}_{key}"] for key in ("radius", "length", "clearance")), side)
 
     def _peak(self, eps: float) -> tuple[float, float]:
         """(h_min / sigma, peak asperity pressure in Pa; inf below the table) at eccentricity ratio eps."""
-        t_min = self.clearance / self.roughness * (1.0 - eps)
+        t_min = self.clearance / self.surface_roughness * (1.0 - eps)
         if t_min >= T_HIGH:
             return t_min, 0.0
         if t_min < T_LOW:
@@ -190,7 +204,7 @@ class AsperityContact:
     def state(self, eps: float) -> ContactState:
         """The contact at eccentricity ratio eps (may exceed 1); SeizureError beyond the seizure
         pressure or below the table."""
-        ratio = self.clearance / self.roughness
+        ratio = self.clearance / self.surface_roughness
         t_min, p_peak = self._peak(eps)
         if t_min >= T_HIGH:
             return ContactState(0.0, 0.0, 0.0, 0.0, 0.0, t_min)
@@ -206,23 +220,23 @@ class AsperityContact:
             f, df = f52(t)
             force += w * (f - shift) * c
             slope += w * df * c * c
-            if self.shear_strength:
+            if self.boundary_shear_strength:
                 area += w * f2(t)
                 area_slope += w * 2.0 * f1(t) * c
         surface = 2.0 * self.radius * self.length * arc
         # dt/de = -cos psi / sigma at fixed psi (the arc's end moves where p_c is ~0); dF_2/dt = -2 F_1
         return ContactState(surface * self.pressure_scale * force,
-                            -surface * self.pressure_scale * slope / self.roughness,
-                            surface * self.area_scale * area, surface * self.area_scale * area_slope / self.roughness,
+                            -surface * self.pressure_scale * slope / self.surface_roughness,
+                            surface * self.area_scale * area, surface * self.area_scale * area_slope / self.surface_roughness,
                             p_peak, t_min)
 
     def friction(self, contact: ContactState, omega: float) -> tuple[float, float, float]:
         """Asperity friction torque on the journal (N m, against omega), R (mu_b W + tau_0 A_r) times
         the regularised sign omega / sqrt(omega^2 + omega_s^2), and its slopes in omega (N m s) and in
         the eccentricity (N m / m)."""
-        load = self.boundary_friction * contact.force + self.shear_strength * contact.area
-        load_slope = self.boundary_friction * contact.stiffness + self.shear_strength * contact.area_slope
-        ws = self.slip_speed / self.radius
+        load = self.boundary_friction * contact.force + self.boundary_shear_strength * contact.area
+        load_slope = self.boundary_friction * contact.stiffness + self.boundary_shear_strength * contact.area_slope
+        ws = self.friction_slip_speed / self.radius
         root = math.sqrt(omega * omega + ws * ws)
         sign = omega / root
         return (self.radius * load * sign, self.radius * load * ws * ws / (root * root * root),

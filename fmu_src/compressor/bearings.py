@@ -66,7 +66,7 @@ smooth surfaces) stops at eccentricity 1 with MetalContactError; with one, only 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
 import math
 from typing import Any
 
@@ -75,51 +75,17 @@ import numpy as np
 from . import films
 from . import asperity
 from .asperity import T_HIGH, AsperityContact, ContactState
+from .declarations import BEARINGS, FilmValues
 from .errors import InputError, MetalContactError, ParameterError, SeizureError
 from .films.base import ForceMatrix
 from .films.sommerfeld import TWO_PI, film_integrals, integrals_from_zero   # noqa: F401 (this module's public names)
+from .parameters import register_check, register_choices
 
 # the registry's theories, their regions, and {theory: its regions}: live views that follow
 # films.register / films.unregister
 BEARING_MODELS = films.THEORY_NAMES
 FILM_REGIONS = films.REGION_NAMES
 MODEL_REGIONS = films.THEORY_REGIONS
-# forward-difference step of the film stiffness, as a fraction of the clearance: the force is
-# smooth on that scale (e/c changes by 1e-6) and the difference keeps ~10 digits
-STIFFNESS_STEP = 1e-6
-
-
-@dataclass(frozen=True)
-class FilmState:
-    """Fluid-film result for one journal position and velocity.
-
-    fx, fy : film force on the journal in the bearing frame (N).
-    eccentricity : e / c (1).
-    attitude : absolute angle of the line of centres, from X toward Y (rad).
-    h_min : minimum film thickness (m), at the absolute angle ``angle_h_min`` (rad).
-    p_max : maximum film pressure (Pa), at the absolute angle ``angle_p_max`` (rad).
-    friction_torque : friction torque on the journal, film + asperities, against omega (N m).
-    contact_force : magnitude of the asperity contact force on the journal (N).
-    contact_pressure : nominal asperity contact pressure at the minimum film (Pa).
-    film_parameter : h_min / sigma (1; +inf without a contact model).
-    contact_friction_torque : the asperities' share of friction_torque (N m).
-    """
-
-    fx: float
-    fy: float
-    eccentricity: float
-    attitude: float
-    h_min: float
-    p_max: float
-    angle_p_max: float
-    angle_h_min: float
-    friction_torque: float
-    contact_force: float = 0.0
-    contact_pressure: float = 0.0
-    film_parameter: float = math.inf
-    contact_friction_torque: float = 0.0
-
-
 def _rotate(force, cr, sr):
     """(fx, fy) of the polar force (F_r, F_t), rotated by the attitude (cos cr, sin sr)."""
     fr, ft = force
@@ -132,20 +98,56 @@ def _rotate(force, cr, sr):
 MAX_CLEARANCE_RATIO = 1e-2
 
 
-def clearance_problems(clearance: float, radius: float, roughness: float, key: str,
-                       roughness_key: str) -> list[str]:
-    """Problems of a radial clearance (m, named `key`) against its journal radius (m) and the
-    combined surface roughness (m, named `roughness_key`): the Reynolds film needs
-    c / R <= MAX_CLEARANCE_RATIO, and a journal centred in its bearing must be clear of its
-    asperities (c above asperity.T_HIGH sigma)."""
+def film_choice_problems(model: Any, region: Any, model_key: str, region_key: str) -> list[str]:
+    """Problems of a film theory's name and its cavitation region (named `model_key`, `region_key`)
+    against the films registry: a registered theory, and a region it has."""
+    theory = films.find(model)
+    if theory is None:
+        return [f"{model_key}: must be one of {list(BEARING_MODELS)}, got {model!r}"]
+    if region not in FILM_REGIONS:
+        return [f"{region_key}: must be one of {list(FILM_REGIONS)}, got {region!r}"]
+    if region not in theory.regions:
+        return [f"{region_key}: {region!r} does not apply to the {model} model (it has {list(theory.regions)})"]
+    return []
+
+
+def geometry_problems(radius: float, length: float, clearance: float, roughness: float, theory: films.FilmTheory,
+                      keys: Mapping[str, str]) -> list[str]:
+    """Problems of a bearing's geometry (m), each named by `keys` ("clearance", "roughness",
+    "length": the name to give): the Reynolds film needs c / R <= MAX_CLEARANCE_RATIO, a journal
+    centred in its bearing must be clear of its asperities (c above asperity.T_HIGH sigma, the
+    combined roughness; 0: smooth), and the theory's L/D range (FilmTheory.check_geometry)."""
     problems = []
     if clearance > MAX_CLEARANCE_RATIO * radius:
-        problems.append(f"{key}: {clearance:.4g} m is {clearance / radius:.3g} times the journal radius "
+        problems.append(f"{keys['clearance']}: {clearance:.4g} m is {clearance / radius:.3g} times the journal radius "
                         f"{radius:.4g} m; the Reynolds film needs a clearance far below the radius "
                         f"(c / R <= {MAX_CLEARANCE_RATIO:g}; journal bearings have c / R ~ 0.001)")
     if clearance <= T_HIGH * roughness:
-        problems.append(f"{key}: {clearance:.4g} m is not above {T_HIGH:g} times {roughness_key} {roughness:.4g} m: "
-                        "the journal would ride on its asperities when centred")
+        problems.append(f"{keys['clearance']}: {clearance:.4g} m is not above {T_HIGH:g} times {keys['roughness']} "
+                        f"{roughness:.4g} m: the journal would ride on its asperities when centred")
+    return problems + theory.check_geometry(length / (2.0 * radius), keys["length"])
+
+
+register_choices("bearings.model", lambda: BEARING_MODELS)
+register_choices("bearings.region", lambda: FILM_REGIONS)
+
+
+@register_check
+def _parameter_problems(v: Mapping[str, Any]) -> list[str]:
+    """A parameter set's bearings: the film theory and its region, and each bearing's geometry."""
+    problems = film_choice_problems(v["bearings.model"], v["bearings.region"], "bearings.model", "bearings.region")
+    if problems:
+        return problems
+    theory = films.get(v["bearings.model"])
+    for side in BEARINGS:
+        radius = v[f"bearings.{side}_radius"]
+        if 2.0 * radius < v["shaft.diameter"] * 0.5:
+            problems.append(f"bearings.{side}_radius is implausibly small for the shaft diameter")
+        problems += geometry_problems(radius, v[f"bearings.{side}_length"], v[f"bearings.{side}_clearance"],
+                                      v[f"bearings.{side}_surface_roughness"], theory,
+                                      {"clearance": f"bearings.{side}_clearance",
+                                       "roughness": f"bearings.{side}_surface_roughness",
+                                       "length": f"bearings.{side}_length (with {side}_radius)"})
     return problems
 
 
@@ -181,26 +183,22 @@ class JournalBearing:
     name : used in error messages.
     """
 
+    # forward-difference step of the film stiffness, as a fraction of the clearance: the force is
+    # smooth on that scale (e/c changes by 1e-6) and the difference keeps ~10 digits
+    STIFFNESS_STEP = 1e-6
+
     def __init__(self, radius: float, length: float, clearance: float, viscosity: float,
                  model: str = "short", region: str = "dynamic", contact: AsperityContact | None = None,
                  name: str = "bearing") -> None:
-        problems = []
-        for key, value in (("radius", radius), ("length", length), ("clearance", clearance), ("viscosity", viscosity)):
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
-                problems.append(f"{name}.{key} must be a finite number > 0, got {value!r}")
-        theory = films.find(model)
-        if theory is None:
-            problems.append(f"{name}.model must be one of {BEARING_MODELS}, got {model!r}")
-        if region not in FILM_REGIONS:
-            problems.append(f"{name}.region must be one of {FILM_REGIONS}, got {region!r}")
-        elif theory is not None and region not in theory.regions:
-            problems.append(f"{name}.region {region!r} does not apply to the {model} model "
-                            f"(it has {theory.regions})")
+        problems = [f"{name}.{key} must be a finite number > 0, got {value!r}" for key, value in (
+            ("radius", radius), ("length", length), ("clearance", clearance), ("viscosity", viscosity))
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0)]
+        problems += film_choice_problems(model, region, f"{name}.model", f"{name}.region")
         if not problems:
-            problems += clearance_problems(clearance, radius, contact.roughness if contact else 0.0,
-                                           f"{name}.clearance", f"{name}.surface_roughness")
-        if theory is not None and not problems:
-            problems += theory.check_geometry(length / (2.0 * radius), name)
+            theory = films.get(model)
+            problems += geometry_problems(radius, length, clearance, contact.surface_roughness if contact else 0.0,
+                                          theory, {"clearance": f"{name}.clearance", "roughness": f"{name}.surface_roughness",
+                                                   "length": name})
         if problems:
             raise ParameterError(problems, source=name)
         self.theory: films.FilmTheory = theory
@@ -219,6 +217,11 @@ class JournalBearing:
     def length_ratio(self) -> float:
         """L / D."""
         return self.length / (2.0 * self.radius)
+
+    @property
+    def region_code(self) -> int:
+        """The kernel's code of its cavitation region (films.REGION_CODES)."""
+        return films.REGION_CODES[self.region]
 
     # ------------------------------------------------------------------ geometry of the state
     def _polar(self, x, y, vx, vy, omega):
@@ -240,7 +243,7 @@ class JournalBearing:
 
     def on_asperities(self, x: float, y: float) -> bool:
         """Whether the asperities touch at the journal position (x, y) (m): h_min < T_HIGH sigma."""
-        return self.contact is not None and self.clearance - math.hypot(x, y) < T_HIGH * self.contact.roughness
+        return self.contact is not None and self.clearance - math.hypot(x, y) < T_HIGH * self.contact.surface_roughness
 
     def contact_state(self, eps: float) -> ContactState:
         """The asperity contact at eccentricity ratio eps (none without a contact model)."""
@@ -300,7 +303,7 @@ class JournalBearing:
         damping = np.array([[-b00, -b01], [-b10, -b11]])
         f0 = _rotate(self._polar_force(eps_f, matrix, wr, wt), cr, sr)
         stiffness = np.empty((2, 2))
-        step = STIFFNESS_STEP * self.clearance
+        step = self.STIFFNESS_STEP * self.clearance
         for j in range(2):
             fp = self._film_force(x + (step if j == 0 else 0.0), y + (step if j == 1 else 0.0), vx, vy, omega)
             stiffness[0, j] = -(fp[0] - f0[0]) / step
@@ -339,29 +342,22 @@ class JournalBearing:
         eps, eps_f, _, _, _, wr, wt = self._polar(x, y, vx, vy, omega)
         return self.clearance * (1.0 - eps), self.theory.p_max(self, eps_f, wr, wt)[0]
 
-    def film(self, x: float, y: float, vx: float, vy: float, omega: float) -> FilmState:
-        """Forces, eccentricity, attitude, minimum film, maximum pressure and contact: a `FilmState`."""
-        eps, eps_f, att, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
+    def film(self, x: float, y: float, vx: float, vy: float, omega: float) -> FilmValues:
+        """Forces, eccentricity, minimum film, maximum pressure, friction and contact: `FilmValues`."""
+        eps, eps_f, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
         fr, ft = self._polar_force(eps_f, self._force_matrix(eps_f, wr, wt), wr, wt)
         contact = self.contact_state(eps)
         fx, fy = _rotate((fr - contact.force, ft), cr, sr)
-        p_max, phi_p = self.theory.p_max(self, eps_f, wr, wt)
         friction, asperity = self._friction(eps_f, omega, ft, contact)
-        return FilmState(
-            fx=fx,
-            fy=fy,
-            eccentricity=eps,
-            attitude=att,
-            h_min=self.clearance * (1.0 - eps),
-            p_max=p_max,
-            angle_p_max=(att + math.pi + phi_p) % TWO_PI,
-            angle_h_min=att % TWO_PI,
-            friction_torque=friction,
-            contact_force=contact.force,
-            contact_pressure=contact.pressure_max,
-            film_parameter=contact.film_parameter,
-            contact_friction_torque=asperity,
-        )
+        return FilmValues(fx, fy, eps, self.clearance * (1.0 - eps), self.theory.p_max(self, eps_f, wr, wt)[0], friction,
+                          contact.force, contact.pressure_max, contact.film_parameter, asperity)
+
+    def angles(self, x: float, y: float, vx: float, vy: float, omega: float) -> tuple[float, float, float]:
+        """Absolute angles (rad, from X toward Y, in [0, 2 pi)) of the line of centres (the attitude),
+        of the minimum film (on it) and of the maximum film pressure."""
+        _, eps_f, att, _, _, wr, wt = self._polar(x, y, vx, vy, omega)
+        phi_p = self.theory.p_max(self, eps_f, wr, wt)[1]
+        return att, att % TWO_PI, (att + math.pi + phi_p) % TWO_PI
 
     def pressure(self, x: float, y: float, vx: float, vy: float, omega: float,
                  n_circ: int = 181, n_axial: int = 21) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -396,13 +392,13 @@ class JournalBearing:
                 raise InputError(f"{self.name}: smooth surfaces carry no load at rest (no asperity contact model)")
             hi = 1.0 - 1e-9
         else:   # up to seizure
-            lo, hi = 0.0, 1.0 - asperity.T_LOW * self.contact.roughness / self.clearance
+            lo, hi = 0.0, 1.0 - asperity.T_LOW * self.contact.surface_roughness / self.clearance
             hi = _bisect(lambda eps: not self.contact.seizes(eps), lo, hi)[0]
         if self.static_load(hi, omega) < load:   # not carried before seizure
             if self.contact is None:
                 raise MetalContactError(f"{self.name}: the film cannot carry {load:.4g} N at {omega:.4g} rad/s "
                                         "before eccentricity 1 (smooth surfaces)")
-            raise SeizureError(self.name, self.clearance * (1.0 - hi) / self.contact.roughness,
+            raise SeizureError(self.name, self.clearance * (1.0 - hi) / self.contact.surface_roughness,
                                self.contact.state(hi).pressure_max, self.contact.seizure_pressure)
         eps = _bisect(lambda eps: self.static_load(eps, omega) < load, 0.0, hi)[1]
         fx, fy = self.force(eps * self.clearance, 0.0, 0.0, 0.0, omega)

@@ -45,39 +45,17 @@ modes there lie far above 1/h, the average-acceleration rule keeps them ringing,
 drives the iterates across the squeeze film's kink at zero velocity (docs/model.md, "Numerical
 damping on the asperities"). Elsewhere the rule is `gamma`, `beta` as given.
 """
+from __future__ import annotations
+
+from collections.abc import Mapping
 from dataclasses import dataclass
 import math
+from typing import Any, ClassVar
 
 import numpy as np
 
-# a step that converged in at most this many corrector iterations was easy: the step may grow
-# (chord Newton converges in 2-3 on these films, measured)
-EASY_ITERATIONS = 3
-# the corrector's bound on the change of X is tolerance h / max_step down to steps of this fraction
-# of max_step, and tolerance times this fraction below: there the half-Sommerfeld film's kink at
-# zero squeeze velocity (a journal whirling at half the shaft speed, or at rest) leaves an iterate
-# cycle that shorter steps do not shrink (measured: 2.9e-9 x scale at 18 ns in a coast-down)
-SHORT_STEP_FLOOR = 0.1
-# on the asperities, an iterate whose change is above this fraction of the previous one's is not
-# contracting: the corrector takes the tangent at that iterate. The contact stiffness grows
-# exponentially as the film thins, the friction torque follows it, and the squeeze film of a
-# journal at rest has a kink at zero velocity (its positive half turns with the velocity): the
-# predictor's tangent goes stale there (measured, the stall set's first 2 ms: 3337 steps with a
-# fixed tangent, 221 with this). Off the asperities the tangent stays the predictor's.
-REFRESH_RATIO = 0.5
-# error-controlled steps: the next step is SAFETY (1 / error ratio)^(1/3) times this one (the
-# estimate is third order in h), at least SHRINK_LIMIT times it. SAFETY is below the usual 0.9: on
-# the default experiment 0.9 rejects 19 % of the steps on the error, 0.75 rejects 3 % and takes 12 %
-# more steps, fewer in all (measured over 0.2 s, short bearing, error_tolerance 1e-4 .. 3e-4)
-SAFETY = 0.75
-SHRINK_LIMIT = 0.2
-# the factor is rounded down to a power of 2^(1/FACTOR_LEVELS): steps from a discrete ladder, so that
-# the last-bit differences of two engines (or two platforms' libm) do not pass into the step size
-# and from there into every later step (a continuous factor left the engines 3e-8 apart in
-# p_max after 0.03 s; with the ladder they take the same steps as with the cap alone)
-FACTOR_LEVELS = 4
-
 from .errors import CompressorError, ConvergenceError, MetalContactError
+from .parameters import register_check
 
 
 @dataclass
@@ -115,7 +93,8 @@ class NewmarkState:
 class StepControl:
     """Newmark parameters and step limits (s); tolerance on scaled iterate changes (1);
     error_tolerance, the bound on a step's scaled local error (1; 0: the cap rule alone);
-    contact_damping, Newmark's numerical damping alpha on the asperities (1; 0: none)."""
+    contact_damping, Newmark's numerical damping alpha on the asperities (1; 0: none). Its
+    constants (upper case) are the algorithm's, the same for every parameter set."""
 
     gamma: float = 0.5
     beta: float = 0.25
@@ -129,19 +108,78 @@ class StepControl:
     error_tolerance: float = 0.0
     contact_damping: float = 0.0
 
+    # a step that converged in at most this many corrector iterations was easy: the step may grow
+    # (chord Newton converges in 2-3 on these films, measured)
+    EASY_ITERATIONS: ClassVar[int] = 3
+    # the corrector's bound on the change of X is tolerance h / max_step down to steps of this fraction
+    # of max_step, and tolerance times this fraction below: there the half-Sommerfeld film's kink at
+    # zero squeeze velocity (a journal whirling at half the shaft speed, or at rest) leaves an iterate
+    # cycle that shorter steps do not shrink (measured: 2.9e-9 x scale at 18 ns in a coast-down)
+    SHORT_STEP_FLOOR: ClassVar[float] = 0.1
+    # on the asperities, an iterate whose change is above this fraction of the previous one's is not
+    # contracting: the corrector takes the tangent at that iterate. The contact stiffness grows
+    # exponentially as the film thins, the friction torque follows it, and the squeeze film of a
+    # journal at rest has a kink at zero velocity (its positive half turns with the velocity): the
+    # predictor's tangent goes stale there (measured, the stall set's first 2 ms: 3337 steps with a
+    # fixed tangent, 221 with this). Off the asperities the tangent stays the predictor's.
+    REFRESH_RATIO: ClassVar[float] = 0.5
+    # error-controlled steps: the next step is SAFETY (1 / error ratio)^(1/3) times this one (the
+    # estimate is third order in h), at least SHRINK_LIMIT times it. SAFETY is below the usual 0.9: on
+    # the default experiment 0.9 rejects 19 % of the steps on the error, 0.75 rejects 3 % and takes 12 %
+    # more steps, fewer in all (measured over 0.2 s, short bearing, error_tolerance 1e-4 .. 3e-4)
+    SAFETY: ClassVar[float] = 0.75
+    SHRINK_LIMIT: ClassVar[float] = 0.2
+    # the factor is rounded down to a power of 2^(1/FACTOR_LEVELS): steps from a discrete ladder, so that
+    # the last-bit differences of two engines (or two platforms' libm) do not pass into the step size
+    # and from there into every later step (a continuous factor left the engines 3e-8 apart in
+    # p_max after 0.03 s; with the ladder they take the same steps as with the cap alone)
+    FACTOR_LEVELS: ClassVar[int] = 4
+
     @classmethod
-    def from_parameters(cls, params):
+    def from_parameters(cls, params) -> StepControl:
         g = params.integrator
         return cls(g.newmark_gamma, g.newmark_beta, g.initial_step, g.min_step, g.max_step,
                    g.tolerance, g.max_iterations, g.predictor, g.step_growth, g.error_tolerance,
                    g.contact_damping)
 
-    def contact_parameters(self):
+    def contact_parameters(self) -> tuple[float, float]:
         """(gamma, beta) of a step that starts with a journal on its asperities: Newmark's rule
         with numerical damping alpha = contact_damping, gamma = 1/2 + alpha, beta = (1 + alpha)^2 / 4
         (Hughes, The Finite Element Method, 9.1), or the rule's own where that damps more."""
         gamma = max(self.gamma, 0.5 + self.contact_damping)
         return gamma, max(self.beta, 0.25 * (gamma + 0.5) ** 2)
+
+    @property
+    def contact_gamma(self) -> float:
+        return self.contact_parameters()[0]
+
+    @property
+    def contact_beta(self) -> float:
+        return self.contact_parameters()[1]
+
+    @property
+    def heun(self) -> int:
+        """1 for the paper's Heun predictor, 0 for the Taylor one."""
+        return int(self.predictor == "heun")
+
+
+@register_check
+def _parameter_problems(v: Mapping[str, Any]) -> list[str]:
+    """The integrator's settings: an unconditionally stable rule, a step that can grow, ordered step limits."""
+    problems = []
+    gamma, beta = v["integrator.newmark_gamma"], v["integrator.newmark_beta"]
+    # unconditional stability needs 2 beta >= gamma >= 1/2; the rule kept here is the stricter
+    # beta >= (gamma + 1/2)^2 / 4, which also damps the highest frequencies most for a given gamma
+    # (Hughes, The Finite Element Method, 9.1): spurious film-mode oscillation is what it prevents
+    if gamma < 0.5 or beta < 0.25 * (gamma + 0.5) ** 2:
+        problems.append("integrator: Newmark here needs gamma >= 1/2 and beta >= (gamma + 1/2)^2 / 4: "
+                        "unconditionally stable with the most high-frequency damping "
+                        f"(got gamma={gamma}, beta={beta})")
+    if v["integrator.step_growth"] < 1.0:
+        problems.append(f"integrator.step_growth must be >= 1, got {v['integrator.step_growth']}")
+    if not v["integrator.min_step"] <= v["integrator.initial_step"] <= v["integrator.max_step"]:
+        problems.append("integrator: need min_step <= initial_step <= max_step")
+    return problems
 
 
 class NewmarkIntegrator:
@@ -187,7 +225,7 @@ class NewmarkIntegrator:
             else:
                 a_k = s.a.copy()
             bh2, gh = beta * h * h, gamma * h
-            limit = c.tolerance * max(h / c.max_step, SHORT_STEP_FLOOR)
+            limit = c.tolerance * max(h / c.max_step, c.SHORT_STEP_FLOOR)
             kt, ct = p.tangents(t1, xp + bh2 * a_k, vp + gh * a_k)
             chord = bh2 * kt + gh * ct
             x_k = xp + bh2 * a_k
@@ -195,7 +233,7 @@ class NewmarkIntegrator:
             matrix = None   # the system's matrix with the chord at the step's first iterate
             for it in range(1, c.max_iterations + 1):
                 v_k = vp + gh * a_k
-                refresh = change > REFRESH_RATIO * previous and p.on_asperities(x_k)
+                refresh = change > c.REFRESH_RATIO * previous and p.on_asperities(x_k)
                 if refresh:
                     kt, ct = p.tangents(t1, x_k, v_k)   # not contracting on the asperities: a new tangent
                     chord = bh2 * kt + gh * ct
@@ -234,8 +272,8 @@ class NewmarkIntegrator:
         """The factor on h for a local error `ratio` (error_ratio): SAFETY ratio^(-1/3) between
         SHRINK_LIMIT and the step growth, rounded down to a power of 2^(1/FACTOR_LEVELS)."""
         c = self.control
-        f = c.growth if ratio <= 0.0 else min(c.growth, max(SHRINK_LIMIT, SAFETY * ratio ** (-1.0 / 3.0)))
-        return 2.0 ** (math.floor(FACTOR_LEVELS * math.log2(f)) / FACTOR_LEVELS)
+        f = c.growth if ratio <= 0.0 else min(c.growth, max(c.SHRINK_LIMIT, c.SAFETY * ratio ** (-1.0 / 3.0)))
+        return 2.0 ** (math.floor(c.FACTOR_LEVELS * math.log2(f)) / c.FACTOR_LEVELS)
 
     def advance(self, s, t_end, on_step=None):
         """Integrate from state s to t_end (s) with step rejection and growth; returns the new state.
@@ -267,9 +305,9 @@ class NewmarkIntegrator:
                     state.h = h * factor
                     state.rejected += 1
                     continue
-                if full and (factor < 1.0 or new.iterations <= EASY_ITERATIONS):
+                if full and (factor < 1.0 or new.iterations <= c.EASY_ITERATIONS):
                     new.h = min(h * factor, c.max_step)
-            elif new.iterations <= EASY_ITERATIONS and full:
+            elif new.iterations <= c.EASY_ITERATIONS and full:
                 new.h = min(state.h * c.growth, c.max_step)
             state = new
             if on_step is not None:

@@ -1,115 +1,171 @@
 """The contract between native.py and the C kernel (kernel/), written once, here.
 
-Every flat array the two sides exchange (configuration, inputs, state buffer, revolution rows,
-outputs, failure record, tangent data, one bearing's values) is a table of named fields with their
-sizes; the codes they exchange (failure kinds, cf_advance's results, film theories, film regions)
-are tables of names with their values. From these tables:
+Every flat array the two sides exchange (configuration, a bearing's block, inputs, state buffer,
+revolution rows, outputs, a film's values, failure record, tangent data) is a `Record` of named
+fields with their sizes; the codes they exchange (failure kinds, cf_advance's results, film
+theories, film regions) are tables of names with their values. The records of the model's own
+fields are made from compressor.declarations (the parameters marked `kernel`, the inputs, the
+slots, the summary row, the evaluation and the film values); the kernel's own (its derived
+configuration, the failure record, the tangents) are declared here. Each configuration field
+names its `source`, where native.py takes its value from (`native.source_value`). From these:
 
 - `header()` writes the C header `contract.h` that the kernel's sources include: an enum per
-  table (``CFG_PIN_OFFSET``, ``ST_REV_H_MIN``, ``FAILURE_CONTACT``, ... and ``CFG_COUNT``,
-  ``OUTPUT_SIZE``-style sizes), whose offsets the C compiler computes from the order of the lines,
-  and the table ``CONTRACT`` of every field's name, offset and size as compiled. native.py writes
-  the header into the build folder at every build (it is never committed, so it cannot drift) and
-  the library's file name carries a hash of it;
+  record (``CFG_PIN_OFFSET``, ``ST_REV_H_MIN``, ``FAILURE_CONTACT``, ... and ``CFG_SIZE``-style
+  sizes), whose offsets the C compiler computes from the order of the lines; for a record that C
+  unpacks into a struct (`Record.struct`: the configuration, a bearing, the film values) an X-macro
+  list of its members (``CONFIG_FIELDS(X, XA)``), from which kernel.h declares the struct and its
+  unpacking, so that no member is written or read by hand; and the table ``CONTRACT`` of every
+  field's name, offset and size as compiled. native.py writes the header into the build folder at
+  every build (it is never committed, so it cannot drift) and the library's file name carries a
+  hash of it;
 - `expected()` gives the same fields as Python computes them, and `first_difference` compares them
   with what a loaded kernel reports (`cf_contract`), field by field: native.py refuses a kernel
   whose contract differs, naming the first field that does.
 
 Offsets count float64 values (codes: their integer values).
 """
-from dataclasses import fields as dataclass_fields
+from __future__ import annotations
+
+from dataclasses import dataclass
 import enum
 
+from . import declarations as decl
 from . import films
-from .system import Inputs
 
-BEARINGS = ("upper", "lower")
 
-# one bearing's configuration: a block of the kernel's configuration, and cf_bearing_many's
-BEARING = (
-    ("radius", 1), ("length", 1), ("clearance", 1), ("viscosity", 1), ("eccentricity_limit", 1),
-    ("theory", 1),   # THEORY_CODES
-    ("region", 1),   # REGION_CODES
-    # the asperity contact (asperity.AsperityContact); roughness 0: none (smooth surfaces)
-    ("roughness", 1), ("pressure_scale", 1), ("area_scale", 1), ("boundary_friction", 1),
-    ("shear_strength", 1), ("seizure_pressure", 1), ("slip_speed", 1),
-)
+@dataclass(frozen=True)
+class KernelField:
+    """One field of a record: its name (C: the enumerator PREFIX_NAME and the struct member),
+    values (size), C type ("double"; "int" for a count, an index, a code or a flag; the group of a
+    nested record for a block of it), where native.py takes its value from (`source`, a path of
+    `native.source_value`), unit and description."""
+
+    name: str
+    size: int = 1
+    ctype: str = "double"
+    source: str = ""
+    unit: str = ""
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class Record:
+    """A flat array of float64 the two sides exchange: group name, C enum prefix, fields, and the C
+    struct its fields are unpacked into ("" for a record C reads by offset)."""
+
+    group: str
+    prefix: str
+    fields: tuple[KernelField, ...]
+    struct: str = ""
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(f.name for f in self.fields)
+
+
+def _parameters(where: str) -> tuple[KernelField, ...]:
+    """The fields of the parameters the kernel takes from `where` ("config", "bearing", "contact")."""
+    ctype = {"int": "int"}
+    prefix = {"config": "key:", "bearing": "bearing.", "contact": "contact."}[where]
+    return tuple(KernelField(p.name, 1, ctype.get(p.dimension, "double"),
+                             prefix + (p.key if where == "config" else p.name), p.unit, p.description)
+                 for p in decl.PARAMETERS if p.kernel == where)
+
+
+# one bearing (bearings.JournalBearing, with its asperity.AsperityContact; a bearing without a
+# contact model gives 0 for the contact's fields: surface_roughness 0 means smooth surfaces)
+BEARING = Record("bearing", "BEARING", (
+    *_parameters("bearing"),
+    *_parameters("contact"),
+    KernelField("eccentricity_limit", source="bearing.eccentricity_limit", unit="1",
+                description="largest eccentricity ratio the film is evaluated at (its theory's)"),
+    KernelField("theory", ctype="int", source="bearing.theory.kernel_code", description="THEORY_* code of its film theory"),
+    KernelField("region", ctype="int", source="bearing.region_code", description="REGION_* code of its cavitation condition"),
+    KernelField("pressure_scale", source="contact.pressure_scale", unit="Pa",
+                description="K E' of the Greenwood-Tripp contact pressure K E' F_5/2(h / sigma)"),
+    KernelField("area_scale", source="contact.area_scale", unit="1",
+                description="pi^2 (eta beta sigma)^2 of the real contact area fraction"),
+    KernelField("stiffness_step", source="bearing.STIFFNESS_STEP", unit="1",
+                description="forward-difference step of the film stiffness, over the clearance"),
+), struct="Bearing")
+
+CONFIG = Record("config", "CFG", (
+    KernelField("ndof", ctype="int", source="system.ndof", description="shaft coordinates"),
+    *_parameters("config"),
+    KernelField("piston_area", source="system.mechanism.piston_area", unit="m^2", description="piston area A_p"),
+    KernelField("polar_inertia", source="system.polar_inertia", unit="kg.m2",
+                description="polar inertia of motor rotor, crank and shaft about the shaft axis"),
+    KernelField("clearance_volume", source="system.gas.v_clear", unit="m^3", description="the cylinder's dead volume"),
+    KernelField("leak_conductance", source="system.gas.leak_conductance", unit="m^3/(Pa s)",
+                description="conductance G of the piston's gap (loads.GasCycle)"),
+    *(KernelField(f"{b}_bearing", len(BEARING.fields), "bearing", f"system.bearings.{k}",
+                  description=f"the {b} bearing's block") for k, b in enumerate(decl.BEARINGS)),
+    KernelField("journal_dofs", 4, "int", "system.journal_dof_list", description="upper x, y, lower x, y: shaft DOF indices"),
+    KernelField("crank_dofs", 4, "int", "system.crank_dofs", description="crank node x, y, rot_x, rot_y"),
+    KernelField("motor_dofs", 2, "int", "system.motor_dofs", description="motor node x, y"),
+    KernelField("heun", ctype="int", source="control.heun", description="1: the paper's Heun predictor"),
+    KernelField("easy_iterations", ctype="int", source="control.EASY_ITERATIONS",
+                description="a step that converged within this many iterations may grow"),
+    KernelField("refresh_ratio", source="control.REFRESH_RATIO", unit="1",
+                description="on the asperities, an iterate change above this fraction of the last takes a new tangent"),
+    KernelField("short_step_floor", source="control.SHORT_STEP_FLOOR", unit="1",
+                description="the corrector's bound is tolerance h / max_step down to this fraction of max_step"),
+    KernelField("motor_slope_step", source="system.MOTOR_SLOPE_STEP", unit="1",
+                description="central-difference step of the motor torque slope, over the synchronous speed"),
+    KernelField("safety", source="control.SAFETY", unit="1", description="factor of the error-controlled step"),
+    KernelField("shrink_limit", source="control.SHRINK_LIMIT", unit="1", description="smallest factor a step shrinks by"),
+    KernelField("factor_levels", ctype="int", source="control.FACTOR_LEVELS",
+                description="step factors are powers of 2^(1 / factor_levels)"),
+    KernelField("contact_gamma", source="control.contact_gamma", unit="1", description="Newmark's gamma on the asperities"),
+    KernelField("contact_beta", source="control.contact_beta", unit="1", description="Newmark's beta on the asperities"),
+), struct="Config")
 
 # the Greenwood-Tripp table's layout (asperity.py): its sizes and grid, then the Gauss-Legendre
 # nodes and weights on [0, 1], then ln F_5/2 and its slope at each of the `count` grid points
-CONTACT_TABLE = (("count", 1), ("points", 1), ("t_low", 1), ("t_step", 1), ("t_high", 1))
+CONTACT_TABLE = Record("contact_table", "CONTACT_TABLE", (
+    KernelField("count"), KernelField("points"), KernelField("t_low"), KernelField("t_step"), KernelField("t_high")))
 
-CONFIG = (
-    ("ndof", 1), ("crank_radius", 1), ("rod_length", 1), ("pin_offset", 1), ("piston_area", 1),
-    ("piston_mass", 1), ("rod_mass", 1), ("rod_cm_from_crank_pin", 1), ("rod_inertia", 1), ("crank_mass", 1),
-    ("crank_cm_offset", 1), ("polar_inertia", 1), ("synchronous_speed", 1), ("breakdown_torque", 1),
-    ("breakdown_slip", 1), ("locked_rotor_torque", 1), ("start_breakdown_slip", 1), ("start_cutout_speed", 1),
-    ("suction_pressure", 1), ("discharge_pressure", 1), ("shell_pressure", 1),
-    ("polytropic_exponent", 1), ("clearance_volume", 1), ("leak_conductance", 1), ("unbalance", 1),
-    ("unbalance_phase", 1),
-    *((f"{b}_bearing", len(BEARING)) for b in BEARINGS),
-    ("journal_dofs", 4),   # upper x, y, lower x, y: shaft DOF indices
-    ("crank_dofs", 4),     # crank node x, y, rot_x, rot_y
-    ("motor_dofs", 2),     # motor node x, y
-    ("newmark_gamma", 1), ("newmark_beta", 1), ("min_step", 1), ("max_step", 1), ("tolerance", 1),
-    ("max_iterations", 1), ("heun", 1), ("step_growth", 1), ("easy_iterations", 1), ("refresh_ratio", 1), ("short_step_floor", 1), ("stiffness_step", 1),
-    ("motor_slope_step", 1), ("error_tolerance", 1), ("safety", 1), ("shrink_limit", 1), ("factor_levels", 1),
-    ("contact_gamma", 1), ("contact_beta", 1),   # StepControl.contact_parameters
-)
+# the model's inputs in declarations.INPUTS' order (switches 0 or 1), then the cylinder's gas
+# pressure (Pa) and volume (m^3) at the last accepted step (system.CompressorSystem.cylinder_gas:
+# carried from step to step, passed with the inputs to every call; cf_advance takes it from the state)
+INPUT = Record("input", "IN", (*(KernelField(i.name) for i in decl.INPUTS), KernelField("cylinder_gas", 2)))
 
-# system.Inputs in its order, then the cylinder's gas pressure (Pa) and volume (m^3) at the last
-# accepted step (system.CompressorSystem.cylinder_gas: carried from step to step, passed with the
-# inputs to every call; cf_advance takes it from the state)
-INPUT = (*((f.name, 1) for f in dataclass_fields(Inputs)), ("cylinder_gas", 2))
+# the state buffer's fixed part: the integrator's counters (integrator.NewmarkState), then the
+# model's slots (declarations.SLOTS); the arrays X, V, a (1 + ndof each) and z (ndof + 12) follow it
+STATE = Record("state", "ST", (
+    KernelField("t"), KernelField("h"), KernelField("steps"), KernelField("rejected"), KernelField("iterations"),
+    *(KernelField(s.name, s.size, unit=s.unit, description=s.description) for s in decl.SLOTS)))
 
-# the state buffer's fixed part; the arrays X, V, a (1 + ndof each) and z (ndof + 12) follow it
-STATE = (
-    ("t", 1), ("h", 1), ("steps", 1), ("rejected", 1), ("iterations", 1),
-    # the revolution tracker (results.RevolutionTracker) and the per-step film extremes
-    ("theta0", 1), ("rev_index", 1), ("rev_t_start", 1), ("rev_h_min", 2), ("rev_p_max", 2),
-    ("rev_radius", 2), ("last_t", 1), ("last_theta", 1), ("step_h_min", 2), ("step_p_max", 2),
-    # asperity contact: per-revolution extremes and work at the revolution's start, the work and
-    # friction power at the last step, the per-step extremes (model.CompressorModel._per_step)
-    ("rev_contact_force", 2), ("rev_film_parameter", 2), ("rev_work_start", 2), ("last_work", 2),
-    ("contact_work", 2), ("contact_power", 2), ("step_contact_pressure", 2), ("step_film_parameter", 2),
-    # the cylinder's gas at the last accepted step: pressure, volume, volume rate
-    # (system.CompressorSystem.cylinder_gas)
-    ("cylinder_gas", 3),
-)
+# a completed revolution: the tracker's row (declarations.SUMMARY_FIELDS)
+ROW = Record("row", "ROW", tuple(KernelField(f.name, unit=f.unit, description=f.description)
+                                 for f in decl.SUMMARY_FIELDS))
 
-# a completed revolution: the tracker's row
-ROW = (("index", 1), ("t_start", 1), ("t_end", 1), ("mean_speed", 1),
-       *((f"{b}_{k}", 1) for b in BEARINGS for k in ("h_min", "p_max", "radius")),
-       *((f"{b}_{k}", 1) for b in BEARINGS for k in ("contact_force", "film_parameter", "contact_work")))
+# a journal's film values (declarations.FilmValues): unpacked from and packed into the C struct FilmValues
+FILM = Record("film", "FILM", tuple(KernelField(f.name, unit=f.unit, description=f.description)
+                                    for f in decl.FILM_FIELDS), struct="FilmValues")
 
-# cf_outputs
-OUTPUT = (("piston_position", 1), ("piston_velocity", 1), ("rod_angle", 1), ("cylinder_pressure", 1),
-          ("shaft_torque", 1),
-          *((f"{b}_{k}", 1) for b in BEARINGS for k in ("fx", "fy", "eccentricity", "h_min", "p_max")),
-          *((f"{b}_friction_torque", 1) for b in BEARINGS),
-          *((f"{b}_{k}", 1) for b in BEARINGS
-            for k in ("contact_force", "contact_pressure", "film_parameter", "contact_friction_torque")))
+# cf_outputs: an evaluation at a state (declarations.Evaluation), each bearing's film values a block
+OUTPUT = Record("output", "OUTPUT", (
+    *(KernelField(f.name, unit=f.unit, description=f.description) for f in decl.EVALUATION_FIELDS),
+    *(KernelField(f"{b}_film", len(FILM.fields), "film") for b in decl.BEARINGS)))
 
 # the failure record: what failed and where; time, step and after_step from cf_advance only
-FAIL = (("kind", 1), ("bearing", 1), ("eps", 1), ("film_parameter", 1), ("pressure", 1), ("limit", 1),
-        ("change", 1), ("t", 1), ("h", 1), ("after_step", 1))
+FAIL = Record("fail", "FAIL", tuple(KernelField(n) for n in (
+    "kind", "bearing", "eps", "film_parameter", "pressure", "limit", "change", "t", "h", "after_step")))
 
 # the corrector's tangent data: omega, torque slope -d(T - T_friction)/domega (motor and asperity
 # friction), per bearing K and C (2x2, row-major) and the asperity friction torque's slope in the
 # journal position d T_friction / d(x, y)
-TAN = (("omega", 1), ("motor_slope", 1), *((f"{b}_{k}", 4) for b in BEARINGS for k in ("k", "c")),
-       *((f"{b}_friction_xy", 2) for b in BEARINGS))
+TAN = Record("tangent", "TAN", (KernelField("omega"), KernelField("motor_slope"),
+                                *(KernelField(f"{b}_{k}", 4) for b in decl.BEARINGS for k in ("k", "c")),
+                                *(KernelField(f"{b}_friction_xy", 2) for b in decl.BEARINGS)))
 
-# one bearing's values (cf_bearing_many): force, K and C (row-major), h_min, p_max
-BEARING_VALUE = (("fx", 1), ("fy", 1), ("k", 4), ("c", 4), ("h_min", 1), ("p_max", 1))
+# one bearing's values (cf_bearing_many): its film values, then K and C (row-major)
+BEARING_VALUE = Record("bearing_value", "BEARING_VALUE", (
+    KernelField("film", len(FILM.fields), "film"), KernelField("k", 4), KernelField("c", 4)))
 
-# group name -> (C prefix, fields); the C enum's last member is PREFIX_SIZE
-RECORDS = {
-    "config": ("CFG", CONFIG), "bearing": ("BEARING", BEARING), "contact_table": ("CONTACT_TABLE", CONTACT_TABLE),
-    "input": ("IN", INPUT),
-    "state": ("ST", STATE), "row": ("ROW", ROW), "output": ("OUTPUT", OUTPUT), "fail": ("FAIL", FAIL),
-    "tangent": ("TAN", TAN), "bearing_value": ("BEARING_VALUE", BEARING_VALUE),
-}
+RECORDS = {r.group: r for r in (CONFIG, BEARING, CONTACT_TABLE, INPUT, STATE, ROW, FILM, OUTPUT, FAIL, TAN,
+                                BEARING_VALUE)}
 
 
 class Failure(enum.IntEnum):
@@ -123,7 +179,7 @@ class Failure(enum.IntEnum):
     NONFINITE_JOURNAL = 7
 
     @property
-    def message(self):
+    def message(self) -> str:
         return {Failure.ECCENTRICITY: "eccentricity", Failure.SEIZURE: "seizure",
                 Failure.NOT_CONVERGED: "not converged",
                 Failure.NONFINITE_SOLUTION: "non-finite solution of the system",
@@ -140,9 +196,9 @@ class Advance(enum.IntEnum):
 
 
 # the film theories the kernel has (the bundled ones, with their registry's kernel codes: each a
-# C file in kernel/, selected by its code) and the cavitation regions, numbered in REGION_TEXT's order
+# C file in kernel/, selected by its code) and the cavitation regions, numbered as the registry does
 THEORY_CODES = {theory.name: theory.kernel_code for theory in films.bundled() if theory.kernel_code is not None}
-REGION_CODES = {name: code for code, name in enumerate(films.REGION_TEXT)}
+REGION_CODES = films.REGION_CODES
 
 # group name -> (C prefix, {name: value})
 CODES = {
@@ -158,35 +214,35 @@ class Layout:
     """Offsets of one record: `layout.name` is an index (size 1) or a slice (size > 1);
     `layout.size` the record's length."""
 
-    def __init__(self, table):
+    def __init__(self, record: Record) -> None:
         offset = 0
-        for name, size in table:
-            setattr(self, name, offset if size == 1 else slice(offset, offset + size))
-            offset += size
+        for f in record.fields:
+            setattr(self, f.name, offset if f.size == 1 else slice(offset, offset + f.size))
+            offset += f.size
         self.size = offset
 
 
-def layout(group):
+def layout(group: str) -> Layout:
     """The `Layout` of record `group` (a key of RECORDS)."""
-    return Layout(RECORDS[group][1])
+    return Layout(RECORDS[group])
 
 
-def expected():
+def expected() -> list[tuple[str, str, int, int]]:
     """Every field of the contract as (group, name, offset, size): each record's fields and its
     size (name "SIZE"), each code table's names with their values (size 0)."""
     out = []
-    for group, (_, table) in RECORDS.items():
+    for group, record in RECORDS.items():
         offset = 0
-        for name, size in table:
-            out.append((group, name, offset, size))
-            offset += size
+        for f in record.fields:
+            out.append((group, f.name, offset, f.size))
+            offset += f.size
         out.append((group, "SIZE", offset, 0))
     for group, (_, codes) in CODES.items():
         out += [(group, name, value, 0) for name, value in codes.items()]
     return out
 
 
-def first_difference(reported, wanted=None):
+def first_difference(reported, wanted=None) -> str | None:
     """A sentence naming the first field where the kernel's `reported` contract (a sequence of
     (group, name, offset, size)) differs from `wanted` (default: `expected()`), else None."""
     wanted = expected() if wanted is None else wanted
@@ -201,28 +257,48 @@ def first_difference(reported, wanted=None):
     return None
 
 
-def header():
+def _member_list(record: Record) -> list[str]:
+    """The X-macro of a struct record's members: X(type, name, index) for a value, XA(type, name,
+    index, count) for an array; nested blocks are not members (C unpacks them on their own)."""
+    members = []
+    for f in record.fields:
+        if f.ctype not in ("double", "int"):
+            continue
+        index = f"{record.prefix}_{f.name.upper()}"
+        members.append(f"X({f.ctype}, {f.name}, {index})" if f.size == 1 else
+                       f"XA({f.ctype}, {f.name}, {index}, {f.size})")
+    name = {"Config": "CONFIG", "Bearing": "BEARING", "FilmValues": "FILM"}[record.struct]
+    return [f"/* the members of {record.struct}, unpacked from the {record.group} record (kernel.h) */",
+            f"#define {name}_FIELDS(X, XA) \\", *(f"    {m} \\" for m in members), "", ""]
+
+
+def header() -> str:
     """The text of the C header contract.h (written into the kernel's build folder)."""
     lines = ["/* contract.h: the kernel's side of the contract with native.py, generated by",
              " * compressor/kernel_contract.py into the build folder at every build. Do not edit: change",
-             " * kernel_contract.py. Offsets count doubles; the compiler computes them from the line order. */",
+             " * kernel_contract.py or compressor/declarations.py. Offsets count doubles; the compiler computes",
+             " * them from the line order. */",
              "#ifndef KERNEL_CONTRACT_H", "#define KERNEL_CONTRACT_H", ""]
-    for group, (prefix, table) in RECORDS.items():
+    for group, record in RECORDS.items():
         lines.append(f"enum {{   /* {group} */")
-        for name, size in table:
-            c_name = f"{prefix}_{name.upper()}"
-            lines.append(f"    {c_name}," if size == 1 else f"    {c_name}, {c_name}_LAST_ = {c_name} + {size - 1},")
-        lines += [f"    {prefix}_SIZE", "};", ""]
+        for f in record.fields:
+            c_name = f"{record.prefix}_{f.name.upper()}"
+            note = f"   /* {f.unit}: {f.description} */" if f.description else ""
+            lines.append((f"    {c_name}," if f.size == 1 else
+                          f"    {c_name}, {c_name}_LAST_ = {c_name} + {f.size - 1},") + note)
+        lines += [f"    {record.prefix}_SIZE", "};", ""]
+        if record.struct:
+            lines += _member_list(record)
     for group, (prefix, codes) in CODES.items():
         body = ", ".join(f"{prefix}_{name.upper()} = {value}" for name, value in codes.items())
         lines += [f"enum {{ {body} }};   /* {group} */", ""]
     lines += ["typedef struct {", "    const char *group, *name;", "    int offset, size;", "} ContractField;", "",
               "/* every field as compiled, in kernel_contract.expected()'s order (cf_contract) */",
               "static const ContractField CONTRACT[] = {"]
-    for group, (prefix, table) in RECORDS.items():
-        for name, size in table:
-            lines.append(f'    {{"{group}", "{name}", {prefix}_{name.upper()}, {size}}},')
-        lines.append(f'    {{"{group}", "SIZE", {prefix}_SIZE, 0}},')
+    for group, record in RECORDS.items():
+        for f in record.fields:
+            lines.append(f'    {{"{group}", "{f.name}", {record.prefix}_{f.name.upper()}, {f.size}}},')
+        lines.append(f'    {{"{group}", "SIZE", {record.prefix}_SIZE, 0}},')
     for group, (prefix, codes) in CODES.items():
         for name in codes:
             lines.append(f'    {{"{group}", "{name}", {prefix}_{name.upper()}, 0}},')

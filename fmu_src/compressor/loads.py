@@ -21,15 +21,26 @@ bottom dead centre and from p_d at top dead centre. The net gas force on the pis
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 import math
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
 from .mechanism import piston_area
+from .parameters import Parameters, register_check
 
-if TYPE_CHECKING:
-    from .parameters import Parameters
+
+@register_check
+def _parameter_problems(v: Mapping[str, Any]) -> list[str]:
+    """A gas cycle that compresses (or holds equal pressures) and a start winding that cuts out below
+    the synchronous speed."""
+    problems = []
+    if v["gas.discharge_pressure"] < v["gas.suction_pressure"]:
+        problems.append("gas.discharge_pressure must be at least gas.suction_pressure")
+    if v["motor.start_cutout_speed"] >= v["motor.synchronous_speed"]:
+        problems.append("motor.start_cutout_speed must be below motor.synchronous_speed")
+    return problems
 
 
 class InductionMotor:

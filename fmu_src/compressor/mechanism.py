@@ -18,18 +18,30 @@ and the crank-node accelerations xC'', yC'', beta'', Gamma'' shared with the rot
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 import math
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from .parameters import Parameters
+from .parameters import Parameters, register_check
 
 N_UNKNOWNS = 12
 I_FB, I_N, I_FA, I_THETA, I_XB, I_ALPHA = 0, 3, 5, 9, 10, 11  # where fB, N, fA, theta'', xB'', alpha'' start
 ROW_TORQUE = 11   # the torque balance among the 12 mechanism equations (the theta'' row)
+
+
+@register_check
+def _parameter_problems(v: Mapping[str, Any]) -> list[str]:
+    """A slider-crank that can be assembled: a crank shorter than the rod, the rod's centre of mass on it."""
+    problems = []
+    if v["mechanism.crank_radius"] >= v["mechanism.rod_length"]:
+        problems.append("mechanism.crank_radius must be smaller than mechanism.rod_length "
+                        f"({v['mechanism.crank_radius']} >= {v['mechanism.rod_length']} m)")
+    if v["mechanism.rod_cm_from_crank_pin"] > v["mechanism.rod_length"]:
+        problems.append("mechanism.rod_cm_from_crank_pin must lie on the rod (<= rod_length)")
+    return problems
 
 
 def piston_area(params: Parameters) -> float:

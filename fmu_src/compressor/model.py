@@ -1,52 +1,79 @@
 """A stateful compressor model: the coupled system, its integrator, and the outputs an engineer reads.
 
 `CompressorModel` is what the FMU adapter and `simulate` both drive: set inputs, `advance_to(t)`,
-read `outputs()`. Output names are the FMU's output variable names (SI units):
-
-    crank_angle (rad, in [0, 2 pi), 0 = top dead centre), crank_angle_total (rad, continuous),
-    crank_speed (rad/s), piston_position (m, from the crank axis), piston_velocity (m/s),
-    rod_angle (rad), crank_center_x/_y (m), crank_tilt_x/_y (rad, about X and Y),
-    {upper,lower}_x/_y (m, journal centre in its bearing: the orbit), _eccentricity (1),
-    _force_x/_y (N, film force on the journal), _h_min (m), _p_max (Pa),
-    _h_min_step/_p_max_step (extremes over the last advance), gas_force (N, on the piston along X),
-    piston_side_force (N, cylinder wall on piston along Y), crank_pin_force_x/_y (N, rod on crank
-    pin), applied_torque (N m), cylinder_pressure (Pa), {upper,lower}_friction_torque (N m, film +
-    asperity friction torque on the journal, against the rotation), {upper,lower}_contact_force (N,
-    asperity contact force on the journal), _contact_pressure_max (Pa, largest nominal contact
-    pressure over the last advance), _film_parameter (h_min / sigma, smallest over the last
-    advance), _contact_friction_torque (N m, the asperities' share), _contact_work (J, asperity
-    friction work since the start: an Archard-type wear indicator).
+read `outputs()`. The outputs are declared in compressor.declarations (OUTPUTS: name, unit,
+description and where each is computed); their names are the FMU's output variables (SI units).
+`output_values` gathers them in that order from three places: the integrator's state (read here,
+`state_outputs`, the same for both engines), the engine's evaluation at the state (the kernel's
+cf_outputs, or system.evaluate: the mechanism's values and each bearing's `FilmValues`), and the
+model's per-step slots (declarations.SLOTS of owner "model": the extremes over the last advance,
+the asperity friction work).
 """
 from __future__ import annotations
 
+from itertools import chain
 import math
+from operator import itemgetter
 from typing import Any
 import warnings
 
 import numpy as np
 
+from .declarations import BEARINGS, OUTPUT_NAMES, OUTPUTS, SUMMARY_NAMES, Evaluation, FilmValues, SLOTS, slots
 from .errors import InputError
 from .integrator import NewmarkIntegrator, NewmarkState, StepControl
 from .mechanism import I_FA, I_N
 from .native import KernelUnavailable, NativeKernel
 from .parameters import Parameters
-from .results import SUMMARY_NAMES, RevolutionTracker
-from .system import BEARING_NAMES, CompressorSystem, Inputs
+from .results import TRACKED, RevolutionTracker
+from .system import CompressorSystem, Inputs
 
-BEARING_OUTPUTS = ("x", "y", "eccentricity", "force_x", "force_y", "h_min", "p_max", "h_min_step", "p_max_step")
-CONTACT_OUTPUTS = ("contact_force", "contact_pressure_max", "film_parameter", "contact_friction_torque", "contact_work")
-OUTPUT_NAMES = (
-    "crank_angle", "crank_angle_total", "crank_speed", "piston_position", "piston_velocity", "rod_angle",
-    "crank_center_x", "crank_center_y", "crank_tilt_x", "crank_tilt_y",
-    *[f"{b}_{o}" for b in BEARING_NAMES for o in BEARING_OUTPUTS],
-    "gas_force", "piston_side_force", "crank_pin_force_x", "crank_pin_force_y",
-    "applied_torque", "cylinder_pressure",
-    *[f"{b}_friction_torque" for b in BEARING_NAMES],
-    *[f"{b}_{o}" for b in BEARING_NAMES for o in CONTACT_OUTPUTS],
-)   # public: the FMU's output order; a new output goes at the end
+__all__ = ["CompressorModel", "OUTPUT_NAMES", "SUMMARY_NAMES"]
+
+TWO_PI = 2.0 * math.pi
+PER_STEP = slots("model")   # the model's per-step slots, in the state buffer's order
+
+# the outputs read off the state, in the order `CompressorModel.state_outputs` returns them
+STATE_OUTPUTS = ("crank_angle", "crank_angle_total", "crank_speed", "crank_center_x", "crank_center_y", "crank_tilt_x",
+                 "crank_tilt_y", *(f"{b}_{k}" for b in BEARINGS for k in ("x", "y")), "piston_side_force",
+                 "crank_pin_force_x", "crank_pin_force_y")
 
 
-def _check_finite(values, may_be_infinite=()):
+def _output_plan() -> itemgetter:
+    """The getter that takes the FMU's outputs, in OUTPUT_NAMES order, from the list state outputs +
+    evaluation values (engine fields, then each bearing's film values) + per-step slot values;
+    ImportError naming the outputs whose place is not found (a declaration without its computation)."""
+    engine = [f for f in Evaluation._fields if f != "films"]
+    places, at = {}, 0
+    for name in STATE_OUTPUTS:
+        places[("state", name, None)], at = at, at + 1
+    for name in engine:
+        places[("engine", name, None)], at = at, at + 1
+    for k in range(len(BEARINGS)):
+        for name in FilmValues._fields:
+            places[("film", name, k)], at = at, at + 1
+    for slot in PER_STEP:
+        for k in range(slot.size):
+            places[("slot", slot.name, k)], at = at, at + 1
+    wanted, missing = [], []
+    for out in OUTPUTS:
+        kind, field = out.declaration.computed, out.declaration.field or out.declaration.name
+        key = (kind, out.name, None) if kind in ("state", "engine") else (kind, field, out.bearing)
+        if key not in places:
+            missing.append(f"{out.name} ({kind} {field})")
+        wanted.append(places.get(key))
+    computed = {n for kind, n, _ in places if kind == "state"}
+    declared = {o.name for o in OUTPUTS if o.declaration.computed == "state"}
+    if missing or computed != declared:
+        raise ImportError(f"model.py has no computation of the declared outputs {missing}; state outputs computed "
+                          f"but not declared: {sorted(computed - declared)}")
+    return itemgetter(*wanted)
+
+
+_OUTPUT_ORDER = _output_plan()
+
+
+def _check_finite(values: dict[str, Any], may_be_infinite: tuple[str, ...] = ()) -> None:
     """InputError naming each saved-state entry ({name: number or sequence}) that is not finite (NaN
     for the names of `may_be_infinite`, whose +inf means no film seen yet)."""
     def bad_value(name, value):
@@ -66,7 +93,7 @@ class CompressorModel:
         self.integrator = NewmarkIntegrator(self.system, StepControl.from_parameters(params))
         self.kernel = None   # the compiled integrator, when integrator.engine = "native"
         self.kernel_problem = None   # why the native kernel asked for is not in use
-        self._films_at = (None, None)   # (state, its film values) of the last outputs
+        self._evaluated = (None, None)   # (state, its evaluation values) of the last evaluation
         if params.integrator.engine == "native":
             try:
                 self.kernel = NativeKernel(self.system, self.integrator.control)
@@ -92,56 +119,64 @@ class CompressorModel:
         self.system.start_gas(x0, v0)
         self.state = self.integrator.initial_state(self.t0, x0, v0)
         self.tracker = RevolutionTracker(x0[0], self.t0)
-        self._contact_work = [0.0, 0.0]
-        self._contact_power = [f[9] * v0[0] for f in self._state_values(self.state)[5]]
-        self._start_step_extremes()
+        films = self._films(self.state)
+        # the per-step slots (lists changed in place; the gas is the system's)
+        self.per_step = {"step_h_min": [f.h_min for f in films], "step_p_max": [f.p_max for f in films],
+                         "contact_work": [0.0, 0.0], "contact_power": [f.contact_friction_torque * v0[0] for f in films],
+                         "step_contact_pressure": [f.contact_pressure for f in films],
+                         "step_film_parameter": [f.film_parameter for f in films],
+                         "cylinder_gas": self.system.cylinder_gas}
+        if list(self.per_step) != [slot.name for slot in PER_STEP]:   # declarations.SLOTS of owner "model"
+            raise RuntimeError(f"model.py keeps the per-step values {list(self.per_step)}, declarations.SLOTS "
+                               f"{[slot.name for slot in PER_STEP]}")
+        self._slot_lists = list(self.per_step.values())
 
-    def _state_values(self, state):
-        """(piston position, velocity, rod angle, cylinder pressure, shaft torque, per bearing
-        (fx, fy, eccentricity, h_min, p_max, friction torque, contact force, contact pressure, film
-        parameter, contact friction torque)) at `state` with the current inputs, SI units."""
+    def evaluation_values(self, state: NewmarkState) -> list[float]:
+        """The engine's evaluation at `state` with the current inputs, as one list: the
+        declarations.EVALUATION_FIELDS, then each bearing's film values (the kernel's cf_outputs)."""
         if self.kernel is not None:
-            values = self.kernel.outputs(state)
+            values = self.kernel.evaluation_values(state)
         else:
-            sysm = self.system
-            kin = sysm.mechanism.kinematics(sysm.crank_state(state.x, state.v))
-            q, dq, omega = state.x[1:], state.v[1:], state.v[0]
-            films = [brg.film(q[i], q[j], dq[i], dq[j], omega)
-                     for brg, (i, j) in zip(sysm.bearings, sysm.journal_dofs)]
-            values = (kin.xb, kin.dxb, kin.alpha, sysm.cylinder_pressure(kin), sysm.torque(omega),
-                      [(f.fx, f.fy, f.eccentricity, f.h_min, f.p_max, f.friction_torque, f.contact_force,
-                        f.contact_pressure, f.film_parameter, f.contact_friction_torque) for f in films])
-        self._films_at = (state, values[5])
+            values = self.system.evaluate(state.x, state.v).flat()
+        self._evaluated = (state, values)
         return values
 
-    def _start_step_extremes(self):
-        # films depend on the state only (not the inputs): those of the last outputs() if current
-        at, films = self._films_at
-        if at is not self.state:
-            films = self._state_values(self.state)[5]
-        self._step_h_min = [f[3] for f in films]
-        self._step_p_max = [f[4] for f in films]
-        self._step_contact_pressure = [f[7] for f in films]
-        self._step_film_parameter = [f[8] for f in films]
+    def evaluate(self, state: NewmarkState) -> Evaluation:
+        """The engine's evaluation at `state` with the current inputs (declarations.Evaluation)."""
+        return Evaluation.from_flat(self.evaluation_values(state))
 
-    def _on_step(self, state):
-        h = state.t - self.tracker.last[0]
+    def _films(self, state: NewmarkState) -> tuple[FilmValues, ...]:
+        """Each bearing's `FilmValues` at `state` (the films depend on the state, not the inputs:
+        those of the last evaluation if it was of this state)."""
+        at, values = self._evaluated
+        return Evaluation.from_flat(values if at is state else self.evaluation_values(state)).films
+
+    def _start_step_extremes(self) -> None:
+        films, ps = self._films(self.state), self.per_step
+        ps["step_h_min"][:] = [f.h_min for f in films]
+        ps["step_p_max"][:] = [f.p_max for f in films]
+        ps["step_contact_pressure"][:] = [f.contact_pressure for f in films]
+        ps["step_film_parameter"][:] = [f.film_parameter for f in films]
+
+    def _on_step(self, state: NewmarkState) -> None:
+        h = state.t - self.tracker.last_t
         self.system.update_gas(state.x, state.v, h)
         q, dq, omega = state.x[1:], state.v[1:], state.v[0]
+        ps = self.per_step
         extremes, orbits, contact = [], [], []
         for k, (brg, (i, j)) in enumerate(zip(self.system.bearings, self.system.journal_dofs)):
             h_min, p_max = brg.extremes(q[i], q[j], dq[i], dq[j], omega)
             force, pressure, film_parameter, torque = brg.contact_figures(q[i], q[j], omega)
             power = torque * omega   # trapezoidal rule over the step
-            self._contact_work[k] += 0.5 * h * (self._contact_power[k] + power)
-            self._contact_power[k] = power
-            self._step_h_min[k] = min(self._step_h_min[k], h_min)
-            self._step_p_max[k] = max(self._step_p_max[k], p_max)
-            self._step_contact_pressure[k] = max(self._step_contact_pressure[k], pressure)
-            self._step_film_parameter[k] = min(self._step_film_parameter[k], film_parameter)
+            ps["contact_work"][k] += 0.5 * h * (ps["contact_power"][k] + power)
+            ps["contact_power"][k] = power
+            ps["step_h_min"][k] = min(ps["step_h_min"][k], h_min)
+            ps["step_p_max"][k] = max(ps["step_p_max"][k], p_max)
+            ps["step_contact_pressure"][k] = max(ps["step_contact_pressure"][k], pressure)
+            ps["step_film_parameter"][k] = min(ps["step_film_parameter"][k], film_parameter)
             extremes.append((h_min, p_max))
             orbits.append(math.hypot(q[i], q[j]))
-            contact.append((force, film_parameter, self._contact_work[k]))
+            contact.append((force, film_parameter, ps["contact_work"][k]))
         self.tracker.update(state.t, state.x[0], extremes, orbits, contact)
 
     def advance_to(self, t_end: float) -> None:
@@ -149,39 +184,29 @@ class CompressorModel:
         self.inputs.check()
         self._start_step_extremes()
         if self.kernel is not None:
-            self.state = self.kernel.advance(self.state, t_end, self.tracker, self._per_step())
+            self.state = self.kernel.advance(self.state, t_end, self.tracker, self.per_step)
         else:
             self.state = self.integrator.advance(self.state, t_end, self._on_step)
-
-    def _per_step(self) -> dict[str, list]:
-        """The per-step quantities besides the tracker, by name (lists of 2, changed in place)."""
-        return {"step_h_min": self._step_h_min, "step_p_max": self._step_p_max,
-                "step_contact_pressure": self._step_contact_pressure,
-                "step_film_parameter": self._step_film_parameter,
-                "contact_work": self._contact_work, "contact_power": self._contact_power,
-                "cylinder_gas": self.system.cylinder_gas}
 
     @property
     def engine(self) -> str:
         """The integrator in use: "native" (compiled kernel) or "python"."""
         return "native" if self.kernel is not None else "python"
 
-    def output_values(self) -> list[float]:
-        """All outputs at the current time in OUTPUT_NAMES order, SI units."""
-        s, sysm = self.state, self.system
-        xb, dxb, alpha, pressure, torque, films = self._state_values(s)
-        x, v, z = s.x.tolist(), s.v.tolist(), s.z.tolist()   # Python floats: ~20x cheaper to index than numpy's
+    def state_outputs(self, state: NewmarkState) -> list[float]:
+        """The outputs read off the integrator's state, in STATE_OUTPUTS order (SI)."""
+        sysm = self.system
+        x, v, z = state.x.tolist(), state.v.tolist(), state.z.tolist()   # Python floats: ~20x cheaper to index than numpy's
         q = x[1:]
         theta, (xc, yc, beta, gamma) = x[0], (q[k] for k in sysm.crank_dofs)   # as system.crank_state
-        values = [theta % (2.0 * math.pi), theta, v[0], xb, dxb, alpha, xc, yc, beta, gamma]
-        for k, ((fx, fy, eps, h_min, p_max, *_), (i, j)) in enumerate(zip(films, sysm.journal_dofs)):
-            values += (q[i], q[j], eps, fx, fy, h_min, p_max, self._step_h_min[k], self._step_p_max[k])
-        values += (sysm.gas.force(pressure), z[I_N], -z[I_FA], -z[I_FA + 1], torque, pressure)
-        values += [film[5] for film in films]   # friction torques, film + asperities
-        for k, film in enumerate(films):
-            values += (film[6], self._step_contact_pressure[k], self._step_film_parameter[k], film[9],
-                       self._contact_work[k])
-        return [float(v) for v in values]
+        (ux, uy), (lx, ly) = ((q[i], q[j]) for i, j in sysm.journal_dofs)
+        return [theta % TWO_PI, theta, v[0], xc, yc, beta, gamma, ux, uy, lx, ly, z[I_N], -z[I_FA], -z[I_FA + 1]]
+
+    def output_values(self) -> list[float]:
+        """All outputs at the current time in OUTPUT_NAMES order, SI units."""
+        s = self.state
+        flat = self.state_outputs(s) + self.evaluation_values(s) + list(chain.from_iterable(self._slot_lists))
+        return [float(v) for v in _OUTPUT_ORDER(flat)]
 
     def outputs(self) -> dict[str, float]:
         """All outputs at the current time as {name: SI value}."""
@@ -197,29 +222,28 @@ class CompressorModel:
         are never changed in place (each step makes a new one), so the current one is kept as is;
         revolution rows are only ever appended: their count is kept, not a copy."""
         tr = self.tracker
-        return (self.state, len(tr.rows), {k: list(v) if isinstance(v, list) else v
-                                           for k, v in vars(tr).items() if k != "rows"},
-                {k: list(v) for k, v in self._per_step().items()}, dict(vars(self.inputs)))
+        return (self.state, len(tr.rows), [_copied(getattr(tr, slot.name)) for slot in TRACKED],
+                [list(values) for values in self._slot_lists], dict(vars(self.inputs)))
 
     def restore(self, snap: tuple) -> None:
         """Back to a `snapshot` taken earlier in this run."""
         tr = self.tracker
         self.state, rows, tracked, per_step, inputs = snap
-        vars(tr).update({k: list(v) if isinstance(v, list) else v for k, v in tracked.items()})
+        for slot, value in zip(TRACKED, tracked):
+            setattr(tr, slot.name, _copied(value))
         del tr.rows[rows:]
-        current = self._per_step()
-        for key, values in per_step.items():
-            current[key][:] = values
+        for current, values in zip(self._slot_lists, per_step):
+            current[:] = values
         for key, value in inputs.items():
             setattr(self.inputs, key, value)
 
     def get_state(self, with_history: bool = True) -> dict[str, Any]:
-        """The whole internal state (integrator, step size, revolution tracker, inputs) as plain JSON
-        types; with_history adds the completed revolutions, whose number grows with the run."""
-        inp = self.inputs
+        """The whole internal state (integrator, step size, revolution tracker, per-step slots,
+        inputs) as plain JSON types; with_history adds the completed revolutions, whose number grows
+        with the run."""
         return {"integrator": self.state.to_dict(), "tracker": self.tracker.to_dict(with_history),
-                **{k: [None if math.isinf(x) else x for x in v] for k, v in self._per_step().items()},
-                "inputs": dict(vars(inp)), "t0": self.t0, "shaft": self._shaft_signature()}
+                **{k: [None if math.isinf(x) else x for x in v] for k, v in self.per_step.items()},
+                "inputs": dict(vars(self.inputs)), "t0": self.t0, "shaft": self._shaft_signature()}
 
     def _shaft_signature(self) -> list[int]:
         """[FE DOFs of the mesh, shaft coordinates]: a reduced shaft has as many coordinates on
@@ -238,12 +262,11 @@ class CompressorModel:
                              f"({mesh} FE DOFs in {coordinates} coordinates): it was saved with another "
                              "shaft mesh or reduction")
         tracker = RevolutionTracker.from_dict(d["tracker"])
-        current = self._per_step()
-        per_step = {k: [math.inf if x is None else float(x) for x in d[k]] for k in current}
-        for key, values in per_step.items():
-            if len(values) != len(current[key]):
-                raise InputError(f"the saved state's {key} has {len(values)} values, this model's "
-                                 f"{len(current[key])}")
+        per_step = {slot.name: [math.inf if x is None else float(x) for x in d[slot.name]] for slot in PER_STEP}
+        for slot in PER_STEP:
+            if len(per_step[slot.name]) != slot.size:
+                raise InputError(f"the saved state's {slot.name} has {len(per_step[slot.name])} values, this model's "
+                                 f"{slot.size}")
         gas = self.system.gas
         pressure, volume = per_step["cylinder_gas"][:2]
         if not (gas.suction_pressure <= pressure <= gas.discharge_pressure and volume > 0.0):
@@ -251,18 +274,19 @@ class CompressorModel:
                              f"the valves' [{gas.suction_pressure}, {gas.discharge_pressure}] Pa or has no volume")
         inputs, t0 = dict(d["inputs"]), float(d["t0"])
         _check_finite({"integrator.t": state.t, "integrator.h": state.h, "integrator.x": state.x,
-                       "integrator.v": state.v, "integrator.a": state.a, "integrator.z": state.z,
-                       "tracker.theta0": tracker.theta0, "tracker.t_start": tracker.t_start,
-                       "tracker.last": tracker.last, "tracker.p_max": tracker.p_max, "tracker.radius": tracker.radius,
-                       "tracker.contact_force": tracker.contact_force, "tracker.work_start": tracker.work_start,
-                       "tracker.last_work": tracker.last_work, "t0": t0, "tracker.h_min": tracker.h_min,
-                       "tracker.film_parameter": tracker.film_parameter, **per_step},
-                      may_be_infinite=("tracker.h_min", "tracker.film_parameter", "step_h_min", "step_film_parameter"))
+                       "integrator.v": state.v, "integrator.a": state.a, "integrator.z": state.z, "t0": t0,
+                       **{f"tracker.{slot.name}": getattr(tracker, slot.name) for slot in TRACKED}, **per_step},
+                      may_be_infinite=tuple(("tracker." if slot.owner == "tracker" else "") + slot.name
+                                            for slot in SLOTS if slot.unbounded))
         if set(inputs) != set(vars(self.inputs)):
             raise InputError(f"the saved state's inputs {sorted(inputs)} are not this model's")
         self.state, self.tracker, self.t0 = state, tracker, t0
-        for key, values in per_step.items():
-            current[key][:] = values
+        for slot in PER_STEP:
+            self.per_step[slot.name][:] = per_step[slot.name]
         for key, value in inputs.items():
             setattr(self.inputs, key, value)
 
+
+def _copied(value: Any) -> Any:
+    """A slot's value as a snapshot keeps it: a list copied, a number as is."""
+    return list(value) if isinstance(value, list) else value

@@ -29,11 +29,10 @@ from . import films
 from . import kernel_contract as contract
 from .cache import user_cache
 from . import asperity
+from .declarations import SLOTS, Evaluation, FilmValues
 from .errors import ConvergenceError, InputError, MetalContactError, SeizureError
-from .bearings import STIFFNESS_STEP
-from .integrator import EASY_ITERATIONS, FACTOR_LEVELS, REFRESH_RATIO, SAFETY, SHORT_STEP_FLOOR, SHRINK_LIMIT, NewmarkState
-from .kernel_contract import Advance, Failure
-from .system import MOTOR_SLOPE_STEP
+from .integrator import NewmarkState
+from .kernel_contract import Advance, Failure, Record
 
 PACKAGE = Path(__file__).parent              # where the compiled library goes
 KERNEL_DIR = PACKAGE / "kernel"
@@ -46,7 +45,7 @@ CFLAGS = ("-O3", "-std=c99", "-fPIC", "-shared")
 CONFIG, STATE, FAIL, OUTPUT, ROW, BEARING_VALUE, INPUT = (contract.layout(g) for g in
                                                            ("config", "state", "fail", "output", "row",
                                                             "bearing_value", "input"))
-INPUT_KEYS = tuple(name for name, _ in contract.INPUT[:-1])   # system.Inputs' fields, the kernel's order
+INPUT_KEYS = contract.INPUT.names[:-1]   # system.Inputs' fields (declarations.INPUTS), the kernel's order
 MAX_ROWS = contract.MAX_ROWS
 
 
@@ -153,7 +152,7 @@ _SIGNATURES = {   # name: (restype, argtypes), as in kernel/api.c; pointers are 
     "cf_free": (None, [_ptr_t]),                                                   # kernel
     "cf_set_table": (None, [_ptr_t, _int, _ptr_t, _ptr_t]),                        # kernel, bearing, values, dims
     "cf_state_size": (_int, [_ptr_t]),                                             # kernel
-    "cf_bearing_many": (_int, [_ptr_t, _dbl, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _int, _ptr_t, _ptr_t]),
+    "cf_bearing_many": (_int, [_ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _int, _ptr_t, _ptr_t]),
     "cf_equations": (_int, [_ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),
     "cf_solve": (_int, [_ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),
     "cf_advance": (_int, [_ptr_t, _ptr_t, _ptr_t, _dbl, _ptr_t, _int, ctypes.POINTER(_int), _ptr_t]),
@@ -225,17 +224,47 @@ def _ptr(array: np.ndarray) -> int:
     return array.ctypes.data
 
 
+def source_value(path: str, sources: dict[str, object]) -> object:
+    """The value a record field's `source` names (kernel_contract.KernelField): "key:section.name"
+    is the parameter set's value (sources["system"].params); otherwise a dotted path of attributes
+    (an integer part: an index) from one of `sources`, where an attribute that is None gives 0 (a
+    bearing without a contact model: its contact's fields are 0)."""
+    if path.startswith("key:"):
+        return sources["system"].params.values[path[4:]]
+    first, *rest = path.split(".")
+    value = sources[first]
+    for part in rest:
+        if value is None:
+            return 0.0
+        value = value[int(part)] if part.isdigit() else getattr(value, part)
+    return 0.0 if value is None else value
+
+
+def record_values(record: Record, sources: dict[str, object]) -> list[float]:
+    """A record's values from its fields' sources: a nested block is its record's values (a bearing:
+    `bearing_config`); KernelUnavailable naming a field whose source does not resolve."""
+    values = []
+    for f in record.fields:
+        try:
+            value = source_value(f.source, sources)
+        except (AttributeError, KeyError, IndexError, TypeError) as exc:
+            raise KernelUnavailable(f"{record.group}.{f.name}: its source {f.source!r} gives nothing ({exc!r})") from exc
+        if f.ctype == "bearing":
+            values += bearing_config(value)
+        elif f.size > 1:
+            values += [float(v) for v in value]
+            if len(value) != f.size:
+                raise KernelUnavailable(f"{record.group}.{f.name}: {len(value)} values from {f.source!r}, the record has {f.size}")
+        else:
+            values.append(float(value))
+    return values
+
+
 def bearing_config(bearing) -> list[float]:
-    """The configuration block of a `JournalBearing` (kernel_contract.BEARING)."""
-    contact = bearing.contact
-    values = {"radius": bearing.radius, "length": bearing.length, "clearance": bearing.clearance,
-              "viscosity": bearing.viscosity, "eccentricity_limit": bearing.eccentricity_limit,
-              "theory": float(theory_code(bearing)), "region": float(contract.REGION_CODES[bearing.region]),
-              "roughness": contact.roughness if contact else 0.0,
-              **{key: getattr(contact, key) if contact else 0.0 for key in (
-                  "pressure_scale", "area_scale", "boundary_friction", "shear_strength", "seizure_pressure",
-                  "slip_speed")}}
-    return [values[name] for name, _ in contract.BEARING]
+    """The configuration block of a `JournalBearing` (kernel_contract.BEARING); KernelUnavailable
+    for a film theory the kernel does not have."""
+    theory_code(bearing)
+    return record_values(contract.BEARING, {"bearing": bearing, "contact": bearing.contact})
 
 
 @functools.cache
@@ -245,7 +274,7 @@ def contact_table() -> np.ndarray:
     head = {"count": table.count, "points": asperity.CONTACT_POINTS, "t_low": asperity.T_LOW,
             "t_step": asperity.T_STEP, "t_high": asperity.T_HIGH}
     return np.ascontiguousarray(np.concatenate((
-        [head[name] for name, _ in contract.CONTACT_TABLE], asperity.UNIT_NODES, asperity.UNIT_WEIGHTS,
+        [head[name] for name in contract.CONTACT_TABLE.names], asperity.UNIT_NODES, asperity.UNIT_WEIGHTS,
         table.log_value, table.log_slope)), float)
 
 
@@ -260,21 +289,21 @@ def table_arrays(bearing) -> tuple[np.ndarray | None, np.ndarray | None]:
 
 
 def bearing_values(bearing, x: float, y: float, vx: float, vy: float, omega: float) -> tuple:
-    """(fx, fy, K 2x2, C 2x2, h_min, p_max) of a `JournalBearing` by the kernel (for tests)."""
+    """(`FilmValues`, K 2x2, C 2x2) of a `JournalBearing` by the kernel (for tests)."""
     out = bearing_values_many(bearing, [(x, y, vx, vy, omega)])[0]
     v = BEARING_VALUE
-    return out[v.fx], out[v.fy], out[v.k].reshape(2, 2), out[v.c].reshape(2, 2), out[v.h_min], out[v.p_max]
+    return FilmValues(*out[v.film].tolist()), out[v.k].reshape(2, 2), out[v.c].reshape(2, 2)
 
 
 def bearing_values_many(bearing, states: np.ndarray) -> np.ndarray:
     """bearing_values at each row (x, y, vx, vy, omega) of `states` in one kernel call: a row of
-    kernel_contract.BEARING_VALUE per state (fx, fy, K row-major, C row-major, h_min, p_max)."""
+    kernel_contract.BEARING_VALUE per state (the film values, K row-major, C row-major)."""
     lib = load_library()
     config = np.array(bearing_config(bearing), float)
     states = np.ascontiguousarray(states, float).reshape(-1, 5)
     out, fail = np.zeros((len(states), BEARING_VALUE.size)), np.zeros(FAIL.size)
     values, dims = table_arrays(bearing)
-    if lib.cf_bearing_many(_ptr(config), STIFFNESS_STEP, None if values is None else _ptr(values),
+    if lib.cf_bearing_many(_ptr(config), None if values is None else _ptr(values),
                            None if dims is None else _ptr(dims), _ptr(contact_table()), _ptr(states), len(states),
                            _ptr(out), _ptr(fail)):
         raise _failure(fail, (bearing.name, bearing.name))
@@ -309,65 +338,27 @@ def _failure(fail: np.ndarray, names: tuple[str, str], control=None) -> Exceptio
 
 
 _HEADER = slice(STATE.t, STATE.iterations + 1)   # t, h, steps, rejected, iterations
-# The state buffer from theta0 to the end of its fixed part holds the revolution tracker's fields and
-# the model's per-step values (model.CompressorModel._per_step, by field name); advance exchanges it
-# with Python in one piece (each numpy access costs ~1 us). Each field's place in that piece:
-_SYNCED, _SYNCED_SIZE = slice(STATE.theta0, STATE.size), STATE.size - STATE.theta0
-_IN_SYNCED = {name: slice(span.start - STATE.theta0, span.stop - STATE.theta0)
-              for name, span in ((name, _span(getattr(STATE, name))) for name, _ in contract.STATE)
-              if span.start >= STATE.theta0}
-# the tracker's attribute of each of its per-bearing fields there (lists of 2)
-_TRACKED = {"rev_h_min": "h_min", "rev_p_max": "p_max", "rev_radius": "radius", "rev_contact_force": "contact_force",
-            "rev_film_parameter": "film_parameter", "rev_work_start": "work_start", "last_work": "last_work"}
-_LAST = slice(_IN_SYNCED["last_t"].start, _IN_SYNCED["last_theta"].stop)   # tracker.last: (t, theta)
-_THETA0, _REV_INDEX, _REV_T_START = (_IN_SYNCED[k].start for k in ("theta0", "rev_index", "rev_t_start"))
+# The state buffer after its header holds the model's slots (declarations.SLOTS: the revolution
+# tracker's attributes and the model's per-step lists); advance exchanges them with Python in one
+# piece (each numpy access costs ~1 us): each slot's place in that piece
+_SYNCED, _SYNCED_SIZE = slice(STATE.iterations + 1, STATE.size), STATE.size - STATE.iterations - 1
+_SLOT_SPANS = [(slot, slice(span.start - _SYNCED.start, span.stop - _SYNCED.start))
+               for slot, span in ((slot, _span(getattr(STATE, slot.name))) for slot in SLOTS)]
 _input_values = attrgetter(*INPUT_KEYS)   # system.Inputs -> the kernel's input values, in order
-# cf_outputs' vector -> NativeKernel.outputs: the mechanism's values, then each bearing's
-_HEAD_OUTPUTS = itemgetter(*(getattr(OUTPUT, k) for k in ("piston_position", "piston_velocity", "rod_angle",
-                                                        "cylinder_pressure", "shaft_torque")))
-_BEARING_OUTPUTS = [itemgetter(*(getattr(OUTPUT, f"{b}_{k}") for k in (
-    "fx", "fy", "eccentricity", "h_min", "p_max", "friction_torque", "contact_force", "contact_pressure",
-    "film_parameter", "contact_friction_torque"))) for b in contract.BEARINGS]
 
 
 class NativeKernel:
     """The kernel set up for one `CompressorSystem` and `StepControl`."""
 
     def __init__(self, system, control):
-        upper, lower = (bearing_config(b) for b in system.bearings)   # a theory it lacks: before loading
+        for bearing in system.bearings:   # a theory it lacks: said before loading
+            theory_code(bearing)
         self.lib = load_library()
         self.system = system
         self.control = control
-        p, sysm = system.params, system
-        mech, gas, shaft = sysm.mechanism, sysm.gas, sysm.shaft.rotor
-        contact_gamma, contact_beta = control.contact_parameters()
-        values = {
-            "ndof": sysm.ndof, "crank_radius": mech.crank_radius, "rod_length": mech.rod_length,
-            "pin_offset": mech.pin_offset, "piston_area": mech.piston_area, "piston_mass": mech.piston_mass,
-            "rod_mass": mech.rod_mass, "rod_cm_from_crank_pin": mech.rod_cm_from_crank_pin,
-            "rod_inertia": mech.rod_inertia, "crank_mass": mech.crank_mass, "crank_cm_offset": mech.crank_cm_offset,
-            "polar_inertia": sysm.polar_inertia, "synchronous_speed": sysm.motor.synchronous_speed,
-            "breakdown_torque": sysm.motor.breakdown_torque, "breakdown_slip": sysm.motor.breakdown_slip,
-            "locked_rotor_torque": sysm.motor.locked_rotor_torque,
-            "start_breakdown_slip": sysm.motor.start_breakdown_slip,
-            "start_cutout_speed": sysm.motor.start_cutout_speed,
-            "suction_pressure": gas.suction_pressure, "discharge_pressure": gas.discharge_pressure,
-            "shell_pressure": gas.shell_pressure, "polytropic_exponent": gas.polytropic_exponent,
-            "clearance_volume": gas.v_clear, "leak_conductance": gas.leak_conductance,
-            "unbalance": p.motor_rotor.unbalance, "unbalance_phase": p.motor_rotor.unbalance_phase,
-            "upper_bearing": upper, "lower_bearing": lower,
-            "journal_dofs": (*sysm.journal_dofs[0], *sysm.journal_dofs[1]), "crank_dofs": tuple(sysm.crank_dofs),
-            "motor_dofs": tuple(sysm.motor_dofs),
-            "newmark_gamma": control.gamma, "newmark_beta": control.beta, "min_step": control.min_step,
-            "max_step": control.max_step, "tolerance": control.tolerance, "max_iterations": control.max_iterations,
-            "heun": float(control.predictor == "heun"), "step_growth": control.growth,
-            "easy_iterations": EASY_ITERATIONS, "refresh_ratio": REFRESH_RATIO, "short_step_floor": SHORT_STEP_FLOOR, "stiffness_step": STIFFNESS_STEP, "motor_slope_step": MOTOR_SLOPE_STEP,
-            "error_tolerance": control.error_tolerance, "safety": SAFETY, "shrink_limit": SHRINK_LIMIT, "factor_levels": FACTOR_LEVELS,
-            "contact_gamma": contact_gamma, "contact_beta": contact_beta,
-        }
-        self._config = np.zeros(CONFIG.size)
-        for name, size in contract.CONFIG:   # kernel_contract's order, field by field
-            self._config[getattr(CONFIG, name)] = values[name]
+        sysm, shaft = system, system.shaft.rotor
+        # the configuration, field by field from the sources kernel_contract.CONFIG names
+        self._config = np.array(record_values(contract.CONFIG, {"system": system, "control": control}), float)
         self._matrices = [np.ascontiguousarray(m, float) for m in
                           (shaft.mass, shaft.stiffness, shaft.damping, shaft.gyroscopic)]
         self._scale = np.ascontiguousarray(sysm.scale, float)
@@ -394,7 +385,7 @@ class NativeKernel:
         ends = np.cumsum([STATE.size, self.n, self.n, self.n, self.nz]).tolist()   # arrays after the header
         if ends[-1] != self.size:
             raise KernelUnavailable(f"kernel state of {self.size} values, native.py expects {ends[-1]}")
-        self._slots = {name: slice(a, b) for name, a, b in zip(("x", "v", "a", "z"), ends, ends[1:])}
+        self._arrays = {name: slice(a, b) for name, a, b in zip(("x", "v", "a", "z"), ends, ends[1:])}
         width = np.dtype(float).itemsize
         self._offsets = [ends[0] * width, ends[1] * width]   # bytes from the state buffer's start to x and to v
         self._rows = np.zeros((MAX_ROWS, ROW.size))
@@ -445,10 +436,9 @@ class NativeKernel:
             raise _failure(self._fail, self._names)
         return z
 
-    def outputs(self, state: NewmarkState) -> tuple:
-        """(piston position m, velocity m/s, rod angle rad, cylinder pressure Pa, shaft torque N m,
-        [(fx N, fy N, eccentricity, h_min m, p_max Pa, friction torque N m, contact force N, contact
-        pressure Pa, film parameter, contact friction torque N m) per bearing]) at a `NewmarkState`."""
+    def evaluation_values(self, state: NewmarkState) -> list[float]:
+        """The evaluation at a `NewmarkState` with the current inputs, as cf_outputs gives it
+        (`Evaluation.flat`'s layout: the mechanism's and the gas's values, each bearing's film values)."""
         if state is self._packed:   # x and v where the state buffer holds them
             px, pv = self._p_state + self._offsets[0], self._p_state + self._offsets[1]
         else:
@@ -456,8 +446,11 @@ class NativeKernel:
             px, pv = _ptr(x), _ptr(v)
         if self.lib.cf_outputs(self._kernel, self._inputs(), px, pv, self._p_out, self._p_fail):
             raise _failure(self._fail, self._names)
-        values = self._out.tolist()
-        return (*_HEAD_OUTPUTS(values), [bearing(values) for bearing in _BEARING_OUTPUTS])
+        return self._out.tolist()
+
+    def evaluate(self, state: NewmarkState) -> Evaluation:
+        """The evaluation at a `NewmarkState` with the current inputs (declarations.Evaluation)."""
+        return Evaluation.from_flat(self.evaluation_values(state))
 
     # ------------------------------------------------------------------ state buffer
     def _pack(self, s: NewmarkState) -> None:
@@ -467,13 +460,13 @@ class NativeKernel:
         buf = self._state
         buf[_HEADER] = (s.t, s.h, s.steps, s.rejected, s.iterations)
         for name, value in (("x", s.x), ("v", s.v), ("a", s.a), ("z", s.z)):
-            buf[self._slots[name]] = value
+            buf[self._arrays[name]] = value
         self._packed = s
 
     def _unpack(self) -> NewmarkState:
         """The state buffer as a new `NewmarkState` (its own arrays: states are never changed in place)."""
         buf = self._state
-        x, v, a, z = (buf[self._slots[k]].copy() for k in ("x", "v", "a", "z"))
+        x, v, a, z = (buf[self._arrays[k]].copy() for k in ("x", "v", "a", "z"))
         t, h, steps, rejected, iterations = buf[_HEADER].tolist()
         self._packed = NewmarkState(t, x, v, a, z, h, int(steps), int(rejected), int(iterations))
         return self._packed
@@ -488,13 +481,10 @@ class NativeKernel:
         self._pack(state)
         buf, p_buf = self._state, self._p_state
         synced = [0.0] * _SYNCED_SIZE
-        synced[_THETA0], synced[_REV_INDEX], synced[_REV_T_START] = tracker.theta0, tracker.index, tracker.t_start
-        synced[_LAST] = tracker.last
-        for field, name in _TRACKED.items():
-            synced[_IN_SYNCED[field]] = getattr(tracker, name)
-        for name, values in per_step.items():
-            synced[_IN_SYNCED[name]] = values
-        buf[_SYNCED] = synced   # raises where a field's values had another length than its slot
+        for slot, span in _SLOT_SPANS:
+            value = getattr(tracker, slot.name) if slot.owner == "tracker" else per_step[slot.name]
+            synced[span] = value if slot.size > 1 else (value,)
+        buf[_SYNCED] = synced   # raises where a slot's values had another length than its field
         rows = []
         while True:
             code = self.lib.cf_advance(self._kernel, inputs, p_buf, float(t_end), self._p_rows,
@@ -507,10 +497,12 @@ class NativeKernel:
                 raise _failure(self._fail, self._names, self.control)
         tracker.rows.extend(rows)
         synced = buf[_SYNCED].tolist()
-        tracker.index, tracker.t_start = int(synced[_REV_INDEX]), synced[_REV_T_START]
-        tracker.last = tuple(synced[_LAST])
-        for field, name in _TRACKED.items():
-            setattr(tracker, name, synced[_IN_SYNCED[field]])
-        for name, values in per_step.items():
-            values[:] = synced[_IN_SYNCED[name]]
+        for slot, span in _SLOT_SPANS:
+            values = synced[span]
+            if slot.owner == "model":
+                per_step[slot.name][:] = values
+            elif slot.size > 1:
+                setattr(tracker, slot.name, values)
+            else:
+                setattr(tracker, slot.name, int(values[0]) if slot.integer else values[0])
         return self._unpack()

@@ -1,13 +1,21 @@
-"""Parameter sets of the compressor model: loading and validation of models/*.toml.
+"""Parameter sets of the compressor model: reading and validation of models/*.toml.
 
-A parameter file has the sections and keys of `SCHEMA`. Dimensional values carry their unit
-("15 um", "2990 rpm"); they are converted to SI on loading. `load_parameters` reports every
-problem of a file at once (unknown or missing keys, wrong or missing units, non-physical values)
-in one `ParameterError`, with the dotted key names. A set may name a bundled `base` set in its
-[meta] section and give only the values it changes.
+A parameter file has the sections and keys declared in compressor.declarations (PARAMETERS).
+Dimensional values carry their unit ("15 um", "2990 rpm"); they are converted to SI on loading.
+`load_parameters` reports every problem of a file at once (unknown or missing keys, wrong or
+missing units, values outside their rule or their plausible range, and what the physics modules
+find wrong with the set) in one `ParameterError`, with the dotted key names. A set may name a
+bundled `base` set in its [meta] section and give only the values it changes.
+
+This module knows units and keys, not physics: a check that involves the physics (a geometry
+that cannot be assembled, a film theory's range) lives in the physics module it belongs to, which
+registers it here (`register_check`, and `register_choices` for a text key whose choices a module
+owns, such as the films registry's theories); the package imports every physics module, so the
+checks are registered before any set is validated.
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 import math
 from os import PathLike
@@ -15,12 +23,34 @@ from pathlib import Path
 from typing import Any
 import tomllib
 
-from . import films
-from .bearings import clearance_problems
+from .declarations import PARAMETERS, REQUIRED, Parameter
 from .errors import ParameterError
-from .rotor import REDUCTIONS, interior_dof_count
 from .units import parse_quantity
 
+# section -> {key in the section: its declaration}, per-bearing keys once per bearing
+SCHEMA: dict[str, dict[str, Parameter]] = {}
+for _p in PARAMETERS:
+    for _key in _p.keys():
+        SCHEMA.setdefault(_p.section, {})[_key.partition(".")[2]] = _p
+# keys a file may leave out, with the value then taken
+OPTIONAL = {key: p.default for p in PARAMETERS if p.default is not REQUIRED for key in p.keys()}
+
+Check = Callable[[Mapping[str, Any]], list[str]]
+_CHECKS: list[Check] = []
+_CHOICES: dict[str, Callable[[], Iterable[str]]] = {}
+
+
+def register_check(check: Check) -> Check:
+    """Register a check of a whole set: check(values) -> problems, with values {'section.key': SI
+    value}; it runs once every value is valid on its own. Used as a decorator by the physics modules."""
+    _CHECKS.append(check)
+    return check
+
+
+def register_choices(key: str, choices: Callable[[], Iterable[str]]) -> None:
+    """Give the allowed strings of text key `key` (declared with rule None) as a function, called at
+    each check: a registry's current names."""
+    _CHOICES[key] = choices
 
 
 def models_dir() -> Path:
@@ -30,106 +60,6 @@ def models_dir() -> Path:
         if candidate.is_dir():
             return candidate
     raise ParameterError([f"no models/ folder beside {here}"], source="models")
-
-
-# key -> (dimension, rule); dimension "1" is dimensionless, "text" a string, "int" an integer.
-# rules: ">0", ">=0", "any", "(0,1)", "[0,1)", or a tuple of allowed strings.
-SCHEMA = {
-    "mechanism": {
-        "crank_radius": ("length", ">0"),
-        "rod_length": ("length", ">0"),
-        "pin_offset": ("length", "any"),
-        "piston_diameter": ("length", ">0"),
-        "piston_mass": ("mass", ">0"),
-        "rod_mass": ("mass", ">0"),
-        "rod_cm_from_crank_pin": ("length", ">=0"),
-        "rod_inertia": ("inertia", ">0"),
-        "crank_mass": ("mass", ">0"),
-        "crank_cm_offset": ("length", "any"),
-        "crank_polar_inertia": ("inertia", ">0"),
-        "crank_transverse_inertia": ("inertia", ">0"),
-    },
-    "shaft": {
-        "youngs_modulus": ("pressure", ">0"),
-        "density": ("density", ">0"),
-        "diameter": ("length", ">0"),
-        "length": ("length", ">0"),
-        "stiffness_damping": ("time", ">=0"),
-        "max_element_length": ("length", ">0"),
-        "motor_z": ("length", ">=0"),
-        "lower_bearing_z": ("length", ">=0"),
-        "upper_bearing_z": ("length", ">=0"),
-        "crank_z": ("length", ">=0"),
-        "reduction": ("text", REDUCTIONS),
-        "fixed_interface_modes": ("int", ">=0"),
-    },
-    "motor_rotor": {
-        "mass": ("mass", ">0"),
-        "transverse_inertia": ("inertia", ">0"),
-        "polar_inertia": ("inertia", ">0"),
-        "unbalance": ("unbalance", ">=0"),
-        "unbalance_phase": ("angle", "any"),
-    },
-    "bearings": {
-        "model": ("text", films.THEORY_NAMES),     # the registry's, as it is when checked
-        "region": ("text", films.REGION_NAMES),
-        "viscosity": ("viscosity", ">0"),
-        **{f"{side}_{key}": rule for side in ("upper", "lower") for key, rule in (
-            ("radius", ("length", ">0")),
-            ("length", ("length", ">0")),
-            ("clearance", ("length", ">0")),
-            ("surface_roughness", ("length", ">0")),            # combined rms roughness sigma
-            ("eta_beta_sigma", ("1", ">0")),                    # asperity density x radius x sigma
-            ("sigma_over_beta", ("1", ">0")),                   # roughness / asperity radius
-            ("composite_modulus", ("pressure", ">0")),          # Hertz E'
-            ("boundary_friction", ("1", ">=0")),
-            ("boundary_shear_strength", ("pressure", ">=0")),
-            ("seizure_pressure", ("pressure", ">0")),           # hardness of the softer surface
-        )},
-        "friction_slip_speed": ("speed", ">0"),
-    },
-    "motor": {
-        "synchronous_speed": ("angular_speed", ">0"),
-        "breakdown_torque": ("torque", ">0"),
-        "breakdown_slip": ("1", "(0,1)"),
-        "locked_rotor_torque": ("torque", ">0"),
-        "start_breakdown_slip": ("1", "(0,1)"),
-        "start_cutout_speed": ("angular_speed", ">0"),
-    },
-    "gas": {
-        "suction_pressure": ("pressure", ">0"),
-        "discharge_pressure": ("pressure", ">0"),
-        "shell_pressure": ("pressure", ">=0"),
-        "polytropic_exponent": ("1", ">0"),
-        "clearance_volume_ratio": ("1", "(0,1)"),
-        "piston_clearance": ("length", ">=0"),
-        "piston_seal_length": ("length", ">0"),
-        "gas_viscosity": ("viscosity", ">0"),
-    },
-    "operation": {
-        "initial_speed": ("angular_speed", ">=0"),
-        "initial_crank_angle": ("angle", "any"),
-        "preload_x": ("force", "any"),
-        "preload_y": ("force", "any"),
-    },
-    "integrator": {
-        "newmark_gamma": ("1", ">0"),
-        "newmark_beta": ("1", ">0"),
-        "initial_step": ("time", ">0"),
-        "min_step": ("time", ">0"),
-        "max_step": ("time", ">0"),
-        "tolerance": ("1", ">0"),
-        "max_iterations": ("int", ">0"),
-        "predictor": ("text", ("taylor", "heun")),
-        "step_growth": ("1", ">0"),
-        "error_tolerance": ("1", ">=0"),
-        "contact_damping": ("1", "[0,1)"),
-        "engine": ("text", ("native", "python")),
-    },
-}
-
-# keys a file may leave out, with the value then taken
-OPTIONAL = {"integrator.engine": "native", "integrator.error_tolerance": 0.0, "integrator.contact_damping": 0.0, "shaft.reduction": "full", "shaft.fixed_interface_modes": 6}
 
 
 class Section:
@@ -164,35 +94,56 @@ class Parameters:
             if section not in SCHEMA or name not in SCHEMA[section]:
                 problems.append(f"{key}: unknown parameter")
                 continue
-            dimension, rule = SCHEMA[section][name]
-            problems += check_value(key, value, dimension, rule)
+            problems += check_value(key, value, SCHEMA[section][name])
             values[key] = value
         if not problems:
-            problems += _check_consistency(values)
+            problems += _check_set(values)
         if problems:
             raise ParameterError(problems, source=self.name)
         return Parameters(self.name, values)
 
 
-def check_value(key: str, value: Any, dimension: str, rule: Any) -> list[str]:
-    """Problems with one SI value against its rule."""
+def _number(value: float, unit: str) -> str:
+    return f"{value:g} {unit}".rstrip() if unit not in ("", "1") else f"{value:g}"
+
+
+def check_value(key: str, value: Any, declared: Parameter) -> list[str]:
+    """Problems with one SI value against its declaration: its rule, then its plausible range."""
+    dimension, rule = declared.dimension, declared.rule
     if dimension == "text":
-        if value not in rule:
-            return [f"{key}: must be one of {list(rule)}, got {value!r}"]
+        choices = tuple(rule if rule is not None else _choices(key, declared))
+        if value not in choices:
+            return [f"{key}: must be one of {list(choices)}, got {value!r}"]
         return []
     if dimension == "int":
         if not isinstance(value, int) or isinstance(value, bool) or value < (0 if rule == ">=0" else 1):
             return [f"{key}: must be a {'non-negative' if rule == '>=0' else 'positive'} integer, got {value!r}"]
-        return []
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    elif isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         return [f"{key}: must be a finite number, got {value!r}"]
-    bad = {
-        ">0": value <= 0.0, ">=0": value < 0.0, "(0,1)": not 0.0 < value < 1.0,
-        "[0,1)": not 0.0 <= value < 1.0, "any": False,
-    }[rule]
-    if bad:
-        return [f"{key}: must be {rule.replace('(0,1)', 'in (0, 1)')}, got {value!r}"]
+    else:
+        bad = {
+            ">0": value <= 0.0, ">=0": value < 0.0, "(0,1)": not 0.0 < value < 1.0,
+            "[0,1)": not 0.0 <= value < 1.0, "any": False,
+        }[rule]
+        if bad:
+            return [f"{key}: must be {rule.replace('(0,1)', 'in (0, 1)')}, got {value!r}"]
+    if declared.plausible is not None:
+        low, high = declared.plausible
+        if not low <= value <= high:
+            unit = declared.unit
+            return [f"{key}: {_number(value, unit)} is outside the plausible range "
+                    f"[{_number(low, unit)}, {_number(high, unit)}] of its {declared.description[0].lower()}"
+                    f"{declared.description[1:]} (docs/variables.md)"]
     return []
+
+
+def _choices(key: str, declared: Parameter) -> Iterable[str]:
+    """The allowed strings of a text key whose choices a physics module owns."""
+    template = declared.key
+    provider = _CHOICES.get(key) or _CHOICES.get(template)
+    if provider is None:   # a physics module that owns them was not imported: a defect, said as such
+        raise RuntimeError(f"no module registered the choices of {key} (parameters.register_choices)")
+    return provider()
 
 
 def convert_value(key: str, raw: Any, dimension: str) -> tuple[Any, str | None]:
@@ -214,67 +165,11 @@ def convert_value(key: str, raw: Any, dimension: str) -> tuple[Any, str | None]:
     return value, None
 
 
-def _clearance_problems(side, v):
-    """A bearing's clearance against its journal radius and roughness (bearings.clearance_problems)."""
-    return clearance_problems(v[f"bearings.{side}_clearance"], v[f"bearings.{side}_radius"],
-                              v[f"bearings.{side}_surface_roughness"], f"bearings.{side}_clearance",
-                              f"bearings.{side}_surface_roughness")
-
-
-def _check_consistency(v):
-    """Problems that involve several values (geometry that cannot be assembled)."""
+def _check_set(values: Mapping[str, Any]) -> list[str]:
+    """Problems of the whole set that the physics modules find (their registered checks)."""
     problems = []
-    if v["mechanism.crank_radius"] >= v["mechanism.rod_length"]:
-        problems.append("mechanism.crank_radius must be smaller than mechanism.rod_length "
-                        f"({v['mechanism.crank_radius']} >= {v['mechanism.rod_length']} m)")
-    if v["mechanism.rod_cm_from_crank_pin"] > v["mechanism.rod_length"]:
-        problems.append("mechanism.rod_cm_from_crank_pin must lie on the rod (<= rod_length)")
-    for station in ("motor_z", "lower_bearing_z", "upper_bearing_z", "crank_z"):
-        if v[f"shaft.{station}"] > v["shaft.length"]:
-            problems.append(f"shaft.{station} lies beyond the shaft end "
-                            f"({v[f'shaft.{station}']} > {v['shaft.length']} m)")
-    if not v["shaft.lower_bearing_z"] < v["shaft.upper_bearing_z"]:
-        problems.append("shaft.lower_bearing_z must be below shaft.upper_bearing_z")
-    if len({v[f"shaft.{s}"] for s in ("motor_z", "lower_bearing_z", "upper_bearing_z", "crank_z")}) < 4:
-        problems.append("shaft stations (motor, bearings, crank) must be at distinct positions")
-    if v["shaft.reduction"] == "craig_bampton":
-        modes = v["shaft.fixed_interface_modes"]
-        stations = [v[f"shaft.{s}"] for s in ("motor_z", "lower_bearing_z", "upper_bearing_z", "crank_z")]
-        interior = interior_dof_count(v["shaft.length"], stations, v["shaft.max_element_length"])
-        if modes % 2:
-            problems.append(f"shaft.fixed_interface_modes must be even for the craig_bampton reduction (the round "
-                            f"shaft's modes come in x/y pairs), got {modes}")
-        if modes > interior:
-            problems.append(f"shaft.fixed_interface_modes: {modes} modes asked, but the shaft mesh has only {interior} "
-                            "interior DOFs (nodes other than motor, bearings and crank) to reduce")
-    if v["gas.discharge_pressure"] < v["gas.suction_pressure"]:
-        problems.append("gas.discharge_pressure must be at least gas.suction_pressure")
-    if v["motor.start_cutout_speed"] >= v["motor.synchronous_speed"]:
-        problems.append("motor.start_cutout_speed must be below motor.synchronous_speed")
-    for side in ("upper", "lower"):
-        if 2.0 * v[f"bearings.{side}_radius"] < v["shaft.diameter"] * 0.5:
-            problems.append(f"bearings.{side}_radius is implausibly small for the shaft diameter")
-        problems += _clearance_problems(side, v)
-    model, region = v["bearings.model"], v["bearings.region"]
-    theory = films.get(model)
-    if region not in theory.regions:
-        problems.append(f"bearings.region: {region!r} does not apply to the {model} model "
-                        f"(it has {list(theory.regions)})")
-    for side in ("upper", "lower"):
-        problems += theory.check_geometry(v[f"bearings.{side}_length"] / (2.0 * v[f"bearings.{side}_radius"]),
-                                          f"bearings.{side}_length (with {side}_radius)")
-    gamma, beta = v["integrator.newmark_gamma"], v["integrator.newmark_beta"]
-    # unconditional stability needs 2 beta >= gamma >= 1/2; the rule kept here is the stricter
-    # beta >= (gamma + 1/2)^2 / 4, which also damps the highest frequencies most for a given gamma
-    # (Hughes, The Finite Element Method, 9.1): spurious film-mode oscillation is what it prevents
-    if gamma < 0.5 or beta < 0.25 * (gamma + 0.5) ** 2:
-        problems.append("integrator: Newmark here needs gamma >= 1/2 and beta >= (gamma + 1/2)^2 / 4: "
-                        "unconditionally stable with the most high-frequency damping "
-                        f"(got gamma={gamma}, beta={beta})")
-    if v["integrator.step_growth"] < 1.0:
-        problems.append(f"integrator.step_growth must be >= 1, got {v['integrator.step_growth']}")
-    if not v["integrator.min_step"] <= v["integrator.initial_step"] <= v["integrator.max_step"]:
-        problems.append("integrator: need min_step <= initial_step <= max_step")
+    for check in _CHECKS:
+        problems += check(values)
     return problems
 
 
@@ -298,7 +193,7 @@ def parse_parameters(data: dict[str, Any], name: str = "parameters") -> Paramete
         raw_section = data.get(section, {})
         if not isinstance(raw_section, dict):
             continue
-        for key, (dimension, rule) in keys.items():
+        for key, declared in keys.items():
             dotted = f"{section}.{key}"
             if key not in raw_section:
                 if dotted in OPTIONAL:
@@ -306,17 +201,17 @@ def parse_parameters(data: dict[str, Any], name: str = "parameters") -> Paramete
                 else:
                     problems.append(f"{dotted}: missing")
                 continue
-            value, problem = convert_value(dotted, raw_section[key], dimension)
+            value, problem = convert_value(dotted, raw_section[key], declared.dimension)
             if problem:
                 problems.append(problem)
                 continue
-            found = check_value(dotted, value, dimension, rule)
+            found = check_value(dotted, value, declared)
             if found:
                 problems += found
                 continue
             values[dotted] = value
     if not problems:
-        problems += _check_consistency(values)
+        problems += _check_set(values)
     if problems:
         raise ParameterError(problems, source=name)
     return Parameters(name, values)

@@ -6,86 +6,93 @@ A revolution is counted from an origin angle: the run's first crank angle (revol
 or bottom dead centre, `BDC` = pi (crank angle 0 is top dead centre), for figures that must not
 split the load peak near TDC.
 """
+from __future__ import annotations
+
 import math
+from typing import Any
 
 import numpy as np
 
-from .system import BEARING_NAMES
+from .declarations import SUMMARY_NAMES, slots
 
 BDC = math.pi
 # Newton iterations for a passage time on the cubic Hermite (quadratic convergence from the
 # chord's estimate, a few percent of a sample interval off: 4 reach the rounding)
 HERMITE_ITERATIONS = 4
-SUMMARY_NAMES = ("revolution", "t_start", "t_end", "mean_speed",
-                 *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius")],
-                 *[f"{b}_{k}" for b in BEARING_NAMES for k in ("contact_force_max", "film_parameter_min", "contact_work")])
+TRACKED = slots("tracker")   # the tracker's attributes: declarations.SLOTS of owner "tracker"
+
+
+def _json(value: float) -> float | None:
+    return None if math.isinf(value) else value   # strict JSON has no Infinity
 
 
 class RevolutionTracker:
     """Per-revolution extremes from every accepted integration step (not only output samples):
     per bearing the minimum film, peak pressure and largest orbit radius, the largest asperity
     contact force, the smallest film parameter h_min / sigma and the asperity friction work (J,
-    from the accumulated work, interpolated to the revolution's ends)."""
+    from the accumulated work, interpolated to the revolution's ends). Its attributes are the
+    declarations.SLOTS of owner "tracker" (the revolution in progress) and `rows`, the completed
+    revolutions (declarations.SUMMARY_NAMES)."""
 
-    def __init__(self, theta0, t0):
+    def __init__(self, theta0: float, t0: float) -> None:
         self.theta0 = theta0
-        self.rows = []
-        self.last = (t0, theta0)
+        self.rows: list[tuple] = []
+        self.last_t, self.last_theta = t0, theta0
         self.last_work = [0.0, 0.0]
         self._start(0, t0, [0.0, 0.0])
 
-    def _start(self, index, t, work):
-        self.index, self.t_start = index, t
-        self.h_min = [math.inf, math.inf]
-        self.p_max = [0.0, 0.0]
-        self.radius = [0.0, 0.0]
-        self.contact_force = [0.0, 0.0]
-        self.film_parameter = [math.inf, math.inf]
-        self.work_start = list(work)
+    def _start(self, index: int, t: float, work: list[float]) -> None:
+        self.rev_index, self.rev_t_start = index, t
+        self.rev_h_min = [math.inf, math.inf]
+        self.rev_p_max = [0.0, 0.0]
+        self.rev_radius = [0.0, 0.0]
+        self.rev_contact_force = [0.0, 0.0]
+        self.rev_film_parameter = [math.inf, math.inf]
+        self.rev_work_start = list(work)
 
-    def update(self, t, theta, extremes, orbits, contact=((0.0, math.inf, 0.0), (0.0, math.inf, 0.0))):
+    def update(self, t: float, theta: float, extremes, orbits, contact=((0.0, math.inf, 0.0), (0.0, math.inf, 0.0))) -> None:
         """Add an accepted step: extremes = [(h_min m, p_max Pa)], orbit radii (m) and contact =
         [(contact force N, film parameter, accumulated contact work J)] per bearing."""
         index = int(math.floor((theta - self.theta0) / (2.0 * math.pi)))
-        if index > self.index:
+        if index > self.rev_index:
             # crossing time by linear interpolation of theta between the two steps
-            t_prev, theta_prev = self.last
+            t_prev, theta_prev = self.last_t, self.last_theta
             fraction = (self.theta0 + 2.0 * math.pi * index - theta_prev) / (theta - theta_prev)
             t_cross = t_prev + (t - t_prev) * fraction
             work = [w0 + (c[2] - w0) * fraction for w0, c in zip(self.last_work, contact)]
-            self.rows.append((self.index, self.t_start, t_cross, 2.0 * math.pi / (t_cross - self.t_start),
-                              *[v for k in range(2) for v in (self.h_min[k], self.p_max[k], self.radius[k])],
-                              *[v for k in range(2) for v in (self.contact_force[k], self.film_parameter[k],
-                                                              work[k] - self.work_start[k])]))
+            self.rows.append((self.rev_index, self.rev_t_start, t_cross, 2.0 * math.pi / (t_cross - self.rev_t_start),
+                              *[v for k in range(2) for v in (self.rev_h_min[k], self.rev_p_max[k], self.rev_radius[k])],
+                              *[v for k in range(2) for v in (self.rev_contact_force[k], self.rev_film_parameter[k],
+                                                              work[k] - self.rev_work_start[k])]))
             self._start(index, t_cross, work)
-        self.last = (t, theta)
+        self.last_t, self.last_theta = t, theta
         for k, ((h_min, p_max), r, (force, film_parameter, work)) in enumerate(zip(extremes, orbits, contact)):
-            self.h_min[k] = min(self.h_min[k], h_min)
-            self.p_max[k] = max(self.p_max[k], p_max)
-            self.radius[k] = max(self.radius[k], r)
-            self.contact_force[k] = max(self.contact_force[k], force)
-            self.film_parameter[k] = min(self.film_parameter[k], film_parameter)
+            self.rev_h_min[k] = min(self.rev_h_min[k], h_min)
+            self.rev_p_max[k] = max(self.rev_p_max[k], p_max)
+            self.rev_radius[k] = max(self.rev_radius[k], r)
+            self.rev_contact_force[k] = max(self.rev_contact_force[k], force)
+            self.rev_film_parameter[k] = min(self.rev_film_parameter[k], film_parameter)
             self.last_work[k] = work
 
-    def to_dict(self, with_rows=True):
-        """Plain JSON types; without the completed rows, the size does not grow with the run."""
-        finite = lambda v: None if math.isinf(v) else v   # strict JSON has no Infinity
-        return {"theta0": self.theta0, "rows": [list(r) for r in self.rows] if with_rows else [], "index": self.index,
-                "t_start": self.t_start, "h_min": [finite(v) for v in self.h_min], "p_max": list(self.p_max),
-                "radius": list(self.radius), "last": list(self.last),
-                "contact_force": list(self.contact_force), "film_parameter": [finite(v) for v in self.film_parameter],
-                "work_start": list(self.work_start), "last_work": list(self.last_work)}
+    def to_dict(self, with_rows: bool = True) -> dict[str, Any]:
+        """Plain JSON types (+inf as None); without the completed rows, the size does not grow with the run."""
+        out: dict[str, Any] = {"rows": [list(r) for r in self.rows] if with_rows else []}
+        for slot in TRACKED:
+            value = getattr(self, slot.name)
+            out[slot.name] = [_json(v) for v in value] if slot.size > 1 else _json(value)
+        return out
 
     @classmethod
-    def from_dict(cls, d):
-        tr = cls(d["theta0"], d["t_start"])
+    def from_dict(cls, d: dict[str, Any]) -> RevolutionTracker:
+        """The tracker of `to_dict` (KeyError naming a slot it lacks)."""
+        tr = cls(d["theta0"], d["rev_t_start"])
         tr.rows = [tuple(r) for r in d["rows"]]
-        tr.index, tr.p_max, tr.radius = d["index"], list(d["p_max"]), list(d["radius"])
-        tr.h_min = [math.inf if v is None else v for v in d["h_min"]]
-        tr.last = tuple(d["last"])
-        tr.contact_force = list(d["contact_force"])
-        tr.film_parameter = [math.inf if v is None else v for v in d["film_parameter"]]
-        tr.work_start, tr.last_work = list(d["work_start"]), list(d["last_work"])
+        for slot in TRACKED:
+            value = d[slot.name]
+            if slot.size > 1:
+                setattr(tr, slot.name, [math.inf if v is None else v for v in value])
+            else:
+                setattr(tr, slot.name, math.inf if value is None else value)
         return tr
 
 

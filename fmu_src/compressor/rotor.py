@@ -11,10 +11,14 @@ damping D = b K. Gyroscopic terms: Id rot_x'' + Ip Omega rot_y' = M_x, Id rot_y'
 "craig_bampton"): the 4 DOFs of the nodes the system couples to stay physical, the interior ones
 are replaced by the static constraint modes and a number of fixed-interface normal modes.
 """
+from collections.abc import Mapping
 from dataclasses import dataclass
 import math
+from typing import Any
 
 import numpy as np
+
+from .parameters import register_check, register_choices
 
 DOF_PER_NODE = 4
 _GAUSS_Z, _GAUSS_W = np.polynomial.legendre.leggauss(4)
@@ -178,6 +182,34 @@ class Rotor(_Modes):
 # the two bending planes of the round shaft: (x, rot_y) and (y, rot_x), uncoupled in M and K
 _PLANES = ((0, 3), (1, 2))
 REDUCTIONS = ("full", "craig_bampton")
+STATIONS = ("motor_z", "lower_bearing_z", "upper_bearing_z", "crank_z")   # the nodes the system couples to
+register_choices("shaft.reduction", lambda: REDUCTIONS)
+
+
+@register_check
+def _parameter_problems(v: Mapping[str, Any]) -> list[str]:
+    """A shaft that can be meshed: its stations on it, distinct, the bearings in order; as many
+    Craig-Bampton modes (x/y pairs) as its interior DOFs allow."""
+    problems = []
+    for station in STATIONS:
+        if v[f"shaft.{station}"] > v["shaft.length"]:
+            problems.append(f"shaft.{station} lies beyond the shaft end "
+                            f"({v[f'shaft.{station}']} > {v['shaft.length']} m)")
+    if not v["shaft.lower_bearing_z"] < v["shaft.upper_bearing_z"]:
+        problems.append("shaft.lower_bearing_z must be below shaft.upper_bearing_z")
+    stations = [v[f"shaft.{s}"] for s in STATIONS]
+    if len(set(stations)) < 4:
+        problems.append("shaft stations (motor, bearings, crank) must be at distinct positions")
+    if v["shaft.reduction"] == "craig_bampton":
+        modes = v["shaft.fixed_interface_modes"]
+        interior = interior_dof_count(v["shaft.length"], stations, v["shaft.max_element_length"])
+        if modes % 2:
+            problems.append(f"shaft.fixed_interface_modes must be even for the craig_bampton reduction (the round "
+                            f"shaft's modes come in x/y pairs), got {modes}")
+        if modes > interior:
+            problems.append(f"shaft.fixed_interface_modes: {modes} modes asked, but the shaft mesh has only {interior} "
+                            "interior DOFs (nodes other than motor, bearings and crank) to reduce")
+    return problems
 
 
 def _mass_normal_modes(mass, stiffness):

@@ -14,22 +14,21 @@ pressure (the cylinder's gas or input), preload at each journal (N), and the mot
 m e theta'^2 rotating with the crank (its tangential part m e theta'' and the torque it takes are
 left out: ~2 % of the 1.8 N unbalance force).
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 import math
 
 import numpy as np
 
 from .asperity import AsperityContact
 from .bearings import JournalBearing
+from .declarations import BEARINGS, INPUT_NAMES, Evaluation
 from .errors import InputError
 from .loads import GasCycle, InductionMotor
 from .mechanism import CrankState, Mechanism, N_UNKNOWNS, I_THETA, ROW_TORQUE
+from .parameters import Parameters
 from .rotor import shaft_from_parameters
 
-BEARING_NAMES = ("upper", "lower")
-# central-difference step of the motor torque slope, as a fraction of the synchronous speed
-# (0.3 mrad/s here: the Kloss curve is smooth on that scale)
-MOTOR_SLOPE_STEP = 1e-6
+BEARING_NAMES = BEARINGS
 
 
 @dataclass
@@ -56,22 +55,33 @@ class Inputs:
             raise InputError(f"input gas_pressure must be >= 0 Pa (absolute), got {self.gas_pressure!r}")
 
 
-def bearing_from_parameters(params, side):
+if tuple(f.name for f in fields(Inputs)) != INPUT_NAMES:   # declarations.INPUTS: the kernel's order too
+    raise ImportError(f"system.Inputs has the fields {[f.name for f in fields(Inputs)]}, declarations.INPUTS "
+                      f"{list(INPUT_NAMES)}")
+
+
+def default_inputs(params: Parameters) -> Inputs:
+    """A parameter set's own input values: the mean torque its gas cycle needs, its suction
+    pressure, its preload; the internal motor curve and gas."""
+    return Inputs(crank_torque=GasCycle.from_parameters(params).mean_torque(), gas_pressure=params.gas.suction_pressure,
+                  preload_x=params.operation.preload_x, preload_y=params.operation.preload_y)
+
+
+def bearing_from_parameters(params: Parameters, side: str) -> JournalBearing:
     """The `JournalBearing` of BEARING_NAMES' `side`, with its asperity contact."""
     b = vars(params.bearings)
-    contact = AsperityContact(
-        b[f"{side}_surface_roughness"], b[f"{side}_eta_beta_sigma"], b[f"{side}_sigma_over_beta"],
-        b[f"{side}_composite_modulus"], b[f"{side}_boundary_friction"], b[f"{side}_boundary_shear_strength"],
-        b[f"{side}_seizure_pressure"], b["friction_slip_speed"],
-        b[f"{side}_radius"], b[f"{side}_length"], b[f"{side}_clearance"], side)
     return JournalBearing(b[f"{side}_radius"], b[f"{side}_length"], b[f"{side}_clearance"], b["viscosity"],
-                          b["model"], b["region"], contact, side)
+                          b["model"], b["region"], AsperityContact.from_parameters(params, side), side)
 
 
 class CompressorSystem:
     """Assembles the global system (paper eq. 13) for the Newmark integrator."""
 
-    def __init__(self, params):
+    # central-difference step of the motor torque slope, as a fraction of the synchronous speed
+    # (0.3 mrad/s here: the Kloss curve is smooth on that scale)
+    MOTOR_SLOPE_STEP = 1e-6
+
+    def __init__(self, params: Parameters) -> None:
         self.params = params
         self.mechanism = Mechanism.from_parameters(params)
         self.shaft = shaft_from_parameters(params)
@@ -79,10 +89,7 @@ class CompressorSystem:
         self.bearings = tuple(bearing_from_parameters(params, side) for side in BEARING_NAMES)
         self.motor = InductionMotor.from_parameters(params)
         self.gas = GasCycle.from_parameters(params)
-        # the set's own input values until told otherwise: the torque its gas cycle needs on average,
-        # its suction pressure, its preload
-        self.inputs = Inputs(crank_torque=self.gas.mean_torque(), gas_pressure=params.gas.suction_pressure,
-                             preload_x=params.operation.preload_x, preload_y=params.operation.preload_y)
+        self.inputs = default_inputs(params)   # the set's own input values until told otherwise
         # the cylinder's gas at the last accepted step (loads.GasCycle.after_step): pressure (Pa),
         # volume (m^3), volume rate (m^3/s); a list changed in place, one of the model's per-step quantities
         self.cylinder_gas = [params.gas.suction_pressure, self.gas.v_max, 0.0]
@@ -142,6 +149,21 @@ class CompressorSystem:
         """The gas at the initial state (x, v): the ideal cycle's, on the piston's stroke."""
         self.cylinder_gas[:] = self.gas.start(*self._volume_and_rate(x, v))
 
+    @property
+    def journal_dof_list(self) -> tuple[int, int, int, int]:
+        """The journals' shaft DOF indices: upper x, y, lower x, y."""
+        return (*self.journal_dofs[0], *self.journal_dofs[1])
+
+    def evaluate(self, x: np.ndarray, v: np.ndarray) -> Evaluation:
+        """What the Python engine computes at X = x, V = v with the current inputs (the kernel's
+        cf_outputs): the mechanism's and the gas's values and each bearing's `FilmValues`."""
+        kin = self.mechanism.kinematics(self.crank_state(x, v))
+        q, dq, omega = x[1:], v[1:], v[0]
+        pressure = self.cylinder_pressure(kin)
+        return Evaluation(kin.xb, kin.dxb, kin.alpha, self.gas.force(pressure), pressure, self.torque(omega),
+                          tuple(brg.film(q[i], q[j], dq[i], dq[j], omega)
+                                for brg, (i, j) in zip(self.bearings, self.journal_dofs)))
+
     def crank_state(self, x, v):
         q, dq = x[1:], v[1:]
         cd = self.crank_dofs
@@ -193,7 +215,7 @@ class CompressorSystem:
         """Tangent stiffness and damping of the right-hand side, -d rhs / dX and -d rhs / dV."""
         kt = self._tangent_stiffness.copy()      # shaft stiffness, built once
         ct = self._tangent_damping + v[0] * self._tangent_gyro
-        h = MOTOR_SLOPE_STEP * self.motor.synchronous_speed
+        h = self.MOTOR_SLOPE_STEP * self.motor.synchronous_speed
         if not self.inputs.use_torque_input:
             ct[0, 0] = -(self.motor.torque(v[0] + h) - self.motor.torque(v[0] - h)) / (2.0 * h)
         q, dq = x[1:], v[1:]

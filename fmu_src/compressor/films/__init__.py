@@ -30,7 +30,7 @@ from .finite import FiniteFilm
 from .long import LongFilm
 from .short import ShortFilm
 
-__all__ = ["FilmTheory", "ForceMatrix", "REGION_TEXT", "THEORY_NAMES", "REGION_NAMES", "THEORY_REGIONS",
+__all__ = ["FilmTheory", "ForceMatrix", "REGION_TEXT", "REGION_CODES", "THEORY_NAMES", "REGION_NAMES", "THEORY_REGIONS",
            "register", "unregister", "get", "find", "names", "regions", "bundled"]
 
 # the cavitation conditions a theory may support, with the words the FMU's film_region description uses
@@ -39,6 +39,9 @@ REGION_TEXT = {
     "fixed": "0..pi, the paper's",
     "reynolds": "Swift-Stieber",
 }
+
+# the kernel numbers the regions in REGION_TEXT's order (kernel_contract.REGION_CODES, REGION_* in C)
+REGION_CODES = {name: code for code, name in enumerate(REGION_TEXT)}
 
 _THEORIES: dict[str, FilmTheory] = {}
 

@@ -27,15 +27,13 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
     if (count != CFG_SIZE) return NULL;
     Kernel *kernel = calloc(1, sizeof(Kernel));
     if (!kernel) return NULL;
-    memcpy(kernel->config, config, sizeof(kernel->config));
-    int nd = kernel->ndof = (int)config[CFG_NDOF];
+    config_from(config, &kernel->cfg);
+    int nd = kernel->ndof = kernel->cfg.ndof;
     kernel->n = nd + 1;
     kernel->nz = nd + MECHANISM_UNKNOWNS;
     contact_table_from(contact_table, &kernel->contact_table);
-    if (!bearing_from(config + CFG_UPPER_BEARING, config[CFG_STIFFNESS_STEP], &kernel->contact_table,
-                      &kernel->bearings[0])
-        || !bearing_from(config + CFG_LOWER_BEARING, config[CFG_STIFFNESS_STEP], &kernel->contact_table,
-                         &kernel->bearings[1])) {
+    if (!bearing_from(config + CFG_UPPER_BEARING, &kernel->contact_table, &kernel->bearings[0])
+        || !bearing_from(config + CFG_LOWER_BEARING, &kernel->contact_table, &kernel->bearings[1])) {
         free(kernel);
         return NULL;
     }
@@ -43,12 +41,6 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
         kernel->contact_cache[b].valid = 0;
         kernel->bearings[b].cache = &kernel->contact_cache[b];
     }
-    const double *d = config + CFG_JOURNAL_DOFS;
-    kernel->journal_dofs[0][0] = (int)d[0]; kernel->journal_dofs[0][1] = (int)d[1];
-    kernel->journal_dofs[1][0] = (int)d[2]; kernel->journal_dofs[1][1] = (int)d[3];
-    for (int i = 0; i < 4; i++) kernel->crank_dofs[i] = (int)config[CFG_CRANK_DOFS + i];
-    kernel->motor_dofs[0] = (int)config[CFG_MOTOR_DOFS];
-    kernel->motor_dofs[1] = (int)config[CFG_MOTOR_DOFS + 1];
     size_t mat = sizeof(double) * nd * nd;
     kernel->mass = malloc(mat); kernel->stiffness = malloc(mat);
     kernel->rigid = malloc(sizeof(double) * 12 * nd); kernel->off_line = malloc(sizeof(double) * 2 * nd);
@@ -98,40 +90,38 @@ void cf_set_table(Kernel *kernel, int which, const double *values, const double 
 
 int cf_state_size(Kernel *kernel) { return state_size(kernel); }
 
-/* one bearing's values (contract.h's BEARING_VALUE_*: fx, fy, K, C, h_min, p_max) at a journal
- * state; config: its configuration block (BEARING_*); table, dims: the finite theory's table (else
- * NULL); contact: the Greenwood-Tripp table (CONTACT_TABLE); returns 0, the failure kind, or -1 for
- * an unknown theory or region code */
-static int bearing_values(const double *config, double stiffness_step, const double *table, const double *dims,
-                          const ContactTable *contact, double x, double y, double vx, double vy, double omega,
-                          double *out, double *fail)
+/* one bearing's values (contract.h's BEARING_VALUE_*: its film values, K, C) at a journal state;
+ * config: its configuration block (BEARING_*); table, dims: the finite theory's table (else NULL);
+ * contact: the Greenwood-Tripp table (CONTACT_TABLE); returns 0, the failure kind, or -1 for an
+ * unknown theory or region code */
+static int bearing_values(const double *config, const double *table, const double *dims, const ContactTable *contact,
+                          double x, double y, double vx, double vy, double omega, double *out, double *fail)
 {
     Bearing b;
     Failure f = {0};
-    double o[5];
-    if (!bearing_from(config, stiffness_step, contact, &b)) return -1;
+    FilmValues values;
+    if (!bearing_from(config, contact, &b)) return -1;
     if (b.theory == THEORY_FINITE) table_from(table, dims, &b.table);
-    if (!film(&b, x, y, vx, vy, omega, 1, o, NULL, NULL, &f)
+    if (!film(&b, x, y, vx, vy, omega, 1, &values, &f)
         || !bearing_jacobian(&b, x, y, vx, vy, omega, out + BEARING_VALUE_K, out + BEARING_VALUE_C, &f)) {
         fail_out(&f, fail);
         return f.kind;
     }
-    out[BEARING_VALUE_FX] = o[0]; out[BEARING_VALUE_FY] = o[1]; out[BEARING_VALUE_H_MIN] = o[3];
-    out[BEARING_VALUE_P_MAX] = o[4];
+    film_values_to(&values, out + BEARING_VALUE_FILM);
     return 0;
 }
 
 /* bearing_values at n states (x, y, vx, vy, omega each) into out (BEARING_VALUE_SIZE values each): many film
  * evaluations without a ctypes call each (tests, and the benchmark of one evaluation); returns 0 or
  * the first failure kind */
-int cf_bearing_many(const double *config, double stiffness_step, const double *table, const double *dims,
-                    const double *contact_table, const double *states, int n, double *out, double *fail)
+int cf_bearing_many(const double *config, const double *table, const double *dims, const double *contact_table,
+                    const double *states, int n, double *out, double *fail)
 {
     ContactTable contact;
     contact_table_from(contact_table, &contact);
     for (int i = 0; i < n; i++) {
         const double *s = states + 5 * i;
-        int kind = bearing_values(config, stiffness_step, table, dims, &contact, s[0], s[1], s[2], s[3], s[4],
+        int kind = bearing_values(config, table, dims, &contact, s[0], s[1], s[2], s[3], s[4],
                                   out + BEARING_VALUE_SIZE * i, fail);
         if (kind) return kind;
     }

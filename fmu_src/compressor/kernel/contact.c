@@ -41,9 +41,9 @@ static int contact_state(const Bearing *b, double eps, Contact *c, Failure *fail
     if (b->cache && b->cache->valid && b->cache->eps == eps) { *c = b->cache->contact; return 1; }
     memset(c, 0, sizeof(*c));
     c->film_parameter = INFINITY;
-    if (b->roughness == 0.0) return 1;
+    if (b->surface_roughness == 0.0) return 1;
     const ContactTable *g = b->contact_table;
-    double ratio = b->clearance / b->roughness;
+    double ratio = b->clearance / b->surface_roughness;
     double t_min = ratio * (1.0 - eps), slope;
     c->film_parameter = t_min;
     if (t_min >= g->t_high) return 1;
@@ -62,16 +62,16 @@ static int contact_state(const Bearing *b, double eps, Contact *c, Failure *fail
         double f = f52(g, t, &df);
         force += w * (f - g->at_high) * cs;
         stiff += w * df * cs * cs;
-        if (b->shear_strength != 0.0) {
+        if (b->boundary_shear_strength != 0.0) {
             area += w * f2(t);
             area_slope += w * 2.0 * f1(t) * cs;
         }
     }
     double surface = 2.0 * b->radius * b->length * arc;
     c->force = surface * b->pressure_scale * force;
-    c->stiffness = -surface * b->pressure_scale * stiff / b->roughness;
+    c->stiffness = -surface * b->pressure_scale * stiff / b->surface_roughness;
     c->area = surface * b->area_scale * area;
-    c->area_slope = surface * b->area_scale * area_slope / b->roughness;
+    c->area_slope = surface * b->area_scale * area_slope / b->surface_roughness;
     c->pressure_max = p_peak;
     if (b->cache) { b->cache->eps = eps; b->cache->contact = *c; b->cache->valid = 1; }
     return 1;
@@ -81,11 +81,11 @@ static int contact_state(const Bearing *b, double eps, Contact *c, Failure *fail
  * slopes in omega (N m s) and in the eccentricity (N m / m) (asperity.AsperityContact.friction) */
 static double contact_friction(const Bearing *b, const Contact *c, double omega, double slopes[2])
 {
-    double load = b->boundary_friction * c->force + b->shear_strength * c->area;
-    double ws = b->slip_speed / b->radius, root = sqrt(omega * omega + ws * ws), sign = omega / root;
+    double load = b->boundary_friction * c->force + b->boundary_shear_strength * c->area;
+    double ws = b->friction_slip_speed / b->radius, root = sqrt(omega * omega + ws * ws), sign = omega / root;
     if (slopes) {
         slopes[0] = b->radius * load * ws * ws / (root * root * root);
-        slopes[1] = b->radius * (b->boundary_friction * c->stiffness + b->shear_strength * c->area_slope) * sign;
+        slopes[1] = b->radius * (b->boundary_friction * c->stiffness + b->boundary_shear_strength * c->area_slope) * sign;
     }
     return b->radius * load * sign;
 }

@@ -36,7 +36,7 @@ static int polar(const Bearing *b, double x, double y, double vx, double vy, dou
     }
     double e = hypot(x, y);
     p->eps = e / b->clearance;
-    if (p->eps >= 1.0 && b->roughness == 0.0) {
+    if (p->eps >= 1.0 && b->surface_roughness == 0.0) {
         fail->kind = FAILURE_ECCENTRICITY; fail->eps = p->eps;
         return 0;
     }
@@ -136,7 +136,7 @@ static int bearing_jacobian(const Bearing *b, double x, double y, double vx, dou
  * (bearings.JournalBearing.on_asperities) */
 static int on_asperities(const Bearing *b, double x, double y)
 {
-    return b->roughness != 0.0 && b->clearance - hypot(x, y) < b->contact_table->t_high * b->roughness;
+    return b->surface_roughness != 0.0 && b->clearance - hypot(x, y) < b->contact_table->t_high * b->surface_roughness;
 }
 
 /* slopes of the asperity friction torque in omega and in the journal position x, y into s
@@ -156,12 +156,10 @@ static int friction_slopes(const Bearing *b, double x, double y, double omega, d
     return 1;
 }
 
-/* film results at a journal state (bearings.JournalBearing.film): o = fx, fy (N), eccentricity,
- * h_min (m), p_max (Pa), and into contact (unless NULL) the contact force (N), pressure (Pa), film
- * parameter and friction torque (N m), into *torque (unless NULL) the friction torque (N m);
- * with forces = 0 only h_min and p_max and the contact, the rest left as they are */
+/* the film values at a journal state (bearings.JournalBearing.film) into *f; with forces = 0 only
+ * the eccentricity, h_min, p_max and the contact's values (the forces and the friction torque NaN) */
 static int film(const Bearing *b, double x, double y, double vx, double vy, double omega, int forces,
-                double o[5], double *torque, double contact[4], Failure *fail)
+                FilmValues *f, Failure *fail)
 {
     Polar p;
     Contact c;
@@ -169,40 +167,33 @@ static int film(const Bearing *b, double x, double y, double vx, double vy, doub
     double m[4], asperity = 0.0;
     if (forces) {
         force_matrix(b, p.eps_film, p.wr, p.wt, m);
-        force_xy(m, &p, c.force, &o[0], &o[1]);
-        o[2] = p.eps;
-        double total = friction_torque(b, &p, m, &c, omega, &asperity);
-        if (torque) *torque = total;
-    } else if (c.force != 0.0 || c.area != 0.0) {
-        asperity = contact_friction(b, &c, omega, NULL);
+        force_xy(m, &p, c.force, &f->force_x, &f->force_y);
+        f->friction_torque = friction_torque(b, &p, m, &c, omega, &asperity);
+    } else {
+        f->force_x = f->force_y = f->friction_torque = NAN;
+        if (c.force != 0.0 || c.area != 0.0) asperity = contact_friction(b, &c, omega, NULL);
     }
-    o[3] = b->clearance * (1.0 - p.eps);
-    o[4] = p_max_of(b, p.eps_film, p.wr, p.wt);
-    if (contact) {
-        contact[0] = c.force; contact[1] = c.pressure_max; contact[2] = c.film_parameter; contact[3] = asperity;
-    }
+    f->eccentricity = p.eps;
+    f->h_min = b->clearance * (1.0 - p.eps);
+    f->p_max = p_max_of(b, p.eps_film, p.wr, p.wt);
+    f->contact_force = c.force;
+    f->contact_pressure = c.pressure_max;
+    f->film_parameter = c.film_parameter;
+    f->contact_friction_torque = asperity;
     return 1;
 }
 
 /* a bearing from its configuration block (contract.h's BEARING_*) and the contact table; 0 if its
  * theory or region code is unknown */
-static int bearing_from(const double *config, double stiffness_step, const ContactTable *contact_table, Bearing *b)
+static int bearing_from(const double *values, const ContactTable *contact_table, Bearing *out)
 {
-    b->radius = config[BEARING_RADIUS]; b->length = config[BEARING_LENGTH];
-    b->clearance = config[BEARING_CLEARANCE];
-    b->viscosity = config[BEARING_VISCOSITY]; b->eccentricity_limit = config[BEARING_ECCENTRICITY_LIMIT];
-    b->theory = (int)config[BEARING_THEORY]; b->region = (int)config[BEARING_REGION];
-    b->roughness = config[BEARING_ROUGHNESS]; b->pressure_scale = config[BEARING_PRESSURE_SCALE];
-    b->area_scale = config[BEARING_AREA_SCALE]; b->boundary_friction = config[BEARING_BOUNDARY_FRICTION];
-    b->shear_strength = config[BEARING_SHEAR_STRENGTH]; b->seizure_pressure = config[BEARING_SEIZURE_PRESSURE];
-    b->slip_speed = config[BEARING_SLIP_SPEED];
-    b->stiffness_step = stiffness_step;
-    b->table.values = NULL;
-    b->contact_table = contact_table;
-    b->cache = NULL;
-    return b->theory >= 0 && b->theory < THEORY_COUNT && FILM_THEORIES[b->theory].force_matrix
-           && b->region >= REGION_DYNAMIC && b->region <= REGION_REYNOLDS
-           && (b->roughness == 0.0 || contact_table != NULL);
+    BEARING_FIELDS(UNPACK, UNPACK_ARRAY)
+    out->table.values = NULL;
+    out->contact_table = contact_table;
+    out->cache = NULL;
+    return out->theory >= 0 && out->theory < THEORY_COUNT && FILM_THEORIES[out->theory].force_matrix
+           && out->region >= REGION_DYNAMIC && out->region <= REGION_REYNOLDS
+           && (out->surface_roughness == 0.0 || contact_table != NULL);
 }
 
 /* the Greenwood-Tripp table from Python's array (kernel_contract.CONTACT_TABLE), kept alive there */

@@ -11,12 +11,12 @@ static int state_size(const Kernel *kernel) { return ST_SIZE + 3 * kernel->n + k
 /* one step of size h from state s into the state `out` (same layout); 1 if converged */
 static int try_step(Kernel *kernel, const double *s, double h, double *out)
 {
-    const double *config = kernel->config;
+    const Config *cfg = &kernel->cfg;
     int n = kernel->n;
     const double *x = ST_X(s), *v = ST_V(s), *a = ST_A(s);
     int damped = system_on_asperities(kernel, x);   /* StepControl.contact_parameters */
-    double beta = config[damped ? CFG_CONTACT_BETA : CFG_NEWMARK_BETA];
-    double gamma = config[damped ? CFG_CONTACT_GAMMA : CFG_NEWMARK_GAMMA];
+    double beta = damped ? cfg->contact_beta : cfg->newmark_beta;
+    double gamma = damped ? cfg->contact_gamma : cfg->newmark_gamma;
     double *xp = kernel->work, *vp = xp + n, *a_k = vp + n, *x_k = a_k + n, *v_k = x_k + n, *a_new = v_k + n;
     double *tan_x = a_new + n, *tan_v = tan_x + n;
     double t1 = s[ST_T] + h;
@@ -24,7 +24,7 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
         xp[i] = x[i] + h * v[i] + h * h * (0.5 - beta) * a[i];
         vp[i] = v[i] + h * (1.0 - gamma) * a[i];
     }
-    if (config[CFG_HEUN] != 0.0) {
+    if (cfg->heun != 0.0) {
         for (int i = 0; i < n; i++) { x_k[i] = x[i] + h * v[i]; v_k[i] = v[i] + h * a[i]; }
         if (!equations(kernel, x_k, v_k) || !solve(kernel)) return 0;
         accelerations(kernel, a_k);
@@ -32,19 +32,19 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
         memcpy(a_k, a, sizeof(double) * n);
     }
     double bh2 = beta * h * h, gh = gamma * h;
-    double ratio = h / config[CFG_MAX_STEP];   /* the corrector's bound, as integrator.py's */
-    double limit = config[CFG_TOLERANCE] * (ratio > config[CFG_SHORT_STEP_FLOOR] ? ratio : config[CFG_SHORT_STEP_FLOOR]);
+    double ratio = h / cfg->max_step;   /* the corrector's bound, as integrator.py's */
+    double limit = cfg->tolerance * (ratio > cfg->short_step_floor ? ratio : cfg->short_step_floor);
     double tan[TAN_SIZE];
     for (int i = 0; i < n; i++) { tan_x[i] = xp[i] + bh2 * a_k[i]; tan_v[i] = vp[i] + gh * a_k[i]; }
     if (!tangents(kernel, tan_x, tan_v, tan)) return 0;
     for (int i = 0; i < n; i++) x_k[i] = xp[i] + bh2 * a_k[i];
-    int max_iter = (int)config[CFG_MAX_ITERATIONS], factored = 0;
+    int max_iter = (int)cfg->max_iterations, factored = 0;
     double change = INFINITY, previous = INFINITY;
     double *r = kernel->work + 8 * n + kernel->nz, *dz = r + kernel->nz;
     for (int it = 1; it <= max_iter; it++) {
         for (int i = 0; i < n; i++) v_k[i] = vp[i] + gh * a_k[i];
         /* not contracting on the asperities: the tangent at the iterate (integrator.REFRESH_RATIO) */
-        int refresh = change > config[CFG_REFRESH_RATIO] * previous && system_on_asperities(kernel, x_k);
+        int refresh = change > cfg->refresh_ratio * previous && system_on_asperities(kernel, x_k);
         if (refresh && !tangents(kernel, x_k, v_k, tan)) return 0;
         if (!factored || refresh) {   /* the matrix with the chord, factored */
             if (!equations(kernel, x_k, v_k)) return 0;
@@ -92,19 +92,19 @@ static double error_ratio(const Kernel *kernel, const double *s, const double *n
         double d = fabs(a1[i] - a0[i]) / kernel->scale[i];
         if (d > largest) largest = d;
     }
-    return fabs(kernel->config[CFG_NEWMARK_BETA] - 1.0 / 6.0) * h * h * largest / kernel->config[CFG_ERROR_TOLERANCE];
+    return fabs(kernel->cfg.newmark_beta - 1.0 / 6.0) * h * h * largest / kernel->cfg.error_tolerance;
 }
 
 /* the factor on h for a local error ratio (integrator.NewmarkIntegrator.step_factor) */
-static double step_factor(const double *config, double ratio)
+static double step_factor(const Config *cfg, double ratio)
 {
-    double f = config[CFG_STEP_GROWTH];
+    double f = cfg->step_growth;
     if (ratio > 0.0) {
-        double g = config[CFG_SAFETY] * pow(ratio, -1.0 / 3.0);   /* as Python's ratio ** (-1 / 3) */
-        if (g < config[CFG_SHRINK_LIMIT]) g = config[CFG_SHRINK_LIMIT];
+        double g = cfg->safety * pow(ratio, -1.0 / 3.0);   /* as Python's ratio ** (-1 / 3) */
+        if (g < cfg->shrink_limit) g = cfg->shrink_limit;
         if (g < f) f = g;
     }
-    double levels = config[CFG_FACTOR_LEVELS];
+    double levels = cfg->factor_levels;
     return pow(2.0, floor(levels * log2(f)) / levels);   /* the ladder of integrator.FACTOR_LEVELS */
 }
 
@@ -113,30 +113,28 @@ static double step_factor(const double *config, double ratio)
 static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
 {
     const double *x = ST_X(s), *v = ST_V(s);
-    double hmin[2], pmax[2], radius[2], contact[2][4];
+    FilmValues f[2];
+    double radius[2];
     double h = s[ST_T] - s[ST_LAST_T];
     Crank crank = crank_of(kernel, x, v);   /* the gas this step ended with (system.update_gas) */
     Kinematics kin;
     if (!kinematics(kernel, &crank, &kin, &kernel->fail)) return 0;
-    gas_after_step(kernel, s + ST_CYLINDER_GAS, cylinder_volume(kernel, kin.xb), -kernel->config[CFG_PISTON_AREA] * kin.dxb, h);
+    gas_after_step(kernel, s + ST_CYLINDER_GAS, cylinder_volume(kernel, kin.xb), -kernel->cfg.piston_area * kin.dxb, h);
     gas_inputs_from(kernel, s);
     for (int b = 0; b < 2; b++) {
-        int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
-        double o[5];
-        if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 0, o, NULL, contact[b], &kernel->fail)) {
+        int i = 1 + JOURNAL_DOF(kernel, b, 0), j = 1 + JOURNAL_DOF(kernel, b, 1);
+        if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 0, &f[b], &kernel->fail)) {
             kernel->fail.bearing = b;
             return 0;
         }
-        hmin[b] = o[3];
-        pmax[b] = o[4];
         radius[b] = hypot(x[i], x[j]);
-        double power = contact[b][3] * v[0];   /* trapezoidal rule over the step */
+        double power = f[b].contact_friction_torque * v[0];   /* trapezoidal rule over the step */
         s[ST_CONTACT_WORK + b] += 0.5 * h * (s[ST_CONTACT_POWER + b] + power);
         s[ST_CONTACT_POWER + b] = power;
-        if (hmin[b] < s[ST_STEP_H_MIN + b]) s[ST_STEP_H_MIN + b] = hmin[b];
-        if (pmax[b] > s[ST_STEP_P_MAX + b]) s[ST_STEP_P_MAX + b] = pmax[b];
-        if (contact[b][1] > s[ST_STEP_CONTACT_PRESSURE + b]) s[ST_STEP_CONTACT_PRESSURE + b] = contact[b][1];
-        if (contact[b][2] < s[ST_STEP_FILM_PARAMETER + b]) s[ST_STEP_FILM_PARAMETER + b] = contact[b][2];
+        if (f[b].h_min < s[ST_STEP_H_MIN + b]) s[ST_STEP_H_MIN + b] = f[b].h_min;
+        if (f[b].p_max > s[ST_STEP_P_MAX + b]) s[ST_STEP_P_MAX + b] = f[b].p_max;
+        if (f[b].contact_pressure > s[ST_STEP_CONTACT_PRESSURE + b]) s[ST_STEP_CONTACT_PRESSURE + b] = f[b].contact_pressure;
+        if (f[b].film_parameter < s[ST_STEP_FILM_PARAMETER + b]) s[ST_STEP_FILM_PARAMETER + b] = f[b].film_parameter;
     }
     double t = s[ST_T], theta = x[0];
     double index = floor((theta - s[ST_THETA0]) / TWO_PI);
@@ -145,18 +143,18 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
         double fraction = (s[ST_THETA0] + TWO_PI * index - theta_prev) / (theta - theta_prev);
         double t_cross = t_prev + (t - t_prev) * fraction;
         double *row = rows + ROW_SIZE * (*n_rows)++;
-        row[ROW_INDEX] = s[ST_REV_INDEX]; row[ROW_T_START] = s[ST_REV_T_START]; row[ROW_T_END] = t_cross;
+        row[ROW_REVOLUTION] = s[ST_REV_INDEX]; row[ROW_T_START] = s[ST_REV_T_START]; row[ROW_T_END] = t_cross;
         row[ROW_MEAN_SPEED] = TWO_PI / (t_cross - s[ST_REV_T_START]);
         for (int b = 0; b < 2; b++) {
             double *extremes = row + (ROW_LOWER_H_MIN - ROW_UPPER_H_MIN) * b;   /* bearing b's */
-            double *figures = row + (ROW_LOWER_CONTACT_FORCE - ROW_UPPER_CONTACT_FORCE) * b;
+            double *figures = row + (ROW_LOWER_CONTACT_FORCE_MAX - ROW_UPPER_CONTACT_FORCE_MAX) * b;
             double w0 = s[ST_LAST_WORK + b];
             double work = w0 + (s[ST_CONTACT_WORK + b] - w0) * fraction;
             extremes[ROW_UPPER_H_MIN] = s[ST_REV_H_MIN + b];
             extremes[ROW_UPPER_P_MAX] = s[ST_REV_P_MAX + b];
-            extremes[ROW_UPPER_RADIUS] = s[ST_REV_RADIUS + b];
-            figures[ROW_UPPER_CONTACT_FORCE] = s[ST_REV_CONTACT_FORCE + b];
-            figures[ROW_UPPER_FILM_PARAMETER] = s[ST_REV_FILM_PARAMETER + b];
+            extremes[ROW_UPPER_MAX_ORBIT_RADIUS] = s[ST_REV_RADIUS + b];
+            figures[ROW_UPPER_CONTACT_FORCE_MAX] = s[ST_REV_CONTACT_FORCE + b];
+            figures[ROW_UPPER_FILM_PARAMETER_MIN] = s[ST_REV_FILM_PARAMETER + b];
             figures[ROW_UPPER_CONTACT_WORK] = work - s[ST_REV_WORK_START + b];
             s[ST_REV_H_MIN + b] = INFINITY;
             s[ST_REV_P_MAX + b] = 0.0;
@@ -171,11 +169,11 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
     s[ST_LAST_T] = t;
     s[ST_LAST_THETA] = theta;
     for (int b = 0; b < 2; b++) {
-        if (hmin[b] < s[ST_REV_H_MIN + b]) s[ST_REV_H_MIN + b] = hmin[b];
-        if (pmax[b] > s[ST_REV_P_MAX + b]) s[ST_REV_P_MAX + b] = pmax[b];
+        if (f[b].h_min < s[ST_REV_H_MIN + b]) s[ST_REV_H_MIN + b] = f[b].h_min;
+        if (f[b].p_max > s[ST_REV_P_MAX + b]) s[ST_REV_P_MAX + b] = f[b].p_max;
         if (radius[b] > s[ST_REV_RADIUS + b]) s[ST_REV_RADIUS + b] = radius[b];
-        if (contact[b][0] > s[ST_REV_CONTACT_FORCE + b]) s[ST_REV_CONTACT_FORCE + b] = contact[b][0];
-        if (contact[b][2] < s[ST_REV_FILM_PARAMETER + b]) s[ST_REV_FILM_PARAMETER + b] = contact[b][2];
+        if (f[b].contact_force > s[ST_REV_CONTACT_FORCE + b]) s[ST_REV_CONTACT_FORCE + b] = f[b].contact_force;
+        if (f[b].film_parameter < s[ST_REV_FILM_PARAMETER + b]) s[ST_REV_FILM_PARAMETER + b] = f[b].film_parameter;
         s[ST_LAST_WORK + b] = s[ST_CONTACT_WORK + b];
     }
     return 1;
@@ -191,7 +189,7 @@ static int advance(Kernel *kernel, double *s, double t_end, double *rows, int ma
     *n_rows = 0;
     int size = state_size(kernel);
     double *next = kernel->next;
-    const double *config = kernel->config;
+    const Config *cfg = &kernel->cfg;
     double t_fail = 0.0, h_fail = 0.0;
     int code = ADVANCE_DONE, after_step = 0;
     memset(&kernel->fail, 0, sizeof(kernel->fail));
@@ -206,21 +204,21 @@ static int advance(Kernel *kernel, double *s, double t_end, double *rows, int ma
             h_fail = h;
             s[ST_H] = 0.5 * h;
             s[ST_REJECTED] += 1.0;
-            if (s[ST_H] < config[CFG_MIN_STEP]) { code = ADVANCE_FAILED; break; }
+            if (s[ST_H] < cfg->min_step) { code = ADVANCE_FAILED; break; }
             continue;
         }
-        int full = h >= s[ST_H] * 0.999, easy = next[ST_ITERATIONS] <= config[CFG_EASY_ITERATIONS];   /* full: not cut short by t_end */
-        if (config[CFG_ERROR_TOLERANCE] > 0.0 && !system_on_asperities(kernel, ST_X(next))) {   /* integrator.py: not on the asperities */
-            double ratio = error_ratio(kernel, s, next, h), factor = step_factor(config, ratio);
-            if (ratio > 1.0 && h * factor >= config[CFG_MIN_STEP]) {   /* the error bound missed: a shorter step */
+        int full = h >= s[ST_H] * 0.999, easy = next[ST_ITERATIONS] <= cfg->easy_iterations;   /* full: not cut short by t_end */
+        if (cfg->error_tolerance > 0.0 && !system_on_asperities(kernel, ST_X(next))) {   /* integrator.py: not on the asperities */
+            double ratio = error_ratio(kernel, s, next, h), factor = step_factor(cfg, ratio);
+            if (ratio > 1.0 && h * factor >= cfg->min_step) {   /* the error bound missed: a shorter step */
                 s[ST_H] = h * factor;
                 s[ST_REJECTED] += 1.0;
                 continue;
             }
-            if (full && (factor < 1.0 || easy)) next[ST_H] = h * factor < config[CFG_MAX_STEP] ? h * factor : config[CFG_MAX_STEP];
+            if (full && (factor < 1.0 || easy)) next[ST_H] = h * factor < cfg->max_step ? h * factor : cfg->max_step;
         } else if (easy && full) {   /* an easy step: the step grows */
-            double grown = s[ST_H] * config[CFG_STEP_GROWTH];
-            next[ST_H] = grown < config[CFG_MAX_STEP] ? grown : config[CFG_MAX_STEP];
+            double grown = s[ST_H] * cfg->step_growth;
+            next[ST_H] = grown < cfg->max_step ? grown : cfg->max_step;
         }
         if (!on_step(kernel, next, rows, n_rows)) {
             last = kernel->fail;

@@ -67,20 +67,35 @@ typedef struct {
     int valid;
 } ContactCache;
 
-/* one journal bearing (bearings.JournalBearing): geometry (m), viscosity (Pa s), the film's largest
- * eccentricity ratio; its asperity contact (asperity.AsperityContact, roughness 0: none): roughness
- * (m), K E' (Pa), pi^2 (eta beta sigma)^2, boundary friction (1), shear strength (Pa), seizure
- * pressure (Pa), sliding speed of the friction's regularisation (m/s) */
+/* The structs whose members are declared in kernel_contract.py (contract.h's *_FIELDS lists):
+ * each member, and its unpacking from (or packing into) its record, comes from that list, so no
+ * member is written or read by hand. */
+#define MEMBER(type, name, index) type name;
+#define ARRAY_MEMBER(type, name, index, count) type name[count];
+#define UNPACK(type, name, index) out->name = (type)values[index];
+#define UNPACK_ARRAY(type, name, index, count) \
+    for (int i_ = 0; i_ < (count); i_++) out->name[i_] = (type)values[(index) + i_];
+#define PACK(type, name, index) values[index] = in->name;
+#define NO_ARRAYS(type, name, index, count)
+
+/* the kernel's configuration (kernel_contract.CONFIG), unpacked once in cf_new */
+typedef struct { CONFIG_FIELDS(MEMBER, ARRAY_MEMBER) } Config;
+static void config_from(const double *values, Config *out) { CONFIG_FIELDS(UNPACK, UNPACK_ARRAY) }
+
+/* a journal's film values (declarations.FilmValues, kernel_contract.FILM) */
+typedef struct { FILM_FIELDS(MEMBER, ARRAY_MEMBER) } FilmValues;
+static void film_values_to(const FilmValues *in, double *values) { FILM_FIELDS(PACK, NO_ARRAYS) }
+
+/* one journal bearing (bearings.JournalBearing): its block of the configuration (kernel_contract.BEARING:
+ * geometry (m), viscosity (Pa s), its asperity contact, surface_roughness 0: none, the codes of its theory
+ * and region), and what the kernel gives it: the finite theory's table, the Greenwood-Tripp table and
+ * the kernel's contact cache (or NULL) */
 typedef struct {
-    double radius, length, clearance, viscosity, eccentricity_limit;
-    int theory, region;      /* THEORY_*, REGION_* codes */
-    double roughness, pressure_scale, area_scale, boundary_friction, shear_strength, seizure_pressure, slip_speed;
-    double stiffness_step;   /* bearings.STIFFNESS_STEP */
+    BEARING_FIELDS(MEMBER, ARRAY_MEMBER)
     Table table;             /* THEORY_FINITE only */
     const ContactTable *contact_table;
-    ContactCache *cache;     /* the kernel's, or NULL */
+    ContactCache *cache;
 } Bearing;
-
 
 /* a journal state in the film's polar frame (bearings.py): eccentricity ratio, the film's (at most
  * eccentricity_limit), attitude angle (its cosine and sine) and the squeeze / whirl velocities W_r, W_t */
@@ -103,11 +118,10 @@ typedef struct {
 /* the kernel set up for one model (cf_new): its configuration, bearings, shaft matrices, the
  * system's structure and work arrays */
 typedef struct {
-    int ndof, n, nz;   /* shaft DOFs; Newmark DOFs X = (theta, q), 1 + ndof; unknowns z, ndof + 12 */
-    double config[CFG_SIZE];
+    int ndof, n, nz;   /* shaft DOFs (cfg.ndof); Newmark DOFs X = (theta, q), 1 + ndof; unknowns z, ndof + 12 */
+    Config cfg;
     Bearing bearings[2];                  /* upper, lower */
     ContactCache contact_cache[2];        /* theirs */
-    int journal_dofs[2][2], crank_dofs[4], motor_dofs[2];   /* shaft DOF indices (x, y [, rot_x, rot_y]) */
     double *mass, *stiffness, *damping, *gyroscopic;   /* ndof x ndof, row-major */
     double *rigid;                        /* ndof x 4 each: the rigid lines of unit upper x, lower x, upper y,
                                            * lower y journal motion, then K and D times them (row-major) */
@@ -134,6 +148,8 @@ typedef struct {
 
 /* entry (r, col) of the system matrix of the `kernel` in scope */
 #define A(r, col) kernel->a[(r) * kernel->nz + (col)]
+/* shaft DOF index of bearing b's journal along axis 0 (x) or 1 (y) */
+#define JOURNAL_DOF(kernel, b, axis) ((kernel)->cfg.journal_dofs[2 * (b) + (axis)])
 
 static double pymod(double a, double b)
 {   /* Python's float a % b (sign of b) */

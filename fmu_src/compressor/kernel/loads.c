@@ -2,14 +2,14 @@
  * that replace them. */
 static double motor_torque(const Kernel *kernel, double speed)
 {
-    double slip = 1.0 - speed / kernel->config[CFG_SYNCHRONOUS_SPEED];
-    if (speed < kernel->config[CFG_START_CUTOUT_SPEED]) {   /* on the start winding */
-        double sbs = kernel->config[CFG_START_BREAKDOWN_SLIP];
-        return kernel->config[CFG_LOCKED_ROTOR_TORQUE] * (1.0 / sbs + sbs) / (slip / sbs + sbs / slip);
+    double slip = 1.0 - speed / kernel->cfg.synchronous_speed;
+    if (speed < kernel->cfg.start_cutout_speed) {   /* on the start winding */
+        double sbs = kernel->cfg.start_breakdown_slip;
+        return kernel->cfg.locked_rotor_torque * (1.0 / sbs + sbs) / (slip / sbs + sbs / slip);
     }
     if (slip == 0.0) return 0.0;
-    double sb = kernel->config[CFG_BREAKDOWN_SLIP];
-    return 2.0 * kernel->config[CFG_BREAKDOWN_TORQUE] / (slip / sb + sb / slip);
+    double sb = kernel->cfg.breakdown_slip;
+    return 2.0 * kernel->cfg.breakdown_torque / (slip / sb + sb / slip);
 }
 
 static double shaft_torque(const Kernel *kernel, double speed)
@@ -20,15 +20,15 @@ static double shaft_torque(const Kernel *kernel, double speed)
 
 static double cylinder_volume(const Kernel *kernel, double xb)
 {
-    const double *config = kernel->config;
-    return config[CFG_CLEARANCE_VOLUME] + config[CFG_PISTON_AREA] * (config[CFG_CRANK_RADIUS] + config[CFG_ROD_LENGTH] - xb);
+    const Config *cfg = &kernel->cfg;
+    return cfg->clearance_volume + cfg->piston_area * (cfg->crank_radius + cfg->rod_length - xb);
 }
 
 /* a polytrope's pressure (Pa) with the valves: held at p_s or p_d while one is open (loads.GasCycle.valves) */
 static double valves(const Kernel *kernel, double p)
 {
-    if (p < kernel->config[CFG_SUCTION_PRESSURE]) p = kernel->config[CFG_SUCTION_PRESSURE];
-    if (p > kernel->config[CFG_DISCHARGE_PRESSURE]) p = kernel->config[CFG_DISCHARGE_PRESSURE];
+    if (p < kernel->cfg.suction_pressure) p = kernel->cfg.suction_pressure;
+    if (p > kernel->cfg.discharge_pressure) p = kernel->cfg.discharge_pressure;
     return p;
 }
 
@@ -38,7 +38,13 @@ static double cylinder_pressure(const Kernel *kernel, double xb)
 {
     if (kernel->inputs[IN_USE_PRESSURE_INPUT] != 0.0) return kernel->inputs[IN_GAS_PRESSURE];
     const double *gas = kernel->inputs + IN_CYLINDER_GAS;
-    return valves(kernel, gas[0] * pow(gas[1] / cylinder_volume(kernel, xb), kernel->config[CFG_POLYTROPIC_EXPONENT]));
+    return valves(kernel, gas[0] * pow(gas[1] / cylinder_volume(kernel, xb), kernel->cfg.polytropic_exponent));
+}
+
+/* the net gas force on the piston along X (N) at cylinder pressure p (Pa) (loads.GasCycle.force) */
+static double gas_force(const Kernel *kernel, double p)
+{
+    return -(p - kernel->cfg.shell_pressure) * kernel->cfg.piston_area;
 }
 
 /* the in-step law's gas (inputs[IN_CYLINDER_GAS]: pressure, volume) from the state buffer s */
@@ -53,8 +59,8 @@ static void gas_inputs_from(Kernel *kernel, const double *s)
  * turns within it; with both valves closed at the end the gas leaks for h at the end's pressure */
 static void gas_after_step(const Kernel *kernel, double *gas, double volume, double rate, double h)
 {
-    const double *config = kernel->config;
-    double ps = config[CFG_SUCTION_PRESSURE], pd = config[CFG_DISCHARGE_PRESSURE], n = config[CFG_POLYTROPIC_EXPONENT];
+    const Config *cfg = &kernel->cfg;
+    double ps = cfg->suction_pressure, pd = cfg->discharge_pressure, n = cfg->polytropic_exponent;
     double start = gas[1];
     if ((gas[0] == ps || gas[0] == pd) && gas[2] * rate < 0.0) {   /* loads.GasCycle.turning_volume */
         double turn = gas[1] + 0.5 * gas[2] * h * gas[2] / (gas[2] - rate);
@@ -63,8 +69,8 @@ static void gas_after_step(const Kernel *kernel, double *gas, double volume, dou
     }
     double p = gas[0] * pow(start / volume, n);
     if (ps < p && p < pd) {   /* loads.GasCycle.leak_rate */
-        double shell = config[CFG_SHELL_PRESSURE];
-        p *= exp(-h * (n * config[CFG_LEAK_CONDUCTANCE] * (p * p - shell * shell) / (p * volume)));
+        double shell = cfg->shell_pressure;
+        p *= exp(-h * (n * cfg->leak_conductance * (p * p - shell * shell) / (p * volume)));
     }
     gas[0] = valves(kernel, p);
     gas[1] = volume;

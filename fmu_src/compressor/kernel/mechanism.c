@@ -33,10 +33,10 @@ static void xyz(double cb, double sb, double cg, double sg, int i, int j, const 
 
 static int kinematics(const Kernel *kernel, const Crank *s, Kinematics *k, Failure *fail)
 {
-    double rc = kernel->config[CFG_CRANK_RADIUS], l = kernel->config[CFG_ROD_LENGTH];
+    double rc = kernel->cfg.crank_radius, l = kernel->cfg.rod_length;
     double ct = cos(s->theta), st = sin(s->theta), cb = cos(s->beta), sb = sin(s->beta);
     double cg = cos(s->gamma), sg = sin(s->gamma);
-    double z0[3] = {rc * ct, rc * st, -kernel->config[CFG_PIN_OFFSET]}, z1[3] = {-rc * st, rc * ct, 0.0};
+    double z0[3] = {rc * ct, rc * st, -kernel->cfg.pin_offset}, z1[3] = {-rc * st, rc * ct, 0.0};
     double z2[3] = {-rc * ct, -rc * st, 0.0}, col[3];
     xyz(cb, sb, cg, sg, 0, 0, z0, k->pin);
     xyz(cb, sb, cg, sg, 0, 0, z1, col);
@@ -71,7 +71,7 @@ static int kinematics(const Kernel *kernel, const Crank *s, Kinematics *k, Failu
 static Crank crank_of(const Kernel *kernel, const double *x, const double *v)
 {
     const double *q = x + 1, *dq = v + 1;
-    const int *crank = kernel->crank_dofs;
+    const int *crank = kernel->cfg.crank_dofs;
     Crank s = {x[0], v[0], q[crank[0]], q[crank[1]], q[crank[2]], q[crank[3]],
                dq[crank[0]], dq[crank[1]], dq[crank[2]], dq[crank[3]]};
     return s;
@@ -80,11 +80,11 @@ static Crank crank_of(const Kernel *kernel, const double *x, const double *v)
 /* the Newton-Euler rows of mechanism.Mechanism.rows, written into kernel->a and kernel->rhs */
 static void mechanism_rows(Kernel *kernel, const Crank *s, const Kinematics *k, double gas_force, double torque)
 {
-    const double *config = kernel->config;
+    const Config *cfg = &kernel->cfg;
     int m0 = kernel->ndof;   /* column of mechanism unknown j: m0 + j; row of mechanism equation i: m0 + i */
-    const int *crank = kernel->crank_dofs;
-    double mp = config[CFG_PISTON_MASS], mcr = config[CFG_ROD_MASS], la = config[CFG_ROD_CM_FROM_CRANK_PIN];
-    double l = config[CFG_ROD_LENGTH], mc = config[CFG_CRANK_MASS], ec = config[CFG_CRANK_CM_OFFSET];
+    const int *crank = kernel->cfg.crank_dofs;
+    double mp = cfg->piston_mass, mcr = cfg->rod_mass, la = cfg->rod_cm_from_crank_pin;
+    double l = cfg->rod_length, mc = cfg->crank_mass, ec = cfg->crank_cm_offset;
     double sa = sin(k->alpha), ca = cos(k->alpha), da2 = k->dalpha * k->dalpha, lb = l - la;
     double st = sin(s->theta), ct = cos(s->theta);
     double rx = k->pin[0], ry = k->pin[1], rz = k->pin[2];
@@ -102,7 +102,7 @@ static void mechanism_rows(Kernel *kernel, const Crank *s, const Kinematics *k, 
     M(5, FAZ) = -1.0; M(5, FBZ) = 1.0; M(5, TDD) = mcr * k->jac[2][0];
     MC(5, 2) = mcr * k->jac[2][1]; MC(5, 3) = mcr * k->jac[2][2];
     rhs[5] = -mcr * k->conv[2];
-    M(6, ADD) = config[CFG_ROD_INERTIA];
+    M(6, ADD) = cfg->rod_inertia;
     M(6, FAX) = -la * sa; M(6, FAY) = -la * ca; M(6, FBX) = -lb * sa; M(6, FBY) = -lb * ca;
     rhs[6] = 0.0;
     M(7, XDD) = 1.0; M(7, ADD) = l * sa; M(7, TDD) = -k->jac[0][0];
@@ -113,7 +113,7 @@ static void mechanism_rows(Kernel *kernel, const Crank *s, const Kinematics *k, 
     rhs[8] = k->conv[1] + l * sa * da2;
     M(9, FBZ) = 1.0; rhs[9] = 0.0;
     M(10, FCZ) = 1.0; M(10, FAZ) = -1.0; rhs[10] = 0.0;
-    M(11, TDD) = config[CFG_POLAR_INERTIA]; MC(11, 0) = -mc * ec * st; MC(11, 1) = mc * ec * ct;
+    M(11, TDD) = cfg->polar_inertia; MC(11, 0) = -mc * ec * st; MC(11, 1) = mc * ec * ct;
     M(11, FAY) = rx; M(11, FAX) = -ry;
     rhs[11] = torque;
     /* what the mechanism adds to the crank-node rows of the shaft */

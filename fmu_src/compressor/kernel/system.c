@@ -26,15 +26,15 @@ static void find_structure(Kernel *kernel)
      * acts within a node), a crank-node row also on the mechanism unknowns; a mechanism row on
      * the crank-node accelerations and the mechanism unknowns, the torque row also on the journals'
      * (the asperity friction's chord; see equations, add_chord) */
-    int crank_lo = kernel->crank_dofs[0], torque_lo;
-    for (int i = 1; i < 4; i++) if (kernel->crank_dofs[i] < crank_lo) crank_lo = kernel->crank_dofs[i];
+    int crank_lo = kernel->cfg.crank_dofs[0], torque_lo;
+    for (int i = 1; i < 4; i++) if (kernel->cfg.crank_dofs[i] < crank_lo) crank_lo = kernel->cfg.crank_dofs[i];
     torque_lo = crank_lo;
     for (int b = 0; b < 2; b++)
-        for (int r = 0; r < 2; r++) if (kernel->journal_dofs[b][r] < torque_lo) torque_lo = kernel->journal_dofs[b][r];
+        for (int r = 0; r < 2; r++) if (JOURNAL_DOF(kernel, b, r) < torque_lo) torque_lo = JOURNAL_DOF(kernel, b, r);
     int nz = kernel->nz;
     for (int i = 0; i < nz; i++) {
         int crank_row = 0;
-        for (int k = 0; k < 4; k++) crank_row |= i == kernel->crank_dofs[k];
+        for (int k = 0; k < 4; k++) crank_row |= i == kernel->cfg.crank_dofs[k];
         kernel->row_start0[i] = i < nd ? kernel->band_lo[i] : crank_lo;
         kernel->row_start0[nz + i] = i == nd + TORQUE_ROW ? torque_lo : kernel->row_start0[i];
         kernel->row_end0[i] = i < nd && !crank_row ? kernel->band_hi[i] : nz;
@@ -58,8 +58,7 @@ static int equations(Kernel *kernel, const double *x, const double *v)
     Crank s = crank_of(kernel, x, v);
     Kinematics k;
     if (!kinematics(kernel, &s, &k, &kernel->fail)) return 0;
-    double p = cylinder_pressure(kernel, k.xb);
-    double gas_force = -(p - kernel->config[CFG_SHELL_PRESSURE]) * kernel->config[CFG_PISTON_AREA];
+    double force = gas_force(kernel, cylinder_pressure(kernel, k.xb));
     int nz = kernel->nz;
     if (kernel->factored) {   /* the last LU left row i nonzero in [i, row_end[i]) only: copy the base over
                                * that and the assembly's columns, not the whole matrix (20 % of the kernel's instructions) */
@@ -82,7 +81,7 @@ static int equations(Kernel *kernel, const double *x, const double *v)
      * (kernel->rigid's K and D columns, ~0) added: the terms are then those of the elastic
      * deflection alone. Three separate sums, as system.py: summed together, the damping terms would
      * be rounded at the level of the elastic ones. */
-    const int *ju = kernel->journal_dofs[0], *jl = kernel->journal_dofs[1];
+    const int *ju = kernel->cfg.journal_dofs, *jl = kernel->cfg.journal_dofs + 2;
     double cq[4] = {q[ju[0]], q[jl[0]], q[ju[1]], q[jl[1]]}, cv[4] = {dq[ju[0]], dq[jl[0]], dq[ju[1]], dq[jl[1]]};
     const double *line = kernel->rigid, *k_line = line + 4 * nd, *d_line = k_line + 4 * nd;
     double *qe = kernel->off_line, *ve = qe + nd;
@@ -103,9 +102,9 @@ static int equations(Kernel *kernel, const double *x, const double *v)
         }
         kernel->rhs[i] = -dv - s.dtheta * gd - kq;
     }
-    mechanism_rows(kernel, &s, &k, gas_force, shaft_torque(kernel, s.dtheta));
+    mechanism_rows(kernel, &s, &k, force, shaft_torque(kernel, s.dtheta));
     for (int b = 0; b < 2; b++) {
-        int i = kernel->journal_dofs[b][0], j = kernel->journal_dofs[b][1];
+        int i = JOURNAL_DOF(kernel, b, 0), j = JOURNAL_DOF(kernel, b, 1);
         double fx, fy, friction;
         if (!bearing_loads(&kernel->bearings[b], q[i], q[j], dq[i], dq[j], v[0], &fx, &fy, &friction,
                            &kernel->fail)) {
@@ -116,10 +115,10 @@ static int equations(Kernel *kernel, const double *x, const double *v)
         kernel->rhs[j] += fy + kernel->inputs[IN_PRELOAD_Y];
         kernel->rhs[nd + TORQUE_ROW] -= friction;   /* against the rotation; left out of the chord, as in Python */
     }
-    double phase = s.theta + kernel->config[CFG_UNBALANCE_PHASE];
-    double w2 = kernel->config[CFG_UNBALANCE] * s.dtheta * s.dtheta;
-    kernel->rhs[kernel->motor_dofs[0]] += w2 * cos(phase);
-    kernel->rhs[kernel->motor_dofs[1]] += w2 * sin(phase);
+    double phase = s.theta + kernel->cfg.unbalance_phase;
+    double w2 = kernel->cfg.unbalance * s.dtheta * s.dtheta;
+    kernel->rhs[kernel->cfg.motor_dofs[0]] += w2 * cos(phase);
+    kernel->rhs[kernel->cfg.motor_dofs[1]] += w2 * sin(phase);
     return 1;
 }
 
@@ -127,7 +126,7 @@ static int equations(Kernel *kernel, const double *x, const double *v)
 static int system_on_asperities(const Kernel *kernel, const double *x)
 {
     for (int b = 0; b < 2; b++)
-        if (on_asperities(&kernel->bearings[b], x[1 + kernel->journal_dofs[b][0]], x[1 + kernel->journal_dofs[b][1]]))
+        if (on_asperities(&kernel->bearings[b], x[1 + JOURNAL_DOF(kernel, b, 0)], x[1 + JOURNAL_DOF(kernel, b, 1)]))
             return 1;
     return 0;
 }
@@ -140,11 +139,11 @@ static int tangents(Kernel *kernel, const double *x, const double *v, double *ta
     tan[TAN_MOTOR_SLOPE] = 0.0;
     if (kernel->inputs[IN_USE_TORQUE_INPUT] == 0.0) {
         /* as system.CompressorSystem.tangents */
-        double h = kernel->config[CFG_MOTOR_SLOPE_STEP] * kernel->config[CFG_SYNCHRONOUS_SPEED];
+        double h = kernel->cfg.motor_slope_step * kernel->cfg.synchronous_speed;
         tan[TAN_MOTOR_SLOPE] = -(motor_torque(kernel, v[0] + h) - motor_torque(kernel, v[0] - h)) / (2.0 * h);
     }
     for (int b = 0; b < 2; b++) {
-        int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
+        int i = 1 + JOURNAL_DOF(kernel, b, 0), j = 1 + JOURNAL_DOF(kernel, b, 1);
         double slopes[3];
         if (!bearing_jacobian(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], tan + TAN_K(b), tan + TAN_C(b),
                               &kernel->fail)
@@ -179,7 +178,7 @@ static void add_chord(Kernel *kernel, const double *tan, double bh2, double gh, 
         const double *kb = tan + TAN_K(b), *cb = tan + TAN_C(b);
         for (int r = 0; r < 2; r++)
             for (int col = 0; col < 2; col++) {
-                int i = kernel->journal_dofs[b][r], j = kernel->journal_dofs[b][col];
+                int i = JOURNAL_DOF(kernel, b, r), j = JOURNAL_DOF(kernel, b, col);
                 double ch = bh2 * kb[2 * r + col] + gh * cb[2 * r + col];
                 A(i, j) += ch;
                 kernel->rhs[i] += ch * ak[j];
@@ -190,7 +189,7 @@ static void add_chord(Kernel *kernel, const double *tan, double bh2, double gh, 
     kernel->rhs[m0 + TORQUE_ROW] += ch * a_k[0];
     for (int b = 0; b < 2; b++)   /* the asperity friction torque's slope in the journal position */
         for (int r = 0; r < 2; r++) {
-            int j = kernel->journal_dofs[b][r];
+            int j = JOURNAL_DOF(kernel, b, r);
             double cj = bh2 * tan[TAN_FRICTION_XY(b) + r];
             if (cj == 0.0) continue;
             A(m0 + TORQUE_ROW, j) += cj;
@@ -330,27 +329,26 @@ static void z_to_python(const Kernel *kernel, double *out)
     memcpy(out + MECHANISM_UNKNOWNS, kernel->z, sizeof(double) * kernel->ndof);
 }
 
-/* out: piston position and velocity, rod angle, cylinder pressure, shaft torque, then per bearing
- * fx, fy, eccentricity, h_min, p_max, then the two friction torques, then per bearing the contact
- * force, pressure, film parameter and friction torque (OUTPUT_SIZE values); 0 on failure
- * (kernel->fail says why) */
+/* out: the evaluation at (x, v) (contract.h's OUTPUT_*, declarations.Evaluation): the mechanism's
+ * and the gas's values, then each bearing's film values; 0 on failure (kernel->fail says why) */
 static int outputs(Kernel *kernel, const double *x, const double *v, double *out)
 {
     Crank s = crank_of(kernel, x, v);
     Kinematics k;
     if (!kinematics(kernel, &s, &k, &kernel->fail)) return 0;
+    double p = cylinder_pressure(kernel, k.xb);
     out[OUTPUT_PISTON_POSITION] = k.xb; out[OUTPUT_PISTON_VELOCITY] = k.dxb; out[OUTPUT_ROD_ANGLE] = k.alpha;
-    out[OUTPUT_CYLINDER_PRESSURE] = cylinder_pressure(kernel, k.xb);
-    out[OUTPUT_SHAFT_TORQUE] = shaft_torque(kernel, s.dtheta);
+    out[OUTPUT_GAS_FORCE] = gas_force(kernel, p);
+    out[OUTPUT_CYLINDER_PRESSURE] = p;
+    out[OUTPUT_APPLIED_TORQUE] = shaft_torque(kernel, s.dtheta);
     for (int b = 0; b < 2; b++) {
-        int i = 1 + kernel->journal_dofs[b][0], j = 1 + kernel->journal_dofs[b][1];
-        double *film_out = out + OUTPUT_UPPER_FX + (OUTPUT_LOWER_FX - OUTPUT_UPPER_FX) * b;   /* fx .. p_max */
-        double *contact = out + OUTPUT_UPPER_CONTACT_FORCE + (OUTPUT_LOWER_CONTACT_FORCE - OUTPUT_UPPER_CONTACT_FORCE) * b;
-        if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 1, film_out, out + OUTPUT_UPPER_FRICTION_TORQUE + b,
-                  contact, &kernel->fail)) {
+        int i = 1 + JOURNAL_DOF(kernel, b, 0), j = 1 + JOURNAL_DOF(kernel, b, 1);
+        FilmValues f;
+        if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 1, &f, &kernel->fail)) {
             kernel->fail.bearing = b;
             return 0;
         }
+        film_values_to(&f, out + OUTPUT_UPPER_FILM + (OUTPUT_LOWER_FILM - OUTPUT_UPPER_FILM) * b);
     }
     return 1;
 }

@@ -96,13 +96,14 @@ def _time(raw, key, problems, optional_default=None):
     return value
 
 
-def _si_value(key, raw, dimension, rule, problems):
-    """SI value of one written value of parameter `key`, or None with the problem recorded."""
-    value, problem = convert_value(key, raw, dimension)
+def _si_value(key, raw, declared, problems):
+    """SI value of one written value of parameter `key` (its declaration `declared`), or None with
+    the problem recorded."""
+    value, problem = convert_value(key, raw, declared.dimension)
     if problem:
         problems.append(problem)
         return None
-    found = check_value(key, value, dimension, rule)
+    found = check_value(key, value, declared)
     if found:
         problems.extend(found)
         return None
@@ -114,14 +115,15 @@ def _parse_axis(key, raw, sampled, problems):
     if section not in SCHEMA or name not in SCHEMA[section]:
         problems.append(f"vary.{key}: unknown parameter (write 'section.key' as in models/table1.toml)")
         return None
-    dimension, rule = SCHEMA[section][name]
+    declared = SCHEMA[section][name]
+    dimension = declared.dimension
     where = f"vary.{key}"
     if isinstance(raw, list):
         if not raw:
             problems.append(f"{where}: an empty list")
             return None
         before = len(problems)
-        values = [_si_value(where, v, dimension, rule, problems) for v in raw]
+        values = [_si_value(where, v, declared, problems) for v in raw]
         if len(problems) > before:
             return None
         if len(set(values)) != len(values):
@@ -144,7 +146,7 @@ def _parse_axis(key, raw, sampled, problems):
             problems.append(f"{where}.{end}: missing")
             ends.append(None)
         else:
-            ends.append(_si_value(f"{where}.{end}", raw[end], dimension, rule, problems))
+            ends.append(_si_value(f"{where}.{end}", raw[end], declared, problems))
     scale = raw.get("scale", "linear")
     if scale not in SCALES:
         problems.append(f"{where}.scale: must be one of {list(SCALES)}, got {scale!r}")
