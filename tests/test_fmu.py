@@ -214,6 +214,10 @@ BAD_PARAMETERS = [   # refused when the model is built: exitInitializationMode r
     ({"start": {"upper_clearance": 0.2e-3}}, "upper_clearance (bearings.upper_clearance: 0.0002 m is 0.025 times "
      "the journal radius 0.008 m"),
     ({"start": {"parameter_set": "nosuch"}}, "no parameter set 'nosuch'"),
+    # absurd values a host may set: refused at initialisation naming the parameter and its range
+    ({"start": {"oil_viscosity": 1e300}}, "oil_viscosity (bearings.viscosity: 1e+300 Pa.s is outside the plausible range"),
+    ({"start": {"crank_mass": 1e300}}, "crank_mass (mechanism.crank_mass: 1e+300 kg is outside the plausible range"),
+    ({"start": {"unbalance": 1e300}}, "unbalance (motor_rotor.unbalance: 1e+300 kg.m is outside the plausible range"),
     ({"start": {"bearing_model": "medium"}}, "bearing_model (bearings.model: must be one of"),
     ({"start": {"bearing_model": "finite", "film_region": "fixed"}},
      "film_region (bearings.region: 'fixed' does not apply to the finite model"),

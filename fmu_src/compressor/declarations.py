@@ -309,17 +309,11 @@ EVALUATION_FIELDS = (
 )
 
 
-class Evaluation(NamedTuple):
-    """What an engine computes at a state (SI): the mechanism's and the gas's values
-    (EVALUATION_FIELDS) and one `FilmValues` per bearing (BEARINGS order)."""
+class Evaluation(NamedTuple("Evaluation", [*((f.name, float) for f in EVALUATION_FIELDS), ("films", tuple)])):
+    """What an engine computes at a state (SI): the EVALUATION_FIELDS and `films`, one `FilmValues`
+    per bearing (BEARINGS order)."""
 
-    piston_position: float
-    piston_velocity: float
-    rod_angle: float
-    gas_force: float
-    cylinder_pressure: float
-    applied_torque: float
-    films: tuple
+    __slots__ = ()
 
     def flat(self) -> list[float]:
         """Its values as one list, as the kernel's cf_outputs gives them: the EVALUATION_FIELDS,
@@ -331,11 +325,6 @@ class Evaluation(NamedTuple):
         """The evaluation of a list of `flat`'s layout."""
         n, m = len(EVALUATION_FIELDS), len(FILM_FIELDS)
         return cls(*values[:n], tuple(FilmValues(*values[n + k * m:n + (k + 1) * m]) for k in range(len(BEARINGS))))
-
-
-if Evaluation._fields[:-1] != tuple(f.name for f in EVALUATION_FIELDS):
-    raise ImportError(f"declarations.Evaluation has the fields {Evaluation._fields[:-1]}, EVALUATION_FIELDS "
-                      f"{tuple(f.name for f in EVALUATION_FIELDS)}")
 
 
 # ---------------------------------------------------------------------------- outputs
@@ -529,3 +518,4 @@ SLOTS = (
 def slots(owner: str) -> tuple[Slot, ...]:
     """The slots of `owner` ("tracker" or "model"), in declaration order."""
     return tuple(s for s in SLOTS if s.owner == owner)
+

@@ -14,7 +14,8 @@ loaded.
 import ctypes
 import functools
 import hashlib
-from operator import attrgetter, itemgetter
+import math
+from operator import attrgetter
 import os
 from pathlib import Path
 import shlex
@@ -345,6 +346,9 @@ _SYNCED, _SYNCED_SIZE = slice(STATE.iterations + 1, STATE.size), STATE.size - ST
 _SLOT_SPANS = [(slot, slice(span.start - _SYNCED.start, span.stop - _SYNCED.start))
                for slot, span in ((slot, _span(getattr(STATE, slot.name))) for slot in SLOTS)]
 _input_values = attrgetter(*INPUT_KEYS)   # system.Inputs -> the kernel's input values, in order
+# the names of cf_outputs' values: the evaluation's fields, each bearing's film values by block
+_OUTPUT_NAMES = [name for f in contract.OUTPUT.fields
+                 for name in ([f.name] if f.ctype == "double" else [f"{f.name}.{g}" for g in contract.FILM.names])]
 
 
 class NativeKernel:
@@ -394,6 +398,7 @@ class NativeKernel:
         self._out = np.zeros(OUTPUT.size)
         self._state = np.zeros(self.size)   # the state buffer of advance
         self._packed = None                  # the NewmarkState it holds, if any
+        self._outputs_checked = False        # whether cf_outputs was seen to write every output
         self._count = ctypes.c_int(0)
         # addresses of the buffers that live as long as the kernel (ndarray.ctypes.data costs ~2 us)
         self._p_rows, self._p_fail, self._p_in, self._p_out, self._p_state = map(
@@ -444,9 +449,17 @@ class NativeKernel:
         else:
             x, v = self._vectors(state.x, state.v)
             px, pv = _ptr(x), _ptr(v)
+        if not self._outputs_checked:   # once: every field of the record written by the kernel
+            self._out[:] = np.nan
         if self.lib.cf_outputs(self._kernel, self._inputs(), px, pv, self._p_out, self._p_fail):
             raise _failure(self._fail, self._names)
-        return self._out.tolist()
+        values = self._out.tolist()
+        if not self._outputs_checked:
+            unwritten = [name for name, value in zip(_OUTPUT_NAMES, values) if math.isnan(value)]
+            if unwritten:
+                raise KernelUnavailable(f"the kernel's cf_outputs did not compute {', '.join(unwritten)}")
+            self._outputs_checked = True
+        return values
 
     def evaluate(self, state: NewmarkState) -> Evaluation:
         """The evaluation at a `NewmarkState` with the current inputs (declarations.Evaluation)."""

@@ -160,9 +160,10 @@ class CompressorSystem:
         kin = self.mechanism.kinematics(self.crank_state(x, v))
         q, dq, omega = x[1:], v[1:], v[0]
         pressure = self.cylinder_pressure(kin)
-        return Evaluation(kin.xb, kin.dxb, kin.alpha, self.gas.force(pressure), pressure, self.torque(omega),
-                          tuple(brg.film(q[i], q[j], dq[i], dq[j], omega)
-                                for brg, (i, j) in zip(self.bearings, self.journal_dofs)))
+        films = tuple(brg.film(q[i], q[j], dq[i], dq[j], omega) for brg, (i, j) in zip(self.bearings, self.journal_dofs))
+        return Evaluation(piston_position=kin.xb, piston_velocity=kin.dxb, rod_angle=kin.alpha,
+                          gas_force=self.gas.force(pressure), cylinder_pressure=pressure,
+                          applied_torque=self.torque(omega), films=films)
 
     def crank_state(self, x, v):
         q, dq = x[1:], v[1:]

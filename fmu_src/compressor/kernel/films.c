@@ -156,22 +156,22 @@ static int friction_slopes(const Bearing *b, double x, double y, double omega, d
     return 1;
 }
 
-/* the film values at a journal state (bearings.JournalBearing.film) into *f; with forces = 0 only
- * the eccentricity, h_min, p_max and the contact's values (the forces and the friction torque NaN) */
+/* the film values at a journal state (bearings.JournalBearing.film) into *f; with forces = 0 all
+ * but the forces and the friction torque (left NaN) */
 static int film(const Bearing *b, double x, double y, double vx, double vy, double omega, int forces,
                 FilmValues *f, Failure *fail)
 {
     Polar p;
     Contact c;
+    film_values_unset(f);
     if (!polar(b, x, y, vx, vy, omega, &p, fail) || !contact_state(b, p.eps, &c, fail)) return 0;
     double m[4], asperity = 0.0;
     if (forces) {
         force_matrix(b, p.eps_film, p.wr, p.wt, m);
         force_xy(m, &p, c.force, &f->force_x, &f->force_y);
         f->friction_torque = friction_torque(b, &p, m, &c, omega, &asperity);
-    } else {
-        f->force_x = f->force_y = f->friction_torque = NAN;
-        if (c.force != 0.0 || c.area != 0.0) asperity = contact_friction(b, &c, omega, NULL);
+    } else if (c.force != 0.0 || c.area != 0.0) {
+        asperity = contact_friction(b, &c, omega, NULL);
     }
     f->eccentricity = p.eps;
     f->h_min = b->clearance * (1.0 - p.eps);

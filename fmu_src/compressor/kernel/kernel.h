@@ -76,6 +76,7 @@ typedef struct {
 #define UNPACK_ARRAY(type, name, index, count) \
     for (int i_ = 0; i_ < (count); i_++) out->name[i_] = (type)values[(index) + i_];
 #define PACK(type, name, index) values[index] = in->name;
+#define UNSET(type, name, index) out->name = NAN;
 #define NO_ARRAYS(type, name, index, count)
 
 /* the kernel's configuration (kernel_contract.CONFIG), unpacked once in cf_new */
@@ -85,6 +86,9 @@ static void config_from(const double *values, Config *out) { CONFIG_FIELDS(UNPAC
 /* a journal's film values (declarations.FilmValues, kernel_contract.FILM) */
 typedef struct { FILM_FIELDS(MEMBER, ARRAY_MEMBER) } FilmValues;
 static void film_values_to(const FilmValues *in, double *values) { FILM_FIELDS(PACK, NO_ARRAYS) }
+/* every member NaN: what a computation leaves unwritten shows as NaN (native.py refuses a kernel
+ * whose outputs have one, naming it) */
+static void film_values_unset(FilmValues *out) { FILM_FIELDS(UNSET, NO_ARRAYS) }
 
 /* one journal bearing (bearings.JournalBearing): its block of the configuration (kernel_contract.BEARING:
  * geometry (m), viscosity (Pa s), its asperity contact, surface_roughness 0: none, the codes of its theory
