@@ -190,3 +190,38 @@ def test_tables_are_cached_on_disk_and_read_back_identical(tmp_path, monkeypatch
     monkeypatch.setattr(film_tables, "_LOADED", {})
     again = film_tables.table_for(0.37, "dynamic")
     assert again is not first and np.array_equal(again.values, first.values)
+
+
+def _damaged(good: bytes, kind: str) -> bytes:
+    """A cache file's bytes damaged as a disk or an interrupted copy may leave them."""
+    if kind == "truncated":
+        return good[: len(good) // 2]
+    if kind == "bit flipped":   # in the middle of the stored array: the zip's CRC (or the header) fails
+        middle = len(good) // 2
+        return good[:middle] + bytes([good[middle] ^ 0x10]) + good[middle + 1:]
+    if kind == "zip header over garbage":
+        return good[:30] + bytes(range(256)) * 8
+    raise ValueError(kind)
+
+
+@pytest.mark.parametrize("kind", ["truncated", "bit flipped", "zip header over garbage", "another dtype",
+                                  "another shape"])
+def test_a_damaged_or_foreign_cache_entry_is_computed_again_and_replaced(tmp_path, monkeypatch, kind):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setattr(film_tables, "_LOADED", {})
+    good = film_tables.table_for(0.37, "dynamic")
+    path = film_tables.cache_path(0.37, "dynamic")
+    if kind in ("another dtype", "another shape"):
+        with open(path, "wb") as fh:
+            np.savez(fh, values=good.values.astype(np.float32) if kind == "another dtype" else good.values[:-1],
+                     du=good.du, dalpha=good.dalpha, n_circ=good.n_circ, n_axial=good.n_axial)
+    else:
+        path.write_bytes(_damaged(path.read_bytes(), kind))
+    monkeypatch.setattr(film_tables, "_LOADED", {})
+    again = film_tables.table_for(0.37, "dynamic")   # not BadZipFile, EOFError or a CRC error
+    assert again.values.dtype == np.float64 and np.array_equal(again.values, good.values)
+    monkeypatch.setattr(film_tables, "_LOADED", {})
+    computed = []
+    monkeypatch.setattr(film_tables, "build_table", lambda *a, **k: computed.append(a))
+    replaced = film_tables.table_for(0.37, "dynamic")   # the entry was replaced: read, not computed
+    assert not computed and np.array_equal(replaced.values, good.values)

@@ -18,12 +18,16 @@ Tables are computed by `reynolds.py` on first use and kept in the user cache
 ($XDG_CACHE_HOME or ~/.cache)/compressor-fmu/film-tables/, one file per L/D (6 digits), region and
 grid, named with a hash of the solver's and this module's source, so a stale table is never read.
 """
+from __future__ import annotations
+
 from dataclasses import dataclass
 import hashlib
 import math
 import os
 from pathlib import Path
 import tempfile
+import zipfile
+import zlib
 
 import numpy as np
 
@@ -174,6 +178,26 @@ def cache_path(ratio, region, n_circ=reynolds.N_CIRC, n_axial=reynolds.N_AXIAL):
 _LOADED = {}
 
 
+def _read_cached(path: Path, ratio: float, region: str) -> FilmTable | None:
+    """The table cached at `path` for (ratio, region), or None where the file does not load (truncated,
+    damaged, not a zip) or holds other contents than such a table (another dtype, shape, grid or a
+    value that is not finite): such an entry is not used, and the caller replaces it."""
+    n_u, n_alpha = TABLE_NODES[region]
+    try:
+        with np.load(path) as data:
+            values = np.ascontiguousarray(data["values"])
+            n_circ, n_axial = int(data["n_circ"]), int(data["n_axial"])
+            du, dalpha = float(data["du"]), float(data["dalpha"])
+    except (OSError, EOFError, KeyError, ValueError, TypeError, zipfile.BadZipFile, zlib.error):
+        return None
+    if (values.dtype != np.float64 or values.shape != (n_u + PAD, n_alpha + PAD, len(QUANTITIES))
+            or (n_circ, n_axial) != (reynolds.N_CIRC, reynolds.N_AXIAL)
+            or du != -math.log1p(-EPS_MAX) / (n_u - 1) or dalpha != 2.0 * math.pi / n_alpha
+            or not np.all(np.isfinite(values))):
+        return None
+    return FilmTable(ratio, region, n_circ, n_axial, du, dalpha, values)
+
+
 def table_for(ratio, region):
     """The table of L/D `ratio` and cavitation condition `region`: from memory, the user cache, or
     computed now (and cached; an unwritable cache only costs the computation next time)."""
@@ -186,14 +210,7 @@ def table_for(ratio, region):
     if key in _LOADED:
         return _LOADED[key]
     path = cache_path(*key)
-    table = None
-    if path.is_file():
-        try:
-            with np.load(path) as data:
-                table = FilmTable(key[0], region, int(data["n_circ"]), int(data["n_axial"]), float(data["du"]),
-                                  float(data["dalpha"]), np.ascontiguousarray(data["values"]))
-        except (OSError, KeyError, ValueError):
-            table = None                                   # unreadable: computed again below
+    table = _read_cached(path, *key) if path.is_file() else None   # None: computed again and replaced below
     if table is None:
         table = build_table(*key)
         tmp = None
