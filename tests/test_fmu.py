@@ -341,3 +341,10 @@ def test_without_its_kernel_and_a_compiler_the_fmu_warns_and_runs_the_python_eng
     reference = probe(fmu_path, settings)["outputs"]
     for name, value in report["outputs"].items():
         assert value == pytest.approx(reference[name], rel=1e-9), name
+
+
+def test_a_cap_below_the_initial_step_is_taken(fmu_path):
+    """max_step 10 us (below table1's 20 us initial step, which the FMU does not expose): the run
+    goes, its first step at the cap."""
+    report = probe(fmu_path, {"start": {"max_step": 1e-5}, "steps": 3})
+    assert report["init"] == 0 and report["steps_done"] == 3, report["log"]

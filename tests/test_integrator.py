@@ -151,3 +151,19 @@ def test_error_controlled_steps_shorten_where_the_load_changes_fast():
     assert np.median(h[np.abs(mid - 0.5) < 1e-3]) < 0.1 * np.median(h[mid > 0.8])
     fine = run(Pulsed(), 4e-5, 1.0)[0]
     assert state.x[0] == pytest.approx(fine.x[0], abs=2e-4)
+
+
+def test_a_cap_below_the_initial_step_shortens_the_first_step_and_a_min_step_above_it_is_named():
+    """The FMU exposes max_step, not initial_step: a host that sets max_step below table1's 20 us
+    initial step gets a first step at the cap, not a refusal naming a parameter it cannot set."""
+    from compressor.errors import ParameterError
+    from compressor.model import CompressorModel
+    from compressor.parameters import load_parameters
+    params = load_parameters("table1").replace(integrator__max_step=1e-5)
+    model = CompressorModel(params)
+    assert model.state.h == 1e-5
+    model.advance_to(2e-4)
+    assert model.state.steps >= 20 and model.time == pytest.approx(2e-4)
+    with pytest.raises(ParameterError, match=r"integrator.min_step: 2e-05 s is above the first step "
+                                             r"min\(initial_step, max_step\) = 1e-05 s"):
+        params.replace(integrator__min_step=2e-5)

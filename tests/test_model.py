@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from compressor.loads import GasCycle, InductionMotor
-from compressor.model import OUTPUT_NAMES
+from compressor.model import OUTPUT_NAMES, CompressorModel
 from compressor.parameters import load_parameters
 from compressor.simulation import simulate
 
@@ -218,3 +218,22 @@ def test_per_revolution_mean_speed_is_that_of_the_exact_revolution(with_speed, t
     assert max(errors) < tolerance
     if not with_speed:
         assert max(errors) > 1e-5   # measurably worse: what the speed samples are for
+
+
+def test_a_model_that_keeps_one_revolution_holds_the_last_and_goes_back_across_a_revolution():
+    """An FMU keeps one completed revolution (compressor_fmu.py): its memory stays flat over a
+    long run (one summary row per revolution was kept before, ~32 kB per simulated second)."""
+    params = load_parameters("table1")
+    every, last = CompressorModel(params), CompressorModel(params, keep_revolutions=1)
+    every.advance_to(0.1)
+    snap = last.snapshot()
+    last.advance_to(0.1)
+    assert len(every.revolutions()) >= 4 and last.revolutions() == every.revolutions()[-1:]
+    last.restore(snap)   # back across the revolutions completed since
+    assert last.revolutions() == []
+    last.advance_to(0.1)
+    assert last.revolutions() == every.revolutions()[-1:]
+    saved = last.get_state()
+    again = CompressorModel(params, keep_revolutions=1)
+    again.set_state(saved)
+    assert again.revolutions() == every.revolutions()[-1:]

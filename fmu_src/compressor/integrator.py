@@ -55,7 +55,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from .errors import CompressorError, ConvergenceError, MetalContactError
-from .parameters import register_check
+from .parameters import Parameters, register_check
 
 
 @dataclass
@@ -136,9 +136,10 @@ class StepControl:
     FACTOR_LEVELS: ClassVar[int] = 4
 
     @classmethod
-    def from_parameters(cls, params) -> StepControl:
+    def from_parameters(cls, params: Parameters) -> StepControl:
+        """The step control of a parameter set; its first step is at most the cap (max_step)."""
         g = params.integrator
-        return cls(g.newmark_gamma, g.newmark_beta, g.initial_step, g.min_step, g.max_step,
+        return cls(g.newmark_gamma, g.newmark_beta, min(g.initial_step, g.max_step), g.min_step, g.max_step,
                    g.tolerance, g.max_iterations, g.predictor, g.step_growth, g.error_tolerance,
                    g.contact_damping)
 
@@ -177,8 +178,10 @@ def _parameter_problems(v: Mapping[str, Any]) -> list[str]:
                         f"(got gamma={gamma}, beta={beta})")
     if v["integrator.step_growth"] < 1.0:
         problems.append(f"integrator.step_growth must be >= 1, got {v['integrator.step_growth']}")
-    if not v["integrator.min_step"] <= v["integrator.initial_step"] <= v["integrator.max_step"]:
-        problems.append("integrator: need min_step <= initial_step <= max_step")
+    # the first step is min(initial_step, max_step): a cap set below initial_step shortens it
+    if not v["integrator.min_step"] <= min(v["integrator.initial_step"], v["integrator.max_step"]):
+        problems.append(f"integrator.min_step: {v['integrator.min_step']:g} s is above the first step "
+                        f"min(initial_step, max_step) = {min(v['integrator.initial_step'], v['integrator.max_step']):g} s")
     return problems
 
 

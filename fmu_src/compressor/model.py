@@ -85,10 +85,13 @@ def _check_finite(values: dict[str, Any], may_be_infinite: tuple[str, ...] = ())
 
 
 class CompressorModel:
-    """Coupled compressor model with state; inputs in `self.system.inputs` (see `Inputs`)."""
+    """Coupled compressor model with state; inputs in `self.system.inputs` (see `Inputs`). It keeps
+    the completed revolutions' summary rows (`revolutions`): all of them, or the last
+    `keep_revolutions` (an FMU keeps one: its memory stays flat however long it runs)."""
 
-    def __init__(self, params: Parameters, t0: float = 0.0) -> None:
+    def __init__(self, params: Parameters, t0: float = 0.0, keep_revolutions: int | None = None) -> None:
         self.params = params
+        self.keep_revolutions = keep_revolutions
         self.system = CompressorSystem(params)
         self.integrator = NewmarkIntegrator(self.system, StepControl.from_parameters(params))
         self.kernel = None   # the compiled integrator, when integrator.engine = "native"
@@ -118,7 +121,7 @@ class CompressorModel:
         x0, v0 = self.system.initial_conditions()
         self.system.start_gas(x0, v0)
         self.state = self.integrator.initial_state(self.t0, x0, v0)
-        self.tracker = RevolutionTracker(x0[0], self.t0)
+        self.tracker = RevolutionTracker(x0[0], self.t0, self.keep_revolutions)
         films = self._films(self.state)
         # the per-step slots (lists changed in place; the gas is the system's)
         self.per_step = {"step_h_min": [f.h_min for f in films], "step_p_max": [f.p_max for f in films],
@@ -220,9 +223,9 @@ class CompressorModel:
     def snapshot(self) -> tuple:
         """A cheap in-memory copy of the whole state, for undoing a failed advance. Integrator states
         are never changed in place (each step makes a new one), so the current one is kept as is;
-        revolution rows are only ever appended: their count is kept, not a copy."""
+        of the revolution rows, what the tracker needs to go back (RevolutionTracker.mark)."""
         tr = self.tracker
-        return (self.state, len(tr.rows), [_copied(getattr(tr, slot.name)) for slot in TRACKED],
+        return (self.state, tr.mark(), [_copied(getattr(tr, slot.name)) for slot in TRACKED],
                 [list(values) for values in self._slot_lists], dict(vars(self.inputs)))
 
     def restore(self, snap: tuple) -> None:
@@ -231,7 +234,7 @@ class CompressorModel:
         self.state, rows, tracked, per_step, inputs = snap
         for slot, value in zip(TRACKED, tracked):
             setattr(tr, slot.name, _copied(value))
-        del tr.rows[rows:]
+        tr.back_to(rows)
         for current, values in zip(self._slot_lists, per_step):
             current[:] = values
         for key, value in inputs.items():
@@ -261,7 +264,7 @@ class CompressorModel:
             raise InputError(f"the saved state's shaft ({saved}: FE DOFs, coordinates) is not this model's "
                              f"({mesh} FE DOFs in {coordinates} coordinates): it was saved with another "
                              "shaft mesh or reduction")
-        tracker = RevolutionTracker.from_dict(d["tracker"])
+        tracker = RevolutionTracker.from_dict(d["tracker"], self.keep_revolutions)
         per_step = {slot.name: [math.inf if x is None else float(x) for x in d[slot.name]] for slot in PER_STEP}
         for slot in PER_STEP:
             if len(per_step[slot.name]) != slot.size:

@@ -508,7 +508,7 @@ class NativeKernel:
             if code == Advance.FAILED:
                 self._packed = None   # the buffer moved on to the last accepted step
                 raise _failure(self._fail, self._names, self.control)
-        tracker.rows.extend(rows)
+        tracker.add_rows(rows)
         synced = buf[_SYNCED].tolist()
         for slot, span in _SLOT_SPANS:
             values = synced[span]

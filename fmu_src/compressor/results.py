@@ -32,10 +32,12 @@ class RevolutionTracker:
     contact force, the smallest film parameter h_min / sigma and the asperity friction work (J,
     from the accumulated work, interpolated to the revolution's ends). Its attributes are the
     declarations.SLOTS of owner "tracker" (the revolution in progress) and `rows`, the completed
-    revolutions (declarations.SUMMARY_NAMES)."""
+    revolutions (declarations.SUMMARY_NAMES): all of them, or with `keep` the last `keep` only,
+    so that a long run (an FMU's) holds a fixed amount of memory."""
 
-    def __init__(self, theta0: float, t0: float) -> None:
+    def __init__(self, theta0: float, t0: float, keep: int | None = None) -> None:
         self.theta0 = theta0
+        self.keep = keep
         self.rows: list[tuple] = []
         self.last_t, self.last_theta = t0, theta0
         self.last_work = [0.0, 0.0]
@@ -60,10 +62,10 @@ class RevolutionTracker:
             fraction = (self.theta0 + 2.0 * math.pi * index - theta_prev) / (theta - theta_prev)
             t_cross = t_prev + (t - t_prev) * fraction
             work = [w0 + (c[2] - w0) * fraction for w0, c in zip(self.last_work, contact)]
-            self.rows.append((self.rev_index, self.rev_t_start, t_cross, 2.0 * math.pi / (t_cross - self.rev_t_start),
-                              *[v for k in range(2) for v in (self.rev_h_min[k], self.rev_p_max[k], self.rev_radius[k])],
-                              *[v for k in range(2) for v in (self.rev_contact_force[k], self.rev_film_parameter[k],
-                                                              work[k] - self.rev_work_start[k])]))
+            self.add_rows([(self.rev_index, self.rev_t_start, t_cross, 2.0 * math.pi / (t_cross - self.rev_t_start),
+                            *[v for k in range(2) for v in (self.rev_h_min[k], self.rev_p_max[k], self.rev_radius[k])],
+                            *[v for k in range(2) for v in (self.rev_contact_force[k], self.rev_film_parameter[k],
+                                                            work[k] - self.rev_work_start[k])])])
             self._start(index, t_cross, work)
         self.last_t, self.last_theta = t, theta
         for k, ((h_min, p_max), r, (force, film_parameter, work)) in enumerate(zip(extremes, orbits, contact)):
@@ -74,6 +76,24 @@ class RevolutionTracker:
             self.rev_film_parameter[k] = min(self.rev_film_parameter[k], film_parameter)
             self.last_work[k] = work
 
+    def add_rows(self, rows: list[tuple]) -> None:
+        """Append completed revolutions, keeping the last `keep` where it is set."""
+        self.rows.extend(rows)
+        if self.keep is not None and len(self.rows) > self.keep:
+            del self.rows[:len(self.rows) - self.keep]
+
+    def mark(self) -> int | tuple:
+        """What `back_to` needs to drop the rows added after now: their count, or the kept rows themselves
+        (a bounded list also loses rows at its start)."""
+        return len(self.rows) if self.keep is None else tuple(self.rows)
+
+    def back_to(self, mark: int | tuple) -> None:
+        """The rows as they were at `mark` (of `mark`)."""
+        if isinstance(mark, tuple):
+            self.rows[:] = mark
+        else:
+            del self.rows[mark:]
+
     def to_dict(self, with_rows: bool = True) -> dict[str, Any]:
         """Plain JSON types (+inf as None); without the completed rows, the size does not grow with the run."""
         out: dict[str, Any] = {"rows": [list(r) for r in self.rows] if with_rows else []}
@@ -83,10 +103,10 @@ class RevolutionTracker:
         return out
 
     @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> RevolutionTracker:
-        """The tracker of `to_dict` (KeyError naming a slot it lacks)."""
-        tr = cls(d["theta0"], d["rev_t_start"])
-        tr.rows = [tuple(r) for r in d["rows"]]
+    def from_dict(cls, d: dict[str, Any], keep: int | None = None) -> RevolutionTracker:
+        """The tracker of `to_dict`, keeping `keep` rows (KeyError naming a slot it lacks)."""
+        tr = cls(d["theta0"], d["rev_t_start"], keep)
+        tr.add_rows([tuple(r) for r in d["rows"]])
         for slot in TRACKED:
             value = d[slot.name]
             if slot.size > 1:

@@ -70,7 +70,7 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             params = params.with_values(changes)
         except ParameterError as exc:
             raise ParameterError([_fmu_name(p, self._parameters) for p in exc.problems], source=exc.source) from exc
-        model = CompressorModel(params, t0=self._start_time)
+        model = CompressorModel(params, t0=self._start_time, keep_revolutions=1)   # memory flat over a long run
         self._set_inputs = dict(vars(model.inputs))   # the chosen set's own input values
         return model
 
