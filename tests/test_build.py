@@ -116,3 +116,17 @@ def test_the_core_install_alone_runs_the_library_and_builds_and_runs_the_fmu(tmp
     for extra in ("matplotlib", "scipy", "dask"):
         missing = subprocess.run([python, "-c", f"import {extra}"], capture_output=True, text=True, env=env)
         assert missing.returncode != 0 and f"No module named '{extra}'" in missing.stderr
+
+
+@pytest.mark.parametrize("name", ["compressor.fmu", "motor.fmu", "cylinder.fmu", "compressor_system.ssp"])
+def test_every_entry_of_an_archive_is_a_regular_file_every_user_may_read(system_dir, name):
+    """After unzip, another user (a CI runner, a shared simulation account) can read every file:
+    0644, and 0755 for the binaries (pythonfmu's temporary files and writestr gave 0600)."""
+    import stat
+    with zipfile.ZipFile(system_dir / name) as archive:
+        for info in archive.infolist():
+            mode = info.external_attr >> 16
+            assert stat.S_ISREG(mode), info.filename
+            assert mode & 0o444 == 0o444 and not mode & 0o022, (info.filename, oct(mode))
+            if info.filename.startswith("binaries/"):
+                assert mode & 0o111 == 0o111, (info.filename, oct(mode))

@@ -24,6 +24,7 @@ import py_compile
 import shutil
 import sys
 import tempfile
+import time
 import xml.etree.ElementTree as ET
 import zipfile
 
@@ -67,6 +68,23 @@ def _carried_code(tmp: str | Path) -> list[Path]:
         copies.append(Path(tmp) / source.name)
         shutil.copytree(source, copies[-1], ignore=_sources_only)
     return copies
+
+
+EXECUTABLE = (".so", ".dll", ".exe", ".pyd")   # shared libraries and programs: mode 0755 in the archive
+
+
+def _put(zout: zipfile.ZipFile, name: str, source: Path | bytes) -> None:
+    """Write `source` (a file, or bytes) as entry `name` with ordinary permissions: a regular file,
+    0755 for a program or shared library (or a file with an execute bit), 0644 otherwise, so that
+    every user can read an unzipped FMU (a writestr of bytes, or pythonfmu's temporary files, would
+    give 0600)."""
+    data = source if isinstance(source, bytes) else source.read_bytes()
+    executable = name.endswith(EXECUTABLE) or name.startswith("binaries/") or (
+        not isinstance(source, bytes) and source.stat().st_mode & 0o111)
+    info = zipfile.ZipInfo(name, date_time=time.localtime()[:6])
+    info.external_attr = ((0o100755 if executable else 0o100644) & 0xFFFF) << 16
+    info.compress_type = zipfile.ZIP_DEFLATED
+    zout.writestr(info, data)
 
 
 def _bytecode(name: str, source: bytes, tmp: str | Path) -> tuple[str, bytes]:
@@ -122,18 +140,15 @@ def build_one(name: str, dest: str | Path, targets: Sequence[str] | None = None,
                 data = zin.read(item.filename)
                 if item.filename == "modelDescription.xml":
                     data = model_description.complete(data, variables())
-                zout.writestr(item, data)
+                _put(zout, item.filename, data)
                 if item.filename.startswith("resources/") and item.filename.endswith(".py"):
-                    zout.writestr(*_bytecode(item.filename, data, tmp))
+                    _put(zout, *_bytecode(item.filename, data, tmp))
             for platform, (entry, core) in binaries.items():
-                zout.write(entry, f"binaries/{platform}/{name}{SUFFIX[platform]}")
-                zout.write(core, f"binaries/{platform}/{core.name}")
+                _put(zout, f"binaries/{platform}/{name}{SUFFIX[platform]}", entry)
+                _put(zout, f"binaries/{platform}/{core.name}", core)
                 if self_contained:
                     for source, arcname in carried_runtime(platform):
-                        if isinstance(source, bytes):
-                            zout.writestr(arcname, source)
-                        else:
-                            zout.write(source, arcname)
+                        _put(zout, arcname, source)
     return target
 
 
@@ -144,9 +159,9 @@ def build_system(dest: str | Path, self_contained: bool = False) -> tuple[dict[s
     fmus = {name: build_one(name, dest, targets, self_contained) for name in FMUS}
     target = dest / f"{SYSTEM}.ssp"
     with zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as z:
-        z.write(models_dir() / f"{SYSTEM}.ssd", "SystemStructure.ssd")
+        _put(z, "SystemStructure.ssd", models_dir() / f"{SYSTEM}.ssd")
         for name, path in fmus.items():
-            z.write(path, f"resources/{name}.fmu")
+            _put(z, f"resources/{name}.fmu", path)
     return fmus, target
 
 
