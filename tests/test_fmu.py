@@ -348,3 +348,16 @@ def test_a_cap_below_the_initial_step_is_taken(fmu_path):
     goes, its first step at the cap."""
     report = probe(fmu_path, {"start": {"max_step": 1e-5}, "steps": 3})
     assert report["init"] == 0 and report["steps_done"] == 3, report["log"]
+
+
+@pytest.mark.parametrize("inputs, name", [
+    ({"use_pressure_input": True, "gas_pressure": 1e9}, "gas_pressure"),   # film pressures of 1e11 Pa
+    ({"use_torque_input": True, "crank_torque": 1e4}, "crank_torque"),     # 86 000 rad/s within seconds
+])
+def test_an_input_far_outside_a_compressors_range_is_warned_about_once_and_the_run_goes_on(fmu_path, inputs, name):
+    switches = {k: v for k, v in inputs.items() if k.startswith("use_")}
+    report = probe(fmu_path, {"start": switches, "inputs": {k: v for k, v in inputs.items() if k not in switches},
+                              "steps": 3, "step": 1e-4})
+    assert report["init"] == 0 and report["step_status"] == 0 and report["steps_done"] == 3
+    warnings = [msg for status, cat, msg in report["log"] if status == 1 and cat == "logInput"]
+    assert len(warnings) == 1 and f"input {name} = " in warnings[0] and "outside the plausible range" in warnings[0]

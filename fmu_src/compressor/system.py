@@ -21,7 +21,7 @@ import numpy as np
 
 from .asperity import AsperityContact
 from .bearings import JournalBearing
-from .declarations import BEARINGS, INPUT_NAMES, Evaluation
+from .declarations import BEARINGS, INPUT_NAMES, INPUTS, Evaluation
 from .errors import InputError
 from .loads import GasCycle, InductionMotor
 from .mechanism import CrankState, Mechanism, N_UNKNOWNS, I_THETA, ROW_TORQUE
@@ -53,6 +53,19 @@ class Inputs:
                 raise InputError(f"input {name} is not finite ({value!r})")
         if self.use_pressure_input and self.gas_pressure < 0.0:
             raise InputError(f"input gas_pressure must be >= 0 Pa (absolute), got {self.gas_pressure!r}")
+
+    def implausible(self) -> dict[str, str]:
+        """{name: a sentence} of the real inputs in use outside the plausible range of a compressor's
+        (declarations.INPUTS): the model still runs with them."""
+        found = {}
+        for declared in INPUTS:
+            if declared.plausible is None or (declared.used_when and not getattr(self, declared.used_when)):
+                continue
+            value, (low, high) = getattr(self, declared.name), declared.plausible
+            if math.isfinite(value) and not low <= value <= high:
+                found[declared.name] = (f"input {declared.name} = {value:g} {declared.unit} is outside the plausible "
+                                        f"range [{low:g}, {high:g}] {declared.unit} of a compressor's (docs/variables.md)")
+        return found
 
 
 if tuple(f.name for f in fields(Inputs)) != INPUT_NAMES:   # declarations.INPUTS: the kernel's order too

@@ -57,6 +57,7 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
         self._failure = None
         self._tolerance = None
         self._start_time = 0.0
+        self._warned = set()   # the inputs already warned about for leaving their plausible range
 
     # ------------------------------------------------------------------ model set-up
     def _build_model(self):
@@ -119,6 +120,7 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             saved = self._model.snapshot()
             check_communication_point(current_time, step_size, self._model.time)
             self._apply_inputs()
+            self._warn_implausible(current_time)
             self._model.advance_to(current_time + step_size)
             self._out = self._model.outputs()
             return True
@@ -130,6 +132,13 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
                 self._failure = f"could not restore the state after a failed step: {restore}"
             self.report(exc, f"doStep from t = {current_time!r} s, step {step_size!r} s")
             return Fmi2Status.error if self._failure else False
+
+    def _warn_implausible(self, t):
+        """Log a warning, once per input, for an input in use outside its plausible range."""
+        for name, text in self._model.inputs.implausible().items():
+            if name not in self._warned:
+                self._warned.add(name)
+                self.log_warning(f"t = {t!r} s: {text}; it runs on, warned once", "logInput")
 
     # ------------------------------------------------------------------ whole-state save/restore
     def _get_fmu_state(self):
