@@ -7,24 +7,37 @@ toward Y (counter-clockwise in an x-y plot); the gas force pushes the piston, an
 crank and the shaft, toward -X. Orbits are the journal centres in their bearings. Plot lengths are
 in µm; figures are saved at 150 dpi.
 """
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 import math
+from typing import TYPE_CHECKING, TypeVar
 
 from matplotlib.lines import Line2D
 import matplotlib.pyplot as plt
 import numpy as np
+
+if TYPE_CHECKING:
+    from os import PathLike
+
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from matplotlib.typing import ColorType
+
+_PathT = TypeVar("_PathT", bound="str | PathLike[str]")
 
 DPI = 150
 UM = 1e6            # m -> µm
 RPM = 30.0 / math.pi  # rad/s -> rpm
 
 
-def degrees_after_tdc(theta):
+def degrees_after_tdc(theta: float | np.ndarray) -> float | np.ndarray:
     """Crank angle (rad, any range) -> degrees after TDC in [-180, 180)."""
     return (np.degrees(theta) + 180.0) % 360.0 - 180.0
 
 
-def angle_axis(ax, events=()):
+def angle_axis(ax: Axes, events: Iterable[tuple[float, str]] = ()) -> None:
     """Crank-angle x axis (-180..180 deg, ticks every 45), grid, TDC and the given (deg, text) events."""
     ax.set_xlim(-180.0, 180.0)
     ax.set_xticks(range(-180, 181, 45))
@@ -49,7 +62,7 @@ class Orbit:
     label: str             # the case, e.g. "short, c = 15 µm"
 
 
-def whirl_sense(x, y):
+def whirl_sense(x: np.ndarray, y: np.ndarray) -> float:
     """Signed area swept by the orbit about its centroid (m^2): > 0 counter-clockwise, i.e. forward
     whirl (the way the shaft turns), < 0 backward."""
     u, v = x - np.mean(x), y - np.mean(y)
@@ -66,7 +79,7 @@ def _whirl_arrows(ax, x, y, color, count=3):
                     arrowprops=dict(arrowstyle="-|>", color=color, lw=1.2, mutation_scale=14))
 
 
-def draw_clearances(ax, orbits, colors):
+def draw_clearances(ax: Axes, orbits: Iterable[Orbit], colors: Iterable[ColorType]) -> None:
     """The clearance circle of every case, labelled; one circle (in grey) for cases sharing a clearance."""
     by_clearance = {}
     for orbit, color in zip(orbits, colors):
@@ -79,7 +92,7 @@ def draw_clearances(ax, orbits, colors):
                 bbox=dict(fc="white", ec="none", pad=0.3, alpha=0.8))
 
 
-def draw_orbit(ax, orbit, color, style="-"):
+def draw_orbit(ax: Axes, orbit: Orbit, color: ColorType, style: str = "-") -> str:
     """The orbit (µm) with its TDC point, its h_min point and whirl arrows.
 
     Returns the legend text of the case: label, h_min and where it occurs.
@@ -96,7 +109,7 @@ def draw_orbit(ax, orbit, color, style="-"):
     return text
 
 
-def draw_directions(ax):
+def draw_directions(ax: Axes) -> None:
     """Shaft rotation (X toward Y) and the gas force's direction, as arrows in the panel's corner."""
     ax.annotate("", xy=(0.13, 0.98), xytext=(0.20, 0.86), xycoords="axes fraction",
                 arrowprops=dict(arrowstyle="-|>", connectionstyle="arc3,rad=0.5", color="0.25", lw=1.3))
@@ -114,7 +127,8 @@ MARKER_LEGEND = [
 ]
 
 
-def orbit_panel(ax, orbits, colors, title, zoom=False):
+def orbit_panel(ax: Axes, orbits: Sequence[Orbit], colors: Sequence[ColorType], title: str,
+                zoom: bool = False) -> None:
     """All orbits in one panel: whole clearance (square ±1.1 c) or zoomed on the orbits themselves.
     The legend (cases with their h_min and whirl, then the markers) goes under the panel; a zoomed
     panel, which repeats a whole one, shows only the markers'."""
@@ -138,12 +152,12 @@ def orbit_panel(ax, orbits, colors, title, zoom=False):
     ax.legend(handles=handles + MARKER_LEGEND, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1))
 
 
-def caption(fig, text):
+def caption(fig: Figure, text: str) -> None:
     """A caption under the figure (wrapped, small), kept by the tight bounding box at save time."""
     fig.text(0.01, -0.01, text, ha="left", va="top", fontsize=8, wrap=True)
 
 
-def save(fig, path):
+def save(fig: Figure, path: _PathT) -> _PathT:
     """Save at DPI with a tight bounding box, close the figure, return the path."""
     fig.savefig(path, dpi=DPI, bbox_inches="tight")
     plt.close(fig)

@@ -27,6 +27,9 @@ system per mode.
 Force on the journal per unit W (dimensionless; times 12 mu R^4 / c^3 |W| gives N):
 f_r = int int P cos phi dphi dZ, f_t = int int P sin phi dphi dZ (over the whole width).
 """
+from __future__ import annotations
+
+from collections.abc import Sequence
 from dataclasses import dataclass
 import math
 
@@ -67,7 +70,7 @@ class FilmSolution:
     sweeps: int
 
 
-def grid_stretch(eps):
+def grid_stretch(eps: float) -> float:
     """beta of the circumferential mapping phi = xi + beta sin xi (node density 1 / (1 + beta cos xi))."""
     return 0.9 * eps
 
@@ -80,7 +83,8 @@ class ReynoldsGrid:
     periodic : True for the full-film (Gumbel) problem, False for P = 0 at phi = 0 (Reynolds).
     """
 
-    def __init__(self, eps, length_ratio, n_circ=N_CIRC, n_axial=N_AXIAL, periodic=True):
+    def __init__(self, eps: float, length_ratio: float, n_circ: int = N_CIRC, n_axial: int = N_AXIAL,
+                 periodic: bool = True) -> None:
         if not (0.0 <= eps < 1.0):
             raise InputError(f"Reynolds solver: eccentricity ratio must be in [0, 1), got {eps!r}")
         if not (length_ratio > 0.0 and math.isfinite(length_ratio)):
@@ -125,18 +129,18 @@ class ReynoldsGrid:
         out[:, :, :m] = field
         return out[0], out[1]
 
-    def linear(self, wr, wt):
+    def linear(self, wr: float, wt: float) -> np.ndarray:
         """The linear (uncavitated) pressure for W = (wr, wt)."""
         return wr * self.basis_c + wt * self.basis_s
 
     # ------------------------------------------------------------------ integrals of a field
-    def forces(self, p):
+    def forces(self, p: np.ndarray) -> tuple[float, float]:
         """(f_r, f_t) = int int P (cos phi, sin phi) dphi dZ over the whole width."""
         axial = self.dz * (p[:, 0] + 2.0 * p[:, 1:-1].sum(axis=1) + p[:, -1])   # 2 x trapezoid on the half
         weight = axial * self.dphi_dxi * self.dxi
         return float(np.dot(weight, np.cos(self.phi))), float(np.dot(weight, np.sin(self.phi)))
 
-    def peak(self, p):
+    def peak(self, p: np.ndarray) -> tuple[float, float]:
         """Largest P on the mid-plane and its film angle: the vertex of the parabola (in xi) through
         the largest node and its two neighbours."""
         mid = p[:, 0]
@@ -150,18 +154,19 @@ class ReynoldsGrid:
         xi = self.dxi * (i + shift)
         return top + 0.25 * (hi - lo) * shift, float((xi + grid_stretch(self.eps) * math.sin(xi)) % (2 * math.pi))
 
-    def summary(self, p):
+    def summary(self, p: np.ndarray) -> tuple[float, float, float, float]:
         """(f_r, f_t, p_max, phi_p_max) of a field."""
         return (*self.forces(p), *self.peak(p))
 
     # ------------------------------------------------------------------ complementarity (Reynolds)
-    def psor(self, wr, wt, guess=None):
+    def psor(self, wr: float, wt: float, guess: np.ndarray | None = None) -> tuple[np.ndarray, int]:
         """Swift-Stieber pressure by projected SOR (red-black), from `guess` or the clipped linear
         solution; returns (P, sweeps)."""
         fields, sweeps = self.psor_batch(np.array([wr]), np.array([wt]), None if guess is None else guess[None])
         return fields[0], sweeps
 
-    def psor_batch(self, wr, wt, guess=None):
+    def psor_batch(self, wr: np.ndarray | Sequence[float], wt: np.ndarray | Sequence[float],
+                   guess: np.ndarray | None = None) -> tuple[np.ndarray, int]:
         """`psor` for many squeeze velocities at once (arrays wr, wt of K values; guess K x N x
         (M + 1) or None): every sweep works on all of them, which numpy does faster than one by one;
         returns (P of K x N x (M + 1), sweeps until the last converged)."""
@@ -208,7 +213,7 @@ class ReynoldsGrid:
         raise ConvergenceError(f"Reynolds solver: PSOR did not converge in {PSOR_MAX_SWEEPS} sweeps "
                                f"(eps {self.eps}, L/D {self.length_ratio})")
 
-    def solve(self, wr, wt, region="dynamic", guess=None):
+    def solve(self, wr: float, wt: float, region: str = "dynamic", guess: np.ndarray | None = None) -> FilmSolution:
         """`FilmSolution` for W = (wr, wt) under the cavitation condition `region`."""
         if region == "dynamic":
             p, sweeps = np.maximum(self.linear(wr, wt), 0.0), 0
@@ -254,7 +259,8 @@ def _cyclic_tridiagonal(lower, diag, upper, rhs):
     return y - factor[:, None, :] * z
 
 
-def solve(eps, wr, wt, length_ratio, region="dynamic", n_circ=N_CIRC, n_axial=N_AXIAL):
+def solve(eps: float, wr: float, wt: float, length_ratio: float, region: str = "dynamic", n_circ: int = N_CIRC,
+          n_axial: int = N_AXIAL) -> FilmSolution:
     """Dimensionless film of one state: eccentricity eps, squeeze velocity (wr, wt) (any unit; P
     carries it), L / D; `region` "dynamic" (Gumbel) or "reynolds" (Swift-Stieber)."""
     if region not in REGIONS:

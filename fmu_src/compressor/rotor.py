@@ -11,14 +11,19 @@ damping D = b K. Gyroscopic terms: Id rot_x'' + Ip Omega rot_y' = M_x, Id rot_y'
 "craig_bampton"): the 4 DOFs of the nodes the system couples to stay physical, the interior ones
 are replaced by the static constraint modes and a number of fixed-interface normal modes.
 """
-from collections.abc import Mapping
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .parameters import register_check, register_choices
+
+if TYPE_CHECKING:
+    from .parameters import Parameters
 
 DOF_PER_NODE = 4
 _GAUSS_Z, _GAUSS_W = np.polynomial.legendre.leggauss(4)
@@ -44,7 +49,8 @@ def _hermite(xi, length):
     return n, dn, ddn
 
 
-def element_matrices(length, diameter, youngs_modulus, density):
+def element_matrices(length: float, diameter: float, youngs_modulus: float,
+                     density: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Mass, stiffness and gyroscopic (per unit Omega) matrices of one shaft element (8x8 each).
 
     Element DOF order: (x1, y1, rot_x1, rot_y1, x2, y2, rot_x2, rot_y2).
@@ -79,7 +85,9 @@ def element_matrices(length, diameter, youngs_modulus, density):
 class _Modes:
     """Natural-frequency analyses of a shaft's matrices (mass, stiffness, damping, gyroscopic, ndof)."""
 
-    def natural_frequencies(self, speed=0.0, fixed_dofs=(), support_stiffness=None, count=None):
+    def natural_frequencies(self, speed: float = 0.0, fixed_dofs: Sequence[int] | np.ndarray = (),
+                            support_stiffness: Mapping[int, float] | None = None,
+                            count: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Damped natural frequencies (Hz) at shaft speed `speed` (rad/s), by ascending undamped frequency.
 
         fixed_dofs : global DOF indices held at zero (pinned supports);
@@ -109,7 +117,7 @@ class _Modes:
             freq, zeta = freq[:count], zeta[:count]
         return freq, zeta
 
-    def campbell(self, speeds, **kwargs):
+    def campbell(self, speeds: Iterable[float], **kwargs: Any) -> np.ndarray:
         """Natural frequencies (Hz) for each speed (rad/s): array (len(speeds), modes)."""
         rows = [self.natural_frequencies(s, **kwargs)[0] for s in speeds]
         width = min(len(r) for r in rows)
@@ -122,7 +130,8 @@ class Rotor(_Modes):
     stiffness_damping : b of D = b K (s).
     """
 
-    def __init__(self, z_nodes, diameter, youngs_modulus, density, disks=(), stiffness_damping=0.0):
+    def __init__(self, z_nodes: Sequence[float] | np.ndarray, diameter: float, youngs_modulus: float, density: float,
+                 disks: Iterable[Disk] = (), stiffness_damping: float = 0.0) -> None:
         self.z = np.asarray(z_nodes, dtype=float)
         if np.any(np.diff(self.z) <= 0.0):
             raise ValueError("rotor node positions must increase strictly")
@@ -153,11 +162,11 @@ class Rotor(_Modes):
         self.shaft_polar_inertia = density * math.pi * diameter ** 4 / 32.0 * shaft_length
         self.shaft_mass = density * math.pi * diameter ** 2 / 4.0 * shaft_length
 
-    def dof(self, node, direction):
+    def dof(self, node: int, direction: int) -> int:
         """Global index of DOF direction (0 x, 1 y, 2 rot_x, 3 rot_y) at a node."""
         return DOF_PER_NODE * node + direction
 
-    def iterate_scale(self, clearance, span):
+    def iterate_scale(self, clearance: float, span: float) -> np.ndarray:
         """Per-DOF scale of the corrector's iterate changes (m, rad): the clearance for displacements,
         clearance / span (bearing span, m) for rotations."""
         scale = np.full(self.ndof, clearance)
@@ -166,15 +175,15 @@ class Rotor(_Modes):
         return scale
 
     @property
-    def full(self):
+    def full(self) -> Rotor:
         """The shaft with every physical DOF: itself (a `ReducedRotor`'s is the one it reduces)."""
         return self
 
-    def expand(self, q):
+    def expand(self, q: np.ndarray) -> np.ndarray:
         """Physical DOFs (all nodes) of the coordinates q: q itself."""
         return q
 
-    def rigid_coordinates(self, q_physical):
+    def rigid_coordinates(self, q_physical: Sequence[float] | np.ndarray) -> np.ndarray:
         """Coordinates of a rigid-body shape given at all physical DOFs: itself."""
         return np.array(q_physical, dtype=float)
 
@@ -240,7 +249,7 @@ class ReducedRotor(_Modes):
     boundary DOFs instead, for comparison). `full` is the full shaft, `transformation` T.
     """
 
-    def __init__(self, rotor, boundary_nodes, modes, order="along_shaft"):
+    def __init__(self, rotor: Rotor, boundary_nodes: Sequence[int], modes: int, order: str = "along_shaft") -> None:
         if order not in ("along_shaft", "modes_last"):
             raise ValueError(f"unknown order {order!r}")
         boundary = sorted(set(int(n) for n in boundary_nodes))
@@ -334,7 +343,7 @@ class ReducedRotor(_Modes):
         self.shaft_polar_inertia, self.shaft_mass = rotor.shaft_polar_inertia, rotor.shaft_mass
         self._dof = {data: c for c, (kind, data) in enumerate(columns) if kind == "boundary"}
 
-    def dof(self, node, direction):
+    def dof(self, node: int, direction: int) -> int:
         """Index of DOF direction (0 x, 1 y, 2 rot_x, 3 rot_y) at a boundary node."""
         try:
             return self._dof[DOF_PER_NODE * node + direction]
@@ -342,7 +351,7 @@ class ReducedRotor(_Modes):
             raise ValueError(f"node {node} is interior to the reduced shaft (boundary nodes "
                              f"{self.boundary_nodes}): its motion is expand(q)") from None
 
-    def iterate_scale(self, clearance, span):
+    def iterate_scale(self, clearance: float, span: float) -> np.ndarray:
         """Per-coordinate scale of the corrector's iterate changes: boundary DOFs as the full shaft's
         (clearance, clearance / span for rotations); a modal coordinate the amplitude at which the
         mode's largest nodal displacement (x or y) is one clearance (sqrt(kg) m)."""
@@ -355,11 +364,11 @@ class ReducedRotor(_Modes):
         scale[self.modal] = clearance / peak
         return scale
 
-    def expand(self, q):
+    def expand(self, q: np.ndarray) -> np.ndarray:
         """Physical DOFs (all nodes, the full rotor's order) of the reduced coordinates q: T q."""
         return self.transformation @ q
 
-    def rigid_coordinates(self, q_physical):
+    def rigid_coordinates(self, q_physical: Sequence[float] | np.ndarray) -> np.ndarray:
         """Reduced coordinates of a rigid-body shape given at all physical DOFs: its boundary values,
         modal coordinates 0 (exact: the constraint modes reproduce rigid-body motion)."""
         q_physical = np.asarray(q_physical, dtype=float)
@@ -380,7 +389,7 @@ class CompressorShaft:
     crank_node: int
 
 
-def mesh_stations(length, stations, max_element_length):
+def mesh_stations(length: float, stations: Iterable[float], max_element_length: float) -> np.ndarray:
     """Node positions from 0 to `length` (m) through all `stations`, elements <= max_element_length."""
     points = sorted(set([0.0, float(length)] + [float(s) for s in stations]))
     z = [points[0]]
@@ -390,7 +399,7 @@ def mesh_stations(length, stations, max_element_length):
     return np.array(z)
 
 
-def shaft_from_parameters(params):
+def shaft_from_parameters(params: Parameters) -> CompressorShaft:
     """Build the compressor shaft (motor rotor and crank as disks) from a parameter set."""
     sh, mr, me = params.shaft, params.motor_rotor, params.mechanism
     stations = (sh.motor_z, sh.lower_bearing_z, sh.upper_bearing_z, sh.crank_z)
@@ -407,7 +416,7 @@ def shaft_from_parameters(params):
                            node[sh.upper_bearing_z], node[sh.crank_z])
 
 
-def interior_dof_count(length, stations, max_element_length):
+def interior_dof_count(length: float, stations: Sequence[float], max_element_length: float) -> int:
     """DOFs of the mesh's nodes other than the (distinct) stations: at most that many
     fixed-interface modes can be kept."""
     return DOF_PER_NODE * (len(mesh_stations(length, stations, max_element_length)) - len(set(stations)))

@@ -6,6 +6,8 @@ network), checked against its sha256 pin, unpacked and kept in the user cache
 (~/.cache/compressor-fmu/windows-python/), so the download happens once per machine. The
 runtime a self-contained FMU carries is also checked for python.org's Authenticode signature.
 """
+from __future__ import annotations
+
 from pathlib import Path
 import hashlib
 import shutil
@@ -13,9 +15,13 @@ import subprocess
 import sys
 import tempfile
 import tomllib
+from typing import TYPE_CHECKING
 import zipfile
 
 from compressor.cache import user_cache
+
+if TYPE_CHECKING:
+    from os import PathLike
 
 PINS = tomllib.loads(Path(__file__).with_name("windows_python.toml").read_text())
 DOWNLOAD_TIMEOUT = 300   # s, for one pip download
@@ -25,7 +31,7 @@ class WindowsPythonUnavailable(RuntimeError):
     """A pinned Windows file could not be fetched or did not match its pin."""
 
 
-def cache_dir():
+def cache_dir() -> Path:
     return user_cache() / "windows-python"
 
 
@@ -33,7 +39,7 @@ def _sha256(path):
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def download(kind):
+def download(kind: str) -> Path:
     """The pinned file of `kind` ("dev", "embed", "numpy") in the cache, downloaded if absent."""
     pin = PINS[kind]
     target = cache_dir() / pin["file"]
@@ -61,7 +67,7 @@ def download(kind):
     return target
 
 
-def unpacked(kind):
+def unpacked(kind: str) -> Path:
     """The folder of the Windows Python of `kind` ("dev" or "embed"): python.exe, python311.dll,
     the standard library (and for "dev" include/ and libs/), unpacked once into the cache."""
     pin = PINS[kind]
@@ -83,7 +89,7 @@ def unpacked(kind):
     return folder / "cp311"
 
 
-def verify_signatures(folder):
+def verify_signatures(folder: str | PathLike[str]) -> None:
     """Check python.org's Authenticode signature on every .exe, .dll and .pyd under `folder` (at
     the signing time: the signing certificate has expired since, the timestamp vouches for it).
     Microsoft's C runtime (vcruntime140*.dll) is signed by Microsoft with a root Debian's CA bundle

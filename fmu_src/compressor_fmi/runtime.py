@@ -22,6 +22,9 @@ Python, until the next call into the slave other than a getter or a state query.
 COMPRESSOR_FMU_NO_OUTPUT_CACHE=1 in the environment of the process when an instance is created
 turns the cache off for that instance (the benchmark's old path, benchmarks/fmu_overhead.py).
 """
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
 import hashlib
 import importlib
 import importlib.abc
@@ -32,6 +35,10 @@ import os
 from pathlib import Path
 import sys
 import types
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from compressor_fmi.guard import GuardedSlave
 
 # The codes this file and the core exchange, declared once: each table numbers its names in order,
 # and the build generates the core's C enums (core_codes.h) from CODE_TABLES.
@@ -90,10 +97,11 @@ class FmuCodeFinder(importlib.abc.MetaPathFinder):
     """Finds a top-level module an FMU carries in the resources folder that provides it (the most
     recently opened first); submodules come from their package's own path."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.folders = {}   # top-level module name -> resources folders, most recent first
 
-    def find_spec(self, fullname, path=None, target=None):
+    def find_spec(self, fullname: str, path: Sequence[str] | None = None,
+                  target: types.ModuleType | None = None) -> importlib.machinery.ModuleSpec | None:
         if path is not None:
             return None
         for folder in self.folders.get(fullname, ()):
@@ -102,14 +110,14 @@ class FmuCodeFinder(importlib.abc.MetaPathFinder):
                 return spec
         return None
 
-    def provide(self, folder, names):
+    def provide(self, folder: Path, names: Iterable[str]) -> None:
         """Serve `names` from `folder` too, ahead of the folders that served them before."""
         for name in names:
             folders = self.folders.setdefault(name, [])
             if folder not in folders:
                 folders.insert(0, folder)
 
-    def withdraw(self, folder):
+    def withdraw(self, folder: Path) -> None:
         """Serve nothing more from `folder`."""
         for name, folders in list(self.folders.items()):
             if folder in folders:
@@ -179,7 +187,7 @@ def _slave_class(module_name):
     return found[0]
 
 
-def open_slave(resources, instance_name, visible):
+def open_slave(resources: str | os.PathLike[str], instance_name: str, visible: int) -> Bridge:
     """The Bridge over a new slave of the FMU in `resources` (a folder path); raises with the reason."""
     if importlib.util.find_spec("numpy") is None:
         raise RuntimeError(f"Python {sys.version.split()[0]} at {sys.executable or sys.prefix} has no numpy: install "
@@ -210,7 +218,7 @@ def _status(value, false_means):
 class Bridge:
     """The slave as python_core.c calls it: statuses, value lists and log tuples."""
 
-    def __init__(self, slave, resources):
+    def __init__(self, slave: GuardedSlave, resources: Path) -> None:
         self.slave = slave
         self.queue = slave.log_queue
         self._resources = resources
@@ -219,7 +227,7 @@ class Bridge:
         live[resources] = live.get(resources, 0) + 1
 
     # -------------------------------------------------------------- plumbing
-    def drain(self):
+    def drain(self) -> list[tuple[int, str, str]]:
         """The queued log messages as (status, category, text), and an empty queue."""
         items = [(int(m.status), str(m.category), str(m.msg)) for m in self.queue]
         del self.queue[:]
@@ -237,7 +245,7 @@ class Bridge:
         category = "logInternal" if what == "internal error" else "logStatusError"
         self.slave.log(f"{where}: {what} ({type(exc).__name__}): {exc}", Fmi2Status.error, category)
 
-    def variables(self):
+    def variables(self) -> list[tuple[int, int, int, int]]:
         """(value reference, type, causality, variability) of every variable, by value reference."""
         table = []
         for vr, var in sorted(self.slave.vars.items()):
@@ -247,23 +255,23 @@ class Bridge:
                           VARIABILITIES.index(variability)))
         return table
 
-    def cached_outputs(self):
+    def cached_outputs(self) -> list[int]:
         """Value references of the outputs python_core.c keeps a copy of (none: it keeps none),
         taking their values from the slave's `output_values()`; if that raises, it keeps no copy
         and asks the getters at fmi2GetReal, which report the failure there as they always did."""
         return list(self._cached)
 
     # -------------------------------------------------------------- the FMI calls
-    def setup(self, start, stop, tolerance):
+    def setup(self, start: float, stop: float | None, tolerance: float | None) -> int:
         return self._call("fmi2SetupExperiment", self.slave.setup_experiment, start, stop, tolerance)
 
-    def enter(self):
+    def enter(self) -> int:
         return self._call("fmi2EnterInitializationMode", self.slave.enter_initialization_mode)
 
-    def exit(self):
+    def exit(self) -> int:
         return self._call("fmi2ExitInitializationMode", self.slave.exit_initialization_mode)
 
-    def do_step(self, t, h):
+    def do_step(self, t: float, h: float) -> int:
         """_call("fmi2DoStep", self.slave.do_step, t, h, false_means=DISCARD), written out: it
         runs at every communication step."""
         try:
@@ -273,23 +281,23 @@ class Bridge:
             return ERROR
         return OK if result is None or result is True else DISCARD if result is False else int(result)
 
-    def terminate(self):
+    def terminate(self) -> int:
         return self._call("fmi2Terminate", self.slave.terminate)
 
-    def set(self, type_code, vrs, values):
+    def set(self, type_code: int, vrs: Sequence[int], values: Sequence[float | int | bool | str]) -> int:
         setter = getattr(self.slave, f"set_{TYPES[type_code].lower()}")
         return self._call("fmi2Set" + TYPES[type_code], setter, vrs, values)
 
-    def get_state(self):
+    def get_state(self) -> dict[str, Any]:
         return self.slave._get_fmu_state()
 
-    def set_state(self, state):
+    def set_state(self, state: dict[str, Any]) -> int:
         return self._call("fmi2SetFMUstate", self.slave._set_fmu_state, state)
 
-    def to_bytes(self, state):
+    def to_bytes(self, state: dict[str, Any]) -> bytes:
         return self.slave._fmu_state_to_bytes(state)
 
-    def from_bytes(self, data):
+    def from_bytes(self, data: bytes) -> dict[str, Any] | None:
         """The state in `data`, or None (logged) for bytes that are not one of this FMU's states."""
         try:
             return self.slave._fmu_state_from_bytes(bytes(data))
@@ -297,7 +305,7 @@ class Bridge:
             self._error("fmi2DeSerializeFMUstate", exc, "the bytes are not a state of this FMU")
             return None
 
-    def free(self):
+    def free(self) -> None:
         """Forget the slave; after the last instance of a folder, its code is no longer served."""
         reg = _registry()
         reg.live[self._resources] -= 1

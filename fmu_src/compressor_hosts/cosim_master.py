@@ -8,10 +8,18 @@ compressor rejects (fmi2Discard: no convergence, contact) is retried from the sa
 the step, and the step grows back to H afterwards. Inputs are consistent at the start: the motor
 and cylinder are evaluated on the compressor's initial outputs before the first step.
 """
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
+
+if TYPE_CHECKING:
+    from os import PathLike
 
 RECORDED = ("crank_angle_total", "crank_speed", "piston_position", "upper_x", "upper_y", "lower_x", "lower_y",
             "upper_h_min_step", "upper_p_max_step", "lower_h_min_step", "gas_force", "applied_torque",
@@ -21,7 +29,7 @@ RECORDED = ("crank_angle_total", "crank_speed", "piston_position", "upper_x", "u
 class Component:
     """One FMU instance with its value references."""
 
-    def __init__(self, path, name, booleans=None):
+    def __init__(self, path: str | PathLike[str], name: str, booleans: Mapping[str, bool] | None = None) -> None:
         md = read_model_description(path)
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
@@ -33,13 +41,13 @@ class Component:
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
 
-    def get(self, *names):
+    def get(self, *names: str) -> list[float]:
         return self.fmu.getReal([self.vr[n] for n in names])
 
-    def set(self, **values):
+    def set(self, **values: float) -> None:
         self.fmu.setReal([self.vr[n] for n in values], list(values.values()))
 
-    def free(self):
+    def free(self) -> None:
         self.fmu.terminate()
         self.fmu.freeInstance()
 
@@ -47,7 +55,8 @@ class Component:
 class GaussSeidelMaster:
     """compressor.fmu driven by motor.fmu (torque from speed) and cylinder.fmu (pressure from piston motion)."""
 
-    def __init__(self, compressor, motor, cylinder):
+    def __init__(self, compressor: str | PathLike[str], motor: str | PathLike[str],
+                 cylinder: str | PathLike[str]) -> None:
         self.compressor = Component(compressor, "compressor", {"use_torque_input": True, "use_pressure_input": True})
         self.motor = Component(motor, "motor")
         self.cylinder = Component(cylinder, "cylinder")
@@ -80,7 +89,8 @@ class GaussSeidelMaster:
                 if h < min_step:
                     raise RuntimeError(f"compressor rejected the step at t = {t:.9g} s down to {h:.3g} s")
 
-    def run(self, stop_time, step, min_step=1e-7, names=RECORDED):
+    def run(self, stop_time: float, step: float, min_step: float = 1e-7,
+            names: Sequence[str] = RECORDED) -> np.ndarray:
         """Co-simulate to stop_time (s) with communication step `step` (s); a structured array of `names`."""
         rows = [(0.0, *self.compressor.get(*names))]
         t, h = 0.0, step
@@ -94,6 +104,6 @@ class GaussSeidelMaster:
             h = min(step, 2.0 * done)
         return np.array(rows, dtype=[("time", float)] + [(n, float) for n in names])
 
-    def free(self):
+    def free(self) -> None:
         for c in (self.compressor, self.motor, self.cylinder):
             c.free()

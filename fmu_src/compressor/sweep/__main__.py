@@ -6,7 +6,10 @@
 Exit status: 0 when every case is stored (ok or failed), 1 when some case raised an unexpected
 error (not stored: run again), 2 for a study file or result folder that is not valid.
 """
+from __future__ import annotations
+
 import argparse
+from collections.abc import Sequence
 import sys
 
 from ..errors import ParameterError
@@ -58,7 +61,7 @@ def _plot(argv):
     return 0
 
 
-def main(argv=None):
+def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] == "plot":
         return _plot(argv[1:])

@@ -9,6 +9,8 @@ times speed, trapezoidal over the samples, cut at the first and last crossing ti
 A case the model refuses (metal contact, no convergence, a bad value) is a `failed` record with
 the model's message; any other exception is a bug and propagates.
 """
+from __future__ import annotations
+
 from functools import lru_cache
 import hashlib
 import math
@@ -16,6 +18,7 @@ import os
 from pathlib import Path
 import socket
 import time
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -23,6 +26,11 @@ from ..errors import CompressorError
 from ..results import SUMMARY_NAMES, window_mean
 from ..simulation import simulate
 from ..system import BEARING_NAMES
+
+if TYPE_CHECKING:
+    from ..simulation import SimulationResult
+    from .cases import Case
+    from .study import Study
 
 SUMMARY_COLUMNS = (
     *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius", "max_film_force")],
@@ -37,7 +45,7 @@ class NoSteadyWindow(CompressorError):
 
 
 @lru_cache(maxsize=1)
-def code_fingerprint():
+def code_fingerprint() -> str:
     """12 hex digits of SHA-256 over the code a result depends on (the model's modules, its C
     kernel and this summary; not the sweep's files, plots and progress): which code computed a
     result, and whether a cluster's workers run the client's."""
@@ -50,7 +58,7 @@ def code_fingerprint():
     return digest.hexdigest()[:12]
 
 
-def case_summary(result, settle):
+def case_summary(result: SimulationResult, settle: float) -> tuple[dict[str, float], list[list[float]]]:
     """(summary {SUMMARY_COLUMNS: SI value}, revolution rows) of a `SimulationResult` after `settle` (s)."""
     revs = [r for r in result.revolutions if r["t_start"] >= settle]
     if not revs:
@@ -76,7 +84,7 @@ def case_summary(result, settle):
     return summary, [[r[k] for k in SUMMARY_NAMES] for r in revs]
 
 
-def run_case(study, case):
+def run_case(study: Study, case: Case) -> dict[str, Any]:
     """The record of one case (plain JSON types): id, values, status, message, summary (empty when
     failed), revolution rows, where, with which code and how long it ran."""
     record = {"case_id": case.case_id, "values": dict(case.values), "status": "ok", "message": "",

@@ -5,10 +5,19 @@ and of everything else the result depends on (every base parameter value, durati
 interval), so re-running a study finds exactly the cases it already has, and a changed study
 never reuses a result that belongs to another.
 """
+from __future__ import annotations
+
+from collections.abc import Mapping
 from dataclasses import dataclass
 import hashlib
 import itertools
 import json
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from .study import Study
 
 
 @dataclass(frozen=True)
@@ -19,25 +28,25 @@ class Case:
     values: dict
 
 
-def study_fingerprint(study):
+def study_fingerprint(study: Study) -> dict[str, Any]:
     """What every case of `study` shares, as plain JSON types (floats round-trip exactly)."""
     return {"base": dict(sorted(study.base.values.items())), "duration": study.duration,
             "settle": study.settle, "output_interval": study.output_interval}
 
 
-def case_id(fingerprint, values):
+def case_id(fingerprint: Mapping[str, Any], values: Mapping[str, Any]) -> str:
     """Deterministic 16-hex-digit id of a case: SHA-256 of the study's fingerprint and the values."""
     text = json.dumps({"study": fingerprint, "case": dict(sorted(values.items()))}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def latin_hypercube(dimensions, count, seed):
+def latin_hypercube(dimensions: int, count: int, seed: int) -> np.ndarray:
     """`count` points in [0, 1)^dimensions, one in each of the `count` strata of every axis, seeded."""
     from scipy.stats import qmc   # here: its import costs a worker ~0.3 s and tens of MiB
     return qmc.LatinHypercube(d=dimensions, rng=seed).random(count)
 
 
-def generate_cases(study):
+def generate_cases(study: Study) -> list[Case]:
     """The study's cases: the grid (product of the axes in file order) or the Latin hypercube."""
     keys = study.keys
     if study.sample_count is None:

@@ -13,10 +13,13 @@ on the triangles whose corners all completed.
                         revolution (mJ, the wear indicator) per bearing
     DIR/summary.png     one page: both maps for both bearings, film force, shaft power, counts
 """
+from __future__ import annotations
+
 from collections import defaultdict
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from matplotlib.collections import PolyCollection
 from matplotlib.colors import LogNorm
@@ -29,6 +32,9 @@ import pyarrow.parquet as pq
 from ..errors import ParameterError
 from ..system import BEARING_NAMES
 from ..units import UNITS
+
+if TYPE_CHECKING:
+    from os import PathLike
 
 DPI = 150
 LOG_SPAN = 20.0   # a listed axis spanning this factor or more is drawn on a log scale
@@ -68,7 +74,7 @@ def _shown(values, dimension):
 class StudyResults:
     """The rows of DIR/summary.parquet with the study description of DIR/study.json."""
 
-    def __init__(self, out):
+    def __init__(self, out: str | PathLike[str]) -> None:
         self.out = Path(out)
         problems = [f"{self.out / name}: missing (run the study first)"
                     for name in ("study.json", "summary.parquet") if not (self.out / name).is_file()]
@@ -89,7 +95,7 @@ class StudyResults:
         self.categories = sorted({r[self.category] for r in self.rows}) if self.category else [None]
         self.reduced = [k for k in self.study["keys"] if k not in self.main and k != self.category]
 
-    def points(self, quantity, category=None):
+    def points(self, quantity: str, category: str | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(coordinates per main key, worst-case values or nan, failed flags) over the map's points."""
         worst = min if quantity.endswith(SMALLEST_IS_WORST) else max
         groups = defaultdict(list)
@@ -104,7 +110,7 @@ class StudyResults:
             values.append(math.nan if bad else worst(r[quantity] for r in rows))
         return np.array(coords, float).reshape(-1, len(self.main)), np.array(values, float), np.array(failed, bool)
 
-    def log_scale(self, key):
+    def log_scale(self, key: str) -> bool:
         """A log axis for a log range, and for a list of positive values spanning a factor >= 20."""
         scale = self.study.get("scales", {}).get(key)
         if scale == "list":
@@ -113,7 +119,7 @@ class StudyResults:
         return scale == "log"
 
     @property
-    def counts(self):
+    def counts(self) -> tuple[int, int]:
         ok = sum(r["status"] == "ok" for r in self.rows)
         return ok, len(self.rows) - ok
 
@@ -226,7 +232,7 @@ def _summary_figure(results):
     return path
 
 
-def plot_study(out):
+def plot_study(out: str | PathLike[str]) -> list[Path]:
     """Write h_min_map.png, p_max_map.png, contact_map.png and summary.png into the result folder
     `out`; their paths."""
     results = StudyResults(out)

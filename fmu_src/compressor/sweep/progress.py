@@ -3,8 +3,11 @@
 On a terminal the line is redrawn in place; otherwise (a log file, CI) a line is printed at most
 every `interval` seconds, and always at the end.
 """
+from __future__ import annotations
+
 import sys
 import time
+from typing import TextIO
 
 
 def _clock(seconds):
@@ -15,7 +18,8 @@ def _clock(seconds):
 class Progress:
     """Counts of this run's cases; `skipped` were finished by an earlier run."""
 
-    def __init__(self, total, skipped, stream=None, interval=10.0, enabled=True):
+    def __init__(self, total: int, skipped: int, stream: TextIO | None = None, interval: float = 10.0,
+                 enabled: bool = True) -> None:
         self.total, self.skipped = total, skipped
         self.ok = self.failed = self.errors = 0
         self.stream = stream if stream is not None else sys.stderr
@@ -25,10 +29,10 @@ class Progress:
         self._shown = -float("inf")
 
     @property
-    def done(self):
+    def done(self) -> int:
         return self.ok + self.failed
 
-    def update(self, status):
+    def update(self, status: str) -> None:
         """Count one finished case: "ok", "failed" (a row with its message) or "error" (not stored)."""
         if status == "ok":
             self.ok += 1
@@ -38,7 +42,7 @@ class Progress:
             self.errors += 1
         self.show()
 
-    def line(self):
+    def line(self) -> str:
         elapsed = time.monotonic() - self.start
         finished = self.done + self.errors
         remaining = self.total - self.skipped - finished
@@ -51,7 +55,7 @@ class Progress:
             text += f" [{self.skipped} from an earlier run]"
         return text
 
-    def show(self, final=False):
+    def show(self, final: bool = False) -> None:
         if not self.enabled:
             return
         now = time.monotonic()

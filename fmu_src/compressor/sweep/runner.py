@@ -8,12 +8,16 @@ again after losing a worker is still stored once. A case the model refuses is a 
 exception of any other kind (a bug, or a case that killed its workers three times) is reported
 as an error and not stored, so the next run tries it again.
 """
+from __future__ import annotations
+
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 import importlib.util
 import os
 from pathlib import Path
 import sys
+from typing import TYPE_CHECKING, Any, TextIO
 import uuid
 
 from .case_run import code_fingerprint, run_case
@@ -21,6 +25,11 @@ from .cases import generate_cases
 from .progress import Progress
 from .store import ResultStore
 from .study import load_study
+
+if TYPE_CHECKING:
+    from distributed import Client
+
+    from .study import Study
 
 
 class WorkerSetupError(RuntimeError):
@@ -40,16 +49,16 @@ class StudyRun:
     run_id: str = ""
 
     @property
-    def ran(self):
+    def ran(self) -> int:
         return self.ok + self.failed + len(self.errors)
 
 
-def default_workers():
+def default_workers() -> int | None:
     """One worker per core this process may run on."""
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
 
 
-def prepare_worker():
+def prepare_worker() -> tuple[int, str, str]:
     """On a worker: import the model and load its compiled kernel once; (pid, kernel problem or "",
     code fingerprint)."""
     from ..native import KernelUnavailable, load_library
@@ -62,7 +71,7 @@ def prepare_worker():
 
 
 @contextmanager
-def dask_client(scheduler=None, workers=None):
+def dask_client(scheduler: str | None = None, workers: int | None = None) -> Iterator[Client]:
     """A distributed Client: of the cluster at `scheduler`, waiting for `workers` of them if given,
     or of a LocalCluster of `workers` processes (default one per core), closed on exit."""
     from distributed import Client, LocalCluster
@@ -79,7 +88,7 @@ def dask_client(scheduler=None, workers=None):
         yield client
 
 
-def check_workers(client):
+def check_workers(client: Client) -> dict[str, tuple[int, str, str]]:
     """Every connected worker imports the package, of the same source as here, and loads the
     kernel; else WorkerSetupError. {worker address: prepare_worker's answer}."""
     try:
@@ -100,7 +109,9 @@ def _note(text, stream):
     print(text, file=stream, flush=True)
 
 
-def run_study(study, out, scheduler=None, workers=None, progress=True, stream=None):
+def run_study(study: str | os.PathLike[str] | dict[str, Any] | Study, out: str | os.PathLike[str],
+              scheduler: str | None = None, workers: int | None = None, progress: bool = True,
+              stream: TextIO | None = None) -> StudyRun:
     """Run every case of `study` (a path, a mapping as TOML gives it, or a `Study`) not yet in the
     folder `out`, on Dask; returns a `StudyRun`. See the module and store docstrings."""
     stream = stream if stream is not None else sys.stderr

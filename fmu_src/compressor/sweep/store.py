@@ -12,10 +12,14 @@ A re-run finds the finished cases by their files and skips them. A folder holds 
 study with other varied keys or another fingerprint (base values, times) is refused; one that
 only adds values to its axes reuses every case it shares.
 """
+from __future__ import annotations
+
+from collections.abc import Sequence
 import json
 import os
 from pathlib import Path
 import time
+from typing import TYPE_CHECKING, Any
 
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -24,6 +28,10 @@ from ..errors import ParameterError
 from ..results import SUMMARY_NAMES
 from .case_run import SUMMARY_COLUMNS
 from .cases import study_fingerprint
+
+if TYPE_CHECKING:
+    from .cases import Case
+    from .study import Study
 
 TABLE_INTERVAL = 1.0   # s, least time between rebuilds of the parquet tables while a study runs
 TABLE_SHARE = 0.05     # and at most this share of the client's time goes to rebuilding them
@@ -57,7 +65,7 @@ def _flat(fingerprint):
     return flat
 
 
-def study_description(study):
+def study_description(study: Study) -> dict[str, Any]:
     """What study.json holds: keys with their dimensions, times, sampling and fingerprint."""
     return {"name": study.name, "keys": list(study.keys),
             "dimensions": {a.key: a.dimension for a in study.axes},
@@ -69,7 +77,7 @@ def study_description(study):
 class ResultStore:
     """The result folder of one study; `records` maps case id -> record of every finished case."""
 
-    def __init__(self, out, study, cases):
+    def __init__(self, out: str | os.PathLike[str], study: Study, cases: Sequence[Case]) -> None:
         self.root = Path(out)
         self.case_dir = self.root / "cases"
         self.case_dir.mkdir(parents=True, exist_ok=True)
@@ -102,10 +110,10 @@ class ResultStore:
             raise ParameterError([f"{self.root} holds the results of another study; choose another --out "
                                   "or delete it"] + problems, source=str(self.study.name))
 
-    def has(self, case_id):
+    def has(self, case_id: str) -> bool:
         return case_id in self.records
 
-    def add(self, record):
+    def add(self, record: dict[str, Any]) -> None:
         """Store a finished case's record (atomically); rebuild the tables at most every second, and
         less often when they grow (a rebuild of 1000 cases takes ~50 ms)."""
         path = self.case_dir / f"{record['case_id']}.json"
@@ -114,7 +122,7 @@ class ResultStore:
         if time.monotonic() - self._written_at >= self._interval:
             self.write_tables()
 
-    def summary_table(self):
+    def summary_table(self) -> pa.Table:
         """The summary as a pyarrow Table, cases in the study's order (finished ones only)."""
         rows = [self.records[c.case_id] for c in self.cases if c.case_id in self.records]
         columns = {"case_id": [r["case_id"] for r in rows]}
@@ -131,7 +139,7 @@ class ResultStore:
         columns["run_id"] = [r.get("run_id", "") for r in rows]
         return pa.table(columns)
 
-    def revolution_table(self):
+    def revolution_table(self) -> pa.Table:
         rows = [(c.case_id, rev) for c in self.cases if c.case_id in self.records
                 for rev in self.records[c.case_id]["revolutions"]]
         columns = {"case_id": [cid for cid, _ in rows]}
@@ -140,7 +148,7 @@ class ResultStore:
                                      pa.int64() if name == "revolution" else pa.float64())
         return pa.table(columns)
 
-    def write_tables(self):
+    def write_tables(self) -> None:
         """Rebuild summary.parquet and revolutions.parquet from the records (atomic renames)."""
         start = time.monotonic()
         for name, table in (("summary.parquet", self.summary_table()), ("revolutions.parquet", self.revolution_table())):

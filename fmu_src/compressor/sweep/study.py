@@ -17,13 +17,19 @@ time its summary is taken, and what varies, with units as in models/table1.toml:
 Every problem of a file (unknown keys, units, values outside a parameter's rule, a broken base set)
 is reported at once in one `ParameterError` with the key names, as parameter files are.
 """
+from __future__ import annotations
+
 from dataclasses import dataclass
 from pathlib import Path
 import math
 import tomllib
+from typing import TYPE_CHECKING, Any
 
 from ..errors import ParameterError
 from ..parameters import SCHEMA, Parameters, check_value, convert_value, load_parameters
+
+if TYPE_CHECKING:
+    from os import PathLike
 
 DEFAULT_OUTPUT_INTERVAL = 1e-4   # s, simulate's default sampling
 TOP_KEYS = ("base", "duration", "settle", "output_interval", "vary", "sample", "meta")
@@ -43,7 +49,7 @@ class Axis:
     count: int = None        # grid points of a range (None in a Latin hypercube)
     scale: str = "linear"
 
-    def grid(self):
+    def grid(self) -> list[Any]:
         """The grid values of this axis (SI)."""
         if self.values is not None:
             return list(self.values)
@@ -57,7 +63,7 @@ class Axis:
         points[0], points[-1] = self.low, self.high   # the ends exactly as written
         return points
 
-    def at(self, u):
+    def at(self, u: float) -> Any:
         """The value at the unit-interval coordinate u in [0, 1) (Latin hypercube)."""
         if self.values is not None:
             return self.values[min(int(u * len(self.values)), len(self.values) - 1)]
@@ -80,7 +86,7 @@ class Study:
     seed: int = None
 
     @property
-    def keys(self):
+    def keys(self) -> tuple[str, ...]:
         return tuple(a.key for a in self.axes)
 
 
@@ -184,7 +190,7 @@ def _base_parameters(raw, folder, problems):
         return None
 
 
-def parse_study(data, name="study", folder=None):
+def parse_study(data: dict[str, Any], name: str = "study", folder: Path | None = None) -> Study:
     """Validated `Study` from a parsed TOML mapping; every problem reported at once."""
     problems = []
     if not isinstance(data, dict):
@@ -236,7 +242,7 @@ def parse_study(data, name="study", folder=None):
     return Study(name, base, duration, settle, interval, tuple(axes), count, seed)
 
 
-def load_study(path_or_dict):
+def load_study(path_or_dict: Study | dict[str, Any] | str | PathLike[str]) -> Study:
     """A validated `Study` from a study file's path, or from a mapping as TOML would give it."""
     if isinstance(path_or_dict, Study):
         return path_or_dict
