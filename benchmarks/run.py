@@ -41,6 +41,7 @@ import time
 import numpy as np
 
 import performance_page
+from compressor.interface import choice
 from compressor.simulation import TIGHT_REFERENCE
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -102,7 +103,7 @@ def library_run(model, t_end, engine="native", **changes):
 def fmu_run(model, t_end, **start_values):
     from fmpy import simulate_fmu
     wall, _ = timed(simulate_fmu, str(FMU), stop_time=t_end, output_interval=1e-3,
-                    start_values={"bearing_model": model, **start_values})
+                    start_values={"bearing_model": choice("bearing_model", model), **start_values})
     return wall
 
 
@@ -172,7 +173,7 @@ def fmu_loop(model, t_end, read_outputs, step=1e-3):
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(FMU)), modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName="loop")
     fmu.instantiate()
-    fmu.setString([model_vr], [model])   # a fixed parameter: before initialization mode
+    fmu.setInteger([model_vr], [choice("bearing_model", model)])   # a fixed parameter: before initialization mode
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
@@ -214,7 +215,7 @@ def startup_fresh(model="short", cache=None):
             f"md = read_model_description({str(FMU)!r}); d = extract({str(FMU)!r}); "
             "f = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, "
             "instanceName='s'); vr = next(v.valueReference for v in md.modelVariables if v.name == 'bearing_model'); "
-            f"t0 = time.perf_counter(); f.instantiate(); f.setString([vr], [{model!r}]); f.setupExperiment(startTime=0.0); "
+            f"t0 = time.perf_counter(); f.instantiate(); f.setInteger([vr], [{choice('bearing_model', model)}]); f.setupExperiment(startTime=0.0); "
             "f.enterInitializationMode(); f.exitInitializationMode(); print(time.perf_counter() - t0)")
     env = dict(os.environ, **({"XDG_CACHE_HOME": str(cache)} if cache else {}))
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)

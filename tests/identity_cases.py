@@ -11,6 +11,7 @@ import numpy as np
 from fmpy import simulate_fmu
 
 from compressor import films
+from compressor.interface import choice
 from compressor.parameters import load_parameters
 from compressor.simulation import simulate
 from compressor_hosts.cosim_master import GaussSeidelMaster
@@ -36,7 +37,7 @@ def _flat(result):
 
 def _fmu(fmu_dir, theory):
     result = simulate_fmu(str(Path(fmu_dir) / "compressor.fmu"), stop_time=FMU_END, output_interval=1e-3,
-                          start_values={"bearing_model": theory})
+                          start_values={"bearing_model": choice("bearing_model", theory)})
     return _flat(result)
 
 

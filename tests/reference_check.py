@@ -14,6 +14,7 @@ import numpy as np
 from fmpy import simulate_fmu
 from fmpy.util import read_csv, validate_result, validate_signal
 
+from compressor.interface import choice
 from compressor.results import per_revolution
 from compressor_hosts.cosim_master import GaussSeidelMaster
 
@@ -102,7 +103,8 @@ CASES = {  # case -> signals kept in its reference (time first, at most 10)
 
 
 # compressor.fmu cases: parameters that differ from the FMU's start values
-CASE_PARAMETERS = {"compressor": {}, "finite": {"bearing_model": "finite"}, "startup": {"parameter_set": "startup"}}
+CASE_PARAMETERS = {"compressor": {}, "finite": {"bearing_model": choice("bearing_model", "finite")},
+                   "startup": {"parameter_set": "startup"}}
 
 
 def run_case(case, fmu_dir, opts, inputs=None, start_values=None, stop_time=None):

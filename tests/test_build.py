@@ -23,7 +23,7 @@ import json, sys
 from fmpy import simulate_fmu
 folder = sys.argv[1]
 imported = set()   # over the runs: a later FMU's code replaces an earlier one's that no instance uses
-for fmu, start in (("compressor", {"bearing_model": "finite"}), ("compressor", {"bearing_model": "long"}),
+for fmu, start in (("compressor", {"bearing_model": 3}), ("compressor", {"bearing_model": 2}),   # finite, long
                    ("compressor", {}), ("motor", {}), ("cylinder", {})):
     simulate_fmu(f"{folder}/{fmu}.fmu", stop_time=0.003, start_values=start)
     imported |= {m for m in sys.modules if m.split(".")[0] in ("compressor", "compressor_fmi")}

@@ -137,9 +137,10 @@ def test_the_parameter_checks_and_the_fmu_descriptions_follow_the_registry(sprin
     assert "spring" in BEARING_MODELS and MODEL_REGIONS["spring"] == ("dynamic",)
     with pytest.raises(ParameterError, match="'fixed' does not apply to the spring model"):
         spring_params().with_values({"bearings.region": "fixed"})
-    texts = {v.name: v.description for v in interface.parameters(load_parameters("table1"))}
-    assert "'spring' (toy spring)" in texts["bearing_model"]
-    assert "short, long, finite and spring" in texts["film_region"]
+    variables = {v.name: v for v in interface.parameters(load_parameters("table1"))}
+    assert "4 spring (toy spring)" in variables["bearing_model"].description
+    assert variables["bearing_model"].items[-1] == ("spring", "toy spring")   # the FMU's Enumeration item 4
+    assert "short, long, finite and spring" in variables["film_region"].description
     films.unregister("spring")
     try:
         assert "spring" not in BEARING_MODELS and "spring" not in MODEL_REGIONS

@@ -143,7 +143,7 @@ def _runs(fmu_path, starts):
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-@pytest.mark.parametrize("bad", [{"oil_viscosity": 0.0}, {"bearing_model": "Long"}])
+@pytest.mark.parametrize("bad", [{"oil_viscosity": 0.0}, {"bearing_model": 7}])
 def test_failed_runs_leave_nothing_a_later_run_trips_over(fmu_path, bad):
     alone = _runs(fmu_path, [{}])[0]
     good, failed, again = _runs(fmu_path, [{}, bad, {}])
@@ -209,11 +209,12 @@ def test_thirty_two_host_processes_exit_with_their_own_status(fmu_path, system_d
 
 def test_fmpy_simulate_with_a_bad_bearing_model_exits_non_zero_with_the_reason(fmu_path, tmp_path):
     done = subprocess.run([str(Path(sys.executable).with_name("fmpy")), "simulate", fmu_path, "--start-values",
-                           "bearing_model", "Long", "--output-file", str(tmp_path / "g.csv")],
+                           "bearing_model", "7", "--output-file", str(tmp_path / "g.csv")],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode != 0
-    assert "[ERROR] initialization: table1: bearing_model (bearings.model: must be one of" in done.stdout
-    assert "got 'Long'" in done.stdout and not (tmp_path / "g.csv").exists()
+    assert ("[ERROR] initialization: table1: bearing_model (bearings.model: 7 is not one of 1 (short), 2 (long), "
+            "3 (finite))") in done.stdout
+    assert not (tmp_path / "g.csv").exists()
 
 
 SHARED = """

@@ -14,6 +14,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from compressor import native
+from compressor.interface import choice
 from compressor.parameters import load_parameters
 from compressor.simulation import simulate
 
@@ -67,7 +68,7 @@ def test_fmu_equals_library(fmu_path):
 
 
 def test_finite_bearing_fmu_equals_library(fmu_path):
-    fmu = simulate_fmu(fmu_path, stop_time=0.02, output_interval=2e-4, start_values={"bearing_model": "finite"})
+    fmu = simulate_fmu(fmu_path, stop_time=0.02, output_interval=2e-4, start_values={"bearing_model": choice("bearing_model", "finite")})
     lib = simulate(PARAMS.replace(bearings__model="finite"), t_end=0.02, output_interval=2e-4)
     for name in ("upper_x", "lower_force_y", "upper_h_min_step", "upper_friction_torque"):
         np.testing.assert_allclose(fmu[name], lib[name], rtol=1e-12, atol=1e-18)
@@ -79,7 +80,7 @@ def test_finite_bearing_runs_after_the_folder_of_an_earlier_fmu_is_gone(fmu_path
     # read its own files later. In a fresh process, which imports the library from the FMU.
     code = ("import sys; from fmpy import simulate_fmu; "
             "simulate_fmu(sys.argv[1], stop_time=0.002); "
-            "r = simulate_fmu(sys.argv[1], stop_time=0.01, start_values={'bearing_model': 'finite'}); "
+            "r = simulate_fmu(sys.argv[1], stop_time=0.01, start_values={'bearing_model': 3}); "
             "print(r['time'][-1])")
     done = subprocess.run([sys.executable, "-c", code, fmu_path], capture_output=True,
                           text=True, timeout=300, env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"})
@@ -218,8 +219,8 @@ BAD_PARAMETERS = [   # refused when the model is built: exitInitializationMode r
     ({"start": {"oil_viscosity": 1e300}}, "oil_viscosity (bearings.viscosity: 1e+300 Pa.s is outside the plausible range"),
     ({"start": {"crank_mass": 1e300}}, "crank_mass (mechanism.crank_mass: 1e+300 kg is outside the plausible range"),
     ({"start": {"unbalance": 1e300}}, "unbalance (motor_rotor.unbalance: 1e+300 kg.m is outside the plausible range"),
-    ({"start": {"bearing_model": "medium"}}, "bearing_model (bearings.model: must be one of"),
-    ({"start": {"bearing_model": "finite", "film_region": "fixed"}},
+    ({"start": {"bearing_model": 9}}, "bearing_model (bearings.model: 9 is not one of 1 (short), 2 (long), 3 (finite))"),
+    ({"start": {"bearing_model": 3, "film_region": 2}},   # finite, fixed
      "film_region (bearings.region: 'fixed' does not apply to the finite model"),
 ]
 BAD_STEPS = [   # refused by doStep with fmi2Discard: the instance keeps its last valid state
@@ -361,3 +362,22 @@ def test_an_input_far_outside_a_compressors_range_is_warned_about_once_and_the_r
     assert report["init"] == 0 and report["step_status"] == 0 and report["steps_done"] == 3
     warnings = [msg for status, cat, msg in report["log"] if status == 1 and cat == "logInput"]
     assert len(warnings) == 1 and f"input {name} = " in warnings[0] and "outside the plausible range" in warnings[0]
+
+
+def test_the_film_choices_are_enumerations_a_host_sets_as_integers_and_the_setup_is_logged(fmu_path):
+    """bearing_model and film_region travel as Integers (OMSimulator applies no String start value
+    before instantiation); each instance logs what it runs."""
+    md = read_model_description(fmu_path)
+    variables = {v.name: v for v in md.modelVariables}
+    for name, items in (("bearing_model", ["short", "long", "finite"]), ("film_region", ["dynamic", "fixed", "reynolds"])):
+        assert variables[name].type == "Enumeration" and variables[name].causality == "parameter"
+        assert [item.name for item in variables[name].declaredType.items] == items
+        assert [int(item.value) for item in variables[name].declaredType.items] == [1, 2, 3]
+    assert variables["bearing_model"].start == "1" and variables["film_region"].start == "1"   # short, dynamic
+    report = probe(fmu_path, {"start": {"parameter_set": "startup", "bearing_model": 3}, "steps": 1,
+                              "outputs": ["upper_p_max"]})
+    setup = [msg for status, cat, msg in report["log"] if cat == "logSetup"]
+    assert setup == ["parameter set 'startup' (startup), film theory 'finite', cavitation region 'dynamic', "
+                     "native engine"], report["log"]
+    short = probe(fmu_path, {"start": {"parameter_set": "startup"}, "steps": 1, "outputs": ["upper_p_max"]})
+    assert report["outputs"]["upper_p_max"] != short["outputs"]["upper_p_max"]   # the finite film did run

@@ -7,7 +7,7 @@ them.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from os import PathLike
 
 from . import films
@@ -15,16 +15,20 @@ from .declarations import BEARINGS, INPUTS, OUTPUTS, PARAMETERS, SIDE, Parameter
 from .parameters import Parameters, load_parameters
 from .system import default_inputs
 
-_TYPES = {"real": "Real", "switch": "Boolean"}
+# the text keys an FMU sets as an Enumeration (an Integer on the wire): the choices of the films registry
+ENUMERATED = ("bearings.model", "bearings.region")
 
 
 @dataclass(frozen=True)
 class Variable:
-    """One FMU variable: name, kind ('input' | 'parameter' | 'output'), type ('Real' | 'Boolean' | 'String'),
-    unit (Real only), description, start value, for parameters the parameter-set key it stands for
-    (and the keys it also sets), for outputs the inputs it depends on directly in step mode
-    (feedthrough), and the inputs its value after initialisation depends on (besides every
-    parameter)."""
+    """One FMU variable: name, kind ('input' | 'parameter' | 'output'), type ('Real' | 'Boolean' |
+    'String' | 'Enumeration'), unit (Real only), description, start value (an Enumeration's: the
+    value of its item), for parameters the parameter-set key it stands for (and the keys it also
+    sets), for outputs the inputs it depends on directly in step mode (feedthrough), and the inputs
+    its value after initialisation depends on (besides every parameter); an Enumeration's type
+    name and items (name, description), valued 1, 2, ... in their order: it travels as an Integer,
+    which every host sets before instantiation (OMSimulator, for one, applies no String start
+    value then)."""
 
     name: str
     kind: str
@@ -36,6 +40,20 @@ class Variable:
     depends_on: tuple = ()
     initial_depends_on: tuple = ()
     also: tuple = ()   # further parameter-set keys a parameter sets to its value (both bearings)
+    declared_type: str = ""
+    items: tuple = ()
+
+    def item_name(self, value: int) -> str:
+        """The item an Enumeration's value stands for; ValueError naming the items otherwise."""
+        if isinstance(value, int) and not isinstance(value, bool) and 1 <= value <= len(self.items):
+            return self.items[value - 1][0]
+        raise ValueError(f"{value!r} is not one of " + ", ".join(f"{k} ({name})" for k, (name, _) in
+                                                                 enumerate(self.items, start=1)))
+
+    def item_value(self, name: str) -> int:
+        """An Enumeration's value of item `name` (what a host sets: `start_values={"bearing_model":
+        variable.item_value("finite")}`)."""
+        return [item for item, _ in self.items].index(name) + 1
 
 
 def inputs(base: Parameters) -> tuple[Variable, ...]:
@@ -45,33 +63,33 @@ def inputs(base: Parameters) -> tuple[Variable, ...]:
     return tuple(Variable(i.name, "input", "Real", i.unit, i.description, own[i.name]) for i in INPUTS if i.kind == "real")
 
 
-def _choices(items) -> str:
-    """'a', 'b' or 'c'."""
-    items = list(items)
-    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " or " + items[-1]
-
-
 def _and(items) -> str:
     items = list(items)
     return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
 
-def _film_texts() -> dict[str, str]:
-    """Descriptions of bearing_model and film_region from the films registry as it is now."""
+def _film_choices() -> dict[str, tuple[str, str, tuple[tuple[str, str], ...]]]:
+    """{key: (its Enumeration type's name, description, items)} of bearings.model and bearings.region,
+    from the films registry as it is now."""
     theories = [films.get(n) for n in films.names()]
-    model = "Fluid-film theory: " + _choices(f"'{t.name}' ({t.description})" if t.description else f"'{t.name}'"
-                                             for t in theories)
-    region = "Cavitation condition: " + _choices(
-        f"'{r}' ({films.REGION_TEXT[r]}; {_and(t.name for t in theories if r in t.regions)})"
-        for r in films.regions())
-    return {"bearings.model": model, "bearings.region": region}
+    model_items = tuple((t.name, t.description or t.name) for t in theories)
+    region_items = tuple((r, f"{films.REGION_TEXT[r]}; {_and(t.name for t in theories if r in t.regions)}")
+                         for r in films.regions())
+    listed = lambda items: ", ".join(f"{k} {name} ({text})" for k, (name, text) in enumerate(items, start=1))
+    return {"bearings.model": ("BearingModel", f"Fluid-film theory: {listed(model_items)}", model_items),
+            "bearings.region": ("FilmRegion", f"Cavitation condition: {listed(region_items)}", region_items)}
 
 
 def _fmu_parameters(declared: Parameter, base: Parameters) -> list[Variable]:
     """compressor.fmu's parameters of one declared key: one for a key, one per bearing for a
     per-bearing key whose FMU name holds SIDE, one for both bearings otherwise."""
+    if declared.key in ENUMERATED:
+        type_name, text, items = _film_choices()[declared.key]
+        variable = Variable(declared.fmu, "parameter", "Enumeration", "", text, declared_type=type_name, items=items,
+                            key=declared.key)
+        return [replace(variable, start=variable.item_value(base.values[declared.key]))]
     vtype = "String" if declared.dimension == "text" else "Real"
-    text = _film_texts().get(declared.key, declared.description)
+    text = declared.description
     if SIDE in declared.fmu:
         return [Variable(declared.fmu.format(side=side), "parameter", vtype, declared.unit,
                          f"{text} of the {side} bearing", base.values[key], key)
@@ -95,6 +113,15 @@ def parameters(base: Parameters) -> tuple[Variable, ...]:
         if declared.fmu:
             found += _fmu_parameters(declared, base)
     return tuple(found)
+
+
+def choice(name: str, item: str) -> int:
+    """The value a host sets for item `item` of compressor.fmu's Enumeration parameter `name`:
+    choice("bearing_model", "finite") (3); ValueError naming the items for another."""
+    variable = next(v for v in parameters(load_parameters("table1")) if v.name == name and v.type == "Enumeration")
+    if item not in (names := [n for n, _ in variable.items]):
+        raise ValueError(f"{name}: no item {item!r} (it has {names})")
+    return variable.item_value(item)
 
 
 def outputs() -> tuple[Variable, ...]:

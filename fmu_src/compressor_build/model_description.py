@@ -27,10 +27,15 @@ def complete(xml_bytes: bytes, variables: Sequence[Variable]) -> bytes:
     used_units = set()
     outputs = []
     parameters = [index_of[v.name] for v in variables if v.kind == "parameter"]   # initial = exact
+    types = {}
     for index, sv in enumerate(root.find("ModelVariables"), start=1):
         var = by_name[sv.get("name")]
         sv.set("description", var.description)
         typed = sv[0]
+        if var.type == "Enumeration":   # pythonfmu's Integer, declared as the Enumeration it is
+            typed.tag = "Enumeration"
+            typed.set("declaredType", var.declared_type)
+            types[var.declared_type] = var.items
         if var.type == "Real":
             typed.set("unit", var.unit)
             used_units.add(var.unit)
@@ -47,6 +52,13 @@ def complete(xml_bytes: bytes, variables: Sequence[Variable]) -> bytes:
             ET.SubElement(unit, "BaseUnit", {k: str(v) for k, v in UNITS[name].items()})
     cosim = root.find("CoSimulation")
     root.insert(list(root).index(cosim) + 1, unit_defs)
+    if types:   # after the units (the FMI 2.0 schema's order)
+        type_defs = ET.Element("TypeDefinitions")
+        for name, items in types.items():
+            enumeration = ET.SubElement(ET.SubElement(type_defs, "SimpleType", name=name), "Enumeration")
+            for value, (item, text) in enumerate(items, start=1):
+                ET.SubElement(enumeration, "Item", name=item, value=str(value), description=text)
+        root.insert(list(root).index(unit_defs) + 1, type_defs)
     structure = root.find("ModelStructure")
     for child in list(structure):
         structure.remove(child)

@@ -10,13 +10,13 @@ Messages reach the host as data (never as a printf format).
 import math
 from pathlib import Path
 
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
 from compressor.errors import CompressorError, ConvergenceError, InputError, MetalContactError, ParameterError
 from compressor.parameters import load_parameters
 
-_TYPES = {"Real": Real, "Boolean": Boolean, "String": String}
+_TYPES = {"Real": Real, "Boolean": Boolean, "String": String, "Enumeration": Integer}   # an Enumeration travels as an Integer
 _CATEGORY = {InputError: "logInput", ParameterError: "logParameter", MetalContactError: "logContact",
              ConvergenceError: "logConvergence"}
 
@@ -41,6 +41,7 @@ class GuardedSlave(Fmi2Slave):
         "logContact": "Seizure: asperity contact pressure at the seizure limit (or smooth surfaces touching).",
         "logConvergence": "Time integration that could not converge.",
         "logInternal": "Unexpected internal errors.",
+        "logSetup": "What an instance runs: its parameter set, film theory and cavitation region.",
     }
 
     def __init__(self, **kwargs):

@@ -61,10 +61,23 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
 
     # ------------------------------------------------------------------ model set-up
     def _build_model(self):
-        """The library model for the current parameters: the named set, changed FMU parameters applied."""
+        """The library model for the current parameters: the named set, changed FMU parameters applied
+        (an Enumeration's value as the name of its item)."""
         params = load_parameters(self._values["parameter_set"], models=self.models)
-        changes = {key: self._values[var.name] for var in self._parameters
-                   if var.key and self._values[var.name] != self._starts[var.name] for key in (var.key, *var.also)}
+        changes, problems = {}, []
+        for var in self._parameters:
+            value = self._values[var.name]
+            if not var.key or value == self._starts[var.name]:
+                continue
+            if var.type == "Enumeration":
+                try:
+                    value = var.item_name(value)
+                except ValueError as exc:
+                    problems.append(f"{var.name} ({var.key}: {exc})")
+                    continue
+            changes.update({key: value for key in (var.key, *var.also)})
+        if problems:
+            raise ParameterError(problems, source=params.name)
         if self._tolerance:
             changes["integrator.tolerance"] = float(self._tolerance)
         try:
@@ -73,6 +86,9 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             raise ParameterError([_fmu_name(p, self._parameters) for p in exc.problems], source=exc.source) from exc
         model = CompressorModel(params, t0=self._start_time, keep_revolutions=1)   # memory flat over a long run
         self._set_inputs = dict(vars(model.inputs))   # the chosen set's own input values
+        self.log(f"parameter set {params.name!r} ({self._values['parameter_set']}), film theory "
+                 f"{params.bearings.model!r}, cavitation region {params.bearings.region!r}, {model.engine} engine",
+                 Fmi2Status.ok, "logSetup")
         return model
 
     def _apply_inputs(self):
