@@ -132,6 +132,35 @@ def contact_force(contact, eps, cut=True, integral=gw_integral):
 CONTACT_FILM_PARAMETERS = [-6.0, -4.0, -2.0, -1.0, -0.3, 0.0, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 5.5, 5.9]
 
 
+def contact_normal_load(contact, eps, integral=gw_integral):
+    """N = 2 R L int_0^pi p_c(h(psi)) dpsi, the contact pressure over the contact area, by quad."""
+    ratio = contact.clearance / contact.surface_roughness
+    edge = (1.0 - asperity.T_HIGH / ratio) / eps
+    breaks = [0.0, math.acos(edge), math.pi] if -1.0 < edge < 1.0 else [0.0, math.pi]
+    total = sum(integrate.quad(lambda psi: contact_pressure(contact, ratio * (1.0 - eps * math.cos(psi)), True, integral),
+                               a, b, epsabs=0.0, epsrel=1e-11, limit=200)[0] for a, b in zip(breaks[:-1], breaks[1:]))
+    return 2.0 * contact.radius * contact.length * total
+
+
+@pytest.mark.parametrize("roughness, film_parameter, excess", [
+    (0.2e-6, 0.3, (0.002, 0.004)),    # table1's bearing resting on its asperities: N 0.3 % above W
+    (0.2e-6, -1.0, (0.003, 0.005)),
+    (1.5e-6, 1.0, (0.015, 0.03)),     # a rough bearing: its contact arc is wider, N 2 % above W
+])
+def test_the_asperity_friction_acts_on_the_pressure_over_the_contact_area(roughness, film_parameter, excess):
+    """T_c = R mu_b N s(omega) with N = 2 R L int p_c dpsi (asperity.py), not mu_b times the
+    resultant W: against quad of the pressure, and N above W by what the arc's width says."""
+    contact = table1_bearing(**{"bearings.upper_surface_roughness": roughness}).contact
+    eps = 1.0 - film_parameter * roughness / contact.clearance
+    state = contact.state(eps)
+    normal = contact_normal_load(contact, eps)
+    omega = 300.0
+    sign = omega / math.hypot(omega, contact.friction_slip_speed / contact.radius)
+    torque = contact.friction(state, omega)[0]
+    assert torque == pytest.approx(contact.radius * contact.boundary_friction * normal * sign, rel=1e-7)
+    assert excess[0] < normal / contact_force(contact, eps) - 1.0 < excess[1]
+
+
 @pytest.mark.parametrize("film_parameter", CONTACT_FILM_PARAMETERS)
 def test_contact_force_is_the_pressure_integrated_over_the_bearing(film_parameter):
     """AsperityContact.state's 16-point Gauss-Legendre force against quad of the definition

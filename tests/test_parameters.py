@@ -106,3 +106,18 @@ def test_a_clearance_out_of_the_films_range_is_refused_naming_it(clearance, says
 
 def test_the_largest_clearance_of_a_thin_film_is_accepted():
     assert load_parameters("table1").with_values({"bearings.upper_clearance": 80e-6}).bearings.upper_clearance == 80e-6
+
+
+def test_decimal_quantities_convert_to_the_float_nearest_their_exact_si_value(tmp_path):
+    """'1.1 bar' is 110000.0 (1.1 x 1e5 in floats is 110000.00000000001): a host that sets
+    discharge_pressure = 110000 against a suction pressure written "1.1 bar" is not refused, and
+    equal pressures written alike compare equal."""
+    from compressor.units import parse_quantity
+    assert parse_quantity("1.1 bar") == (110000.0, "pressure")
+    assert parse_quantity("2.5 kg.mm2") == (2.5e-6, "inertia") and parse_quantity("7.5 mm") == (0.0075, "length")
+    assert parse_quantity("2990 rpm")[0] == 2990 * 2 * math.pi / 60   # not decimal: the float factor
+    p = load_parameters("table1")
+    assert p.gas.suction_pressure == 110000.0
+    assert p.with_values({"gas.discharge_pressure": 110000.0}).gas.discharge_pressure == p.gas.suction_pressure
+    with pytest.raises(ValueError, match="'1,1' is not a number"):
+        parse_quantity("1,1 bar")

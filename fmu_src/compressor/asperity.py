@@ -29,7 +29,10 @@ the journal centre, of magnitude W = 2 R L integral_0^psi_max p_c(h(psi)) cos ps
 psi_max where h / sigma reaches T_HIGH; the integral is Gauss-Legendre over [0, psi_max].
 
 Friction of the boundary films on the asperities, against the sliding of the journal surface:
-T_c = R (mu_b W + tau_0 A_r) s(omega) with the boundary friction coefficient mu_b and shear
+the integral of mu_b p_c + tau_0 A_r / A over the contact area, T_c = R (mu_b N + tau_0 A_r) s(omega)
+with the normal load N = 2 R L integral_0^psi_max p_c dpsi (not the resultant W: a pressure off the
+line of centres rubs as hard as one on it; N is 0.4 % above W in table1's boundary regime, 2-3 %
+at sigma = 1.5 um, where the arc is wider), the boundary friction coefficient mu_b and shear
 strength tau_0 (Pa), regularised at standstill by s = omega / sqrt(omega^2 + omega_s^2),
 omega_s = v_s / R: below the sliding speed v_s the friction falls to zero with the speed (a
 journal at rest under a torque below breakaway creeps at ~ v_s / R times torque / breakaway).
@@ -145,12 +148,17 @@ def f52(t: float) -> tuple[float, float]:
 @dataclass(frozen=True)
 class ContactState:
     """Asperity contact of one journal position: force magnitude W (N, toward the journal centre
-    from the minimum film), its slope dW/de (N/m), the real contact area A_r (m^2) and its slope
-    dA_r/de (m; both computed only for a boundary shear strength, their one use), the nominal
-    contact pressure at the minimum film (Pa) and the film parameter h_min / sigma."""
+    from the minimum film), its slope dW/de (N/m), the normal load N (N: the contact pressure
+    integrated over the contact area, what the boundary friction acts on; N >= W, the resultant
+    of pressures that are not all along the line of centres) and its slope dN/de (N/m), the real
+    contact area A_r (m^2) and its slope dA_r/de (m; both computed only for a boundary shear
+    strength, their one use), the nominal contact pressure at the minimum film (Pa) and the film
+    parameter h_min / sigma."""
 
     force: float
     stiffness: float
+    normal: float
+    normal_slope: float
     area: float
     area_slope: float
     pressure_max: float
@@ -207,35 +215,38 @@ class AsperityContact:
         ratio = self.clearance / self.surface_roughness
         t_min, p_peak = self._peak(eps)
         if t_min >= T_HIGH:
-            return ContactState(0.0, 0.0, 0.0, 0.0, 0.0, t_min)
+            return ContactState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, t_min)
         if p_peak >= self.seizure_pressure:
             raise SeizureError(self.name, t_min, p_peak, self.seizure_pressure)
         shift = table().at_high
         edge = (1.0 - T_HIGH / ratio) / eps
         arc = math.acos(edge) if edge > -1.0 else math.pi
-        force = slope = area = area_slope = 0.0
+        force = slope = normal = normal_slope = area = area_slope = 0.0
         for u, w in zip(UNIT_NODES, UNIT_WEIGHTS):
             c = math.cos(arc * u)
             t = ratio * (1.0 - eps * c)
             f, df = f52(t)
             force += w * (f - shift) * c
             slope += w * df * c * c
+            normal += w * (f - shift)
+            normal_slope += w * df * c
             if self.boundary_shear_strength:
                 area += w * f2(t)
                 area_slope += w * 2.0 * f1(t) * c
         surface = 2.0 * self.radius * self.length * arc
+        scale = surface * self.pressure_scale
         # dt/de = -cos psi / sigma at fixed psi (the arc's end moves where p_c is ~0); dF_2/dt = -2 F_1
-        return ContactState(surface * self.pressure_scale * force,
-                            -surface * self.pressure_scale * slope / self.surface_roughness,
+        return ContactState(scale * force, -scale * slope / self.surface_roughness, scale * normal,
+                            -scale * normal_slope / self.surface_roughness,
                             surface * self.area_scale * area, surface * self.area_scale * area_slope / self.surface_roughness,
                             p_peak, t_min)
 
     def friction(self, contact: ContactState, omega: float) -> tuple[float, float, float]:
-        """Asperity friction torque on the journal (N m, against omega), R (mu_b W + tau_0 A_r) times
+        """Asperity friction torque on the journal (N m, against omega), R (mu_b N + tau_0 A_r) times
         the regularised sign omega / sqrt(omega^2 + omega_s^2), and its slopes in omega (N m s) and in
         the eccentricity (N m / m)."""
-        load = self.boundary_friction * contact.force + self.boundary_shear_strength * contact.area
-        load_slope = self.boundary_friction * contact.stiffness + self.boundary_shear_strength * contact.area_slope
+        load = self.boundary_friction * contact.normal + self.boundary_shear_strength * contact.area
+        load_slope = self.boundary_friction * contact.normal_slope + self.boundary_shear_strength * contact.area_slope
         ws = self.friction_slip_speed / self.radius
         root = math.sqrt(omega * omega + ws * ws)
         sign = omega / root

@@ -248,7 +248,7 @@ class JournalBearing:
     def contact_state(self, eps: float) -> ContactState:
         """The asperity contact at eccentricity ratio eps (none without a contact model)."""
         if self.contact is None:
-            return ContactState(0.0, 0.0, 0.0, 0.0, 0.0, math.inf)
+            return ContactState(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.inf)
         return self.contact.state(eps)
 
     # ------------------------------------------------------------------ forces
@@ -267,7 +267,7 @@ class JournalBearing:
 
     def _friction(self, eps_f, omega, film_ft, contact):
         """(film + asperity, asperity) friction torque on the journal (N m, against omega)."""
-        asperity = self.contact.friction(contact, omega)[0] if contact.force or contact.area else 0.0
+        asperity = self.contact.friction(contact, omega)[0] if contact.normal or contact.area else 0.0
         return self.theory.friction(self, eps_f, omega, film_ft) + asperity, asperity
 
     def force(self, x: float, y: float, vx: float, vy: float, omega: float) -> tuple[float, float]:
@@ -324,7 +324,7 @@ class JournalBearing:
         friction slopes (~2e-4 of the motor's)."""
         r = math.hypot(x, y)
         contact = self.contact_state(r / self.clearance)
-        if not (contact.force or contact.area):
+        if not (contact.normal or contact.area):
             return 0.0, 0.0, 0.0
         _, d_omega, d_e = self.contact.friction(contact, omega)
         return d_omega, d_e * x / r, d_e * y / r
@@ -333,7 +333,7 @@ class JournalBearing:
         """Asperity contact force (N), nominal contact pressure at the minimum film (Pa), film
         parameter h_min / sigma and asperity friction torque (N m) at the journal position (x, y) (m)."""
         contact = self.contact_state(math.hypot(x, y) / self.clearance)
-        torque = self.contact.friction(contact, omega)[0] if contact.force or contact.area else 0.0
+        torque = self.contact.friction(contact, omega)[0] if contact.normal or contact.area else 0.0
         return contact.force, contact.pressure_max, contact.film_parameter, torque
 
     # ------------------------------------------------------------------ pressure and film results

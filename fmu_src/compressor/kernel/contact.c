@@ -1,7 +1,8 @@
 /* contact.c: the asperity contact of a bearing's rough surfaces (asperity.py, Greenwood-Tripp):
  * the nominal contact pressure K E' (F_5/2(h / sigma) - F_5/2(t_high)) from the table Python computes (ln F_5/2 and
  * its slope, cubic Hermite), integrated over the contact arc by Gauss-Legendre into the radial
- * force, its slope and the real contact area; the regularised boundary friction; seizure. */
+ * force, the normal load (the pressure over the contact area), their slopes and the real contact
+ * area; the regularised boundary friction on the normal load; seizure. */
 
 /* F_5/2(t) and its slope into *slope, for t_low <= t < t_high (0 beyond t_high) */
 static double f52(const ContactTable *g, double t, double *slope)
@@ -55,21 +56,25 @@ static int contact_state(const Bearing *b, double eps, Contact *c, Failure *fail
     }
     double edge = (1.0 - g->t_high / ratio) / eps;
     double arc = edge > -1.0 ? acos(edge) : PI;
-    double force = 0.0, stiff = 0.0, area = 0.0, area_slope = 0.0;
+    double force = 0.0, stiff = 0.0, normal = 0.0, normal_slope = 0.0, area = 0.0, area_slope = 0.0;
     for (int k = 0; k < g->points; k++) {
         double cs = cos(arc * g->nodes[k]), w = g->weights[k];
         double t = ratio * (1.0 - eps * cs), df;
         double f = f52(g, t, &df);
         force += w * (f - g->at_high) * cs;
         stiff += w * df * cs * cs;
+        normal += w * (f - g->at_high);
+        normal_slope += w * df * cs;
         if (b->boundary_shear_strength != 0.0) {
             area += w * f2(t);
             area_slope += w * 2.0 * f1(t) * cs;
         }
     }
-    double surface = 2.0 * b->radius * b->length * arc;
-    c->force = surface * b->pressure_scale * force;
-    c->stiffness = -surface * b->pressure_scale * stiff / b->surface_roughness;
+    double surface = 2.0 * b->radius * b->length * arc, scale = surface * b->pressure_scale;
+    c->force = scale * force;
+    c->stiffness = -scale * stiff / b->surface_roughness;
+    c->normal = scale * normal;
+    c->normal_slope = -scale * normal_slope / b->surface_roughness;
     c->area = surface * b->area_scale * area;
     c->area_slope = surface * b->area_scale * area_slope / b->surface_roughness;
     c->pressure_max = p_peak;
@@ -81,11 +86,11 @@ static int contact_state(const Bearing *b, double eps, Contact *c, Failure *fail
  * slopes in omega (N m s) and in the eccentricity (N m / m) (asperity.AsperityContact.friction) */
 static double contact_friction(const Bearing *b, const Contact *c, double omega, double slopes[2])
 {
-    double load = b->boundary_friction * c->force + b->boundary_shear_strength * c->area;
+    double load = b->boundary_friction * c->normal + b->boundary_shear_strength * c->area;
     double ws = b->friction_slip_speed / b->radius, root = sqrt(omega * omega + ws * ws), sign = omega / root;
     if (slopes) {
         slopes[0] = b->radius * load * ws * ws / (root * root * root);
-        slopes[1] = b->radius * (b->boundary_friction * c->stiffness + b->boundary_shear_strength * c->area_slope) * sign;
+        slopes[1] = b->radius * (b->boundary_friction * c->normal_slope + b->boundary_shear_strength * c->area_slope) * sign;
     }
     return b->radius * load * sign;
 }

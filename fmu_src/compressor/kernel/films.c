@@ -66,7 +66,7 @@ static double friction_torque(const Bearing *b, const Polar *p, const double m[4
     double couette = TWO_PI * b->viscosity * omega * pow(b->radius, 3) * b->length
                      / (b->clearance * sqrt(1.0 - eps * eps));
     double film = couette + 0.5 * eps * b->clearance * (m[2] * p->wr + m[3] * p->wt);
-    double contact = c->force != 0.0 || c->area != 0.0 ? contact_friction(b, c, omega, NULL) : 0.0;
+    double contact = c->normal != 0.0 || c->area != 0.0 ? contact_friction(b, c, omega, NULL) : 0.0;
     if (asperity) *asperity = contact;
     return film + contact;
 }
@@ -147,7 +147,7 @@ static int friction_slopes(const Bearing *b, double x, double y, double omega, d
     double r = hypot(x, y), slopes[2];
     s[0] = s[1] = s[2] = 0.0;
     if (!contact_state(b, r / b->clearance, &c, fail)) return 0;
-    if (c.force != 0.0 || c.area != 0.0) {
+    if (c.normal != 0.0 || c.area != 0.0) {
         contact_friction(b, &c, omega, slopes);
         s[0] = slopes[0];
         s[1] = slopes[1] * x / r;
@@ -170,7 +170,7 @@ static int film(const Bearing *b, double x, double y, double vx, double vy, doub
         force_matrix(b, p.eps_film, p.wr, p.wt, m);
         force_xy(m, &p, c.force, &f->force_x, &f->force_y);
         f->friction_torque = friction_torque(b, &p, m, &c, omega, &asperity);
-    } else if (c.force != 0.0 || c.area != 0.0) {
+    } else if (c.normal != 0.0 || c.area != 0.0) {
         asperity = contact_friction(b, &c, omega, NULL);
     }
     f->eccentricity = p.eps;

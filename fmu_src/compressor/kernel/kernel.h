@@ -56,7 +56,7 @@ typedef struct {
 
 /* the asperity contact of a journal position (asperity.ContactState) */
 typedef struct {
-    double force, stiffness, area, area_slope, pressure_max, film_parameter;
+    double force, stiffness, normal, normal_slope, area, area_slope, pressure_max, film_parameter;
 } Contact;
 
 /* the last contact a bearing computed and its eccentricity ratio (a step's equations, tangents and

@@ -31,7 +31,7 @@ import pyarrow.parquet as pq
 
 from ..errors import ParameterError
 from ..system import BEARING_NAMES
-from ..units import UNITS
+from ..units import si_factor
 
 if TYPE_CHECKING:
     from os import PathLike
@@ -54,7 +54,7 @@ _OTHER_FACTORS = {"W": 1.0, "1": 1.0, "mJ": 1e-3}   # units of no parameter
 
 
 def _factor(unit):
-    return _OTHER_FACTORS[unit] if unit in _OTHER_FACTORS else UNITS[unit][0]
+    return _OTHER_FACTORS[unit] if unit in _OTHER_FACTORS else si_factor(unit)
 
 
 def _label(unit):
