@@ -103,15 +103,31 @@ def test_no_asperity_pressure_at_or_beyond_t_high_and_f2_at_zero_is_one_half():
 
 
 # ---------------------------------------------------------------------------------------------- 2
+def greenwood_tripp_scale(eta_beta_sigma, sigma_over_beta, composite_modulus):
+    """K E' of Greenwood & Tripp's nominal pressure K E' F_5/2(h / sigma), written here from the
+    paper's K = (16 sqrt(2) / 15) pi (eta beta sigma)^2 sqrt(sigma / beta): not the module's."""
+    return 16.0 * math.sqrt(2.0) / 15.0 * math.pi * eta_beta_sigma ** 2 * math.sqrt(sigma_over_beta) * composite_modulus
+
+
+# table1's contact (models/table1.toml: eta beta sigma 0.04, sigma / beta 0.001, E' 78 GPa), which no
+# test here changes: every reference pressure below is K E' from these numbers, so a constant of
+# asperity.py that is off (K, E', a factor of the arc) fails them
+TABLE1_SCALE = greenwood_tripp_scale(0.04, 0.001, 78e9)
+
+
+def test_the_contact_pressure_scale_is_greenwood_and_tripps():
+    assert table1_bearing().contact.pressure_scale == pytest.approx(TABLE1_SCALE, rel=1e-14)
+
+
 def contact_pressure(contact, t, cut=True, integral=gw_integral):
     """Nominal asperity pressure (Pa), F_5/2 from `integral`: as the model defines it (`cut`),
     K E' (F_5/2(t) - F_5/2(T_HIGH)) below T_HIGH and zero from there on, or the plain
-    Greenwood-Tripp K E' F_5/2(t)."""
+    Greenwood-Tripp K E' F_5/2(t); K E' is table1's, written here (TABLE1_SCALE)."""
     if not cut:
-        return contact.pressure_scale * integral(2.5, t)
+        return TABLE1_SCALE * integral(2.5, t)
     if t >= asperity.T_HIGH:
         return 0.0
-    return contact.pressure_scale * (integral(2.5, t) - integral(2.5, asperity.T_HIGH))
+    return TABLE1_SCALE * (integral(2.5, t) - integral(2.5, asperity.T_HIGH))
 
 
 def contact_force(contact, eps, cut=True, integral=gw_integral):
@@ -247,6 +263,76 @@ def test_journal_at_rest_sits_on_its_asperities(load, direction_deg):
     assert (state.force_x, state.force_y) == (fx, fy)
     assert state.friction_torque == 0.0                                        # no sliding, no friction
     assert e / c == pytest.approx(resting_eccentricity(load), rel=1e-6)
+    if load == 85.0:   # the resting state docs/model.md gives (models/table1.toml's bearing)
+        assert e / c == pytest.approx(0.99600, abs=5e-6) and state.contact_pressure == pytest.approx(6.7e6, rel=0.01)
+
+
+SHORT_CHANGES = {"bearings.friction_slip_speed": 1e-6}   # s(omega) ~ 1 on every speed below (see the Stribeck test)
+
+
+def short_bearing_closed_form(bearing, eps, omega):
+    """A steady journal's short-bearing (Ocvirk) film over its converging half, from the closed forms
+    of Hamrock, Fundamentals of Fluid Film Lubrication, ch. 10 (U = omega R): the load along and
+    across the line of centres, W_r = mu U L^3 eps^2 / (c^2 (1 - eps^2)^2) and W_t = pi mu U L^3 eps /
+    (4 c^2 (1 - eps^2)^1.5), and the friction torque on the journal, 2 pi mu omega R^3 L / (c sqrt(1 -
+    eps^2)) + e W_t / 2 (Couette over the whole film, the pressure's part by parts). One factor eps
+    of the loads is the journal's whirl velocity, eps c omega / 2; the rest is the film's geometry,
+    which beyond the film's eccentricity limit (0.995) stays that of the limit (bearings.py)."""
+    mu, r, l, c = bearing.viscosity, bearing.radius, bearing.length, bearing.clearance
+    u, film = omega * r, min(eps, 0.995)
+    w_r = mu * u * l ** 3 * eps * film / (c ** 2 * (1.0 - film ** 2) ** 2)
+    w_t = math.pi * mu * u * l ** 3 * eps / (4.0 * c ** 2 * (1.0 - film ** 2) ** 1.5)
+    torque = 2.0 * math.pi * mu * omega * r ** 3 * l / (c * math.sqrt(1.0 - film ** 2)) + 0.5 * film * c * w_t
+    return w_r, w_t, torque
+
+
+def steady_state(bearing, load, omega):
+    """(eps, film parameter, friction coefficient) of a steady `load` (N) at `omega` (rad/s), found
+    here: the eccentricity where film (closed form) and asperities (quad, K E' of TABLE1_SCALE)
+    carry the load together, |(W_r + W_c, W_t)| = load, by bisection; f = (film torque + R mu_b N
+    s(omega)) / (R load)."""
+    contact = bearing.contact
+    ratio = contact.clearance / contact.surface_roughness
+
+    def carried(eps):
+        w_r, w_t, _ = short_bearing_closed_form(bearing, eps, omega)
+        return math.hypot(w_r + contact_force(contact, eps, True, gw_parabolic_cylinder), w_t)
+
+    eps = optimize.bisect(lambda e: carried(e) - load, 1e-6, 1.0 + 4.0 / ratio, xtol=1e-13, rtol=1e-15)
+    sign = omega / math.hypot(omega, contact.friction_slip_speed / contact.radius) if omega else 0.0
+    asperity_torque = contact.radius * contact.boundary_friction * contact_normal_load(contact, eps, gw_parabolic_cylinder) * sign
+    torque = short_bearing_closed_form(bearing, eps, omega)[2] + asperity_torque
+    return eps, ratio * (1.0 - eps), torque / (contact.radius * load)
+
+
+@pytest.mark.parametrize("omega", [0.0, 1e-3, 0.3, 3.0, 10.0, 30.0, 100.0, 300.0])
+def test_steady_load_sharing_of_film_and_asperities_against_closed_forms(omega):
+    """Table1's upper bearing (short film) under the 85 N preload, at rest, through mixed
+    lubrication, across the Stribeck minimum and in full film: the eccentricity, film parameter and
+    friction coefficient of `JournalBearing.equilibrium` against `steady_state`, which takes the film
+    from Ocvirk's closed forms and the asperities from its own quadrature of Greenwood & Tripp (not
+    the model's arcs, tables or K). Measured agreement: eps 1e-12, f 1e-9."""
+    bearing = table1_bearing(**SHORT_CHANGES)
+    x, y = bearing.equilibrium(STRIBECK_LOAD, 0.0, omega)
+    film = bearing.film(x, y, 0.0, 0.0, omega)
+    eps, film_parameter, f = steady_state(bearing, STRIBECK_LOAD, omega)
+    assert film.eccentricity == pytest.approx(eps, rel=1e-9)
+    assert film.film_parameter == pytest.approx(film_parameter, rel=1e-6, abs=1e-9)
+    assert film.friction_torque / (bearing.radius * STRIBECK_LOAD) == pytest.approx(f, rel=1e-6, abs=1e-12)
+
+
+def test_the_steady_friction_coefficient_has_its_stribeck_minimum_between_boundary_and_full_film():
+    """The independent steady states of the test above: f falls from the boundary value mu_b (the
+    asperities carry the load at 1e-3 rad/s, measured f 0.0985) to a minimum in mixed lubrication
+    (measured 6.3e-4 at 10 rad/s, film parameter 3.8) and rises again in full film, where the
+    asperities carry nothing (film parameter above 6)."""
+    bearing = table1_bearing(**SHORT_CHANGES)
+    speeds = [1e-3, 0.3, 3.0, 10.0, 30.0, 100.0, 300.0]
+    states = [steady_state(bearing, STRIBECK_LOAD, w) for w in speeds]
+    friction = [f for _, _, f in states]
+    assert friction[0] == pytest.approx(bearing.contact.boundary_friction, rel=0.02)
+    low = int(np.argmin(friction))
+    assert 0 < low < len(speeds) - 1 and states[low][1] < asperity.T_HIGH < states[-1][1]
 
 
 # ---------------------------------------------------------------------------------------------- 4

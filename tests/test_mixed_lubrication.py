@@ -223,6 +223,7 @@ def test_the_example_study_at_its_lowest_viscosity_completes_with_its_contact_fi
     """models/studies/clearance_viscosity.toml's lowest viscosity, 0.01 mPa.s (refrigerant vapour), at
     its smallest, middle and largest upper clearance: each case runs (or stops only at seizure)
     and its summary carries the contact figures: the journals ride on their asperities."""
+    ran = []
     for clearance in (8e-6, 14e-6, 20e-6):
         params = TABLE1.with_values({"bearings.viscosity": 1e-5, "bearings.upper_clearance": clearance,
                                      "bearings.model": model})
@@ -230,11 +231,15 @@ def test_the_example_study_at_its_lowest_viscosity_completes_with_its_contact_fi
             result = simulate(params, t_end=0.1, output_interval=1e-3)
         except SeizureError:
             continue
+        ran.append(clearance)
         summary, rows = case_summary(result, settle=0.04)
         assert len(rows[0]) == len(SUMMARY_NAMES)
         assert summary["upper_max_contact_force"] > 1.0
         assert summary["upper_min_film_parameter"] < 3.0
         assert summary["upper_contact_work_per_revolution"] > 0.0
+    # the cases did run: all three ride on their asperities without seizing (measured, both theories),
+    # so a seizure of every case cannot pass as a check of their figures
+    assert ran == [8e-6, 14e-6, 20e-6]
 
 
 @pytest.fixture(scope="module")
