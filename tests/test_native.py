@@ -28,6 +28,10 @@ VARIANTS = {   # name -> parameter changes; each runs the same algorithm both wa
                          "integrator__max_step": 2e-5, "integrator__error_tolerance": 0.0,
                          "integrator__contact_damping": 0.0, "shaft__reduction": "full"},
     "short capped steps": {"integrator__error_tolerance": 0.0, "integrator__max_step": 5e-5},
+    # a thin oil: the journals ride their asperities at speed, with a boundary film's shear strength
+    # (table1 has none): the contact's friction, its area and their slopes in both engines
+    "thin oil with shear strength": {"bearings__viscosity": 5e-5, "bearings__upper_boundary_shear_strength": 2e6,
+                                     "bearings__lower_boundary_shear_strength": 2e6},
 }
 
 
@@ -65,7 +69,7 @@ SLOW_FILMS = {("finite", "reynolds")}   # its table takes ~70 s to build
 def test_film_force_tangents_and_extremes_equal_the_python_bearing(model, region):
     brg = bearing_from_parameters(PARAMS.with_values({"bearings.model": model, "bearings.region": region}), "upper")
     for st in states(200) + contact_states(20):
-        film, k, c = native.bearing_values(brg, *st)
+        film, k, c, slopes = native.bearing_values(brg, *st)
         ref = brg.film(*st)
         ref_k, ref_c = brg.jacobian(*st)
         # the film force's scale before its parts cancel: the damping times the squeeze velocity W
@@ -95,6 +99,21 @@ def test_film_force_tangents_and_extremes_equal_the_python_bearing(model, region
         assert film.friction_torque == pytest.approx(ref.friction_torque, rel=1e-9, abs=1e-15)
         for name in ("contact_force", "contact_pressure", "film_parameter", "contact_friction_torque"):
             assert getattr(film, name) == pytest.approx(getattr(ref, name), rel=1e-12, abs=1e-300), name
+        assert slopes == pytest.approx(brg.friction_slopes(st[0], st[1], st[4]), rel=1e-12, abs=1e-300)
+
+
+@pytest.mark.parametrize("shear_strength", [0.0, 2e6])
+def test_the_asperity_contact_and_its_friction_equal_the_python_bearing(shear_strength):
+    """On the asperities (h_min / sigma 5.9 .. -5), with a boundary film's shear strength or none:
+    the contact force, pressure, friction torque and the friction's slopes in omega and in the
+    journal position (the corrector's tangent) of both engines."""
+    brg = bearing_from_parameters(PARAMS.with_values({"bearings.upper_boundary_shear_strength": shear_strength}), "upper")
+    for st in contact_states(60, seed=5):
+        film, _, _, slopes = native.bearing_values(brg, *st)
+        ref = brg.film(*st)
+        for name in ("contact_force", "contact_pressure", "film_parameter", "contact_friction_torque"):
+            assert getattr(film, name) == pytest.approx(getattr(ref, name), rel=1e-12, abs=1e-300), name
+        assert slopes == pytest.approx(brg.friction_slopes(st[0], st[1], st[4]), rel=1e-12, abs=1e-300)
 
 
 def test_seizure_and_smooth_contact_are_reported_as_by_the_python_bearing():
@@ -311,5 +330,5 @@ def test_many_film_evaluations_in_one_call_equal_single_ones():
     sts = states(20, seed=4) + contact_states(5)
     many = native.bearing_values_many(brg, sts)
     for row, st in zip(many, sts):
-        film, k, c = native.bearing_values(brg, *st)
-        assert np.array_equal(row, np.concatenate((film, k.ravel(), c.ravel())))
+        film, k, c, slopes = native.bearing_values(brg, *st)
+        assert np.array_equal(row, np.concatenate((film, k.ravel(), c.ravel(), slopes)))

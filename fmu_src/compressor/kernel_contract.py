@@ -160,9 +160,11 @@ TAN = Record("tangent", "TAN", (KernelField("omega"), KernelField("motor_slope")
                                 *(KernelField(f"{b}_{k}", 4) for b in decl.BEARINGS for k in ("k", "c")),
                                 *(KernelField(f"{b}_friction_xy", 2) for b in decl.BEARINGS)))
 
-# one bearing's values (cf_bearing_many): its film values, then K and C (row-major)
+# one bearing's values (cf_bearing_many): its film values, K and C (row-major), and the asperity
+# friction torque's slopes in omega and in the journal position x, y (the tangent's)
 BEARING_VALUE = Record("bearing_value", "BEARING_VALUE", (
-    KernelField("film", len(FILM.fields), "film"), KernelField("k", 4), KernelField("c", 4)))
+    KernelField("film", len(FILM.fields), "film"), KernelField("k", 4), KernelField("c", 4),
+    KernelField("friction_slopes", 3)))
 
 RECORDS = {r.group: r for r in (CONFIG, BEARING, CONTACT_TABLE, INPUT, STATE, ROW, FILM, OUTPUT, FAIL, TAN,
                                 BEARING_VALUE)}

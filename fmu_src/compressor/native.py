@@ -290,15 +290,17 @@ def table_arrays(bearing) -> tuple[np.ndarray | None, np.ndarray | None]:
 
 
 def bearing_values(bearing, x: float, y: float, vx: float, vy: float, omega: float) -> tuple:
-    """(`FilmValues`, K 2x2, C 2x2) of a `JournalBearing` by the kernel (for tests)."""
+    """(`FilmValues`, K 2x2, C 2x2, the asperity friction torque's slopes in omega, x, y) of a
+    `JournalBearing` by the kernel (for tests)."""
     out = bearing_values_many(bearing, [(x, y, vx, vy, omega)])[0]
     v = BEARING_VALUE
-    return FilmValues(*out[v.film].tolist()), out[v.k].reshape(2, 2), out[v.c].reshape(2, 2)
+    return (FilmValues(*out[v.film].tolist()), out[v.k].reshape(2, 2), out[v.c].reshape(2, 2),
+            tuple(out[v.friction_slopes].tolist()))
 
 
 def bearing_values_many(bearing, states: np.ndarray) -> np.ndarray:
     """bearing_values at each row (x, y, vx, vy, omega) of `states` in one kernel call: a row of
-    kernel_contract.BEARING_VALUE per state (the film values, K row-major, C row-major)."""
+    kernel_contract.BEARING_VALUE per state (the film values, K row-major, C row-major, the friction slopes)."""
     lib = load_library()
     config = np.array(bearing_config(bearing), float)
     states = np.ascontiguousarray(states, float).reshape(-1, 5)

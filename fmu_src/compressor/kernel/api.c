@@ -90,7 +90,7 @@ void cf_set_table(Kernel *kernel, int which, const double *values, const double 
 
 int cf_state_size(Kernel *kernel) { return state_size(kernel); }
 
-/* one bearing's values (contract.h's BEARING_VALUE_*: its film values, K, C) at a journal state;
+/* one bearing's values (contract.h's BEARING_VALUE_*: its film values, K, C, the friction slopes) at a journal state;
  * config: its configuration block (BEARING_*); table, dims: the finite theory's table (else NULL);
  * contact: the Greenwood-Tripp table (CONTACT_TABLE); returns 0, the failure kind, or -1 for an
  * unknown theory or region code */
@@ -103,7 +103,8 @@ static int bearing_values(const double *config, const double *table, const doubl
     if (!bearing_from(config, contact, &b)) return -1;
     if (b.theory == THEORY_FINITE) table_from(table, dims, &b.table);
     if (!film(&b, x, y, vx, vy, omega, 1, &values, &f)
-        || !bearing_jacobian(&b, x, y, vx, vy, omega, out + BEARING_VALUE_K, out + BEARING_VALUE_C, &f)) {
+        || !bearing_jacobian(&b, x, y, vx, vy, omega, out + BEARING_VALUE_K, out + BEARING_VALUE_C, &f)
+        || !friction_slopes(&b, x, y, omega, out + BEARING_VALUE_FRICTION_SLOPES, &f)) {
         fail_out(&f, fail);
         return f.kind;
     }
