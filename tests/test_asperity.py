@@ -72,14 +72,14 @@ FILM_PARAMETERS = np.concatenate((_NODES, _NODES + 0.5 * asperity.T_STEP, _RANDO
 # ---------------------------------------------------------------------------------------------- 1
 def test_greenwood_tripp_integrals_match_quadrature_over_the_tabulated_range():
     """F_5/2 (table), its slope dF_5/2/dt = -5/2 F_3/2 and F_2 (closed form) against quadrature of
-    the definition, relative 1e-6 (measured: F_5/2 1.5e-11, slope 3e-9, F_2 3e-12)."""
+    the definition, to 10x what is measured (F_5/2 1.6e-11, slope 3.1e-9, F_2 2.1e-12)."""
     assert FILM_PARAMETERS.min() >= asperity.T_LOW and FILM_PARAMETERS.max() < asperity.T_HIGH
     for t in FILM_PARAMETERS:
         t = float(t)
         value, slope = asperity.f52(t)
-        assert value == pytest.approx(gw_integral(2.5, t), rel=1e-6, abs=0.0), t
-        assert slope == pytest.approx(-2.5 * gw_integral(1.5, t), rel=1e-6, abs=0.0), t
-        assert asperity.f2(t) == pytest.approx(gw_integral(2.0, t), rel=1e-6, abs=0.0), t
+        assert value == pytest.approx(gw_integral(2.5, t), rel=2e-10, abs=0.0), t
+        assert slope == pytest.approx(-2.5 * gw_integral(1.5, t), rel=3e-8, abs=0.0), t
+        assert asperity.f2(t) == pytest.approx(gw_integral(2.0, t), rel=2e-11, abs=0.0), t
         # the second reference (test 3's) against the first: measured 3e-9 near T_HIGH, 8e-11 below 5
         assert gw_parabolic_cylinder(2.5, t) == pytest.approx(gw_integral(2.5, t), rel=1e-8, abs=0.0), t
 
@@ -180,26 +180,26 @@ def test_the_asperity_friction_acts_on_the_pressure_over_the_contact_area(roughn
 @pytest.mark.parametrize("film_parameter", CONTACT_FILM_PARAMETERS)
 def test_contact_force_is_the_pressure_integrated_over_the_bearing(film_parameter):
     """AsperityContact.state's 16-point Gauss-Legendre force against quad of the definition
-    (p_c cut at T_HIGH, as asperity.py defines it), relative 1e-6 (measured: 3e-8 at t = -6, where
+    (p_c cut at T_HIGH, as asperity.py defines it), relative 3e-7 (measured: 3e-8 at t = -6, where
     the contact arc is widest, 3e-9 at -4, < 6e-11 from t = -2 on)."""
     contact = table1_bearing().contact
     eps = 1.0 - film_parameter * contact.surface_roughness / contact.clearance
     state = contact.state(eps)
     assert state.film_parameter == pytest.approx(film_parameter, rel=1e-12, abs=1e-12)
-    assert state.force == pytest.approx(contact_force(contact, eps), rel=1e-6, abs=0.0)
-    assert state.pressure_max == pytest.approx(contact_pressure(contact, film_parameter), rel=1e-6, abs=0.0)
+    assert state.force == pytest.approx(contact_force(contact, eps), rel=3e-7, abs=0.0)
+    assert state.pressure_max == pytest.approx(contact_pressure(contact, film_parameter), rel=1e-12, abs=0.0)
 
 
 @pytest.mark.parametrize("film_parameter", CONTACT_FILM_PARAMETERS)
 def test_contact_stiffness_is_the_slope_of_the_force(film_parameter):
     """state().stiffness = dW/de against a central difference of the force in e = eps c (step
-    1e-6 c: truncation ~1e-9, rounding ~1e-9), relative 1e-4 (measured: < 4e-8 up to t = 4)."""
+    1e-6 c: truncation ~1e-9, rounding ~1e-9), relative 4e-7 (measured: 4e-8 at most, at t = 5.9 and -6)."""
     contact = table1_bearing().contact
     c = contact.clearance
     e = (1.0 - film_parameter * contact.surface_roughness / c) * c
     step = 1e-6 * c
     difference = (contact.state((e + step) / c).force - contact.state((e - step) / c).force) / (2.0 * step)
-    assert contact.state(e / c).stiffness == pytest.approx(difference, rel=1e-4, abs=0.0)
+    assert contact.state(e / c).stiffness == pytest.approx(difference, rel=4e-7, abs=0.0)
 
 
 @pytest.mark.parametrize("shear_strength", [0.0, 50e6])
@@ -241,7 +241,7 @@ def resting_eccentricity(load):
 @pytest.mark.parametrize("direction_deg", [0.0, 130.0])
 def test_journal_at_rest_sits_on_its_asperities(load, direction_deg):
     """At omega = 0 (no film: W = v - (omega/2) z x r = 0) the asperities alone carry a steady
-    load: the equilibrium's contact force equals the load within 0.1 % (measured ~1e-14) and
+    load: the equilibrium's contact force equals the load within 1e-12 (measured ~1e-14) and
     points against it; the film force there is zero; the eccentricity is the root of
     W_c(eps) = load found independently (relative 1e-6; measured 5e-12). 85 N is the paper's preload
     (eps = 0.99600, h_min = 0.30 sigma, p_c = 6.7 MPa); 300 N sinks the mean planes into each other
@@ -255,9 +255,9 @@ def test_journal_at_rest_sits_on_its_asperities(load, direction_deg):
     # the journal moves along the load, onto the asperities
     assert (x / e, y / e) == pytest.approx((math.cos(angle), math.sin(angle)), abs=1e-9)
     state = bearing.film(x, y, 0.0, 0.0, 0.0)
-    assert state.contact_force == pytest.approx(load, rel=1e-3)
+    assert state.contact_force == pytest.approx(load, rel=1e-12)
     fx, fy = bearing.force(x, y, 0.0, 0.0, 0.0)
-    assert (fx, fy) == pytest.approx((-load_x, -load_y), rel=1e-3, abs=1e-3 * load)
+    assert (fx, fy) == pytest.approx((-load_x, -load_y), rel=1e-12, abs=1e-12 * load)
     contact_x, contact_y = -state.contact_force * x / e, -state.contact_force * y / e
     assert abs(fx - contact_x) + abs(fy - contact_y) <= 1e-12 * load        # film force: zero
     assert (state.force_x, state.force_y) == (fx, fy)

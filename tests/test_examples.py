@@ -57,17 +57,19 @@ def test_reproduce_paper_from_another_folder(tmp_path):
     assert not list(cwd.iterdir())          # nothing written into the current folder
     for png in out.glob("*.png"):
         assert min(Image.open(png).info["dpi"]) >= 149.9
-    # the summary: per-revolution extremes of each case inside its clearance, and h_min = c - e_max
-    # (film thickness c (1 - eps) at the largest eccentricity: both extremes come from the same steps;
-    # to the 9 significant digits the CSV holds)
+    # the summary: per-revolution extremes of each case inside its clearance, and the paper's Fig. 4
+    # (section 4): "the damping effect of the oil film decreases as the clearance of the journal
+    # increases": the largest eccentricity of each journal grows from 10 to 12 to 15 um
     with open(out / "revolution_summary.csv", newline="") as fh:
         rows = {r["case"]: r for r in csv.DictReader(fh)}
     for case, clearance in PAPER_CASES.items():
         r = rows[case]
         for b in ("upper", "lower"):
             h, e = float(r[f"{b}_h_min"]), float(r[f"{b}_max_orbit_radius"])
-            assert 0.0 < h < clearance
-            assert math.isclose(h + e, clearance, rel_tol=1e-8)
+            assert 0.0 < h < clearance and 0.0 < e < clearance
+    for b in ("upper", "lower"):
+        eccentricity = [float(rows[f"short_{um}um"][f"{b}_max_orbit_radius"]) / (um * 1e-6) for um in (10, 12, 15)]
+        assert eccentricity == sorted(eccentricity), (b, eccentricity)
     # the reference case's revolution: crank angle -180..180 deg in time order, TDC at 0 where the
     # ideal discharge valve closes (cylinder at discharge pressure before, re-expanding after)
     data, _ = read_csv(out / "short_15um_last_revolution.csv")

@@ -9,12 +9,13 @@ import warnings
 import numpy as np
 import pytest
 
-from compressor import films, interface, kernel_contract
+from compressor import films, interface, native
 from compressor.bearings import BEARING_MODELS, FILM_REGIONS, MODEL_REGIONS, JournalBearing
 from compressor.errors import ParameterError
 from compressor.films import FilmTheory
 from compressor.model import CompressorModel
 from compressor.parameters import load_parameters
+from compressor.system import bearing_from_parameters
 
 STIFFNESS = 1.7e7   # N/m: the 85 N preload of table1 at 5 um of the 15 um clearance
 DAMPING = 300.0     # N s/m: ~5 % of critical on a journal's ~0.6 kg share of the rotor
@@ -128,9 +129,27 @@ def test_a_kernel_code_the_kernel_does_not_have_runs_on_the_python_engine_with_a
     assert any("kernel code 7" in str(w.message) for w in caught)
 
 
-def test_the_kernel_numbers_the_bundled_theories_and_regions_as_the_registry_does():
-    assert kernel_contract.THEORY_CODES == {t.name: t.kernel_code for t in films.bundled()}
-    assert list(kernel_contract.REGION_CODES) == list(films.REGION_TEXT)
+def test_each_kernel_code_selects_its_own_theorys_film_in_c():
+    """The C table of theories (films.c, FILM_THEORIES) maps each bundled theory's kernel code to
+    that theory's functions: at a whirling state the kernel's film of each theory is the Python
+    theory's, and no two theories give the same film (a table entry copied or swapped fails)."""
+    state = (6e-6, -4e-6, 2e-3, 1e-3, 300.0)
+    found = {}
+    for theory in films.bundled():
+        regions = [r for r in theory.regions if r != "reynolds"]   # the Reynolds table takes ~70 s to build
+        for region in regions:
+            bearing = bearing_from_parameters(load_parameters("table1").with_values(
+                {"bearings.model": theory.name, "bearings.region": region}), "upper")
+            film = native.bearing_values(bearing, *state)[0]
+            reference = bearing.film(*state)
+            assert film.p_max == pytest.approx(reference.p_max, rel=1e-10)
+            assert (film.force_x, film.force_y) == pytest.approx((reference.force_x, reference.force_y), rel=1e-9)
+            found[(theory.name, region)] = (film.force_x, film.force_y, film.p_max)
+    assert len(set(found.values())) == len(found), found
+    # and the codes the kernel was compiled with are the registry's
+    reported = {(g, n): o for g, n, o, _ in native.reported_contract(native.load_library()) if g in ("theory", "region")}
+    assert reported == {**{("theory", t.name): t.kernel_code for t in films.bundled()},
+                        **{("region", r): k for k, r in enumerate(films.REGION_TEXT)}}
 
 
 def test_the_parameter_checks_and_the_fmu_descriptions_follow_the_registry(spring):

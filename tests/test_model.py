@@ -237,3 +237,30 @@ def test_a_model_that_keeps_one_revolution_holds_the_last_and_goes_back_across_a
     again = CompressorModel(params, keep_revolutions=1)
     again.set_state(saved)
     assert again.revolutions() == every.revolutions()[-1:]
+
+
+def test_the_motor_curve_meets_its_parameters():
+    """The Kloss curves against the values they are given (models/table1.toml [motor]): the run
+    winding's peak T_b at slip s_b, the locked-rotor torque T_LR at standstill, the start winding's
+    peak T_LR (1 / s_bs + s_bs) / 2 at slip s_bs, no torque at synchronous speed, and the current
+    relay's cut-out: the start curve below start_cutout_speed, the run curve from it on."""
+    m = PARAMS.motor
+    motor = InductionMotor.from_parameters(PARAMS)
+    sync = m.synchronous_speed
+    run_peak = sync * (1.0 - m.breakdown_slip)
+    assert motor.torque(run_peak) == pytest.approx(m.breakdown_torque, rel=1e-14)
+    for d in (1e-3, -1e-3):   # a maximum: the torque falls on either side
+        assert motor.torque(run_peak * (1.0 + d)) < m.breakdown_torque
+    assert motor.torque(0.0) == pytest.approx(m.locked_rotor_torque, rel=1e-14)
+    start_peak = sync * (1.0 - m.start_breakdown_slip)
+    assert start_peak < m.start_cutout_speed
+    assert motor.torque(start_peak) == pytest.approx(
+        m.locked_rotor_torque * (1.0 / m.start_breakdown_slip + m.start_breakdown_slip) / 2.0, rel=1e-14)
+    assert motor.torque(sync) == 0.0
+    below, at = motor.torque(math.nextafter(m.start_cutout_speed, 0.0)), motor.torque(m.start_cutout_speed)
+    slip = 1.0 - m.start_cutout_speed / sync
+    kloss = lambda peak, s_b: 2.0 * peak / (slip / s_b + s_b / slip)   # noqa: E731
+    assert at == pytest.approx(kloss(m.breakdown_torque, m.breakdown_slip), rel=1e-14)
+    sbs = m.start_breakdown_slip
+    assert below == pytest.approx(m.locked_rotor_torque * (1.0 / sbs + sbs) / (slip / sbs + sbs / slip), rel=1e-12)
+    assert below != pytest.approx(at, rel=1e-3)   # the relay switches curves there

@@ -15,6 +15,7 @@ from compressor import films, native
 from compressor.bearings import JournalBearing
 from compressor.errors import ConvergenceError, InputError, MetalContactError
 from compressor.model import CompressorModel
+from compressor.results import TRACKED
 from compressor.parameters import load_parameters
 from compressor.system import bearing_from_parameters
 
@@ -190,7 +191,7 @@ def run_both(changes, t_end=0.03, samples=30):
         for k in range(1, samples + 1):
             model.advance_to(t_end * k / samples)
             outs.append(model.outputs())
-        runs[engine] = (outs, model.revolutions(), model.state)
+        runs[engine] = (outs, model.revolutions(), model.state, model.tracker)
     return runs
 
 
@@ -205,7 +206,7 @@ def test_whole_runs_take_the_same_steps_and_give_the_same_outputs(variant):
     tolerance = 1e-8
     t_end = RUN_END.get(variant, 0.03)
     runs = run_both(VARIANTS[variant], t_end=t_end, samples=round(1000 * t_end))
-    (po, prevs, ps), (no, nrevs, ns) = runs["python"], runs["native"]
+    (po, prevs, ps, ptr), (no, nrevs, ns, ntr) = runs["python"], runs["native"]
     assert (ns.steps, ns.rejected) == (ps.steps, ps.rejected)
     for name in po[0]:
         ref = np.array([o[name] for o in po])
@@ -215,6 +216,9 @@ def test_whole_runs_take_the_same_steps_and_give_the_same_outputs(variant):
     for r_py, r_c in zip(prevs, nrevs):
         for key in r_py:
             assert r_c[key] == pytest.approx(r_py[key], rel=tolerance, abs=1e-300), key
+    # the revolution in progress (the only one of a run shorter than a revolution, 20 ms)
+    for slot in TRACKED:
+        assert getattr(ntr, slot.name) == pytest.approx(getattr(ptr, slot.name), rel=tolerance, abs=1e-300), slot.name
 
 
 def test_a_run_is_long_enough_to_complete_revolutions():
