@@ -26,6 +26,10 @@ SUMMARY = {
     "upper maximum film pressure": ("upper_p_max_step", np.max, 1e-2),
 }
 SPEED_TOLERANCE = 2e-4
+# a case that starts at rest on the asperities (contact force > 0 at the start): its minimum films
+# there are a static equilibrium of the asperity contact alone, deterministic to rounding, and move
+# by ~1 % for 1 % in Greenwood and Tripp's K: checked to this relative tolerance
+RESTING_TOLERANCE = 1e-6
 
 
 def read_options(path):
@@ -74,6 +78,12 @@ def compare(result, ref, stop_time=None, skip_revolutions=1):
                             f"worst at t = {result['time'][worst]:.4g} s, off by "
                             f"{(result[name][worst] - np.interp(result['time'][worst], ref['time'], ref[name])) / span * 100:+.2f} % "
                             "of the reference range")
+    if "upper_contact_force" in ref.dtype.names and ref["upper_contact_force"][0] > 0.0:   # resting on the asperities
+        for name in (n for n in ref.dtype.names if n.endswith("h_min_step") and n in result.dtype.names):
+            a, b = result[name][0], ref[name][0]
+            if abs(a / b - 1.0) > RESTING_TOLERANCE:
+                problems.append(f"{name}: at rest {a:.9g} vs reference {b:.9g} ({(a / b - 1) * 100:+.4f} %, "
+                                f"tolerance {RESTING_TOLERANCE:g})")
     got, want = revolutions(result), revolutions(ref)
     for k, (a, b) in enumerate(zip(got, want)):
         if k < skip_revolutions:
