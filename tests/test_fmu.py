@@ -15,6 +15,7 @@ from fmpy.validation import validate_fmu
 
 from compressor import native
 from compressor.interface import choice
+from compressor.model import CompressorModel
 from compressor.parameters import load_parameters
 from compressor.simulation import simulate
 
@@ -381,3 +382,77 @@ def test_the_film_choices_are_enumerations_a_host_sets_as_integers_and_the_setup
                      "native engine"], report["log"]
     short = probe(fmu_path, {"start": {"parameter_set": "startup"}, "steps": 1, "outputs": ["upper_p_max"]})
     assert report["outputs"]["upper_p_max"] != short["outputs"]["upper_p_max"]   # the finite film did run
+
+
+def test_a_state_saved_with_other_parameters_continues_as_the_instance_that_saved_it(fmu_path):
+    """setFMUstate with a (serialized) state of an instance whose parameters differ: the model is
+    rebuilt from the state's parameters (compressor_fmu.py's rebuild branch), and the run goes on
+    exactly as the saving instance's does."""
+    a, va = instance(fmu_path, "a")
+    start(a, va, {"upper_clearance": 12e-6})
+    t, _ = steps(a, va, 0.0, 5)
+    blob = a.serializeFMUstate(a.getFMUstate())
+    _, expected = steps(a, va, t, 4)
+    b, vb = instance(fmu_path, "b")
+    start(b, vb)   # table1's 15 um
+    steps(b, vb, 0.0, 2)
+    b.setFMUstate(b.deSerializeFMUstate(blob))
+    assert b.getReal([vb["upper_clearance"]]) == [12e-6]
+    _, got = steps(b, vb, t, 4)
+    assert got == expected
+    for f in (a, b):
+        f.terminate()
+        f.freeInstance()
+
+
+def test_a_start_time_other_than_zero_and_no_tolerance_from_the_host(fmu_path):
+    """setupExperiment at t = 1 s without a tolerance: the run starts there, the parameter set's own
+    corrector tolerance holds (table1's, not fmpy's 1e-6 default experiment tolerance, which is the
+    same number: so compared with the library at that tolerance), and the model, autonomous, gives
+    at 1 s + tau what a run from 0 gives at tau."""
+    fmu, vrs = instance(fmu_path, "late")
+    fmu.setupExperiment(startTime=1.0)   # no tolerance
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    t, late = steps(fmu, vrs, 1.0, 3)
+    assert t == pytest.approx(1.003)
+    fmu.terminate()
+    fmu.freeInstance()
+    model = CompressorModel(PARAMS)
+    early = []
+    for k in range(1, 4):
+        model.advance_to(1e-3 * k)
+        early.append([model.outputs()[n] for n in OBSERVED])
+    np.testing.assert_allclose(late, early, rtol=1e-9, atol=1e-15)
+
+
+def test_a_step_whose_state_cannot_be_restored_is_an_error_and_the_instance_refuses_to_go_on(monkeypatch):
+    """The slave in this process (compressor_fmu.py over the repository's models/): a step that
+    fails and then fails to restore its state returns fmi2Error, says so, and later steps are refused."""
+    import importlib.util
+    from pythonfmu.enums import Fmi2Status
+    from compressor.errors import ConvergenceError
+    spec = importlib.util.spec_from_file_location("compressor_fmu_here", ROOT / "fmu_src" / "compressor_fmi" / "slaves"
+                                                  / "compressor_fmu.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    slave = module.compressor(instance_name="here", resources=str(ROOT), visible=False)
+    slave.setup_experiment(0.0, None, None)
+    slave.enter_initialization_mode()
+    assert slave.exit_initialization_mode()
+
+    def fail(*_):
+        raise ConvergenceError("a step that fails (test)")
+
+    def broken(*_):
+        raise RuntimeError("the snapshot is gone (test)")
+
+    monkeypatch.setattr(slave._model, "advance_to", fail)
+    monkeypatch.setattr(slave._model, "restore", broken)
+    assert slave.do_step(0.0, 1e-3) == Fmi2Status.error
+    messages = [m.msg for m in slave.log_queue]
+    assert any("a step that fails (test)" in m for m in messages), messages   # what failed first, reported
+    assert slave._failure == "could not restore the state after a failed step: the snapshot is gone (test)"
+    assert slave.do_step(0.0, 1e-3) == Fmi2Status.error
+    assert "doStep refused: the instance is unusable (could not restore the state after a failed step" in \
+        slave.log_queue[-1].msg

@@ -264,3 +264,23 @@ def test_the_motor_curve_meets_its_parameters():
     sbs = m.start_breakdown_slip
     assert below == pytest.approx(m.locked_rotor_torque * (1.0 / sbs + sbs) / (slip / sbs + sbs / slip), rel=1e-12)
     assert below != pytest.approx(at, rel=1e-3)   # the relay switches curves there
+
+
+@pytest.mark.parametrize("engine", ["python", "native"])
+def test_the_motor_rotors_unbalance_is_m_e_omega_squared_rotating_with_the_crank_and_its_phase(engine):
+    """The unbalance force on the motor node: m e theta'^2 (cos, sin)(theta + phase), from the
+    difference of the system's right-hand side with and without the unbalance (both engines)."""
+    unbalance, phase = 18e-6, math.radians(40.0)
+    changes = {"motor_rotor.unbalance": unbalance, "motor_rotor.unbalance_phase": phase, "integrator.engine": engine}
+    with_it = CompressorModel(PARAMS.with_values(changes))
+    without = CompressorModel(PARAMS.with_values({**changes, "motor_rotor.unbalance": 0.0}))
+    x, v = with_it.state.x.copy(), with_it.state.v.copy()
+    x[0], v[0] = 1.1, 290.0   # theta, theta'
+    rhs = [m.kernel.equations(x, v)[1] if m.kernel else m.system.equations(0.0, x, v)[1] for m in (with_it, without)]
+    sysm = with_it.system
+    rows = [12 + d for d in sysm.motor_dofs]   # the shaft equations follow the 12 mechanism rows
+    force = rhs[0][rows] - rhs[1][rows]
+    expected = unbalance * 290.0 ** 2 * np.array([math.cos(1.1 + phase), math.sin(1.1 + phase)])
+    np.testing.assert_allclose(force, expected, rtol=1e-9)
+    others = np.delete(rhs[0] - rhs[1], rows)
+    assert np.all(others == 0.0)   # on the motor node alone

@@ -20,6 +20,7 @@ import pytest
 from fmpy import read_model_description
 
 from compressor_build import fmus, platforms, runtimes
+from conftest import requires
 
 HOST_SOURCE = Path(__file__).resolve().parents[1] / "examples" / "c_host" / "fmi2_host.c"
 CLEAN_ENV = {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", "/root")}
@@ -95,9 +96,8 @@ def _wine():
     return wine_program()
 
 
-windows_only = pytest.mark.skipif(platforms.cross_compiler() is None or _wine() is None,
-                                  reason="needs the mingw-w64 cross compiler and wine "
-                                         "(apt-get install gcc-mingw-w64-x86-64 wine wine64)")
+windows_only = requires(platforms.cross_compiler() is not None and _wine() is not None,
+                        "needs the mingw-w64 cross compiler and wine (apt-get install gcc-mingw-w64-x86-64 wine wine64)")
 
 
 @pytest.fixture(scope="module")

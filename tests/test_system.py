@@ -201,3 +201,25 @@ def test_companion_fmus_report_bad_input_and_survive(system_dir, name, settings,
     report = probe(str(system_dir / f"{name}.fmu"), {"steps": 2, **settings})
     assert report["init"] == init and report["step_status"] == step and report["freed"]
     assert any(cat == category and text in msg for status, cat, msg in report["log"] if status == 3), report["log"]
+
+
+def test_the_master_gives_up_at_its_minimum_step_naming_the_time_and_keeps_the_saved_state(system_dir):
+    """A compressor that rejects every step: the master halves the step from the state saved before
+    it (four times from 1e-4 s to 6.25e-6 s, below a minimum of 1e-5 s), then stops with the reason,
+    and the compressor is back at that state."""
+    system = GaussSeidelMaster(*(str(system_dir / f"{n}.fmu") for n in ("compressor", "motor", "cylinder")))
+    try:
+        before = system.compressor.get("crank_angle_total", "upper_x")
+        attempts = []
+
+        def reject(currentCommunicationPoint, communicationStepSize):
+            attempts.append(communicationStepSize)
+            raise FMICallException("fmi2DoStep", 2)   # Discard
+
+        system.compressor.fmu.doStep = reject
+        with pytest.raises(RuntimeError, match=r"compressor rejected the step at t = 0 s down to 6.25e-06 s"):
+            system.run(1e-3, 1e-4, min_step=1e-5)
+        assert attempts == [1e-4, 5e-5, 2.5e-5, 1.25e-5] and system.rejected == 4
+        assert system.compressor.get("crank_angle_total", "upper_x") == before
+    finally:
+        system.free()

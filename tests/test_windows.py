@@ -20,6 +20,7 @@ from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
 from compressor_build import fmus, platforms
+from conftest import requires, skip_or_fail
 
 WHEELS = Path(__file__).with_name("data") / "windows_test_wheels.txt"
 RTOL = 1e-8
@@ -34,9 +35,9 @@ def wine_program():
 
 
 pytestmark = [
-    pytest.mark.skipif(platforms.cross_compiler() is None,
-                       reason="no mingw-w64 cross compiler (apt-get install gcc-mingw-w64-x86-64): no win64 build"),
-    pytest.mark.skipif(wine_program() is None, reason="no wine (apt-get install wine wine64) to run win64 binaries"),
+    requires(platforms.cross_compiler() is not None,
+             "no mingw-w64 cross compiler (apt-get install gcc-mingw-w64-x86-64): no win64 build"),
+    requires(wine_program() is not None, "no wine (apt-get install wine wine64) to run win64 binaries"),
 ]
 
 
@@ -76,7 +77,7 @@ def windows_python():
                               "--timeout", "30", "--retries", "2", "-q", "--require-hashes", "-d", str(wheels),
                               "-r", str(WHEELS)], capture_output=True, text=True, timeout=600)
         if got.returncode != 0:
-            pytest.skip(f"cannot fetch the Windows test wheels: {got.stderr[-500:]}")
+            skip_or_fail(f"cannot fetch the Windows test wheels: {got.stderr[-500:]}")
         site.mkdir(parents=True)
         for line in WHEELS.read_text().splitlines():
             if line and not line.startswith("#"):
