@@ -44,6 +44,7 @@ the table) is where the model stops (`SeizureError`).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 import functools
 import math
@@ -73,7 +74,8 @@ UNIT_WEIGHTS = tuple(0.5 * float(w) for w in _WEIGHTS)
 QUADRATURE_PANELS = 10
 
 
-def integral_quadrature(n: float, t, panels: int = QUADRATURE_PANELS) -> np.ndarray:
+def integral_quadrature(n: float, t: float | Sequence[float] | np.ndarray,
+                        panels: int = QUADRATURE_PANELS) -> np.ndarray:
     """F_n(t) by quadrature (for the table and as a reference): with s - t = w^2,
     F_n = (2 / sqrt(2 pi)) integral_0^inf w^(2n+1) exp(-(w^2 + t)^2 / 2) dw, composite Gauss-Legendre
     (`panels` of 20 points) over w up to where the integrand has fallen by e^-50 from its peak."""

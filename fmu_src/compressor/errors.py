@@ -1,4 +1,7 @@
 """Exceptions of the compressor model, one per kind of failure a user must be told about."""
+from __future__ import annotations
+
+from collections.abc import Iterable
 import math
 
 
@@ -9,7 +12,7 @@ class CompressorError(Exception):
 class ParameterError(CompressorError, ValueError):
     """A parameter file or value is invalid; `problems` lists every problem found, with key names."""
 
-    def __init__(self, problems, source="parameters"):
+    def __init__(self, problems: Iterable[str], source: str = "parameters") -> None:
         self.problems = list(problems)
         self.source = source
         super().__init__(f"{source}: " + "; ".join(self.problems))
@@ -23,7 +26,7 @@ class SeizureError(MetalContactError):
     """The asperities seize: the nominal contact pressure reached the seizure limit (the softer
     surface's hardness), or the film fell below the contact model's range."""
 
-    def __init__(self, bearing, film_parameter, pressure, limit):
+    def __init__(self, bearing: str, film_parameter: float, pressure: float, limit: float) -> None:
         self.bearing = bearing
         self.film_parameter = float(film_parameter)
         self.pressure = float(pressure)

@@ -61,15 +61,15 @@ class FilmTable:
     values: np.ndarray
 
     @property
-    def n_u(self):
+    def n_u(self) -> int:
         return self.values.shape[0] - PAD
 
     @property
-    def n_alpha(self):
+    def n_alpha(self) -> int:
         return self.values.shape[1] - PAD
 
     @property
-    def nbytes(self):
+    def nbytes(self) -> int:
         return self.values.nbytes
 
 
@@ -81,7 +81,7 @@ def _weights(t):
     return np.array(w), np.array(dw)
 
 
-def evaluate(table, eps, alpha):
+def evaluate(table: FilmTable, eps: float, alpha: float) -> tuple[np.ndarray, np.ndarray]:
     """(values q, d q / d alpha) at (eps, alpha): two arrays over QUANTITIES, the first three
     unscaled back to f_r, f_t, g."""
     u = -math.log1p(-eps)
@@ -122,8 +122,8 @@ def _node_values(ratio, region, eps, alphas, n_circ, n_axial):
                      for fr, ft, top, where in solutions])
 
 
-def build_table(ratio, region, n_circ=reynolds.N_CIRC, n_axial=reynolds.N_AXIAL, n_u=None, n_alpha=None,
-                eps_max=EPS_MAX):
+def build_table(ratio: float, region: str, n_circ: int = reynolds.N_CIRC, n_axial: int = reynolds.N_AXIAL,
+                n_u: int | None = None, n_alpha: int | None = None, eps_max: float = EPS_MAX) -> FilmTable:
     """Compute a `FilmTable` by the Reynolds solver (n_u x n_alpha solves; default TABLE_NODES)."""
     n_u = n_u or TABLE_NODES[region][0]
     n_alpha = n_alpha or TABLE_NODES[region][1]
@@ -141,12 +141,12 @@ def build_table(ratio, region, n_circ=reynolds.N_CIRC, n_axial=reynolds.N_AXIAL,
     return FilmTable(ratio, region, n_circ, n_axial, du, dalpha, padded)
 
 
-def ratio_key(ratio):
+def ratio_key(ratio: float) -> float:
     """L/D rounded to the 6 digits a table is made for."""
     return float(f"{ratio:.6g}")
 
 
-def check_ratio(ratio, name="bearing"):
+def check_ratio(ratio: float, name: str = "bearing") -> list[str]:
     """Problems with an L/D for the finite model (list of strings)."""
     lo, hi = RATIO_RANGE
     if not lo <= ratio <= hi:
@@ -165,11 +165,11 @@ def _source_digest():
 SOURCE_DIGEST = _source_digest()
 
 
-def cache_dir():
+def cache_dir() -> Path:
     return user_cache() / "film-tables"
 
 
-def cache_path(ratio, region, n_circ=reynolds.N_CIRC, n_axial=reynolds.N_AXIAL):
+def cache_path(ratio: float, region: str, n_circ: int = reynolds.N_CIRC, n_axial: int = reynolds.N_AXIAL) -> Path:
     n_u, n_alpha = TABLE_NODES[region]
     return cache_dir() / (f"finite-{region}-LD{ratio_key(ratio):.6g}-{n_circ}x{n_axial}-{n_u}x{n_alpha}-"
                           f"{SOURCE_DIGEST}.npz")
@@ -198,7 +198,7 @@ def _read_cached(path: Path, ratio: float, region: str) -> FilmTable | None:
     return FilmTable(ratio, region, n_circ, n_axial, du, dalpha, values)
 
 
-def table_for(ratio, region):
+def table_for(ratio: float, region: str) -> FilmTable:
     """The table of L/D `ratio` and cavitation condition `region`: from memory, the user cache, or
     computed now (and cached; an unwritable cache only costs the computation next time)."""
     problems = check_ratio(ratio)

@@ -47,7 +47,7 @@ damping on the asperities"). Elsewhere the rule is `gamma`, `beta` as given.
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 import math
 from typing import Any, ClassVar
@@ -72,17 +72,17 @@ class NewmarkState:
     rejected: int = 0
     iterations: int = 0
 
-    def copy(self):
+    def copy(self) -> NewmarkState:
         return NewmarkState(self.t, self.x.copy(), self.v.copy(), self.a.copy(), self.z.copy(),
                             self.h, self.steps, self.rejected, self.iterations)
 
-    def to_dict(self):
+    def to_dict(self) -> dict[str, Any]:
         return {"t": self.t, "x": self.x.tolist(), "v": self.v.tolist(), "a": self.a.tolist(),
                 "z": self.z.tolist(), "h": self.h, "steps": self.steps, "rejected": self.rejected,
                 "iterations": self.iterations}
 
     @classmethod
-    def from_dict(cls, d):
+    def from_dict(cls, d: Mapping[str, Any]) -> NewmarkState:
         """The state of `to_dict` (keys it does not name are ignored)."""
         return cls(float(d["t"]), np.array(d["x"], float), np.array(d["v"], float),
                    np.array(d["a"], float), np.array(d["z"], float), float(d["h"]),
@@ -190,13 +190,14 @@ class NewmarkIntegrator:
     `on_asperities(x) -> bool`, index arrays `accel_index` (z -> a) and `equation_rows` (rows of
     the X-DOF equations) and the per-DOF iterate scale `scale`."""
 
-    def __init__(self, problem, control):
+    def __init__(self, problem: Any, control: StepControl) -> None:
         self.problem = problem
         self.control = control
         self.last_failure = None
         self._chord_block = np.ix_(problem.equation_rows, problem.accel_index)
 
-    def initial_state(self, t0, x0, v0):
+    def initial_state(self, t0: float, x0: Sequence[float] | np.ndarray,
+                      v0: Sequence[float] | np.ndarray) -> NewmarkState:
         """State at t0 with consistent initial accelerations from the system (paper: M^-1 Q at t0)."""
         z = self._solve(t0, x0, v0)
         return NewmarkState(t0, np.array(x0, float), np.array(v0, float),
@@ -214,7 +215,7 @@ class NewmarkIntegrator:
     def _solve(self, t, x, v):
         return self._lu_solve(*self.problem.equations(t, x, v))
 
-    def try_step(self, s, h):
+    def try_step(self, s: NewmarkState, h: float) -> NewmarkState | None:
         """One Newmark step of size h from state s; returns the new state or None (not converged)."""
         c = self.control
         p = self.problem
@@ -263,7 +264,7 @@ class NewmarkIntegrator:
             self.last_failure = f"{exc} at t = {t1:.6g} s, h = {h:.3g} s"
         return None
 
-    def error_ratio(self, s, new, h):
+    def error_ratio(self, s: NewmarkState, new: NewmarkState, h: float) -> float:
         """The step's local error over its bound: the Zienkiewicz-Xie estimate of Newmark's
         displacement error, |beta - 1/6| h^2 |a_{n+1} - a_n| (third order in h), per DOF over
         error_tolerance x scale, the largest."""
@@ -271,14 +272,15 @@ class NewmarkIntegrator:
         return abs(c.beta - 1.0 / 6.0) * h * h * np.max(np.abs(new.a - s.a) / self.problem.scale) \
             / c.error_tolerance
 
-    def step_factor(self, ratio):
+    def step_factor(self, ratio: float) -> float:
         """The factor on h for a local error `ratio` (error_ratio): SAFETY ratio^(-1/3) between
         SHRINK_LIMIT and the step growth, rounded down to a power of 2^(1/FACTOR_LEVELS)."""
         c = self.control
         f = c.growth if ratio <= 0.0 else min(c.growth, max(c.SHRINK_LIMIT, c.SAFETY * ratio ** (-1.0 / 3.0)))
         return 2.0 ** (math.floor(c.FACTOR_LEVELS * math.log2(f)) / c.FACTOR_LEVELS)
 
-    def advance(self, s, t_end, on_step=None):
+    def advance(self, s: NewmarkState, t_end: float,
+                on_step: Callable[[NewmarkState], None] | None = None) -> NewmarkState:
         """Integrate from state s to t_end (s) with step rejection and growth; returns the new state.
 
         on_step(state) is called after every accepted step. Raises MetalContactError or

@@ -26,6 +26,7 @@ Offsets count float64 values (codes: their integer values).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 import enum
 
@@ -244,7 +245,8 @@ def expected() -> list[tuple[str, str, int, int]]:
     return out
 
 
-def first_difference(reported, wanted=None) -> str | None:
+def first_difference(reported: Sequence[Sequence[str | int]],
+                     wanted: Sequence[Sequence[str | int]] | None = None) -> str | None:
     """A sentence naming the first field where the kernel's `reported` contract (a sequence of
     (group, name, offset, size)) differs from `wanted` (default: `expected()`), else None."""
     wanted = expected() if wanted is None else wanted

@@ -21,7 +21,7 @@ bottom dead centre and from p_d at top dead centre. The net gas force on the pis
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 import math
 from typing import Any
 
@@ -154,11 +154,11 @@ class GasCycle:
         on the stroke of the piston's direction (compressing where the volume shrinks)."""
         return [self.valves(self.polytrope(volume, rate < 0.0)), volume, rate]
 
-    def pressure_on(self, gas, volume: float) -> float:
+    def pressure_on(self, gas: Sequence[float], volume: float) -> float:
         """Cylinder pressure (Pa) at `volume` (m^3) within the step after the gas state `gas`."""
         return self.valves(gas[0] * (gas[1] / volume) ** self.polytropic_exponent)
 
-    def end_pressure(self, gas, volume: float, rate: float, h: float) -> float:
+    def end_pressure(self, gas: Sequence[float], volume: float, rate: float, h: float) -> float:
         """Cylinder pressure (Pa) at the end of a step of h (s) from the gas state `gas` to `volume`
         (m^3), `rate` (m^3/s), before the leak: a valve open at the step's start closes where the
         piston turns within the step, and the polytrope starts there (`turning_volume`)."""
@@ -167,7 +167,7 @@ class GasCycle:
             start_volume = self.turning_volume(start_volume, start_rate, volume, rate, h)
         return self.valves(pressure * (start_volume / volume) ** self.polytropic_exponent)
 
-    def after_step(self, gas, volume: float, rate: float, h: float) -> list[float]:
+    def after_step(self, gas: Sequence[float], volume: float, rate: float, h: float) -> list[float]:
         """The gas state after a step of h (s) from the state `gas` to `volume` (m^3), `rate` (m^3/s):
         the `end_pressure`, less the leak over h at that pressure where both valves are closed
         (`leak_rate`)."""

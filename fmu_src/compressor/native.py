@@ -11,6 +11,8 @@ kernel reports its contract as compiled and is refused if any field differs. The
 name carries a hash of the sources, the generated header and the flags, so a stale binary is never
 loaded.
 """
+from __future__ import annotations
+
 import ctypes
 import functools
 import hashlib
@@ -23,6 +25,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,6 +37,12 @@ from .declarations import SLOTS, Evaluation, FilmValues
 from .errors import ConvergenceError, InputError, MetalContactError, SeizureError
 from .integrator import NewmarkState
 from .kernel_contract import Advance, Failure, Record
+
+if TYPE_CHECKING:
+    from .bearings import JournalBearing
+    from .integrator import StepControl
+    from .results import RevolutionTracker
+    from .system import CompressorSystem
 
 PACKAGE = Path(__file__).parent              # where the compiled library goes
 KERNEL_DIR = PACKAGE / "kernel"
@@ -50,7 +59,7 @@ INPUT_KEYS = contract.INPUT.names[:-1]   # system.Inputs' fields (declarations.I
 MAX_ROWS = contract.MAX_ROWS
 
 
-def theory_code(bearing) -> int:
+def theory_code(bearing: JournalBearing) -> int:
     """The kernel code of a `JournalBearing`'s film theory (its registry line): the C file that
     computes it is chosen by this code. KernelUnavailable for a theory the kernel does not have."""
     code = bearing.theory.kernel_code
@@ -261,7 +270,7 @@ def record_values(record: Record, sources: dict[str, object]) -> list[float]:
     return values
 
 
-def bearing_config(bearing) -> list[float]:
+def bearing_config(bearing: JournalBearing) -> list[float]:
     """The configuration block of a `JournalBearing` (kernel_contract.BEARING); KernelUnavailable
     for a film theory the kernel does not have."""
     theory_code(bearing)
@@ -279,7 +288,7 @@ def contact_table() -> np.ndarray:
         table.log_value, table.log_slope)), float)
 
 
-def table_arrays(bearing) -> tuple[np.ndarray | None, np.ndarray | None]:
+def table_arrays(bearing: JournalBearing) -> tuple[np.ndarray | None, np.ndarray | None]:
     """(values, dims) of a finite bearing's impedance table as the kernel reads them (contiguous
     float64; dims = n_u, n_alpha, du, dalpha), else (None, None)."""
     table = bearing.table
@@ -289,7 +298,7 @@ def table_arrays(bearing) -> tuple[np.ndarray | None, np.ndarray | None]:
     return values, np.array([table.n_u, table.n_alpha, table.du, table.dalpha], float)
 
 
-def bearing_values(bearing, x: float, y: float, vx: float, vy: float, omega: float) -> tuple:
+def bearing_values(bearing: JournalBearing, x: float, y: float, vx: float, vy: float, omega: float) -> tuple:
     """(`FilmValues`, K 2x2, C 2x2, the asperity friction torque's slopes in omega, x, y) of a
     `JournalBearing` by the kernel (for tests)."""
     out = bearing_values_many(bearing, [(x, y, vx, vy, omega)])[0]
@@ -298,7 +307,7 @@ def bearing_values(bearing, x: float, y: float, vx: float, vy: float, omega: flo
             tuple(out[v.friction_slopes].tolist()))
 
 
-def bearing_values_many(bearing, states: np.ndarray) -> np.ndarray:
+def bearing_values_many(bearing: JournalBearing, states: np.ndarray) -> np.ndarray:
     """bearing_values at each row (x, y, vx, vy, omega) of `states` in one kernel call: a row of
     kernel_contract.BEARING_VALUE per state (the film values, K row-major, C row-major, the friction slopes)."""
     lib = load_library()
@@ -356,7 +365,7 @@ _OUTPUT_NAMES = [name for f in contract.OUTPUT.fields
 class NativeKernel:
     """The kernel set up for one `CompressorSystem` and `StepControl`."""
 
-    def __init__(self, system, control):
+    def __init__(self, system: CompressorSystem, control: StepControl) -> None:
         for bearing in system.bearings:   # a theory it lacks: said before loading
             theory_code(bearing)
         self.lib = load_library()
@@ -487,7 +496,7 @@ class NativeKernel:
         return self._packed
 
     # ------------------------------------------------------------------ integration
-    def advance(self, state: NewmarkState, t_end: float, tracker, per_step: dict) -> NewmarkState:
+    def advance(self, state: NewmarkState, t_end: float, tracker: RevolutionTracker, per_step: dict) -> NewmarkState:
         """Integrate `state` to t_end (s); updates the `RevolutionTracker` and the model's per-step
         quantities (`per_step`: name -> list, each a field of the state buffer) as the Python
         integrator's per-step callback does; returns the new state. On failure nothing is changed

@@ -8,6 +8,7 @@ split the load peak near TDC.
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
 import math
 from typing import Any
 
@@ -52,7 +53,8 @@ class RevolutionTracker:
         self.rev_film_parameter = [math.inf, math.inf]
         self.rev_work_start = list(work)
 
-    def update(self, t: float, theta: float, extremes, orbits, contact=((0.0, math.inf, 0.0), (0.0, math.inf, 0.0))) -> None:
+    def update(self, t: float, theta: float, extremes: Sequence[tuple[float, float]], orbits: Sequence[float],
+               contact: Sequence[tuple[float, float, float]] = ((0.0, math.inf, 0.0), (0.0, math.inf, 0.0))) -> None:
         """Add an accepted step: extremes = [(h_min m, p_max Pa)], orbit radii (m) and contact =
         [(contact force N, film parameter, accumulated contact work J)] per bearing."""
         index = int(math.floor((theta - self.theta0) / (2.0 * math.pi)))
@@ -116,7 +118,7 @@ class RevolutionTracker:
         return tr
 
 
-def revolution_index(theta_total, origin=None):
+def revolution_index(theta_total: Sequence[float] | np.ndarray, origin: float | None = None) -> np.ndarray:
     """The revolution (0, 1, ...) of each sample of the continuous crank angle `theta_total` (rad),
     counted from `origin` (rad; default: the first sample's angle)."""
     theta = np.asarray(theta_total, dtype=float)
@@ -124,7 +126,7 @@ def revolution_index(theta_total, origin=None):
     return np.floor((theta - start) / (2.0 * math.pi) + 1e-12).astype(int)
 
 
-def complete_revolutions(theta_total, origin=None):
+def complete_revolutions(theta_total: Sequence[float] | np.ndarray, origin: float | None = None) -> list[np.ndarray]:
     """Masks of the samples of each complete revolution counted from `origin` (see
     `revolution_index`): a revolution is complete when a later one has begun and, for an origin
     other than the run's start, the run began at or before its start."""
@@ -136,7 +138,7 @@ def complete_revolutions(theta_total, origin=None):
     return [index == k for k in range(first, index.max())]
 
 
-def last_revolution(theta_total, origin=BDC):
+def last_revolution(theta_total: Sequence[float] | np.ndarray, origin: float | None = BDC) -> np.ndarray:
     """Mask of the samples of the last complete revolution (default: from BDC to BDC, crank angle
     -180..180 deg); ValueError when the run holds none."""
     revolutions = complete_revolutions(theta_total, origin)
@@ -145,7 +147,8 @@ def last_revolution(theta_total, origin=BDC):
     return revolutions[-1]
 
 
-def passage_time(time, theta_total, level, speed=None):
+def passage_time(time: Sequence[float] | np.ndarray, theta_total: Sequence[float] | np.ndarray, level: float,
+                 speed: Sequence[float] | np.ndarray | None = None) -> float:
     """Time (s) at which the sampled continuous crank angle (rad) first reaches `level` (rad): on
     the cubic Hermite of angle and speed (rad/s) between two samples where `speed` is given (error
     ~ theta^(4) dt^4), else on the chord (error ~ theta^(2) dt^2: 2e-4 of a mean speed at 1 ms
@@ -169,7 +172,9 @@ def passage_time(time, theta_total, level, speed=None):
     return float(t[i] + s * dt)
 
 
-def per_revolution(series, reductions, origin=None):
+def per_revolution(series: Mapping[str, Sequence[float] | np.ndarray] | np.ndarray,
+                   reductions: Mapping[str, tuple[str, Callable[[np.ndarray], float]]],
+                   origin: float | None = None) -> list[dict[str, float]]:
     """One row per complete revolution of sampled `series` (a mapping name -> array or a structured
     array, with "time" and "crank_angle_total"): {quantity: reduce(series[signal])} for reductions =
     {quantity: (signal, reduce)} whose signal the series has, and "mean speed": 2 pi over the time
@@ -194,7 +199,7 @@ def per_revolution(series, reductions, origin=None):
     return rows
 
 
-def last_revolution_summary(result):
+def last_revolution_summary(result: Mapping[str, Sequence[float] | np.ndarray] | np.ndarray) -> dict[str, float]:
     """Minimum upper film (m), maximum upper film pressure (Pa) and mean speed (rad/s) over the last
     complete revolution of a run counted from its start: `result` a structured array (or mapping)
     with time, crank_angle_total, upper_h_min_step and upper_p_max_step."""
@@ -203,7 +208,8 @@ def last_revolution_summary(result):
     return {"upper_h_min": last["upper_h_min"], "upper_p_max": last["upper_p_max"], "mean_speed": last["mean speed"]}
 
 
-def window_mean(time, values, t_a, t_b):
+def window_mean(time: Sequence[float] | np.ndarray, values: Sequence[float] | np.ndarray, t_a: float,
+                t_b: float) -> float:
     """Mean of a sampled signal over [t_a, t_b] (s) by the trapezoidal rule, ends interpolated."""
     time, values = np.asarray(time), np.asarray(values)
     inside = (time > t_a) & (time < t_b)

@@ -14,8 +14,11 @@ pressure (the cylinder's gas or input), preload at each journal (N), and the mot
 m e theta'^2 rotating with the crank (its tangential part m e theta'' and the torque it takes are
 left out: ~2 % of the 1.8 N unbalance force).
 """
+from __future__ import annotations
+
 from dataclasses import dataclass, fields
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -27,6 +30,9 @@ from .loads import GasCycle, InductionMotor
 from .mechanism import CrankState, Mechanism, N_UNKNOWNS, I_THETA, ROW_TORQUE
 from .parameters import Parameters
 from .rotor import shaft_from_parameters
+
+if TYPE_CHECKING:
+    from .mechanism import Kinematics
 
 BEARING_NAMES = BEARINGS
 
@@ -42,7 +48,7 @@ class Inputs:
     use_torque_input: bool = False
     use_pressure_input: bool = False
 
-    def check(self):
+    def check(self) -> None:
         """Raise InputError naming the first non-finite or non-physical input in use (crank_torque
         only with use_torque_input, gas_pressure only with use_pressure_input)."""
         in_use = (("crank_torque", self.use_torque_input), ("gas_pressure", self.use_pressure_input),
@@ -138,11 +144,11 @@ class CompressorSystem:
         self._gyro = rotor.gyroscopic
 
     # ------------------------------------------------------------------ loads
-    def torque(self, dtheta):
+    def torque(self, dtheta: float) -> float:
         """Shaft torque (N m): the input, or the motor curve at speed dtheta (rad/s)."""
         return self.inputs.crank_torque if self.inputs.use_torque_input else self.motor.torque(dtheta)
 
-    def cylinder_pressure(self, kin):
+    def cylinder_pressure(self, kin: Kinematics) -> float:
         """Cylinder pressure (Pa): the input, or the gas on its polytrope from the last step at the
         actual piston position of the `Kinematics` kin (the crank-centre motion moves the piston too)."""
         if self.inputs.use_pressure_input:
@@ -154,11 +160,11 @@ class CompressorSystem:
         kin = self.mechanism.kinematics(self.crank_state(x, v))
         return float(self.gas.volume_at(kin.xb)), float(self.gas.volume_rate(kin.dxb))
 
-    def update_gas(self, x, v, h) -> None:
+    def update_gas(self, x: np.ndarray, v: np.ndarray, h: float) -> None:
         """After an accepted step of h (s) ending at (x, v): the gas it ended with becomes the next step's."""
         self.cylinder_gas[:] = self.gas.after_step(self.cylinder_gas, *self._volume_and_rate(x, v), h)
 
-    def start_gas(self, x, v) -> None:
+    def start_gas(self, x: np.ndarray, v: np.ndarray) -> None:
         """The gas at the initial state (x, v): the ideal cycle's, on the piston's stroke."""
         self.cylinder_gas[:] = self.gas.start(*self._volume_and_rate(x, v))
 
@@ -178,25 +184,25 @@ class CompressorSystem:
                           gas_force=self.gas.force(pressure), cylinder_pressure=pressure,
                           applied_torque=self.torque(omega), films=films)
 
-    def crank_state(self, x, v):
+    def crank_state(self, x: np.ndarray, v: np.ndarray) -> CrankState:
         q, dq = x[1:], v[1:]
         cd = self.crank_dofs
         return CrankState(x[0], v[0], q[cd[0]], q[cd[1]], q[cd[2]], q[cd[3]],
                           dq[cd[0]], dq[cd[1]], dq[cd[2]], dq[cd[3]])
 
-    def on_asperities(self, x) -> bool:
+    def on_asperities(self, x: np.ndarray) -> bool:
         """Whether a journal touches its asperities at X = x."""
         q = x[1:]
         return any(brg.on_asperities(q[i], q[j]) for brg, (i, j) in zip(self.bearings, self.journal_dofs))
 
-    def films(self, x, v):
+    def films(self, x: np.ndarray, v: np.ndarray) -> list[tuple[float, float, float]]:
         """Film force (fx, fy) on each journal and its friction torque (N m, against the rotation),
         in BEARING_NAMES order."""
         q, dq, omega = x[1:], v[1:], v[0]
         return [brg.loads(q[i], q[j], dq[i], dq[j], omega) for brg, (i, j) in zip(self.bearings, self.journal_dofs)]
 
     # ------------------------------------------------------------------ integrator interface
-    def equations(self, t, x, v):
+    def equations(self, t: float, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Global matrix and right-hand side at X = x, V = v (paper eq. 13)."""
         n0 = N_UNKNOWNS
         s = self.crank_state(x, v)
@@ -225,7 +231,7 @@ class CompressorSystem:
         rhs[n0:] = fe
         return a, rhs
 
-    def tangents(self, t, x, v):
+    def tangents(self, t: float, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Tangent stiffness and damping of the right-hand side, -d rhs / dX and -d rhs / dV."""
         kt = self._tangent_stiffness.copy()      # shaft stiffness, built once
         ct = self._tangent_damping + v[0] * self._tangent_gyro
@@ -245,7 +251,7 @@ class CompressorSystem:
         return kt, ct
 
     # ------------------------------------------------------------------ initial state
-    def initial_conditions(self):
+    def initial_conditions(self) -> tuple[np.ndarray, np.ndarray]:
         """X0, V0: crank at the initial angle and speed, journals at their static preload position
         (on film and asperities; at rest on the asperities alone)."""
         op = self.params.operation
@@ -257,7 +263,7 @@ class CompressorSystem:
         x0[1:] = self.rigid_line(pos[0], pos[1])
         return x0, v0
 
-    def rigid_line(self, upper, lower):
+    def rigid_line(self, upper: tuple[float, float], lower: tuple[float, float]) -> np.ndarray:
         """Shaft coordinates of the rigid-body line through the journal positions upper = (x, y) and
         lower = (x, y) (m): at every physical node (x, y, rot_x, rot_y); a reduced shaft's boundary
         DOFs, modal coordinates 0."""

@@ -7,8 +7,12 @@ Fmi2Status.error are fmi2Error (the instance is unusable). Slaves built on `Guar
 failure with status Error in its own category and return such a result instead of raising.
 Messages reach the host as data (never as a printf format).
 """
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
@@ -16,12 +20,15 @@ from pythonfmu.enums import Fmi2Status
 from compressor.errors import CompressorError, ConvergenceError, InputError, MetalContactError, ParameterError
 from compressor.parameters import load_parameters
 
+if TYPE_CHECKING:
+    from compressor.interface import Variable
+
 _TYPES = {"Real": Real, "Boolean": Boolean, "String": String, "Enumeration": Integer}   # an Enumeration travels as an Integer
 _CATEGORY = {InputError: "logInput", ParameterError: "logParameter", MetalContactError: "logContact",
              ConvergenceError: "logConvergence"}
 
 
-def check_communication_point(current_time, step_size, own_time):
+def check_communication_point(current_time: float, step_size: float, own_time: float) -> None:
     """InputError unless a doStep from `current_time` (s) by `step_size` (s) is one a slave at
     `own_time` (s) can take: finite, a step > 0, at its own time (within 1e-9 relative)."""
     if not (math.isfinite(current_time) and math.isfinite(step_size) and step_size > 0.0):
@@ -44,7 +51,7 @@ class GuardedSlave(Fmi2Slave):
         "logSetup": "What an instance runs: its parameter set, film theory and cavitation region.",
     }
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._values = {}
         self._starts = {}
@@ -52,7 +59,7 @@ class GuardedSlave(Fmi2Slave):
         # (Python caches modules per process) whose folder the host has since deleted
         self.models = Path(self.resources) / "models" if self.resources else None
 
-    def register_value(self, var):
+    def register_value(self, var: Variable) -> None:
         """Register an input or parameter `compressor.interface.Variable` held in the value table."""
         self._values[var.name] = var.start
         self._starts[var.name] = var.start
@@ -66,9 +73,9 @@ class GuardedSlave(Fmi2Slave):
             var.name, causality=causality, variability=variability, description=var.description,
             getter=lambda n=var.name: self._values[n], setter=setter))
 
-    def get_real(self, vrs):
+    def get_real(self, vrs: Sequence[int]) -> list[float]:
         """pythonfmu's get_real without its per-variable type dispatch: hosts read every output
-        after every step (34 of them here, ~40 % of the adapter's own time per step)."""
+        after every step (all of them, ~40 % of the adapter's own time per step)."""
         getters = self.__dict__.get("_real_getters")
         if getters is None:   # variables are all registered by now
             getters = self._real_getters = {vr: v.getter for vr, v in self.vars.items() if isinstance(v, Real)}
@@ -77,13 +84,13 @@ class GuardedSlave(Fmi2Slave):
         except KeyError as exc:
             raise TypeError(f"Variable with valueReference={exc.args[0]} is not of type Real!") from None
 
-    def register_output(self, var, getter):
+    def register_output(self, var: Variable, getter: Callable[[], float]) -> None:
         real = Real(var.name, causality=Fmi2Causality.output, description=var.description, getter=getter)
         self.register_variable(real)
         self.__dict__.setdefault("_outputs", []).append((real.value_reference, getter))
 
     # the FMU's binary keeps a copy of these outputs (runtime.py, fmi2/python_core.c)
-    def cached_outputs(self):
+    def cached_outputs(self) -> tuple[int, ...]:
         """Value references of the Real outputs whose values the FMU's binary may keep: after each
         exitInitializationMode, doStep and setFMUstate that succeeds it takes `output_values()` in
         one call and answers fmi2GetReal of these from its copy; any other call into the slave (a
@@ -93,17 +100,17 @@ class GuardedSlave(Fmi2Slave):
         the copy. Default: every output of `register_output`."""
         return tuple(vr for vr, _ in self.__dict__.get("_outputs", ()))
 
-    def output_values(self):
+    def output_values(self) -> Sequence[float]:
         """The current values of `cached_outputs()`, in that order: what their getters return now."""
         return [getter() for _, getter in self.__dict__.get("_outputs", ())]
 
-    def log_error(self, message, category="logStatusError"):
+    def log_error(self, message: object, category: str = "logStatusError") -> None:
         self.log(str(message), Fmi2Status.error, category)
 
-    def log_warning(self, message, category="logStatusWarning"):
+    def log_warning(self, message: object, category: str = "logStatusWarning") -> None:
         self.log(str(message), Fmi2Status.warning, category)
 
-    def report(self, exc, where):
+    def report(self, exc: Exception, where: str) -> None:
         """Log an exception with the category of its kind; non-model exceptions as internal errors."""
         category = next((c for t, c in _CATEGORY.items() if isinstance(exc, t)), "logInternal")
         if not isinstance(exc, CompressorError):
@@ -120,7 +127,7 @@ class FeedthroughSlave(GuardedSlave):
     `evaluate(obj)` (the output value). While the inputs are unusable the last valid value is kept.
     """
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._table = self.variables(self.models)
         for var in self._table:
@@ -166,7 +173,7 @@ class FeedthroughSlave(GuardedSlave):
         return self.build(load_parameters("table1", models=self.models).with_values(
             {var.key: self._values[var.name] for var in self._table if var.key}))
 
-    def exit_initialization_mode(self):
+    def exit_initialization_mode(self) -> bool:
         try:
             self._object = self._built()
         except Exception as exc:
@@ -174,7 +181,7 @@ class FeedthroughSlave(GuardedSlave):
             return False
         return True
 
-    def do_step(self, current_time, step_size):
+    def do_step(self, current_time: float, step_size: float) -> bool:
         try:
             self.check(self._object)
         except InputError as exc:

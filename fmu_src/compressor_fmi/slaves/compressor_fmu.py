@@ -11,8 +11,11 @@ convergence, a bad input) is fmi2Discard with the last valid outputs and state i
 which that state could not be restored is fmi2Error. The saved FMU state has a fixed size: it holds
 the revolution in progress, not the completed ones (the FMU does not output them).
 """
+from __future__ import annotations
+
 from dataclasses import fields
 from operator import itemgetter
+from typing import Any
 
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
@@ -41,7 +44,7 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
     version = __version__
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=1.0, step_size=1e-3, tolerance=1e-6)
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)   # pythonfmu names the model after the class
         table1 = load_parameters("table1", models=self.models)   # start values, read once
         self._parameters = parameters(table1)
@@ -100,13 +103,13 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             value = values[name]
             setattr(inp, name, own[name] if value == starts[name] else value)
 
-    def setup_experiment(self, start_time, stop_time, tolerance):
+    def setup_experiment(self, start_time: float | None, stop_time: float | None, tolerance: float | None) -> None:
         # the host's tolerance, when it gives one, sets the corrector tolerance (fmpy passes the
         # DefaultExperiment's 1e-6); without one the parameter set's integrator.tolerance holds
         self._start_time = start_time if start_time is not None else 0.0
         self._tolerance = tolerance
 
-    def exit_initialization_mode(self):
+    def exit_initialization_mode(self) -> bool:
         try:
             self._model = self._build_model()
             if self._model.kernel_problem:
@@ -122,12 +125,12 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             return False
         return True
 
-    def output_values(self):
+    def output_values(self) -> tuple[float, ...]:
         """Every output, in the order registered (cached_outputs): what the getters return now."""
         return self._out_values(self._out)
 
     # ------------------------------------------------------------------ stepping
-    def do_step(self, current_time, step_size):
+    def do_step(self, current_time: float, step_size: float) -> bool | Fmi2Status:
         if self._model is None or self._failure:
             self.log_error(f"doStep refused: the instance is unusable ({self._failure or 'not initialised'})")
             return Fmi2Status.error

@@ -10,7 +10,10 @@ before, the pressure read is that start's. A position outside the stroke (e.g. a
 value) is clamped to the stroke with a warning; a non-finite input, or a doStep at another time than
 the FMU's or with a step that is not > 0, is an error (Discard).
 """
+from __future__ import annotations
+
 import math
+from typing import Any
 
 from pythonfmu.default_experiment import DefaultExperiment
 
@@ -33,13 +36,13 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
     variables = staticmethod(cylinder_variables)
     build = staticmethod(GasCycle.from_parameters)
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         # loads.GasCycle's gas state (None until the first doStep), its time (s) and the step (s) from
         # there to the next communication point
         self._gas, self._gas_time, self._step = None, 0.0, 0.0
 
-    def check(self, gas):
+    def check(self, gas: GasCycle) -> None:
         x, v = self._values["piston_position"], self._values["piston_velocity"]
         if not (math.isfinite(x) and math.isfinite(v)):
             raise InputError(f"inputs piston_position = {x!r} m, piston_velocity = {v!r} m/s must be finite")
@@ -49,16 +52,17 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
         volume = min(max(gas.volume_at(self._values["piston_position"]), gas.v_clear), gas.v_max)
         return volume, gas.volume_rate(self._values["piston_velocity"])
 
-    def evaluate(self, gas):
+    def evaluate(self, gas: GasCycle) -> float:
         volume, rate = self._volume_and_rate(gas)
         if self._gas is None:
             return gas.start(volume, rate)[0]
         return gas.end_pressure(self._gas, volume, rate, self._step)
 
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+    def setup_experiment(self, start_time: float, stop_time: float | None = None,
+                         tolerance: float | None = None) -> None:
         self._gas_time = start_time
 
-    def do_step(self, current_time, step_size):
+    def do_step(self, current_time: float, step_size: float) -> bool:
         if self._object is None:
             self.log_error("doStep refused: the instance is not initialised")
             return False

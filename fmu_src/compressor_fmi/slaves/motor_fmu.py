@@ -2,6 +2,8 @@
 
 Stateless, direct feedthrough: torque = T(shaft_speed), evaluated when read.
 """
+from __future__ import annotations
+
 import math
 
 from pythonfmu.default_experiment import DefaultExperiment
@@ -23,10 +25,10 @@ class motor(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's model
     variables = staticmethod(motor_variables)
     build = staticmethod(InductionMotor.from_parameters)
 
-    def check(self, curve):
+    def check(self, curve: InductionMotor) -> None:
         speed = self._values["shaft_speed"]
         if not math.isfinite(speed):
             raise InputError(f"input shaft_speed is not finite ({speed!r})")
 
-    def evaluate(self, curve):
+    def evaluate(self, curve: InductionMotor) -> float:
         return curve.torque(self._values["shaft_speed"])
