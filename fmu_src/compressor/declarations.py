@@ -280,7 +280,6 @@ def _record(name: str, fields: tuple[Field, ...], doc: str) -> type:
     """A NamedTuple class of `fields`' names (floats), with the fields' units in its docstring."""
     record = NamedTuple(name, [(f.name, float) for f in fields])
     record.__doc__ = doc + "\n\n" + "\n".join(f"{f.name} ({f.unit}): {f.description}" for f in fields)
-    record.FIELDS = fields
     return record
 
 
