@@ -1,5 +1,5 @@
-"""What the build puts into an FMU: the two packages of the code that runs there, whole, and
-nothing of the build or the host-side tools; and the core install (`pip install -e .`, no extras)
+"""What the build puts into an FMU: the two packages of the code that runs there, whole, with the
+refrigerants' property tables, and nothing of the build or the host-side tools; and the core install (`pip install -e .`, no extras)
 that builds and runs it."""
 import json
 import os
@@ -11,7 +11,7 @@ import zipfile
 
 import pytest
 
-from compressor import native
+from compressor import native, refrigerants
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCES = ROOT / "fmu_src"
@@ -52,7 +52,9 @@ def test_an_fmu_carries_its_two_packages_whole_and_nothing_of_the_build_or_the_h
     with zipfile.ZipFile(system_dir / f"{name}.fmu") as fmu:
         platforms = {n.split("/")[1] for n in fmu.namelist() if n.startswith("binaries/")}
     kernels = {f"compressor/{native.library_name(platform)}" for platform in platforms}   # compiled by the build
-    expected = set().union(*(_package_sources(p) for p in CARRIED)) | kernels
+    tables = {f"compressor/refrigerant_tables/{refrigerants.file_name(name, refrigerants.table(name).coolprop_version)}"
+              for name in refrigerants.bundled()}   # the refrigerants' property tables, built by CoolProp
+    expected = set().union(*(_package_sources(p) for p in CARRIED)) | kernels | tables
     assert ours == expected, (f"carried, not in the packages: {sorted(ours - expected)}; "
                               f"in the packages, not carried: {sorted(expected - ours)}")
 

@@ -379,7 +379,7 @@ def test_the_film_choices_are_enumerations_a_host_sets_as_integers_and_the_setup
                               "outputs": ["upper_p_max"]})
     setup = [msg for status, cat, msg in report["log"] if cat == "logSetup"]
     assert setup == ["parameter set 'startup' (startup), film theory 'finite', cavitation region 'dynamic', "
-                     "native engine"], report["log"]
+                     "gas 'polytropic', native engine"], report["log"]
     short = probe(fmu_path, {"start": {"parameter_set": "startup"}, "steps": 1, "outputs": ["upper_p_max"]})
     assert report["outputs"]["upper_p_max"] != short["outputs"]["upper_p_max"]   # the finite film did run
 

@@ -30,8 +30,8 @@ EDITS = {
          '    Field("contact_friction_torque", "N.m", "asperity friction torque on the journal, against the rotation"),\n'
          '    Field("toy_film", "m", "twice the minimum film thickness"),\n'),
         # ... and the outputs themselves, at the end of the FMU's outputs
-        ('               "slot", "contact_work", initial_depends_on=()),\n    ),\n)',
-         '               "slot", "contact_work", initial_depends_on=()),\n    ),\n'
+        ('           "revolution", initial_depends_on=()),\n)',
+         '           "revolution", initial_depends_on=()),\n'
          '    Output("toy_pressure", "Pa", "Cylinder pressure times the toy gain", "engine"),\n'
          '    per_bearing(Output("{b}_toy_film", "m", "Twice the minimum film of the {b} bearing", "film", "toy_film")),\n)'),
     ],
@@ -45,8 +45,8 @@ EDITS = {
         "    f->contact_friction_torque = asperity;\n    f->toy_film = 2.0 * f->h_min;\n")],
     # a new output, 3: the Python computation (system.evaluate; JournalBearing.film)
     "fmu_src/compressor/system.py": [(
-        "                          applied_torque=self.torque(omega), films=films)",
-        "                          applied_torque=self.torque(omega),\n"
+        "                          discharge_valve_lift=gas.discharge_lift, films=films)",
+        "                          discharge_valve_lift=gas.discharge_lift,\n"
         "                          toy_pressure=self.params.gas.toy_gain * pressure, films=films)")],
     "fmu_src/compressor/bearings.py": [(
         "                          contact.force, contact.pressure_max, contact.film_parameter, asperity)",

@@ -13,6 +13,7 @@ from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import read_ssd
 from fmpy.validation import validate_fmu
 
+from compressor.interface import cylinder_variables
 from compressor.loads import GasCycle, InductionMotor
 from compressor.parameters import load_parameters
 
@@ -29,7 +30,7 @@ def test_every_built_fmu_validates_and_the_ssp_reads(system_dir):
         assert validate_fmu(str(system_dir / f"{name}.fmu")) == [], name
     ssd = read_ssd(str(system_dir / "compressor_system.ssp"))   # validates against the SSP schema
     assert {c.name for c in ssd.system.elements} == {"compressor", "motor", "cylinder"}
-    assert len(ssd.system.connections) == 5
+    assert len(ssd.system.connections) == 6   # speed and torque, piston motion (3: its speed for the heat), pressure
 
 
 def test_motor_fmu_is_the_library_torque_speed_curve(system_dir):
@@ -70,6 +71,42 @@ def test_cylinder_fmu_is_the_librarys_gas_stepped_at_its_communication_points(sy
         volume, rate = gas.volume_at(x), -gas.piston_area * v
         state = gas.start(volume, rate) if state is None else gas.after_step(state, volume, rate, h)
     assert max(pressures) == PARAMS.gas.discharge_pressure and min(pressures) == PARAMS.gas.suction_pressure
+    cylinder.free()
+
+
+def test_cylinder_fmus_real_gas_is_the_librarys_stepped_within_each_communication_step(system_dir):
+    """gas_model "real" with reed valves along the nominal kinematics at 300 rad/s, 2 deg per
+    communication step (116 us, three internal steps of at most max_step) over a revolution: after each
+    doStep its outputs at the next inputs are the library's RealGasCylinder.advance_over from the gas of
+    the last point (RealGasCylinder.start at the first doStep's inputs) within 1e-10: the Newton solves
+    stop at a residual of 1e-12, and their first iterates (the last solve's) follow each caller's own
+    history; the reeds open and the gas is pumped (the mean discharge flow over the revolution positive)."""
+    from compressor.cylinder import RealGasCylinder
+    params = PARAMS.replace(gas__model="real", valves__model="reed")
+    items = {v.name: v for v in cylinder_variables()}
+    cylinder = Component(str(system_dir / "cylinder.fmu"), "cylinder",
+                         integers={name: items[name].item_value(item) for name, item in (("gas_model", "real"),
+                                                                                         ("valves", "reed"))})
+    gas = GasCycle.from_parameters(params)
+    real = RealGasCylinder.from_parameters(params, gas.leak_conductance)
+    lines = real.lines(params.gas.suction_pressure, params.gas.suction_temperature, params.gas.discharge_pressure)
+    rc, l = params.mechanism.crank_radius, params.mechanism.rod_length  # noqa: E741
+    omega, h = 300.0, math.radians(2.0) / 300.0
+    state, flows, lifts = None, [], []
+    for k in range(181):
+        theta = math.pi + omega * h * k
+        x = rc * math.cos(theta) + math.sqrt(l ** 2 - (rc * math.sin(theta)) ** 2)
+        cylinder.set(piston_position=x, piston_velocity=0.0, crank_speed=omega)
+        if k:
+            expected = real.advance_over(state, gas.volume_at(x), omega, h * k, lines, params.integrator.max_step)
+            assert cylinder.get("gas_pressure")[0] == pytest.approx(expected.pressure, rel=1e-10)
+            assert cylinder.get("discharge_valve_lift")[0] == pytest.approx(expected.discharge_lift, rel=1e-10, abs=1e-14)
+            flows.append(cylinder.get("discharge_mass_flow")[0])
+            lifts.append(cylinder.get("suction_valve_lift")[0])
+        cylinder.fmu.doStep(currentCommunicationPoint=h * k, communicationStepSize=h)
+        state = (real.start(0.0, gas.volume_at(x), lines, omega) if state is None
+                 else real.advance_over(state, gas.volume_at(x), omega, h * k, lines, params.integrator.max_step))
+    assert np.mean(flows) > 0.0 and max(lifts) > 0.0
     cylinder.free()
 
 
@@ -194,8 +231,11 @@ def probe(fmu, settings):
     ("motor", {"start": {"breakdown_slip": 1.5}, "outputs": ["torque"]}, "logParameter", "motor.breakdown_slip", 3, 3),
     ("cylinder", {"inputs": {"piston_position": float("inf")}, "outputs": ["gas_pressure"]}, "logInput",
      "must be finite", 0, 2),
-    ("cylinder", {"start": {"discharge_pressure": 0.5e5}, "outputs": ["gas_pressure"]}, "logParameter",
-     "discharge_pressure must be at least", 3, 3),
+    ("cylinder", {"inputs": {"discharge_pressure": 0.5e5}, "outputs": ["gas_pressure"]}, "logInput",
+     "the suction pressure must be > 0 and at most the discharge pressure", 0, 2),
+    ("cylinder", {"start": {"gas_model": 2}, "inputs": {"suction_temperature": 240.0}, "outputs": ["gas_pressure"]},
+     "logInput", "suction_temperature = 240 K, discharge_pressure = 1.5e+06 Pa: R134a: p = 110000 Pa, T = 240 K is "
+     "below its dew point", 0, 2),
 ])
 def test_companion_fmus_report_bad_input_and_survive(system_dir, name, settings, category, text, init, step):
     report = probe(str(system_dir / f"{name}.fmu"), {"steps": 2, **settings})

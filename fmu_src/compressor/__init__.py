@@ -5,4 +5,4 @@ with compressor.parameters, which knows no physics itself.
 """
 __version__ = "0.1.0"
 
-from . import mechanism, rotor, loads, bearings, integrator  # noqa: E402,F401  (their parameter checks)
+from . import mechanism, rotor, loads, bearings, integrator, cylinder  # noqa: E402,F401  (their parameter checks)

@@ -21,13 +21,17 @@ from typing import Any, NamedTuple
 
 BEARINGS = ("upper", "lower")        # the two journal bearings, in the order of every per-bearing field
 SIDE = "{side}"                      # in a per-bearing parameter key: upper or lower
+VALVES = ("suction", "discharge")    # the cylinder's two valves, in the order of every per-valve field
+VALVE = "{valve}"                    # in a per-valve parameter key: suction or discharge
+TEMPLATES = {SIDE: BEARINGS, VALVE: VALVES}   # a key's template -> what it stands for
 BEARING = "{b}"                      # in a per-bearing output name: upper or lower
 REQUIRED = None                      # a parameter without a default: every file must give it
 
 # the SI unit of each dimension of units.py, as the FMU writes it
 SI_UNITS = {"length": "m", "mass": "kg", "inertia": "kg.m2", "unbalance": "kg.m", "pressure": "Pa",
             "viscosity": "Pa.s", "density": "kg/m3", "angular_speed": "rad/s", "speed": "m/s", "force": "N",
-            "torque": "N.m", "time": "s", "angle": "rad", "1": "1", "int": "1"}
+            "torque": "N.m", "time": "s", "angle": "rad", "temperature": "K", "gas_constant": "J/(kg.K)",
+            "1": "1", "int": "1"}
 
 
 # ---------------------------------------------------------------------------- parameters
@@ -36,7 +40,7 @@ class Parameter:
     """One key of a parameter set (models/*.toml).
 
     key : "section.name"; a per-bearing key holds SIDE ("bearings.{side}_clearance") and stands
-        for one key per bearing.
+        for one key per bearing, a per-valve key VALVE ("valves.{valve}_port_diameter") one per valve.
     dimension : a dimension of units.py (the file writes "number unit"), "1" (a plain number),
         "int" or "text".
     rule : the values the model is defined for: ">0", ">=0", "(0,1)", "[0,1)" or "any"; for text
@@ -47,10 +51,13 @@ class Parameter:
     default : the value a file may leave out (REQUIRED: none).
     fmu : the compressor.fmu parameter that sets it: its name, or for a per-bearing key either a
         name with SIDE (one parameter per bearing) or without (one parameter for both bearings).
-    companions : the companion FMUs ("motor", "cylinder") that have it as a parameter of its name.
+    companions : the companion FMUs ("motor", "cylinder") that have it as a parameter of its name (its
+        compressor.fmu name where it has one).
     kernel : where the C kernel takes it from: "config" (its configuration, from the parameter
         set), "bearing" or "contact" (each bearing's block, from the `JournalBearing`'s or its
         `AsperityContact`'s attribute of the key's name); "" for a value the kernel does not read.
+    needed_when : ("section.key", value): a key without a default that a file must give only where
+        that key has that value; elsewhere it may be left out, and is then None (not in use).
     """
 
     key: str
@@ -62,6 +69,7 @@ class Parameter:
     fmu: str = ""
     companions: tuple[str, ...] = ()
     kernel: str = ""
+    needed_when: tuple[str, str] | None = None
 
     @property
     def section(self) -> str:
@@ -69,16 +77,22 @@ class Parameter:
 
     @property
     def name(self) -> str:
-        """The key's name in its section, without the bearing ("clearance" of bearings.{side}_clearance)."""
-        return self.key.partition(".")[2].replace(SIDE + "_", "")
+        """The key's name in its section, without the bearing or valve ("clearance" of bearings.{side}_clearance)."""
+        name = self.key.partition(".")[2]
+        for template in TEMPLATES:
+            name = name.replace(template + "_", "")
+        return name
 
     @property
     def per_bearing(self) -> bool:
         return SIDE in self.key
 
     def keys(self) -> tuple[str, ...]:
-        """The parameter-set keys it stands for: one per bearing for a per-bearing key."""
-        return tuple(self.key.format(side=side) for side in BEARINGS) if self.per_bearing else (self.key,)
+        """The parameter-set keys it stands for: one per bearing (or valve) for a per-bearing (per-valve) key."""
+        for template, names in TEMPLATES.items():
+            if template in self.key:
+                return tuple(self.key.replace(template, name) for name in names)
+        return (self.key,)
 
     @property
     def unit(self) -> str:
@@ -87,6 +101,7 @@ class Parameter:
 
 
 PI = math.pi
+REEDS = ("valves.model", "reed")   # the valve keys are needed with reed valves only
 PARAMETERS = (
     # --- mechanism: piston, connecting rod and crank (paper Table 1 and Fig. 2)
     Parameter("mechanism.crank_radius", "length", ">0", (1e-3, 0.1), "Crank radius r_c (half the stroke)",
@@ -174,12 +189,20 @@ PARAMETERS = (
     Parameter("motor.start_cutout_speed", "angular_speed", ">0", (1.0, 2000.0),
               "Speed below which the start winding is in circuit (current relay)", companions=("motor",), kernel="config"),
     # --- gas in the cylinder
-    Parameter("gas.suction_pressure", "pressure", ">0", (1e3, 1e7), "Suction pressure (the suction valve opens below it)",
-              fmu="suction_pressure", companions=("cylinder",), kernel="config"),
-    Parameter("gas.discharge_pressure", "pressure", ">0", (1e3, 2e7), "Discharge pressure (the discharge valve opens above it)",
-              fmu="discharge_pressure", companions=("cylinder",), kernel="config"),
-    Parameter("gas.shell_pressure", "pressure", ">=0", (0.0, 2e7), "Pressure in the hermetic shell, behind the piston",
-              kernel="config"),
+    Parameter("gas.model", "text", ("polytropic", "real"), None, "The cylinder's gas", default="polytropic",
+              fmu="gas_model", companions=("cylinder",)),
+    Parameter("gas.refrigerant", "text", None, None, "The real-gas cylinder's refrigerant", default="R134a",
+              fmu="refrigerant", companions=("cylinder",)),
+    Parameter("gas.suction_pressure", "pressure", ">0", (1e3, 1e7),
+              "Suction-line pressure (the suction valve opens below it): the input's start value"),
+    Parameter("gas.discharge_pressure", "pressure", ">0", (1e3, 2e7),
+              "Discharge-line pressure (the discharge valve opens above it): the input's start value"),
+    Parameter("gas.suction_temperature", "temperature", ">0", (150.0, 450.0),
+              "Suction-line gas temperature (superheated vapour; the real-gas cylinder's): the input's start value",
+              default=305.35),
+    Parameter("gas.shell_pressure", "pressure", ">=0", (0.0, 2e7),
+              "Pressure in the hermetic shell, behind the piston (the polytropic cylinder's; the real-gas cylinder's "
+              "shell is at the suction pressure)", kernel="config"),
     Parameter("gas.polytropic_exponent", "1", ">0", (0.9, 1.8), "Polytropic exponent of compression and re-expansion",
               companions=("cylinder",), kernel="config"),
     Parameter("gas.clearance_volume_ratio", "1", "(0,1)", (1e-3, 0.5), "Dead volume over swept volume",
@@ -189,6 +212,41 @@ PARAMETERS = (
               fmu="piston_clearance", companions=("cylinder",)),
     Parameter("gas.piston_seal_length", "length", ">0", (1e-3, 0.2), "Length of the piston's gap along the bore"),
     Parameter("gas.gas_viscosity", "viscosity", ">0", (1e-6, 1e-4), "Dynamic viscosity of the gas in the piston's gap"),
+    Parameter("gas.heat_transfer", "text", ("annand", "adiabatic"), None,
+              "Heat exchanged between the real gas and the cylinder wall: Annand's correlation, or none",
+              default="annand"),
+    Parameter("gas.wall_temperature", "temperature", ">0", (200.0, 500.0), "Cylinder wall temperature",
+              default=358.15, kernel="config"),
+    Parameter("gas.annand_a", "1", ">=0", (0.0, 10.0), "Annand's a: Nu = a Re^b", default=0.7, kernel="config"),
+    Parameter("gas.annand_b", "1", ">0", (0.3, 1.2), "Annand's b: Nu = a Re^b", default=0.7, kernel="config"),
+    Parameter("gas.ideal_gas_constant", "gas_constant", ">0", (10.0, 5000.0),
+              "Specific gas constant R of the ideal gas (refrigerant 'ideal'; its kappa is the polytropic exponent)",
+              default=81.49),
+    # --- the cylinder's valves (gas.model "real")
+    Parameter("valves.model", "text", ("ideal", "reed"), None, "The real-gas cylinder's valves", default="ideal",
+              fmu="valves", companions=("cylinder",)),
+    Parameter("valves.{valve}_port_diameter", "length", ">0", (1e-3, 0.05), "Diameter of the valve's port",
+              needed_when=REEDS),
+    Parameter("valves.{valve}_reed_length", "length", ">0", (2e-3, 0.1),
+              "Free length of the reed, root to the port's centre (a cantilever)", needed_when=REEDS),
+    Parameter("valves.{valve}_reed_width", "length", ">0", (1e-3, 0.05), "Width of the reed", needed_when=REEDS),
+    Parameter("valves.{valve}_reed_thickness", "length", ">0", (5e-5, 2e-3), "Thickness of the reed",
+              needed_when=REEDS),
+    Parameter("valves.{valve}_max_lift", "length", ">0", (5e-5, 1e-2), "Lift at which the reed meets its stopper",
+              needed_when=REEDS),
+    Parameter("valves.{valve}_flow_coefficient", "1", ">0", (0.1, 1.0),
+              "Flow coefficient C_d of the effective flow area", needed_when=REEDS),
+    Parameter("valves.{valve}_force_coefficient", "1", ">0", (0.1, 3.0),
+              "Force coefficient C_f: the force area of the pressure difference on the reed over the port's area",
+              needed_when=REEDS),
+    Parameter("valves.{valve}_damping_ratio", "1", ">=0", (0.0, 0.5), "Damping ratio of the reed's first mode",
+              needed_when=REEDS),
+    Parameter("valves.{valve}_restitution", "1", "[0,1)", (0.0, 0.95),
+              "Coefficient of restitution of the reed's impact on its seat and stopper", needed_when=REEDS),
+    Parameter("valves.reed_youngs_modulus", "pressure", ">0", (1e9, 1e12), "Young's modulus of the reeds' steel",
+              needed_when=REEDS),
+    Parameter("valves.reed_density", "density", ">0", (1000.0, 20000.0), "Density of the reeds' steel",
+              needed_when=REEDS),
     # --- the operating point at the start
     Parameter("operation.initial_speed", "angular_speed", ">=0", (0.0, 2000.0),
               "Crank speed at the start time (0: at rest, the journals on their asperities)", fmu="initial_speed"),
@@ -221,6 +279,18 @@ PARAMETERS = (
               "The engine: the compiled kernel or the Python reference", default="native"),
 )
 SECTIONS = tuple(dict.fromkeys(p.section for p in PARAMETERS))
+
+# what each choice of a text key stands for (the FMU's Enumeration items; the film theories' and regions'
+# are the films registry's own)
+CHOICE_TEXT = {
+    "gas.model": {"polytropic": "the paper's polytrope between the line pressures, ideal valves",
+                  "real": "the real-gas control volume: refrigerant table, valves, leak and heat"},
+    "gas.refrigerant": {"ideal": "an ideal gas of gas.ideal_gas_constant and gas.polytropic_exponent",
+                        "R134a": "R134a (1,1,1,2-tetrafluoroethane), CoolProp's table",
+                        "R600a": "R600a (isobutane), CoolProp's table", "R290": "R290 (propane), CoolProp's table"},
+    "valves.model": {"ideal": "ideal valves: the line's pressure while open",
+                     "reed": "reed valves: spring-mass-damper reeds with seat and stopper, nozzle flow"},
+}
 
 
 def parameter(key: str) -> Parameter:
@@ -258,6 +328,12 @@ INPUTS = (
           (0.0, 1e7), "use_pressure_input"),
     Input("preload_x", "real", "N", "Static preload on each journal along X", (-5e3, 5e3)),
     Input("preload_y", "real", "N", "Static preload on each journal along Y", (-5e3, 5e3)),
+    Input("suction_pressure", "real", "Pa", "Suction-line pressure (the suction valve opens below it; the shell's "
+          "with the real gas)", (1e3, 1e7)),
+    Input("discharge_pressure", "real", "Pa", "Discharge-line pressure (the discharge valve opens above it)",
+          (1e3, 2e7)),
+    Input("suction_temperature", "real", "K", "Suction-line gas temperature (superheated vapour; the real-gas "
+          "cylinder's)", (150.0, 450.0)),
     Input("use_torque_input", "switch", "", "true: crank_torque drives the shaft; false: the internal motor torque-speed curve"),
     Input("use_pressure_input", "switch", "",
           "true: gas_pressure acts on the piston; false: the internal cylinder gas (valves, leak)"),
@@ -305,6 +381,12 @@ EVALUATION_FIELDS = (
     Field("gas_force", "N", "net gas force on the piston along X (negative: toward the crank)"),
     Field("cylinder_pressure", "Pa", "cylinder pressure in effect (input or gas cycle)"),
     Field("applied_torque", "N.m", "shaft torque in effect (input or motor curve)"),
+    Field("suction_mass_flow", "kg/s", "mass flow through the suction valve into the cylinder (real gas; else 0)"),
+    Field("discharge_mass_flow", "kg/s", "mass flow through the discharge valve out of the cylinder (real gas; else 0)"),
+    Field("leak_mass_flow", "kg/s", "mass flow past the piston out of the cylinder into the shell (real gas; else 0)"),
+    Field("cylinder_temperature", "K", "temperature of the cylinder's gas (real gas; else 0)"),
+    Field("suction_valve_lift", "m", "lift of the suction reed (reed valves; else 0)"),
+    Field("discharge_valve_lift", "m", "lift of the discharge reed (reed valves; else 0)"),
 )
 
 
@@ -326,6 +408,60 @@ class Evaluation(NamedTuple("Evaluation", [*((f.name, float) for f in EVALUATION
         return cls(*values[:n], tuple(FilmValues(*values[n + k * m:n + (k + 1) * m]) for k in range(len(BEARINGS))))
 
 
+# the real-gas cylinder's gas at the end of a step (cylinder.RealGasCylinder; the kernel's cylinder record):
+# its state, the reeds' motion, an ideal valve's state and the flows at that instant
+CYLINDER_FIELDS = (
+    Field("time", "s", "the instant"),
+    Field("mass", "kg", "mass of the gas in the cylinder"),
+    Field("energy", "J", "its internal energy"),
+    Field("volume", "m^3", "the cylinder's volume"),
+    Field("pressure", "Pa", "the gas's pressure"),
+    Field("temperature", "K", "its temperature"),
+    Field("enthalpy", "J/kg", "its specific enthalpy"),
+    *(Field(f"{v}_{name}", unit, f"{text} of the {v} reed") for v in VALVES
+      for name, unit, text in (("lift", "m", "lift"), ("lift_rate", "m/s", "lift rate"),
+                               ("lift_acceleration", "m/s^2", "lift acceleration"))),
+    Field("valve_mode", "1", "ideal valves: 0 both closed, 1 suction open, 2 discharge open"),
+    Field("suction_flow", "kg/s", "mass flow in through the suction valve"),
+    Field("discharge_flow", "kg/s", "mass flow out through the discharge valve"),
+    Field("leak_flow", "kg/s", "mass flow out past the piston into the shell"),
+    Field("suction_enthalpy_flow", "W", "enthalpy flow in through the suction valve"),
+    Field("discharge_enthalpy_flow", "W", "enthalpy flow out through the discharge valve"),
+    Field("leak_enthalpy_flow", "W", "enthalpy flow out past the piston"),
+    Field("heat_flow", "W", "heat from the wall into the gas"),
+    *(Field(f"{v}_step_{name}", unit, f"{text} through the {v} valve over the step that ended here")
+      for name, unit, text in (("mass", "kg", "mass"), ("energy", "J", "enthalpy")) for v in VALVES),
+)
+CylinderGas = _record("CylinderGas", CYLINDER_FIELDS, "The real-gas cylinder's gas at an instant (SI).")
+
+# what the cylinder exchanges over time, integrated from the start (the model's slot cylinder_totals)
+# and over each revolution (its summary row): masses (kg), energies (J)
+TOTAL_FIELDS = (
+    Field("suction_mass", "kg", "mass in through the suction valve"),
+    Field("discharge_mass", "kg", "mass out through the discharge valve"),
+    Field("leak_mass", "kg", "mass out past the piston"),
+    Field("suction_energy", "J", "enthalpy carried in through the suction valve"),
+    Field("discharge_energy", "J", "enthalpy carried out through the discharge valve"),
+    Field("leak_energy", "J", "enthalpy carried out past the piston"),
+    Field("heat", "J", "heat from the wall into the gas"),
+    Field("indicated_work", "J", "work of the piston on the gas, -integral of p dV"),
+    Field("shaft_work", "J", "work of the shaft torque in effect (motor or input), integral of T omega dt"),
+)
+Totals = _record("Totals", TOTAL_FIELDS, "What the cylinder and the shaft exchange over an interval (SI).")
+
+# a completed revolution's performance (performance.py): the outputs of kind "revolution"
+REVOLUTION_FIELDS = (
+    Field("mass_flow", "kg/s", "mean discharge mass flow"),
+    Field("discharge_temperature", "K", "temperature of the mass-flow-weighted mean discharge enthalpy at the discharge pressure"),
+    Field("discharge_enthalpy", "J/kg", "mass-flow-weighted mean discharge enthalpy"),
+    Field("indicated_power", "W", "mean indicated power"),
+    Field("shaft_power", "W", "mean shaft power"),
+    Field("volumetric_efficiency", "1", "discharged mass over the swept volume's mass of suction gas"),
+    Field("isentropic_efficiency", "1", "isentropic enthalpy rise of the discharged mass over the indicated work"),
+)
+RevolutionFigures = _record("RevolutionFigures", REVOLUTION_FIELDS, "A completed revolution's performance (SI).")
+
+
 # ---------------------------------------------------------------------------- outputs
 @dataclass(frozen=True)
 class Output:
@@ -337,7 +473,10 @@ class Output:
         "engine": an EVALUATION_FIELDS value of the engine (the kernel's cf_outputs, or
             system.evaluate in Python), of the output's name;
         "film": the bearing's `FilmValues` field `field` (the engine's film);
-        "slot": the bearing's value in the model's per-step slot `field` (STATE).
+        "slot": the bearing's value in the model's per-step slot `field` (STATE);
+        "revolution": the last completed revolution's RevolutionFigures field of its name (0
+            before the first; the mass flows and what follows from them are the real gas's, 0
+            with the polytropic one).
     initial_depends_on : the inputs its value after initialisation depends on (besides every parameter).
     """
 
@@ -358,6 +497,7 @@ def per_bearing(*outputs: Output) -> tuple[Output, ...]:
 
 
 _ALL_INPUTS = ("crank_torque", "gas_pressure", "preload_x", "preload_y")
+_GAS_INPUTS = ("suction_pressure", "suction_temperature")   # the start's gas is suction gas
 OUTPUT_GROUPS = (   # public: the FMU's output order; a new output goes at the end
     Output("crank_angle", "rad", "Crank angle in [0, 2 pi), 0 at top dead centre, turning from X to Y", "state",
            initial_depends_on=()),
@@ -412,6 +552,34 @@ OUTPUT_GROUPS = (   # public: the FMU's output order; a new output goes at the e
         Output("{b}_contact_work", "J", "Asperity friction work in the {b} bearing since the start (wear indicator)",
                "slot", "contact_work", initial_depends_on=()),
     ),
+    Output("suction_mass_flow", "kg/s", "Mass flow through the suction valve into the cylinder (real gas; else 0)",
+           "engine", initial_depends_on=_GAS_INPUTS),
+    Output("discharge_mass_flow", "kg/s", "Mass flow through the discharge valve out of the cylinder (real gas; else 0)",
+           "engine", initial_depends_on=_GAS_INPUTS),
+    Output("leak_mass_flow", "kg/s", "Mass flow past the piston out of the cylinder into the shell (real gas; else 0)",
+           "engine", initial_depends_on=_GAS_INPUTS),
+    Output("mass_flow", "kg/s", "Mean discharge mass flow over the last completed revolution (real gas; else 0)",
+           "revolution", initial_depends_on=()),
+    Output("discharge_temperature", "K",
+           "Discharge temperature: of the mass-flow-weighted discharge enthalpy of the last revolution at the "
+           "discharge pressure (real gas; else 0)", "revolution", initial_depends_on=()),
+    Output("discharge_enthalpy", "J/kg", "Mass-flow-weighted discharge enthalpy over the last revolution (real gas; else 0)",
+           "revolution", initial_depends_on=()),
+    Output("cylinder_temperature", "K", "Temperature of the cylinder's gas (real gas; else 0)", "engine",
+           initial_depends_on=_GAS_INPUTS),
+    Output("suction_valve_lift", "m", "Lift of the suction reed (reed valves; else 0)", "engine", initial_depends_on=()),
+    Output("discharge_valve_lift", "m", "Lift of the discharge reed (reed valves; else 0)", "engine",
+           initial_depends_on=()),
+    Output("indicated_power", "W", "Mean indicated power (-integral of p dV per time) over the last revolution",
+           "revolution", initial_depends_on=()),
+    Output("shaft_power", "W", "Mean shaft power (torque in effect times speed) over the last revolution", "revolution",
+           initial_depends_on=()),
+    Output("volumetric_efficiency", "1",
+           "Discharged mass of the last revolution over the swept volume's mass of suction gas (real gas; else 0)",
+           "revolution", initial_depends_on=()),
+    Output("isentropic_efficiency", "1",
+           "Isentropic enthalpy rise of the last revolution's discharged mass over its indicated work (real gas; else 0)",
+           "revolution", initial_depends_on=()),
 )
 
 
@@ -462,6 +630,7 @@ SUMMARY_FIELDS = (
       for name, unit, text in (("contact_force_max", "N", "largest asperity contact force"),
                                ("film_parameter_min", "1", "smallest film parameter"),
                                ("contact_work", "J", "asperity friction work"))),
+    *(Field(f.name, f.unit, f"{f.description} over the revolution") for f in TOTAL_FIELDS),
 )
 SUMMARY_NAMES = tuple(f.name for f in SUMMARY_FIELDS)
 
@@ -510,7 +679,14 @@ SLOTS = (
     Slot("step_film_parameter", 2, "model", "1", "smallest film parameter since the last communication point",
          unbounded=True),
     Slot("cylinder_gas", 3, "model", "Pa, m^3, m^3/s",
-         "the cylinder's gas at the last accepted step: pressure, volume, volume rate (system.CompressorSystem.cylinder_gas)"),
+         "the polytropic cylinder's gas at the last accepted step: pressure, volume, volume rate "
+         "(system.CompressorSystem.cylinder_gas)"),
+    Slot("cylinder", len(CYLINDER_FIELDS), "model", "SI",
+         "the real-gas cylinder's gas at the last accepted step (CYLINDER_FIELDS; system.CompressorSystem.cylinder)"),
+    Slot("cylinder_totals", len(TOTAL_FIELDS), "model", "kg, J", "TOTAL_FIELDS since the start (trapezoidal over the steps)"),
+    Slot("shaft_power", 1, "model", "W", "shaft torque in effect times speed at the last accepted step"),
+    Slot("rev_totals_start", len(TOTAL_FIELDS), "tracker", "kg, J", "cylinder_totals at the revolution's start"),
+    Slot("last_totals", len(TOTAL_FIELDS), "tracker", "kg, J", "cylinder_totals at the last accepted step"),
 )
 
 

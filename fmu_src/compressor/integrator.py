@@ -54,7 +54,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .errors import CompressorError, ConvergenceError, MetalContactError
+from .errors import CompressorError, ConvergenceError, InputError, MetalContactError
 from .parameters import Parameters, register_check
 
 
@@ -258,7 +258,7 @@ class NewmarkIntegrator:
                                         s.rejected, it)
             self.last_failure = f"corrector did not converge in {c.max_iterations} iterations " \
                                 f"(last change {change:.3g} x scale) at t = {t1:.6g} s, h = {h:.3g} s"
-        except MetalContactError as exc:
+        except (MetalContactError, InputError) as exc:   # kept whole: a domain's error (a gas state outside its table)
             self.last_failure = exc
         except (FloatingPointError, ValueError, np.linalg.LinAlgError) as exc:
             self.last_failure = f"{exc} at t = {t1:.6g} s, h = {h:.3g} s"

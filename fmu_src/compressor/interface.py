@@ -11,12 +11,19 @@ from dataclasses import dataclass, replace
 from os import PathLike
 
 from . import films
-from .declarations import BEARINGS, INPUTS, OUTPUTS, PARAMETERS, SIDE, Parameter
-from .parameters import Parameters, load_parameters
+from .declarations import BEARINGS, CHOICE_TEXT, INPUTS, OUTPUTS, PARAMETERS, SIDE, Parameter, parameter
+from .parameters import Parameters, choices_of, load_parameters
 from .system import default_inputs
 
-# the text keys an FMU sets as an Enumeration (an Integer on the wire): the choices of the films registry
-ENUMERATED = ("bearings.model", "bearings.region")
+# cylinder.fmu's inputs and outputs besides the piston's motion and the gas pressure: compressor.fmu's of the gas
+CYLINDER_INPUTS = ("suction_pressure", "discharge_pressure", "suction_temperature")
+CYLINDER_OUTPUTS = ("suction_mass_flow", "discharge_mass_flow", "leak_mass_flow", "cylinder_temperature",
+                    "suction_valve_lift", "discharge_valve_lift")
+
+# the text keys an FMU sets as an Enumeration (an Integer on the wire), with the Enumeration type's name:
+# the choices of the films registry, of the cylinder's gas, refrigerant and valves
+ENUMERATED = {"bearings.model": "BearingModel", "bearings.region": "FilmRegion", "gas.model": "GasModel",
+              "gas.refrigerant": "Refrigerant", "valves.model": "Valves"}
 
 
 @dataclass(frozen=True)
@@ -68,23 +75,31 @@ def _and(items) -> str:
     return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
 
 
-def _film_choices() -> dict[str, tuple[str, str, tuple[tuple[str, str], ...]]]:
-    """{key: (its Enumeration type's name, description, items)} of bearings.model and bearings.region,
-    from the films registry as it is now."""
-    theories = [films.get(n) for n in films.names()]
-    model_items = tuple((t.name, t.description or t.name) for t in theories)
-    region_items = tuple((r, f"{films.REGION_TEXT[r]}; {_and(t.name for t in theories if r in t.regions)}")
-                         for r in films.regions())
-    listed = lambda items: ", ".join(f"{k} {name} ({text})" for k, (name, text) in enumerate(items, start=1))
-    return {"bearings.model": ("BearingModel", f"Fluid-film theory: {listed(model_items)}", model_items),
-            "bearings.region": ("FilmRegion", f"Cavitation condition: {listed(region_items)}", region_items)}
+def _choices(key: str) -> tuple[str, str, tuple[tuple[str, str], ...]]:
+    """(its Enumeration type's name, description, items) of an ENUMERATED key: the film theories and
+    regions from the films registry as it is now, the others from their declarations (CHOICE_TEXT)."""
+    if key == "bearings.model":
+        items = tuple((t.name, t.description or t.name) for t in (films.get(n) for n in films.names()))
+        what = "Fluid-film theory"
+    elif key == "bearings.region":
+        theories = [films.get(n) for n in films.names()]
+        items = tuple((r, f"{films.REGION_TEXT[r]}; {_and(t.name for t in theories if r in t.regions)}")
+                      for r in films.regions())
+        what = "Cavitation condition"
+    else:
+        declared = parameter(key)
+        names = declared.rule if declared.rule is not None else choices_of(key)
+        items = tuple((name, CHOICE_TEXT[key][name]) for name in names)
+        what = declared.description
+    listed = ", ".join(f"{k} {name} ({text})" for k, (name, text) in enumerate(items, start=1))
+    return ENUMERATED[key], f"{what}: {listed}", items
 
 
 def _fmu_parameters(declared: Parameter, base: Parameters) -> list[Variable]:
     """compressor.fmu's parameters of one declared key: one for a key, one per bearing for a
     per-bearing key whose FMU name holds SIDE, one for both bearings otherwise."""
     if declared.key in ENUMERATED:
-        type_name, text, items = _film_choices()[declared.key]
+        type_name, text, items = _choices(declared.key)
         variable = Variable(declared.fmu, "parameter", "Enumeration", "", text, declared_type=type_name, items=items,
                             key=declared.key)
         return [replace(variable, start=variable.item_value(base.values[declared.key]))]
@@ -142,13 +157,20 @@ UNITS = {
     "N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2},
     "Pa": {"kg": 1, "m": -1, "s": -2}, "Pa.s": {"kg": 1, "m": -1, "s": -1},
     "s": {"s": 1}, "kg": {"kg": 1}, "kg.m": {"kg": 1, "m": 1}, "1": {}, "J": {"kg": 1, "m": 2, "s": -2},
+    "K": {"K": 1}, "kg/s": {"kg": 1, "s": -1}, "J/kg": {"m": 2, "s": -2}, "W": {"kg": 1, "m": 2, "s": -3},
+    "J/(kg.K)": {"m": 2, "s": -2, "K": -1},
 }
 
 
 def _companion_parameters(fmu: str, base: Parameters) -> tuple[Variable, ...]:
-    """The parameters of companion FMU `fmu` (declarations: `companions`), start values from base."""
-    return tuple(Variable(p.name, "parameter", "Real", p.unit, p.description, base.values[p.key], p.key)
-                 for p in PARAMETERS if fmu in p.companions)
+    """The parameters of companion FMU `fmu` (declarations: `companions`), start values from base: an
+    ENUMERATED key as compressor.fmu has it."""
+    found = []
+    for p in PARAMETERS:
+        if fmu in p.companions:
+            found += (_fmu_parameters(p, base) if p.key in ENUMERATED else
+                      [Variable(p.fmu or p.name, "parameter", "Real", p.unit, p.description, base.values[p.key], p.key)])
+    return tuple(found)
 
 
 def motor_variables(models: str | PathLike | None = None) -> tuple[Variable, ...]:
@@ -163,16 +185,23 @@ def motor_variables(models: str | PathLike | None = None) -> tuple[Variable, ...
 
 
 def cylinder_variables(models: str | PathLike | None = None) -> tuple[Variable, ...]:
-    """cylinder.fmu: polytropic cylinder with ideal suction and discharge valves."""
+    """cylinder.fmu: the library's cylinder, polytropic or real gas (compressor.fmu's names where they apply)."""
     base = load_parameters("table1", models=models)
-    geometry = base.mechanism
+    geometry, own = base.mechanism, vars(default_inputs(base))
+    moved = ("piston_position", "piston_velocity")
+    gas_inputs = tuple(i.name for i in INPUTS if i.name in CYLINDER_INPUTS)
+    heat_input = ("crank_speed",)
+    every_input = moved + gas_inputs + heat_input
     return (
         Variable("piston_position", "input", "Real", "m", "Piston (wrist-pin) position along X from the crank axis",
                  geometry.rod_length - geometry.crank_radius),
         Variable("piston_velocity", "input", "Real", "m/s", "Piston velocity along X (positive: toward the head)", 0.0),
+        *(Variable(i.name, "input", "Real", i.unit, i.description, own[i.name]) for i in INPUTS if i.name in gas_inputs),
+        Variable("crank_speed", "input", "Real", "rad/s",
+                 "Crank speed: the mean piston speed of the real gas's heat transfer (Annand)", base.operation.initial_speed),
         *_companion_parameters("cylinder", base),
-        Variable("gas_pressure", "output", "Real", "Pa", "Absolute cylinder pressure",
-                 depends_on=("piston_position", "piston_velocity"),
-                 initial_depends_on=("piston_position", "piston_velocity")),
+        Variable("gas_pressure", "output", "Real", "Pa", "Absolute cylinder pressure", depends_on=every_input,
+                 initial_depends_on=every_input),
+        *(Variable(o.name, "output", "Real", o.unit, o.description, depends_on=every_input,
+                   initial_depends_on=every_input) for o in OUTPUTS if o.name in CYLINDER_OUTPUTS),
     )
-

@@ -30,6 +30,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 import enum
 
+from . import cylinder, refrigerants
 from . import declarations as decl
 from . import films
 
@@ -90,6 +91,15 @@ BEARING = Record("bearing", "BEARING", (
                 description="forward-difference step of the film stiffness, over the clearance"),
 ), struct="Bearing")
 
+# one reed valve (valves.ReedValve; zeros for ideal valves): what its motion and its flow need
+VALVE = Record("valve", "VALVE", tuple(KernelField(name, source=f"valve.{name}", unit=unit, description=text) for name, unit, text in (
+    ("stiffness", "N/m", "the reed's stiffness at the port's centre"), ("mass", "kg", "its effective mass"),
+    ("damping", "N.s/m", "its damping"), ("port_area", "m^2", "the port's area"),
+    ("port_diameter", "m", "the port's diameter"), ("max_lift", "m", "the stopper's lift"),
+    ("flow_coefficient", "1", "C_d of the effective flow area"),
+    ("force_coefficient", "1", "C_f: the force area over the port's area"),
+    ("restitution", "1", "coefficient of restitution at the seat and the stopper"))), struct="Valve")
+
 CONFIG = Record("config", "CFG", (
     KernelField("ndof", ctype="int", source="system.ndof", description="shaft coordinates"),
     *_parameters("config"),
@@ -119,23 +129,73 @@ CONFIG = Record("config", "CFG", (
                 description="step factors are powers of 2^(1 / factor_levels)"),
     KernelField("contact_gamma", source="control.contact_gamma", unit="1", description="Newmark's gamma on the asperities"),
     KernelField("contact_beta", source="control.contact_beta", unit="1", description="Newmark's beta on the asperities"),
+    # the real-gas cylinder (cylinder.RealGasCylinder; zeros with the polytropic one)
+    KernelField("real_gas", ctype="int", source="system.real_gas", description="1: the real-gas cylinder (gas.model 'real')"),
+    KernelField("reeds", ctype="int", source="system.cylinder_model.reeds",
+                description="1: reed valves; 0: ideal valves (valves.model)"),
+    KernelField("adiabatic", ctype="int", source="system.cylinder_model.adiabatic",
+                description="1: no heat from the wall (gas.heat_transfer 'adiabatic')"),
+    KernelField("ideal_gas", ctype="int", source="system.cylinder_model.ideal_gas",
+                description="1: the ideal gas (refrigerant 'ideal'); 0: the refrigerant's table (cf_set_gas_table)"),
+    KernelField("bore", source="system.cylinder_model.bore", unit="m", description="the cylinder's bore"),
+    KernelField("ideal_cv", source="system.ideal_gas.cv", unit="J/(kg.K)", description="the ideal gas's c_v"),
+    KernelField("ideal_kappa", source="system.ideal_gas.kappa", unit="1", description="the ideal gas's c_p / c_v"),
+    KernelField("ideal_gas_constant", source="system.ideal_gas.gas_constant", unit="J/(kg.K)",
+                description="the ideal gas's R"),
+    KernelField("ideal_viscosity", source="system.ideal_gas.viscosity", unit="Pa.s",
+                description="the ideal gas's viscosity"),
+    KernelField("ideal_conductivity", source="system.ideal_gas.conductivity", unit="W/(m.K)",
+                description="the ideal gas's thermal conductivity"),
+    KernelField("nozzle_linear_range", source="valves.NOZZLE_LINEAR_RANGE", unit="1",
+                description="below this dp / p_up the nozzle flow is linear in dp"),
+    KernelField("valve_gamma", source="valves.ReedValve.GAMMA", unit="1", description="Newmark's gamma of the reeds"),
+    KernelField("valve_beta", source="valves.ReedValve.BETA", unit="1", description="Newmark's beta of the reeds"),
+    KernelField("gas_tolerance", source="cylinder.RealGasCylinder.TOLERANCE", unit="1",
+                description="the cylinder's Newton: scaled residual of convergence"),
+    KernelField("gas_difference_step", source="cylinder.RealGasCylinder.DIFFERENCE_STEP", unit="1",
+                description="its forward-difference step, scaled"),
+    KernelField("gas_contraction", source="cylinder.RealGasCylinder.CONTRACTION", unit="1",
+                description="a residual above this fraction of the last one's takes a new Jacobian"),
+    KernelField("gas_iterations", ctype="int", source="cylinder.RealGasCylinder.ITERATIONS",
+                description="its iterations before the step is rejected"),
+    *(KernelField(f"{v}_valve", len(VALVE.fields), "valve", f"system.cylinder_model.valves.{k}",
+                  description=f"the {v} reed's block") for k, v in enumerate(decl.VALVES)),
 ), struct="Config")
+
+# the refrigerant table's layout (refrigerants.RefrigerantTable): its grid, then the padded values
+# ((n_rho + PAD) x (n_x + PAD) x QUANTITIES, row-major), u_g and u_top (n_rho + PAD each)
+GAS_TABLE = Record("gas_table", "GAS_TABLE", tuple(KernelField(name) for name in (
+    "n_rho", "n_x", "pad", "xi_min", "dxi", "x_tol", "xi_tol")))
+
+# the real-gas cylinder's gas (declarations.CylinderGas): unpacked from and packed into the C struct CylinderGas
+CYLINDER = Record("cylinder", "CYL", tuple(KernelField(f.name, unit=f.unit, description=f.description)
+                                           for f in decl.CYLINDER_FIELDS), struct="CylinderGas")
 
 # the Greenwood-Tripp table's layout (asperity.py): its sizes and grid, then the Gauss-Legendre
 # nodes and weights on [0, 1], then ln F_5/2 and its slope at each of the `count` grid points
 CONTACT_TABLE = Record("contact_table", "CONTACT_TABLE", (
     KernelField("count"), KernelField("points"), KernelField("t_low"), KernelField("t_step"), KernelField("t_high")))
 
-# the model's inputs in declarations.INPUTS' order (switches 0 or 1), then the cylinder's gas
-# pressure (Pa) and volume (m^3) at the last accepted step (system.CompressorSystem.cylinder_gas:
-# carried from step to step, passed with the inputs to every call; cf_advance takes it from the state)
-INPUT = Record("input", "IN", (*(KernelField(i.name) for i in decl.INPUTS), KernelField("cylinder_gas", 2)))
+# the model's inputs in declarations.INPUTS' order (switches 0 or 1), then the polytropic cylinder's
+# gas pressure (Pa) and volume (m^3) at the last accepted step (system.CompressorSystem.cylinder_gas),
+# the real-gas cylinder's gas there (system.CompressorSystem.cylinder: CYL_*), both carried from step
+# to step and passed with the inputs to every call (cf_advance takes them from the state), and each
+# line's gas density (kg/m^3), enthalpy (J/kg) and isentropic exponent (1) (cylinder.Lines; zeros
+# with the polytropic cylinder)
+INPUT = Record("input", "IN", (*(KernelField(i.name) for i in decl.INPUTS), KernelField("cylinder_gas", 2),
+                               KernelField("cylinder", len(CYLINDER.fields)),
+                               *(KernelField(f"{line}_line", 3) for line in ("suction", "discharge"))))
 
 # the state buffer's fixed part: the integrator's counters (integrator.NewmarkState), then the
 # model's slots (declarations.SLOTS); the arrays X, V, a (1 + ndof each) and z (ndof + 12) follow it
 STATE = Record("state", "ST", (
     KernelField("t"), KernelField("h"), KernelField("steps"), KernelField("rejected"), KernelField("iterations"),
     *(KernelField(s.name, s.size, unit=s.unit, description=s.description) for s in decl.SLOTS)))
+
+# what the cylinder and the shaft exchanged over an interval (declarations.TOTAL_FIELDS): the layout of
+# the state's cylinder_totals, rev_totals_start and last_totals, and of the row's totals from its suction_mass on
+TOTALS = Record("totals", "TOTAL", tuple(KernelField(f.name, unit=f.unit, description=f.description)
+                                         for f in decl.TOTAL_FIELDS))
 
 # a completed revolution: the tracker's row (declarations.SUMMARY_FIELDS)
 ROW = Record("row", "ROW", tuple(KernelField(f.name, unit=f.unit, description=f.description)
@@ -150,9 +210,11 @@ OUTPUT = Record("output", "OUTPUT", (
     *(KernelField(f.name, unit=f.unit, description=f.description) for f in decl.EVALUATION_FIELDS),
     *(KernelField(f"{b}_film", len(FILM.fields), "film") for b in decl.BEARINGS)))
 
-# the failure record: what failed and where; time, step and after_step from cf_advance only
+# the failure record: what failed and where (a bearing's film, or the cylinder gas's state: its density
+# (kg/m^3) and internal energy (J/kg)); time, step and after_step from cf_advance only
 FAIL = Record("fail", "FAIL", tuple(KernelField(n) for n in (
-    "kind", "bearing", "eps", "film_parameter", "pressure", "limit", "change", "t", "h", "after_step")))
+    "kind", "bearing", "eps", "film_parameter", "pressure", "limit", "change", "gas_density", "gas_energy",
+    "t", "h", "after_step")))
 
 # the corrector's tangent data: omega, torque slope -d(T - T_friction)/domega (motor and asperity
 # friction), per bearing K and C (2x2, row-major) and the asperity friction torque's slope in the
@@ -167,8 +229,8 @@ BEARING_VALUE = Record("bearing_value", "BEARING_VALUE", (
     KernelField("film", len(FILM.fields), "film"), KernelField("k", 4), KernelField("c", 4),
     KernelField("friction_slopes", 3)))
 
-RECORDS = {r.group: r for r in (CONFIG, BEARING, CONTACT_TABLE, INPUT, STATE, ROW, FILM, OUTPUT, FAIL, TAN,
-                                BEARING_VALUE)}
+RECORDS = {r.group: r for r in (CONFIG, BEARING, VALVE, CONTACT_TABLE, GAS_TABLE, CYLINDER, INPUT, STATE, TOTALS, ROW,
+                                FILM, OUTPUT, FAIL, TAN, BEARING_VALUE)}
 
 
 class Failure(enum.IntEnum):
@@ -180,6 +242,8 @@ class Failure(enum.IntEnum):
     SINGULAR = 5
     PIN_OUT_OF_REACH = 6
     NONFINITE_JOURNAL = 7
+    GAS_RANGE = 8          # the cylinder gas's state outside its table (or not a gas)
+    GAS_NOT_CONVERGED = 9  # the cylinder gas's Newton solve did not converge
 
     @property
     def message(self) -> str:
@@ -188,7 +252,9 @@ class Failure(enum.IntEnum):
                 Failure.NONFINITE_SOLUTION: "non-finite solution of the system",
                 Failure.SINGULAR: "singular matrix",
                 Failure.PIN_OUT_OF_REACH: "crank pin out of reach of the connecting rod",
-                Failure.NONFINITE_JOURNAL: "journal state is not finite"}[self]
+                Failure.NONFINITE_JOURNAL: "journal state is not finite",
+                Failure.GAS_RANGE: "cylinder gas state outside its table",
+                Failure.GAS_NOT_CONVERGED: "the cylinder's gas did not converge"}[self]
 
 
 class Advance(enum.IntEnum):
@@ -208,6 +274,10 @@ CODES = {
     "failure": ("FAILURE", {f.name.lower(): f.value for f in Failure}),
     "advance": ("ADVANCE", {a.name.lower(): a.value for a in Advance}),
     "theory": ("THEORY", THEORY_CODES), "region": ("REGION", REGION_CODES),
+    "gas_quantity": ("GAS_QUANTITY", {name.lower(): k for k, name in enumerate(refrigerants.QUANTITIES)}),
+    "gas_quantities": ("GAS", {"quantities": len(refrigerants.QUANTITIES)}),
+    "valve_mode": ("VALVES", {"closed": cylinder.CLOSED, "suction_open": cylinder.SUCTION_OPEN,
+                              "discharge_open": cylinder.DISCHARGE_OPEN}),
 }
 
 MAX_ROWS = 64   # revolution rows per cf_advance call (native.py's buffer; a call argument for C)
@@ -271,7 +341,8 @@ def _member_list(record: Record) -> list[str]:
         index = f"{record.prefix}_{f.name.upper()}"
         members.append(f"X({f.ctype}, {f.name}, {index})" if f.size == 1 else
                        f"XA({f.ctype}, {f.name}, {index}, {f.size})")
-    name = {"Config": "CONFIG", "Bearing": "BEARING", "FilmValues": "FILM"}[record.struct]
+    name = {"Config": "CONFIG", "Bearing": "BEARING", "FilmValues": "FILM", "Valve": "VALVE",
+            "CylinderGas": "CYLINDER"}[record.struct]
     return [f"/* the members of {record.struct}, unpacked from the {record.group} record (kernel.h) */",
             f"#define {name}_FIELDS(X, XA) \\", *(f"    {m} \\" for m in members), "", ""]
 

@@ -5,9 +5,10 @@ read `outputs()`. The outputs are declared in compressor.declarations (OUTPUTS: 
 description and where each is computed); their names are the FMU's output variables (SI units).
 `output_values` gathers them in that order from three places: the integrator's state (read here,
 `state_outputs`, the same for both engines), the engine's evaluation at the state (the kernel's
-cf_outputs, or system.evaluate: the mechanism's values and each bearing's `FilmValues`), and the
-model's per-step slots (declarations.SLOTS of owner "model": the extremes over the last advance,
-the asperity friction work).
+cf_outputs, or system.evaluate: the mechanism's and the gas's values and each bearing's
+`FilmValues`), the model's per-step slots (declarations.SLOTS of owner "model": the extremes over
+the last advance, the asperity friction work), and the last completed revolution's performance
+(performance.py: mass flow, powers, efficiencies).
 """
 from __future__ import annotations
 
@@ -19,12 +20,14 @@ import warnings
 
 import numpy as np
 
-from .declarations import BEARINGS, OUTPUT_NAMES, OUTPUTS, SUMMARY_NAMES, Evaluation, FilmValues, SLOTS, slots
+from .declarations import (BEARINGS, OUTPUT_NAMES, OUTPUTS, SUMMARY_NAMES, CylinderGas, Evaluation, FilmValues,
+                           RevolutionFigures, SLOTS, slots)
 from .errors import InputError
 from .integrator import NewmarkIntegrator, NewmarkState, StepControl
 from .mechanism import I_FA, I_N
 from .native import KernelUnavailable, NativeKernel
 from .parameters import Parameters
+from .performance import revolution_figures
 from .results import TRACKED, RevolutionTracker
 from .system import CompressorSystem, Inputs
 
@@ -55,10 +58,12 @@ def _output_plan() -> itemgetter:
     for slot in PER_STEP:
         for k in range(slot.size):
             places[("slot", slot.name, k)], at = at, at + 1
+    for name in RevolutionFigures._fields:
+        places[("revolution", name, None)], at = at, at + 1
     wanted, missing = [], []
     for out in OUTPUTS:
         kind, field = out.declaration.computed, out.declaration.field or out.declaration.name
-        key = (kind, out.name, None) if kind in ("state", "engine") else (kind, field, out.bearing)
+        key = (kind, out.name, None) if kind in ("state", "engine", "revolution") else (kind, field, out.bearing)
         if key not in places:
             missing.append(f"{out.name} ({kind} {field})")
         wanted.append(places.get(key))
@@ -119,7 +124,7 @@ class CompressorModel:
         if t0 is not None:
             self.t0 = t0
         x0, v0 = self.system.initial_conditions()
-        self.system.start_gas(x0, v0)
+        self.system.start_gas(self.t0, x0, v0)
         self.state = self.integrator.initial_state(self.t0, x0, v0)
         self.tracker = RevolutionTracker(x0[0], self.t0, self.keep_revolutions)
         films = self._films(self.state)
@@ -128,11 +133,13 @@ class CompressorModel:
                          "contact_work": [0.0, 0.0], "contact_power": [f.contact_friction_torque * v0[0] for f in films],
                          "step_contact_pressure": [f.contact_pressure for f in films],
                          "step_film_parameter": [f.film_parameter for f in films],
-                         "cylinder_gas": self.system.cylinder_gas}
+                         "cylinder_gas": self.system.cylinder_gas, "cylinder": self.system.cylinder,
+                         "cylinder_totals": self.system.cylinder_totals, "shaft_power": self.system.shaft_power}
         if list(self.per_step) != [slot.name for slot in PER_STEP]:   # declarations.SLOTS of owner "model"
             raise RuntimeError(f"model.py keeps the per-step values {list(self.per_step)}, declarations.SLOTS "
                                f"{[slot.name for slot in PER_STEP]}")
         self._slot_lists = list(self.per_step.values())
+        self._figures = (None, None, RevolutionFigures(*[0.0] * len(RevolutionFigures._fields)))
 
     def evaluation_values(self, state: NewmarkState) -> list[float]:
         """The engine's evaluation at `state` with the current inputs, as one list: the
@@ -163,7 +170,7 @@ class CompressorModel:
 
     def _on_step(self, state: NewmarkState) -> None:
         h = state.t - self.tracker.last_t
-        self.system.update_gas(state.x, state.v, h)
+        self.system.update_gas(state.t, state.x, state.v, h)
         q, dq, omega = state.x[1:], state.v[1:], state.v[0]
         ps = self.per_step
         extremes, orbits, contact = [], [], []
@@ -180,11 +187,12 @@ class CompressorModel:
             extremes.append((h_min, p_max))
             orbits.append(math.hypot(q[i], q[j]))
             contact.append((force, film_parameter, ps["contact_work"][k]))
-        self.tracker.update(state.t, state.x[0], extremes, orbits, contact)
+        self.tracker.update(state.t, state.x[0], extremes, orbits, contact, self.system.cylinder_totals)
 
     def advance_to(self, t_end: float) -> None:
         """Integrate to t_end (s) with the current inputs held constant."""
         self.inputs.check()
+        self.system.apply_inputs()
         self._start_step_extremes()
         if self.kernel is not None:
             self.state = self.kernel.advance(self.state, t_end, self.tracker, self.per_step)
@@ -205,10 +213,25 @@ class CompressorModel:
         (ux, uy), (lx, ly) = ((q[i], q[j]) for i, j in sysm.journal_dofs)
         return [theta % TWO_PI, theta, v[0], xc, yc, beta, gamma, ux, uy, lx, ly, z[I_N], -z[I_FA], -z[I_FA + 1]]
 
+    def revolution_figures(self) -> RevolutionFigures:
+        """The last completed revolution's performance (performance.py) at the current inputs' lines;
+        zeros before the first."""
+        rows, sysm = self.tracker.rows, self.system
+        if not rows:
+            return RevolutionFigures(*[0.0] * len(RevolutionFigures._fields))
+        sysm.apply_inputs()
+        row, lines, figures = self._figures
+        if row is not rows[-1] or lines is not sysm.lines:   # computed once per row and lines
+            gas = sysm.cylinder_model.gas if sysm.real_gas else None
+            figures = revolution_figures(dict(zip(SUMMARY_NAMES, rows[-1])), sysm.lines, gas, sysm.gas.swept)
+            self._figures = (rows[-1], sysm.lines, figures)
+        return figures
+
     def output_values(self) -> list[float]:
         """All outputs at the current time in OUTPUT_NAMES order, SI units."""
         s = self.state
-        flat = self.state_outputs(s) + self.evaluation_values(s) + list(chain.from_iterable(self._slot_lists))
+        flat = (self.state_outputs(s) + self.evaluation_values(s) + list(chain.from_iterable(self._slot_lists))
+                + list(self.revolution_figures()))
         return [float(v) for v in _OUTPUT_ORDER(flat)]
 
     def outputs(self) -> dict[str, float]:
@@ -270,19 +293,23 @@ class CompressorModel:
             if len(per_step[slot.name]) != slot.size:
                 raise InputError(f"the saved state's {slot.name} has {len(per_step[slot.name])} values, this model's "
                                  f"{slot.size}")
-        gas = self.system.gas
-        pressure, volume = per_step["cylinder_gas"][:2]
-        if not (gas.suction_pressure <= pressure <= gas.discharge_pressure and volume > 0.0):
-            raise InputError(f"the saved state's cylinder gas ({pressure!r} Pa, {volume!r} m^3) lies outside "
-                             f"the valves' [{gas.suction_pressure}, {gas.discharge_pressure}] Pa or has no volume")
         inputs, t0 = dict(d["inputs"]), float(d["t0"])
+        if set(inputs) != set(vars(self.inputs)):
+            raise InputError(f"the saved state's inputs {sorted(inputs)} are not this model's")
+        pressure, volume = per_step["cylinder_gas"][:2]
+        low, high = inputs["suction_pressure"], inputs["discharge_pressure"]
+        if not (low <= pressure <= high and volume > 0.0):
+            raise InputError(f"the saved state's cylinder gas ({pressure!r} Pa, {volume!r} m^3) lies outside "
+                             f"the valves' [{low}, {high}] Pa or has no volume")
+        gas = CylinderGas(*per_step["cylinder"])
+        if self.system.real_gas and not (gas.mass > 0.0 and gas.volume > 0.0 and gas.time == state.t):
+            raise InputError(f"the saved state's real-gas cylinder (mass {gas.mass!r} kg, volume {gas.volume!r} m^3 at "
+                             f"{gas.time!r} s) is not a gas at the state's time {state.t!r} s")
         _check_finite({"integrator.t": state.t, "integrator.h": state.h, "integrator.x": state.x,
                        "integrator.v": state.v, "integrator.a": state.a, "integrator.z": state.z, "t0": t0,
                        **{f"tracker.{slot.name}": getattr(tracker, slot.name) for slot in TRACKED}, **per_step},
                       may_be_infinite=tuple(("tracker." if slot.owner == "tracker" else "") + slot.name
                                             for slot in SLOTS if slot.unbounded))
-        if set(inputs) != set(vars(self.inputs)):
-            raise InputError(f"the saved state's inputs {sorted(inputs)} are not this model's")
         self.state, self.tracker, self.t0 = state, tracker, t0
         for slot in PER_STEP:
             self.per_step[slot.name][:] = per_step[slot.name]

@@ -32,7 +32,7 @@ import numpy as np
 from . import films
 from . import kernel_contract as contract
 from .cache import user_cache
-from . import asperity
+from . import asperity, cylinder, refrigerants, valves
 from .declarations import SLOTS, Evaluation, FilmValues
 from .errors import ConvergenceError, InputError, MetalContactError, SeizureError
 from .integrator import NewmarkState
@@ -55,7 +55,7 @@ CFLAGS = ("-O3", "-std=c99", "-fPIC", "-shared")
 CONFIG, STATE, FAIL, OUTPUT, ROW, BEARING_VALUE, INPUT = (contract.layout(g) for g in
                                                            ("config", "state", "fail", "output", "row",
                                                             "bearing_value", "input"))
-INPUT_KEYS = contract.INPUT.names[:-1]   # system.Inputs' fields (declarations.INPUTS), the kernel's order
+INPUT_KEYS = tuple(i.name for i in contract.decl.INPUTS)   # system.Inputs' fields, the kernel's order
 MAX_ROWS = contract.MAX_ROWS
 
 
@@ -161,6 +161,7 @@ _SIGNATURES = {   # name: (restype, argtypes), as in kernel/api.c; pointers are 
                                                                                           # scale, contact table
     "cf_free": (None, [_ptr_t]),                                                   # kernel
     "cf_set_table": (None, [_ptr_t, _int, _ptr_t, _ptr_t]),                        # kernel, bearing, values, dims
+    "cf_set_gas_table": (None, [_ptr_t, _ptr_t]),                                  # kernel, gas table
     "cf_state_size": (_int, [_ptr_t]),                                             # kernel
     "cf_bearing_many": (_int, [_ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _int, _ptr_t, _ptr_t]),
     "cf_equations": (_int, [_ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t, _ptr_t]),
@@ -261,6 +262,8 @@ def record_values(record: Record, sources: dict[str, object]) -> list[float]:
             raise KernelUnavailable(f"{record.group}.{f.name}: its source {f.source!r} gives nothing ({exc!r})") from exc
         if f.ctype == "bearing":
             values += bearing_config(value)
+        elif f.ctype == "valve":   # a reed valve's block, zeros for an ideal valve
+            values += record_values(contract.VALVE, {"valve": value}) if value else [0.0] * len(contract.VALVE.fields)
         elif f.size > 1:
             values += [float(v) for v in value]
             if len(value) != f.size:
@@ -286,6 +289,14 @@ def contact_table() -> np.ndarray:
     return np.ascontiguousarray(np.concatenate((
         [head[name] for name in contract.CONTACT_TABLE.names], asperity.UNIT_NODES, asperity.UNIT_WEIGHTS,
         table.log_value, table.log_slope)), float)
+
+
+def gas_table(table: refrigerants.RefrigerantTable) -> np.ndarray:
+    """A refrigerant table as the kernel reads it (kernel_contract.GAS_TABLE, then its arrays)."""
+    head = {"n_rho": table.n_rho, "n_x": table.n_x, "pad": refrigerants.PAD, "xi_min": table.xi_min, "dxi": table.dxi,
+            "x_tol": refrigerants.X_TOL, "xi_tol": refrigerants.XI_TOL}
+    return np.ascontiguousarray(np.concatenate(([head[name] for name in contract.GAS_TABLE.names],
+                                                table.values.ravel(), table.u_g, table.u_top)), float)
 
 
 def table_arrays(bearing: JournalBearing) -> tuple[np.ndarray | None, np.ndarray | None]:
@@ -322,15 +333,25 @@ def bearing_values_many(bearing: JournalBearing, states: np.ndarray) -> np.ndarr
     return out
 
 
-def _failure(fail: np.ndarray, names: tuple[str, str], control=None) -> Exception:
+def _failure(fail: np.ndarray, names: tuple[str, str], control=None, gas=None) -> Exception:
     """The exception the Python engine raises for the kernel's failure record; control is given
     for a failed advance (the record then has the time and step, and whether it came after an
-    accepted step, where the Python engine raises the film's own error, or from rejected steps)."""
+    accepted step, where the Python engine raises the film's own error, or from rejected steps); gas
+    is the cylinder's gas (a refrigerant table or the ideal gas), whose own error a gas state outside
+    its table gets."""
     try:
         kind = Failure(int(fail[FAIL.kind]))
     except ValueError:   # not a failure the contract names: a kernel defect, said as such
         return ConvergenceError(f"the kernel reported an unknown failure {int(fail[FAIL.kind])}")
     eps, t, h = fail[FAIL.eps], fail[FAIL.t], fail[FAIL.h]
+    if kind is Failure.GAS_RANGE:   # the table's own error at that state, as the Python engine raises it
+        rho, u = float(fail[FAIL.gas_density]), float(fail[FAIL.gas_energy])
+        try:
+            gas.state(rho, u)
+        except InputError as exc:
+            return exc
+        return InputError(f"the cylinder's gas at rho = {rho:.6g} kg/m^3, u = {u:.6g} J/kg lies on the edge of its "
+                          "table")
     name = names[int(fail[FAIL.bearing])]
     if kind is Failure.ECCENTRICITY:
         return MetalContactError(f"{name}: eccentricity ratio {eps:.6g} >= 1 with smooth surfaces "
@@ -346,6 +367,8 @@ def _failure(fail: np.ndarray, names: tuple[str, str], control=None) -> Exceptio
                 f"{fail[FAIL.change]:.3g} x scale) at t = {t:.6g} s, h = {h:.3g} s")
     else:
         what = f"{name + ': ' if kind is Failure.NONFINITE_JOURNAL else ''}{kind.message} at t = {t:.6g} s, h = {h:.3g} s"
+        if kind is Failure.GAS_NOT_CONVERGED:
+            what = f"{kind.message} in {cylinder.RealGasCylinder.ITERATIONS} Newton iterations at t = {t:.6g} s, h = {h:.3g} s"
     return ConvergenceError(f"step rejected down to {0.5 * h:.3g} s < min_step {control.min_step:.3g} s: {what}")
 
 
@@ -357,6 +380,7 @@ _SYNCED, _SYNCED_SIZE = slice(STATE.iterations + 1, STATE.size), STATE.size - ST
 _SLOT_SPANS = [(slot, slice(span.start - _SYNCED.start, span.stop - _SYNCED.start))
                for slot, span in ((slot, _span(getattr(STATE, slot.name))) for slot in SLOTS)]
 _input_values = attrgetter(*INPUT_KEYS)   # system.Inputs -> the kernel's input values, in order
+_NO_LINES = (0.0,) * 6                    # the lines' values with the polytropic cylinder
 # the names of cf_outputs' values: the evaluation's fields, each bearing's film values by block
 _OUTPUT_NAMES = [name for f in contract.OUTPUT.fields
                  for name in ([f.name] if f.ctype == "double" else [f"{f.name}.{g}" for g in contract.FILM.names])]
@@ -373,7 +397,8 @@ class NativeKernel:
         self.control = control
         sysm, shaft = system, system.shaft.rotor
         # the configuration, field by field from the sources kernel_contract.CONFIG names
-        self._config = np.array(record_values(contract.CONFIG, {"system": system, "control": control}), float)
+        self._config = np.array(record_values(contract.CONFIG, {"system": system, "control": control,
+                                                                "cylinder": cylinder, "valves": valves}), float)
         self._matrices = [np.ascontiguousarray(m, float) for m in
                           (shaft.mass, shaft.stiffness, shaft.damping, shaft.gyroscopic)]
         self._scale = np.ascontiguousarray(sysm.scale, float)
@@ -394,6 +419,10 @@ class NativeKernel:
         for which, (values, dims) in enumerate(self._tables):
             if values is not None:
                 self.lib.cf_set_table(self._kernel, which, _ptr(values), _ptr(dims))
+        self._gas_table = None
+        if sysm.real_gas and not sysm.cylinder_model.ideal_gas:
+            self._gas_table = gas_table(sysm.cylinder_model.gas)   # kept alive as well
+            self.lib.cf_set_gas_table(self._kernel, _ptr(self._gas_table))
         self.n = 1 + sysm.ndof
         self.nz = sysm.size
         self.size = self.lib.cf_state_size(self._kernel)
@@ -415,6 +444,7 @@ class NativeKernel:
         self._p_rows, self._p_fail, self._p_in, self._p_out, self._p_state = map(
             _ptr, (self._rows, self._fail, self._in, self._out, self._state))
         self._names = tuple(b.name for b in sysm.bearings)
+        self._gas = sysm.cylinder_model.gas if sysm.real_gas else None
 
     def __del__(self):
         if getattr(self, "_kernel", None):
@@ -422,8 +452,14 @@ class NativeKernel:
             self._kernel = None
 
     def _inputs(self) -> int:
-        """Address of the input buffer, filled with the system's current inputs."""
-        self._in[:] = (*_input_values(self.system.inputs), *self.system.cylinder_gas[:2])   # INPUT's order
+        """Address of the input buffer, filled with the system's current inputs (INPUT's order), the
+        cylinders' gas and the lines' gas."""
+        sysm = self.system
+        sysm.apply_inputs()
+        lines = sysm.lines
+        line_values = ((lines.suction.density, lines.suction.enthalpy, lines.suction.kappa, lines.discharge.density,
+                        lines.discharge.enthalpy, lines.discharge.kappa) if lines is not None else _NO_LINES)
+        self._in[:] = (*_input_values(sysm.inputs), *sysm.cylinder_gas[:2], *sysm.cylinder, *line_values)
         return self._p_in
 
     def _vectors(self, x: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -439,7 +475,7 @@ class NativeKernel:
         a, rhs = np.zeros((self.nz, self.nz)), np.zeros(self.nz)
         x, v = self._vectors(x, v)
         if self.lib.cf_equations(self._kernel, self._inputs(), _ptr(x), _ptr(v), _ptr(a), _ptr(rhs), self._p_fail):
-            raise _failure(self._fail, self._names)
+            raise _failure(self._fail, self._names, gas=self._gas)
         nd = self.system.ndof   # kernel order: shaft first, then mechanism
         order = np.concatenate((nd + np.arange(12), np.arange(nd)))
         return a[np.ix_(order, order)], rhs[order]
@@ -449,7 +485,7 @@ class NativeKernel:
         z = np.zeros(self.nz)
         x, v = self._vectors(x, v)
         if self.lib.cf_solve(self._kernel, self._inputs(), _ptr(x), _ptr(v), _ptr(z), self._p_fail):
-            raise _failure(self._fail, self._names)
+            raise _failure(self._fail, self._names, gas=self._gas)
         return z
 
     def evaluation_values(self, state: NewmarkState) -> list[float]:
@@ -463,7 +499,7 @@ class NativeKernel:
         if not self._outputs_checked:   # once: every field of the record written by the kernel
             self._out[:] = np.nan
         if self.lib.cf_outputs(self._kernel, self._inputs(), px, pv, self._p_out, self._p_fail):
-            raise _failure(self._fail, self._names)
+            raise _failure(self._fail, self._names, gas=self._gas)
         values = self._out.tolist()
         if not self._outputs_checked:
             unwritten = [name for name, value in zip(_OUTPUT_NAMES, values) if math.isnan(value)]
@@ -507,7 +543,7 @@ class NativeKernel:
         synced = [0.0] * _SYNCED_SIZE
         for slot, span in _SLOT_SPANS:
             value = getattr(tracker, slot.name) if slot.owner == "tracker" else per_step[slot.name]
-            synced[span] = value if slot.size > 1 else (value,)
+            synced[span] = value if slot.size > 1 or slot.owner == "model" else (value,)   # a model slot: a list
         buf[_SYNCED] = synced   # raises where a slot's values had another length than its field
         rows = []
         while True:
@@ -518,7 +554,7 @@ class NativeKernel:
                 break
             if code == Advance.FAILED:
                 self._packed = None   # the buffer moved on to the last accepted step
-                raise _failure(self._fail, self._names, self.control)
+                raise _failure(self._fail, self._names, self.control, self._gas)
         tracker.add_rows(rows)
         synced = buf[_SYNCED].tolist()
         for slot, span in _SLOT_SPANS:

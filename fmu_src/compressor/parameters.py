@@ -94,7 +94,8 @@ class Parameters:
             if section not in SCHEMA or name not in SCHEMA[section]:
                 problems.append(f"{key}: unknown parameter")
                 continue
-            problems += check_value(key, value, SCHEMA[section][name])
+            if value is not None or SCHEMA[section][name].needed_when is None:   # None: a needed_when key left out
+                problems += check_value(key, value, SCHEMA[section][name])
             values[key] = value
         if not problems:
             problems += _check_set(values)
@@ -146,6 +147,11 @@ def _choices(key: str, declared: Parameter) -> Iterable[str]:
     return provider()
 
 
+def choices_of(key: str) -> tuple[str, ...]:
+    """The allowed strings of the text key `key` whose choices a physics module registered."""
+    return tuple(_choices(key, SCHEMA[key.partition(".")[0]][key.partition(".")[2]]))
+
+
 def convert_value(key: str, raw: Any, dimension: str) -> tuple[Any, str | None]:
     """SI value from the raw TOML value, or a problem string."""
     if dimension in ("text", "int"):
@@ -166,8 +172,13 @@ def convert_value(key: str, raw: Any, dimension: str) -> tuple[Any, str | None]:
 
 
 def _check_set(values: Mapping[str, Any]) -> list[str]:
-    """Problems of the whole set that the physics modules find (their registered checks)."""
-    problems = []
+    """Problems of the whole set: a key left out where another key's value needs it, then what the
+    physics modules find (their registered checks)."""
+    problems = [f"{key}: missing (needed with {p.needed_when[0]} = {p.needed_when[1]!r})"
+                for p in PARAMETERS if p.needed_when is not None for key in p.keys()
+                if values[key] is None and values[p.needed_when[0]] == p.needed_when[1]]
+    if problems:
+        return problems
     for check in _CHECKS:
         problems += check(values)
     return problems
@@ -198,6 +209,8 @@ def parse_parameters(data: dict[str, Any], name: str = "parameters") -> Paramete
             if key not in raw_section:
                 if dotted in OPTIONAL:
                     values[dotted] = OPTIONAL[dotted]
+                elif declared.needed_when is not None:   # needed only with another key's value
+                    values[dotted] = None
                 else:
                     problems.append(f"{dotted}: missing")
                 continue

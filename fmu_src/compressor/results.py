@@ -14,13 +14,14 @@ from typing import Any
 
 import numpy as np
 
-from .declarations import SUMMARY_NAMES, slots
+from .declarations import SUMMARY_NAMES, TOTAL_FIELDS, slots
 
 BDC = math.pi
 # Newton iterations for a passage time on the cubic Hermite (quadratic convergence from the
 # chord's estimate, a few percent of a sample interval off: 4 reach the rounding)
 HERMITE_ITERATIONS = 4
 TRACKED = slots("tracker")   # the tracker's attributes: declarations.SLOTS of owner "tracker"
+NO_TOTALS = (0.0,) * len(TOTAL_FIELDS)
 
 
 def _json(value: float) -> float | None:
@@ -31,7 +32,9 @@ class RevolutionTracker:
     """Per-revolution extremes from every accepted integration step (not only output samples):
     per bearing the minimum film, peak pressure and largest orbit radius, the largest asperity
     contact force, the smallest film parameter h_min / sigma and the asperity friction work (J,
-    from the accumulated work, interpolated to the revolution's ends). Its attributes are the
+    from the accumulated work, interpolated to the revolution's ends), and what the cylinder and the
+    shaft exchanged over it (declarations.TOTAL_FIELDS, from their totals since the start,
+    interpolated the same way). Its attributes are the
     declarations.SLOTS of owner "tracker" (the revolution in progress) and `rows`, the completed
     revolutions (declarations.SUMMARY_NAMES): all of them, or with `keep` the last `keep` only,
     so that a long run (an FMU's) holds a fixed amount of memory."""
@@ -42,9 +45,10 @@ class RevolutionTracker:
         self.rows: list[tuple] = []
         self.last_t, self.last_theta = t0, theta0
         self.last_work = [0.0, 0.0]
-        self._start(0, t0, [0.0, 0.0])
+        self.last_totals = list(NO_TOTALS)
+        self._start(0, t0, [0.0, 0.0], NO_TOTALS)
 
-    def _start(self, index: int, t: float, work: list[float]) -> None:
+    def _start(self, index: int, t: float, work: list[float], totals: Sequence[float]) -> None:
         self.rev_index, self.rev_t_start = index, t
         self.rev_h_min = [math.inf, math.inf]
         self.rev_p_max = [0.0, 0.0]
@@ -52,11 +56,14 @@ class RevolutionTracker:
         self.rev_contact_force = [0.0, 0.0]
         self.rev_film_parameter = [math.inf, math.inf]
         self.rev_work_start = list(work)
+        self.rev_totals_start = list(totals)
 
     def update(self, t: float, theta: float, extremes: Sequence[tuple[float, float]], orbits: Sequence[float],
-               contact: Sequence[tuple[float, float, float]] = ((0.0, math.inf, 0.0), (0.0, math.inf, 0.0))) -> None:
+               contact: Sequence[tuple[float, float, float]] = ((0.0, math.inf, 0.0), (0.0, math.inf, 0.0)),
+               totals: Sequence[float] = NO_TOTALS) -> None:
         """Add an accepted step: extremes = [(h_min m, p_max Pa)], orbit radii (m) and contact =
-        [(contact force N, film parameter, accumulated contact work J)] per bearing."""
+        [(contact force N, film parameter, accumulated contact work J)] per bearing, and the cylinder's
+        and shaft's totals since the start (declarations.TOTAL_FIELDS)."""
         index = int(math.floor((theta - self.theta0) / (2.0 * math.pi)))
         if index > self.rev_index:
             # crossing time by linear interpolation of theta between the two steps
@@ -64,11 +71,13 @@ class RevolutionTracker:
             fraction = (self.theta0 + 2.0 * math.pi * index - theta_prev) / (theta - theta_prev)
             t_cross = t_prev + (t - t_prev) * fraction
             work = [w0 + (c[2] - w0) * fraction for w0, c in zip(self.last_work, contact)]
+            crossed = [a + (b - a) * fraction for a, b in zip(self.last_totals, totals)]
             self.add_rows([(self.rev_index, self.rev_t_start, t_cross, 2.0 * math.pi / (t_cross - self.rev_t_start),
                             *[v for k in range(2) for v in (self.rev_h_min[k], self.rev_p_max[k], self.rev_radius[k])],
                             *[v for k in range(2) for v in (self.rev_contact_force[k], self.rev_film_parameter[k],
-                                                            work[k] - self.rev_work_start[k])])])
-            self._start(index, t_cross, work)
+                                                            work[k] - self.rev_work_start[k])],
+                            *[b - a for a, b in zip(self.rev_totals_start, crossed)])])
+            self._start(index, t_cross, work, crossed)
         self.last_t, self.last_theta = t, theta
         for k, ((h_min, p_max), r, (force, film_parameter, work)) in enumerate(zip(extremes, orbits, contact)):
             self.rev_h_min[k] = min(self.rev_h_min[k], h_min)
@@ -77,6 +86,7 @@ class RevolutionTracker:
             self.rev_contact_force[k] = max(self.rev_contact_force[k], force)
             self.rev_film_parameter[k] = min(self.rev_film_parameter[k], film_parameter)
             self.last_work[k] = work
+        self.last_totals[:] = totals
 
     def add_rows(self, rows: list[tuple]) -> None:
         """Append completed revolutions, keeping the last `keep` where it is set."""

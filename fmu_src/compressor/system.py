@@ -24,7 +24,8 @@ import numpy as np
 
 from .asperity import AsperityContact
 from .bearings import JournalBearing
-from .declarations import BEARINGS, INPUT_NAMES, INPUTS, Evaluation
+from .cylinder import Lines, RealGasCylinder
+from .declarations import BEARINGS, CYLINDER_FIELDS, INPUT_NAMES, INPUTS, TOTAL_FIELDS, CylinderGas, Evaluation
 from .errors import InputError
 from .loads import GasCycle, InductionMotor
 from .mechanism import CrankState, Mechanism, N_UNKNOWNS, I_THETA, ROW_TORQUE
@@ -35,6 +36,9 @@ if TYPE_CHECKING:
     from .mechanism import Kinematics
 
 BEARING_NAMES = BEARINGS
+CYLINDER_PRESSURE = CylinderGas._fields.index("pressure")
+_NO_GAS = CylinderGas(*[0.0] * len(CYLINDER_FIELDS))   # the real gas's evaluation fields of the polytropic cylinder
+_INDICATED, _SHAFT = (TOTAL_FIELDS.index(f) for f in TOTAL_FIELDS if f.name in ("indicated_work", "shaft_work"))
 
 
 @dataclass
@@ -45,6 +49,9 @@ class Inputs:
     gas_pressure: float
     preload_x: float
     preload_y: float
+    suction_pressure: float
+    discharge_pressure: float
+    suction_temperature: float
     use_torque_input: bool = False
     use_pressure_input: bool = False
 
@@ -52,13 +59,21 @@ class Inputs:
         """Raise InputError naming the first non-finite or non-physical input in use (crank_torque
         only with use_torque_input, gas_pressure only with use_pressure_input)."""
         in_use = (("crank_torque", self.use_torque_input), ("gas_pressure", self.use_pressure_input),
-                  ("preload_x", True), ("preload_y", True))
+                  ("preload_x", True), ("preload_y", True), ("suction_pressure", True), ("discharge_pressure", True),
+                  ("suction_temperature", True))
         for name in (name for name, used in in_use if used):
             value = getattr(self, name)
             if not math.isfinite(value):
                 raise InputError(f"input {name} is not finite ({value!r})")
         if self.use_pressure_input and self.gas_pressure < 0.0:
             raise InputError(f"input gas_pressure must be >= 0 Pa (absolute), got {self.gas_pressure!r}")
+        for name, unit in (("suction_pressure", "Pa (absolute)"), ("discharge_pressure", "Pa (absolute)"),
+                           ("suction_temperature", "K")):
+            if not getattr(self, name) > 0.0:
+                raise InputError(f"input {name} must be > 0 {unit}, got {getattr(self, name)!r}")
+        if self.suction_pressure > self.discharge_pressure:
+            raise InputError(f"input suction_pressure ({self.suction_pressure:g} Pa) is above discharge_pressure "
+                             f"({self.discharge_pressure:g} Pa): the compressor pumps from suction to discharge")
 
     def implausible(self) -> dict[str, str]:
         """{name: a sentence} of the real inputs in use outside the plausible range of a compressor's
@@ -80,10 +95,13 @@ if tuple(f.name for f in fields(Inputs)) != INPUT_NAMES:   # declarations.INPUTS
 
 
 def default_inputs(params: Parameters) -> Inputs:
-    """A parameter set's own input values: the mean torque its gas cycle needs, its suction
-    pressure, its preload; the internal motor curve and gas."""
-    return Inputs(crank_torque=GasCycle.from_parameters(params).mean_torque(), gas_pressure=params.gas.suction_pressure,
-                  preload_x=params.operation.preload_x, preload_y=params.operation.preload_y)
+    """A parameter set's own input values: the mean torque its polytropic gas cycle needs, its suction
+    pressure, its preload, its line pressures and suction temperature; the internal motor curve and gas."""
+    g = params.gas
+    return Inputs(crank_torque=GasCycle.from_parameters(params).mean_torque(), gas_pressure=g.suction_pressure,
+                  preload_x=params.operation.preload_x, preload_y=params.operation.preload_y,
+                  suction_pressure=g.suction_pressure, discharge_pressure=g.discharge_pressure,
+                  suction_temperature=g.suction_temperature)
 
 
 def bearing_from_parameters(params: Parameters, side: str) -> JournalBearing:
@@ -109,9 +127,23 @@ class CompressorSystem:
         self.motor = InductionMotor.from_parameters(params)
         self.gas = GasCycle.from_parameters(params)
         self.inputs = default_inputs(params)   # the set's own input values until told otherwise
-        # the cylinder's gas at the last accepted step (loads.GasCycle.after_step): pressure (Pa),
+        # the polytropic cylinder's gas at the last accepted step (loads.GasCycle.after_step): pressure (Pa),
         # volume (m^3), volume rate (m^3/s); a list changed in place, one of the model's per-step quantities
         self.cylinder_gas = [params.gas.suction_pressure, self.gas.v_max, 0.0]
+        # the real-gas cylinder (gas.model "real"), its gas at the last accepted step (declarations.CylinderGas)
+        # and the lines' gas at the inputs (`apply_inputs`); the last solve of a step (equations)
+        self.real_gas = params.gas.model == "real"
+        self.cylinder_model = (RealGasCylinder.from_parameters(params, self.gas.leak_conductance) if self.real_gas
+                               else None)
+        self.ideal_gas = self.cylinder_model.gas if self.real_gas and self.cylinder_model.ideal_gas else None
+        self.cylinder = [0.0] * len(CYLINDER_FIELDS)
+        self.lines: Lines | None = None
+        self._line_inputs = None
+        self._cylinder_end: CylinderGas | None = None
+        # what the cylinder and the shaft exchanged since the start (declarations.TOTAL_FIELDS) and the
+        # shaft power at the last accepted step (W): the model's per-step quantities
+        self.cylinder_totals = [0.0] * len(TOTAL_FIELDS)
+        self.shaft_power = [0.0]
         self.ndof = rotor.ndof
         self.size = N_UNKNOWNS + self.ndof
         nodes = [getattr(self.shaft, f"{side}_node") for side in BEARING_NAMES]
@@ -148,25 +180,96 @@ class CompressorSystem:
         """Shaft torque (N m): the input, or the motor curve at speed dtheta (rad/s)."""
         return self.inputs.crank_torque if self.inputs.use_torque_input else self.motor.torque(dtheta)
 
+    def apply_inputs(self) -> None:
+        """Put the inputs' line pressures into the polytropic cycle and, with the real gas, the lines' gas
+        (cylinder.RealGasCylinder.lines: PropertyRangeError, an InputError, for a suction gas that is not
+        superheated vapour of its table); only where they changed."""
+        i = self.inputs
+        key = (i.suction_pressure, i.discharge_pressure, i.suction_temperature)
+        if key == self._line_inputs:
+            return
+        if self.real_gas:
+            try:
+                self.lines = self.cylinder_model.lines(key[0], key[2], key[1])
+            except InputError as exc:
+                raise InputError(f"inputs suction_pressure = {key[0]:g} Pa, suction_temperature = {key[2]:g} K, "
+                                 f"discharge_pressure = {key[1]:g} Pa: {exc}") from exc
+        self.gas.suction_pressure, self.gas.discharge_pressure = key[0], key[1]
+        self._line_inputs = key
+
+    def shell_pressure(self) -> float:
+        """The pressure behind the piston (Pa): gas.shell_pressure, or with the real gas the suction
+        line's (a low-side hermetic shell)."""
+        return self.inputs.suction_pressure if self.real_gas else self.gas.shell_pressure
+
     def cylinder_pressure(self, kin: Kinematics) -> float:
-        """Cylinder pressure (Pa): the input, or the gas on its polytrope from the last step at the
-        actual piston position of the `Kinematics` kin (the crank-centre motion moves the piston too)."""
+        """Cylinder pressure (Pa) at the last accepted step's gas: the input, the polytrope from there at
+        the actual piston position of the `Kinematics` kin (the crank-centre motion moves the piston
+        too), or the real gas's."""
         if self.inputs.use_pressure_input:
             return self.inputs.gas_pressure
+        if self.real_gas:
+            return self.cylinder[CYLINDER_PRESSURE]
         return self.gas.pressure_on(self.cylinder_gas, self.gas.volume_at(kin.xb))
+
+    def _step_pressure(self, t: float, kin: Kinematics, omega: float) -> float:
+        """The cylinder pressure (Pa) at the end of a step to time t (s) with the mechanism at `kin` and
+        crank speed omega (rad/s): the real gas is solved over the step (kept as the step's last solve)."""
+        if self.real_gas:
+            end = self.cylinder_model.advance(CylinderGas(*self.cylinder), self.gas.volume_at(kin.xb), omega, t,
+                                              self.lines)
+            self._cylinder_end = end
+            if not self.inputs.use_pressure_input:
+                return end.pressure
+        return self.cylinder_pressure(kin)
+
+    def gas_force(self, pressure: float) -> float:
+        """Net gas force on the piston along X (N) at cylinder pressure `pressure` (Pa)."""
+        return -(pressure - self.shell_pressure()) * self.gas.piston_area
 
     def _volume_and_rate(self, x, v) -> tuple[float, float]:
         """Cylinder volume (m^3) and its rate (m^3/s) at the state (x, v)."""
         kin = self.mechanism.kinematics(self.crank_state(x, v))
         return float(self.gas.volume_at(kin.xb)), float(self.gas.volume_rate(kin.dxb))
 
-    def update_gas(self, x: np.ndarray, v: np.ndarray, h: float) -> None:
-        """After an accepted step of h (s) ending at (x, v): the gas it ended with becomes the next step's."""
-        self.cylinder_gas[:] = self.gas.after_step(self.cylinder_gas, *self._volume_and_rate(x, v), h)
+    def update_gas(self, t: float, x: np.ndarray, v: np.ndarray, h: float) -> None:
+        """After an accepted step of h (s) ending at time t (s) at (x, v): the gas it ended with becomes
+        the next step's (the real gas: the step's last solve), and the totals take the step (the
+        trapezoidal rule: the indicated work on the volume difference, as the cylinder's energy balance)."""
+        totals = self.cylinder_totals
+        if self.real_gas:
+            start, end = CylinderGas(*self.cylinder), self._cylinder_end
+            if end is None or end.time != t:   # not solved at this step's end
+                end = self.cylinder_model.advance(start, self._volume_and_rate(x, v)[0], float(v[0]), t, self.lines)
+            totals[0] += end.suction_step_mass   # the valves' transfers over the step, as the balance took them
+            totals[1] += end.discharge_step_mass
+            totals[2] += 0.5 * h * (start.leak_flow + end.leak_flow)
+            totals[3] += end.suction_step_energy
+            totals[4] += end.discharge_step_energy
+            totals[5] += 0.5 * h * (start.leak_enthalpy_flow + end.leak_enthalpy_flow)
+            totals[6] += 0.5 * h * (start.heat_flow + end.heat_flow)
+            p0, v0, p1, v1 = start.pressure, start.volume, end.pressure, end.volume
+            self.cylinder[:] = end
+        else:
+            p0, v0 = self.cylinder_gas[0], self.cylinder_gas[1]
+            self.cylinder_gas[:] = self.gas.after_step(self.cylinder_gas, *self._volume_and_rate(x, v), h)
+            p1, v1 = self.cylinder_gas[0], self.cylinder_gas[1]
+        totals[_INDICATED] -= 0.5 * (p0 + p1) * (v1 - v0)
+        power = self.torque(float(v[0])) * float(v[0])
+        totals[_SHAFT] += 0.5 * h * (self.shaft_power[0] + power)
+        self.shaft_power[0] = power
 
-    def start_gas(self, x: np.ndarray, v: np.ndarray) -> None:
-        """The gas at the initial state (x, v): the ideal cycle's, on the piston's stroke."""
-        self.cylinder_gas[:] = self.gas.start(*self._volume_and_rate(x, v))
+    def start_gas(self, t: float, x: np.ndarray, v: np.ndarray) -> None:
+        """The gas at the initial state (x, v) at time t (s): the ideal cycle's on the piston's stroke,
+        or suction gas; no totals yet."""
+        self.apply_inputs()
+        volume, rate = self._volume_and_rate(x, v)
+        self.cylinder_gas[:] = self.gas.start(volume, rate)
+        if self.real_gas:
+            self.cylinder[:] = self.cylinder_model.start(t, volume, self.lines, float(v[0]))
+        self._cylinder_end = None
+        self.cylinder_totals[:] = [0.0] * len(TOTAL_FIELDS)
+        self.shaft_power[0] = self.torque(float(v[0])) * float(v[0])
 
     @property
     def journal_dof_list(self) -> tuple[int, int, int, int]:
@@ -176,13 +279,18 @@ class CompressorSystem:
     def evaluate(self, x: np.ndarray, v: np.ndarray) -> Evaluation:
         """What the Python engine computes at X = x, V = v with the current inputs (the kernel's
         cf_outputs): the mechanism's and the gas's values and each bearing's `FilmValues`."""
+        self.apply_inputs()
         kin = self.mechanism.kinematics(self.crank_state(x, v))
         q, dq, omega = x[1:], v[1:], v[0]
         pressure = self.cylinder_pressure(kin)
         films = tuple(brg.film(q[i], q[j], dq[i], dq[j], omega) for brg, (i, j) in zip(self.bearings, self.journal_dofs))
+        gas = CylinderGas(*self.cylinder) if self.real_gas else _NO_GAS
         return Evaluation(piston_position=kin.xb, piston_velocity=kin.dxb, rod_angle=kin.alpha,
-                          gas_force=self.gas.force(pressure), cylinder_pressure=pressure,
-                          applied_torque=self.torque(omega), films=films)
+                          gas_force=self.gas_force(pressure), cylinder_pressure=pressure,
+                          applied_torque=self.torque(omega), suction_mass_flow=gas.suction_flow,
+                          discharge_mass_flow=gas.discharge_flow, leak_mass_flow=gas.leak_flow,
+                          cylinder_temperature=gas.temperature, suction_valve_lift=gas.suction_lift,
+                          discharge_valve_lift=gas.discharge_lift, films=films)
 
     def crank_state(self, x: np.ndarray, v: np.ndarray) -> CrankState:
         q, dq = x[1:], v[1:]
@@ -207,7 +315,7 @@ class CompressorSystem:
         n0 = N_UNKNOWNS
         s = self.crank_state(x, v)
         kin = self.mechanism.kinematics(s)
-        gas_force = self.gas.force(self.cylinder_pressure(kin))
+        gas_force = self.gas_force(self._step_pressure(t, kin, s.dtheta))
         films = self.films(x, v)
         friction = sum(f[2] for f in films)   # its tangent (~2e-4 of the motor slope) stays out of the chord
         a_mm, a_mc, rhs_m, c_cm, rhs_c = self.mechanism.rows(

@@ -5,7 +5,8 @@ and converted to SI here; a unit of the wrong dimension is an error reported by 
 decimal factor is written as a decimal string and applied in decimal arithmetic, so that a
 decimal quantity converts to the float nearest its exact SI value ("1.1 bar" is 110000.0, not
 1.1 x 1e5 = 110000.00000000001): two values written alike compare equal, and a host's 110000 equals
-the file's "1.1 bar". Only the factors that are not decimal (rpm, deg) are floats.
+the file's "1.1 bar". Only the factors that are not decimal (rpm, deg) are floats. A temperature
+in degrees Celsius ("32.2 degC") is its kelvin value, the offset 273.15 added exactly.
 """
 from decimal import Decimal, InvalidOperation
 import math
@@ -36,7 +37,12 @@ UNITS = {
     "s": ("1", "time"), "ms": ("1e-3", "time"), "us": ("1e-6", "time"), "ns": ("1e-9", "time"),
     # angle
     "rad": ("1", "angle"), "deg": (math.pi / 180.0, "angle"),
+    # temperature: kelvin, or degrees Celsius (an offset, added exactly)
+    "K": ("1", "temperature"), "degC": ("1", "temperature"),
+    # specific gas constant
+    "J/(kg.K)": ("1", "gas_constant"),
 }
+OFFSETS = {"degC": "273.15"}   # SI value = number x factor + offset
 
 
 def parse_quantity(text: str) -> tuple[float, str]:
@@ -52,8 +58,8 @@ def parse_quantity(text: str) -> tuple[float, str]:
     except InvalidOperation:
         raise ValueError(f"{number!r} is not a number (in {text!r})") from None
     factor, dimension = UNITS[unit]
-    if isinstance(factor, str):   # decimal: the exact product, rounded once
-        return float(exact * Decimal(factor)), dimension
+    if isinstance(factor, str):   # decimal: the exact product (and offset), rounded once
+        return float(exact * Decimal(factor) + Decimal(OFFSETS.get(unit, "0"))), dimension
     return float(exact) * factor, dimension
 
 

@@ -28,7 +28,7 @@ def markdown() -> str:
              "| key | unit | rule | plausible range | FMU parameter | meaning |", "|---|---|---|---|---|---|"]
     for p in PARAMETERS:
         rule = "" if p.dimension == "text" else str(p.rule)
-        fmu = ", ".join([f"`{p.fmu}`"] * bool(p.fmu) + [f"{c}.fmu `{p.name}`" for c in p.companions])
+        fmu = ", ".join([f"`{p.fmu}`"] * bool(p.fmu) + [f"{c}.fmu `{p.fmu or p.name}`" for c in p.companions])
         default = "" if p.default is REQUIRED else f" (default {p.default!r})"
         lines.append(f"| `{p.key}` | {p.unit} | {rule} | {_range(p)} | {fmu} | {p.description}{default} |")
     lines += ["", "## Inputs", "",

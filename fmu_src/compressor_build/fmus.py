@@ -3,11 +3,12 @@ compressor_system.ssp (models/compressor_system.ssd with the three FMUs).
 
 What an FMU carries follows from the source layout: the library package `compressor` and the
 package of what runs inside an FMU, `compressor_fmi` (its pythonfmu slaves, their failure guard
-and the binary's Python runtime), each whole (sources only), and the parameter sets of models/.
+and the binary's Python runtime), each whole (sources only), the refrigerants' property tables
+(refrigerants.py: built here by CoolProp, or read from its cache) and the parameter sets of models/.
 pythonfmu packs them with the slave; then the modelDescription is completed so that it validates
 (model_description.py), and the binaries are the project's own FMI 2.0 binary (binaries.py:
-loads in any host, finds its Python itself; docs/fmu.md). It needs a C compiler, Python's headers
-and fmpy (for the FMI 2.0 standard's headers it ships).
+loads in any host, finds its Python itself; docs/fmu.md). It needs a C compiler, Python's headers,
+fmpy (for the FMI 2.0 standard's headers it ships) and CoolProp (for the property tables).
 
     python build_fmu.py [--dest DIR] [--self-contained]
 
@@ -32,7 +33,7 @@ from pythonfmu import FmuBuilder
 
 import compressor
 import compressor_fmi
-from compressor import native
+from compressor import native, refrigerants
 from compressor.interface import Variable, all_variables, cylinder_variables, motor_variables
 from compressor.parameters import models_dir
 from compressor_build import model_description
@@ -124,6 +125,10 @@ def build_one(name: str, dest: str | Path, targets: Sequence[str] | None = None,
                   f"integrator (~20x slower, benchmarks/run.py): {exc}", file=sys.stderr)
         if WIN64 in targets:
             build_windows_kernel(library)
+        tables = library / refrigerants.PACKAGE_TABLES.name   # the refrigerants' property tables, as data
+        tables.mkdir(exist_ok=True)
+        for refrigerant in refrigerants.bundled():
+            refrigerants.save(refrigerants.table(refrigerant), tables)
         models = Path(tmp) / "models"   # the parameter sets only, not the test references
         models.mkdir()
         for toml in models_dir().glob("*.toml"):

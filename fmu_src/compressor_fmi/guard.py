@@ -48,7 +48,7 @@ class GuardedSlave(Fmi2Slave):
         "logContact": "Seizure: asperity contact pressure at the seizure limit (or smooth surfaces touching).",
         "logConvergence": "Time integration that could not converge.",
         "logInternal": "Unexpected internal errors.",
-        "logSetup": "What an instance runs: its parameter set, film theory and cavitation region.",
+        "logSetup": "What an instance runs: its parameter set, film theory, cavitation region and gas.",
     }
 
     def __init__(self, **kwargs: Any) -> None:
@@ -119,33 +119,40 @@ class GuardedSlave(Fmi2Slave):
 
 
 class FeedthroughSlave(GuardedSlave):
-    """A companion FMU: its one output is a library function of its inputs (and of a state a subclass
+    """A companion FMU: its outputs are a library function of its inputs (and of a state a subclass
     keeps), read on demand.
 
     Subclasses give `variables(models)` (their interface table), `build(params)` (the library object
     from the validated parameters), `check(obj)` (raise InputError for unusable inputs) and
-    `evaluate(obj)` (the output value). While the inputs are unusable the last valid value is kept.
+    `evaluate(obj)` (the outputs' values: {name: value}), evaluated once for the values and the state
+    they are read at (a subclass with a state counts its changes in `_revision`). While the inputs are
+    unusable the last valid values are kept.
     """
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self._table = self.variables(self.models)
+        self._last = {}
         for var in self._table:
             if var.kind == "output":
-                self.register_output(var, self._output)
+                self._last[var.name] = 0.0
+                self.register_output(var, lambda name=var.name: self._output(name))
             else:
                 self.register_value(var)
         self._object = None
-        self._last = 0.0
+        self._revision = 0          # the subclass's state changes (a doStep, a restored state)
+        self._evaluated_at = None   # (values, revision) of the last evaluation
 
-    def _output(self):
-        if self._object is not None:
+    def _output(self, name: str) -> float:
+        at = (tuple(self._values.values()), self._revision)
+        if self._object is not None and at != self._evaluated_at:
             try:
                 self.check(self._object)
                 self._last = self.evaluate(self._object)
+                self._evaluated_at = at
             except InputError:
                 pass
-        return self._last
+        return self._last[name]
 
     def _set_fmu_state(self, state):
         """pythonfmu's restore (each value through its setter), for a state of exactly this slave's
@@ -159,6 +166,7 @@ class FeedthroughSlave(GuardedSlave):
                                                     for var in self._table if var.kind == "parameter")
         kept = super()._get_fmu_state() if rebuild else None
         super()._set_fmu_state(state)
+        self._revision += 1
         if rebuild:   # a state of an instance with other parameters: their library object
             try:
                 self._object = self._built()
@@ -169,13 +177,15 @@ class FeedthroughSlave(GuardedSlave):
         return True
 
     def _built(self):
-        """The library object of the current parameter values."""
+        """The library object of the current parameter values (an Enumeration's value as its item's name)."""
         return self.build(load_parameters("table1", models=self.models).with_values(
-            {var.key: self._values[var.name] for var in self._table if var.key}))
+            {var.key: var.item_name(self._values[var.name]) if var.type == "Enumeration" else self._values[var.name]
+             for var in self._table if var.key}))
 
     def exit_initialization_mode(self) -> bool:
         try:
             self._object = self._built()
+            self._revision += 1
         except Exception as exc:
             self.report(exc, "initialization")
             return False

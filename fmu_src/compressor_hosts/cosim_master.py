@@ -29,7 +29,9 @@ RECORDED = ("crank_angle_total", "crank_speed", "piston_position", "upper_x", "u
 class Component:
     """One FMU instance with its value references."""
 
-    def __init__(self, path: str | PathLike[str], name: str, booleans: Mapping[str, bool] | None = None) -> None:
+    def __init__(self, path: str | PathLike[str], name: str, booleans: Mapping[str, bool] | None = None,
+                 integers: Mapping[str, int] | None = None) -> None:
+        """Instantiated and initialised, with Boolean and Integer (an Enumeration's) parameters set before."""
         md = read_model_description(path)
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
@@ -37,6 +39,8 @@ class Component:
         self.fmu.instantiate()
         for key, value in (booleans or {}).items():
             self.fmu.setBoolean([self.vr[key]], [value])
+        for key, value in (integers or {}).items():
+            self.fmu.setInteger([self.vr[key]], [value])
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
@@ -67,7 +71,7 @@ class GaussSeidelMaster:
         """Compressor outputs -> motor and cylinder inputs -> compressor inputs (direct feedthrough)."""
         speed, position, velocity = self.compressor.get("crank_speed", "piston_position", "piston_velocity")
         self.motor.set(shaft_speed=speed)
-        self.cylinder.set(piston_position=position, piston_velocity=velocity)
+        self.cylinder.set(piston_position=position, piston_velocity=velocity, crank_speed=speed)
         (torque,) = self.motor.get("torque")
         (pressure,) = self.cylinder.get("gas_pressure")
         self.compressor.set(crank_torque=torque, gas_pressure=pressure)

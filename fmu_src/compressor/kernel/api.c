@@ -41,6 +41,9 @@ Kernel *cf_new(const double *config, int count, const double *mass, const double
         kernel->contact_cache[b].valid = 0;
         kernel->bearings[b].cache = &kernel->contact_cache[b];
     }
+    valve_from(config + CFG_SUCTION_VALVE, &kernel->valves[0]);
+    valve_from(config + CFG_DISCHARGE_VALVE, &kernel->valves[1]);
+    kernel->cylinder_end.time = NAN;   /* no solve yet */
     size_t mat = sizeof(double) * nd * nd;
     kernel->mass = malloc(mat); kernel->stiffness = malloc(mat);
     kernel->rigid = malloc(sizeof(double) * 12 * nd); kernel->off_line = malloc(sizeof(double) * 2 * nd);
@@ -88,7 +91,21 @@ void cf_set_table(Kernel *kernel, int which, const double *values, const double 
     table_from(values, dims, &kernel->bearings[which].table);
 }
 
+/* hand the kernel its refrigerant's table (kernel_contract.GAS_TABLE and its arrays); Python keeps the
+ * array alive as long as the kernel */
+void cf_set_gas_table(Kernel *kernel, const double *table)
+{
+    gas_table_from(table, &kernel->gas_table);
+}
+
 int cf_state_size(Kernel *kernel) { return state_size(kernel); }
+
+/* the inputs of a call from Python, at the time of the real gas's state (a step of length 0) */
+static void set_inputs(Kernel *kernel, const double *inputs)
+{
+    memcpy(kernel->inputs, inputs, sizeof(kernel->inputs));
+    kernel->step_time = inputs[IN_CYLINDER + CYL_TIME];
+}
 
 /* one bearing's values (contract.h's BEARING_VALUE_*: its film values, K, C, the friction slopes) at a journal state;
  * config: its configuration block (BEARING_*); table, dims: the finite theory's table (else NULL);
@@ -133,7 +150,7 @@ int cf_bearing_many(const double *config, const double *table, const double *dim
 int cf_equations(Kernel *kernel, const double *inputs, const double *x, const double *v, double *a, double *rhs,
                  double *fail)
 {
-    memcpy(kernel->inputs, inputs, sizeof(kernel->inputs));
+    set_inputs(kernel, inputs);
     memset(&kernel->fail, 0, sizeof(kernel->fail));
     if (!equations(kernel, x, v)) { fail_out(&kernel->fail, fail); return kernel->fail.kind; }
     memcpy(a, kernel->a, sizeof(double) * kernel->nz * kernel->nz);
@@ -143,7 +160,7 @@ int cf_equations(Kernel *kernel, const double *inputs, const double *x, const do
 
 int cf_solve(Kernel *kernel, const double *inputs, const double *x, const double *v, double *z, double *fail)
 {
-    memcpy(kernel->inputs, inputs, sizeof(kernel->inputs));
+    set_inputs(kernel, inputs);
     memset(&kernel->fail, 0, sizeof(kernel->fail));
     if (!equations(kernel, x, v) || !solve(kernel)) { fail_out(&kernel->fail, fail); return kernel->fail.kind; }
     z_to_python(kernel, z);
@@ -155,7 +172,7 @@ int cf_solve(Kernel *kernel, const double *inputs, const double *x, const double
 int cf_advance(Kernel *kernel, const double *inputs, double *s, double t_end, double *rows, int max_rows,
                int *n_rows, double *fail)
 {
-    memcpy(kernel->inputs, inputs, sizeof(kernel->inputs));
+    set_inputs(kernel, inputs);
     gas_inputs_from(kernel, s);   /* the state's, updated at each accepted step */
     return advance(kernel, s, t_end, rows, max_rows, n_rows, fail);
 }
@@ -163,7 +180,7 @@ int cf_advance(Kernel *kernel, const double *inputs, double *s, double t_end, do
 /* the outputs (contract.h's OUTPUT_*) at (x, v); returns 0 or the failure kind */
 int cf_outputs(Kernel *kernel, const double *inputs, const double *x, const double *v, double *out, double *fail)
 {
-    memcpy(kernel->inputs, inputs, sizeof(kernel->inputs));
+    set_inputs(kernel, inputs);
     memset(&kernel->fail, 0, sizeof(kernel->fail));
     if (!outputs(kernel, x, v, out)) { fail_out(&kernel->fail, fail); return kernel->fail.kind; }
     return 0;

@@ -20,6 +20,7 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
     double *xp = kernel->work, *vp = xp + n, *a_k = vp + n, *x_k = a_k + n, *v_k = x_k + n, *a_new = v_k + n;
     double *tan_x = a_new + n, *tan_v = tan_x + n;
     double t1 = s[ST_T] + h;
+    kernel->step_time = t1;   /* the real gas's equations solve it to the step's end */
     for (int i = 0; i < n; i++) {
         xp[i] = x[i] + h * v[i] + h * h * (0.5 - beta) * a[i];
         vp[i] = v[i] + h * (1.0 - gamma) * a[i];
@@ -116,11 +117,34 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
     FilmValues f[2];
     double radius[2];
     double h = s[ST_T] - s[ST_LAST_T];
-    Crank crank = crank_of(kernel, x, v);   /* the gas this step ended with (system.update_gas) */
+    Crank crank = crank_of(kernel, x, v);   /* the gas this step ended with, and the totals (system.update_gas) */
     Kinematics kin;
     if (!kinematics(kernel, &crank, &kin, &kernel->fail)) return 0;
-    gas_after_step(kernel, s + ST_CYLINDER_GAS, cylinder_volume(kernel, kin.xb), -kernel->cfg.piston_area * kin.dxb, h);
+    double *totals = s + ST_CYLINDER_TOTALS, p0, v0, p1, v1;
+    if (kernel->cfg.real_gas) {
+        CylinderGas start, end;
+        cylinder_gas_from(s + ST_CYLINDER, &start);
+        if (kernel->cylinder_end.time == s[ST_T]) end = kernel->cylinder_end;   /* the step's last solve */
+        else if (!cylinder_advance(kernel, &start, cylinder_volume(kernel, kin.xb), v[0], s[ST_T], &end)) return 0;
+        totals[TOTAL_SUCTION_MASS] += end.suction_step_mass;   /* the valves' transfers, as the balance took them */
+        totals[TOTAL_DISCHARGE_MASS] += end.discharge_step_mass;
+        totals[TOTAL_LEAK_MASS] += 0.5 * h * (start.leak_flow + end.leak_flow);
+        totals[TOTAL_SUCTION_ENERGY] += end.suction_step_energy;
+        totals[TOTAL_DISCHARGE_ENERGY] += end.discharge_step_energy;
+        totals[TOTAL_LEAK_ENERGY] += 0.5 * h * (start.leak_enthalpy_flow + end.leak_enthalpy_flow);
+        totals[TOTAL_HEAT] += 0.5 * h * (start.heat_flow + end.heat_flow);
+        p0 = start.pressure; v0 = start.volume; p1 = end.pressure; v1 = end.volume;
+        cylinder_gas_to(&end, s + ST_CYLINDER);
+    } else {
+        p0 = s[ST_CYLINDER_GAS]; v0 = s[ST_CYLINDER_GAS + 1];
+        gas_after_step(kernel, s + ST_CYLINDER_GAS, cylinder_volume(kernel, kin.xb), -kernel->cfg.piston_area * kin.dxb, h);
+        p1 = s[ST_CYLINDER_GAS]; v1 = s[ST_CYLINDER_GAS + 1];
+    }
     gas_inputs_from(kernel, s);
+    totals[TOTAL_INDICATED_WORK] -= 0.5 * (p0 + p1) * (v1 - v0);
+    double power = shaft_torque(kernel, v[0]) * v[0];
+    totals[TOTAL_SHAFT_WORK] += 0.5 * h * (s[ST_SHAFT_POWER] + power);
+    s[ST_SHAFT_POWER] = power;
     for (int b = 0; b < 2; b++) {
         int i = 1 + JOURNAL_DOF(kernel, b, 0), j = 1 + JOURNAL_DOF(kernel, b, 1);
         if (!film(&kernel->bearings[b], x[i], x[j], v[i], v[j], v[0], 0, &f[b], &kernel->fail)) {
@@ -163,6 +187,12 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
             s[ST_REV_FILM_PARAMETER + b] = INFINITY;
             s[ST_REV_WORK_START + b] = work;
         }
+        for (int k = 0; k < TOTAL_SIZE; k++) {   /* the totals at the crossing, interpolated as the work */
+            double a = s[ST_LAST_TOTALS + k];
+            double crossed = a + (totals[k] - a) * fraction;
+            row[ROW_SUCTION_MASS + k] = crossed - s[ST_REV_TOTALS_START + k];
+            s[ST_REV_TOTALS_START + k] = crossed;
+        }
         s[ST_REV_INDEX] = index;
         s[ST_REV_T_START] = t_cross;
     }
@@ -176,6 +206,7 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
         if (f[b].film_parameter < s[ST_REV_FILM_PARAMETER + b]) s[ST_REV_FILM_PARAMETER + b] = f[b].film_parameter;
         s[ST_LAST_WORK + b] = s[ST_CONTACT_WORK + b];
     }
+    memcpy(s + ST_LAST_TOTALS, totals, sizeof(double) * TOTAL_SIZE);
     return 1;
 }
 

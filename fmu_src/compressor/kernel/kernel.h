@@ -4,7 +4,8 @@
  * Python modules (the reference; tests/test_native.py compares the two), so that a whole advance
  * runs without a Python call per step. One part per Python module: film_integrals.c, film_short.c,
  * film_long.c, film_finite.c, contact.c and films.c (bearings.py, films/, film_tables.py,
- * asperity.py), loads.c (loads.py),
+ * asperity.py), loads.c (loads.py), refrigerants.c, ideal_gas.c, valves.c and cylinder.c
+ * (refrigerants.py, ideal_gas.py, valves.py, cylinder.py: the real-gas cylinder),
  * mechanism.c (mechanism.py), system.c (system.py: the global matrix system, paper eq. 13),
  * integrator.c (integrator.py: Newmark predictor-corrector with step rejection), api.c (the
  * exported cf_* functions native.py calls). newmark_kernel.c includes them in that order: one
@@ -54,6 +55,20 @@ typedef struct {
     const double *nodes, *weights, *log_value, *log_slope;
 } ContactTable;
 
+/* a refrigerant's table (refrigerants.RefrigerantTable, kernel_contract.GAS_TABLE): at the padded
+ * node (k, j) of xi = ln rho and x the quantities values[(k * (n_x + pad) + j) * GAS_QUANTITIES + q]
+ * (contract.h's GAS_QUANTITY_*), u_g[k] and u_top[k]; owned by Python (cf_set_gas_table) */
+typedef struct {
+    int n_rho, n_x, pad;
+    double xi_min, dxi, x_tol, xi_tol;
+    const double *values, *u_g, *u_top;
+} GasTable;
+
+/* the cylinder gas's properties at a state (refrigerants.GasState, the values the kernel uses) */
+typedef struct {
+    double p, T, h, c, mu, conductivity;
+} GasState;
+
 /* the asperity contact of a journal position (asperity.ContactState) */
 typedef struct {
     double force, stiffness, normal, normal_slope, area, area_slope, pressure_max, film_parameter;
@@ -90,6 +105,15 @@ static void film_values_to(const FilmValues *in, double *values) { FILM_FIELDS(P
  * whose outputs have one, naming it) */
 static void film_values_unset(FilmValues *out) { FILM_FIELDS(UNSET, NO_ARRAYS) }
 
+/* one reed valve (valves.ReedValve, kernel_contract.VALVE) */
+typedef struct { VALVE_FIELDS(MEMBER, ARRAY_MEMBER) } Valve;
+static void valve_from(const double *values, Valve *out) { VALVE_FIELDS(UNPACK, UNPACK_ARRAY) }
+
+/* the real-gas cylinder's gas at an instant (declarations.CylinderGas, kernel_contract.CYLINDER) */
+typedef struct { CYLINDER_FIELDS(MEMBER, ARRAY_MEMBER) } CylinderGas;
+static void cylinder_gas_from(const double *values, CylinderGas *out) { CYLINDER_FIELDS(UNPACK, UNPACK_ARRAY) }
+static void cylinder_gas_to(const CylinderGas *in, double *values) { CYLINDER_FIELDS(PACK, NO_ARRAYS) }
+
 /* one journal bearing (bearings.JournalBearing): its block of the configuration (kernel_contract.BEARING:
  * geometry (m), viscosity (Pa s), its asperity contact, surface_roughness 0: none, the codes of its theory
  * and region), and what the kernel gives it: the finite theory's table, the Greenwood-Tripp table and
@@ -109,10 +133,10 @@ typedef struct {
 
 /* what stopped a call: kind (FAILURE_*, 0 for none), the bearing (0 upper, 1 lower), its
  * eccentricity ratio, film parameter, contact pressure and seizure limit (Pa), the corrector's last
- * scaled change */
+ * scaled change, the cylinder gas's density (kg/m^3) and internal energy (J/kg) outside its table */
 typedef struct {
     int kind, bearing;
-    double eps, film_parameter, pressure, limit, change;
+    double eps, film_parameter, pressure, limit, change, gas_density, gas_energy;
 } Failure;
 
 #define TAN_K(b) (TAN_UPPER_K + (TAN_LOWER_K - TAN_UPPER_K) * (b))   /* bearing b's K, C in the tangent data */
@@ -148,6 +172,15 @@ typedef struct {
     double inputs[IN_SIZE];
     ContactTable contact_table;
     Failure fail;
+    /* the real-gas cylinder: its table (ideal gas: none), reeds, the end of the step being tried (a
+     * step's equations solve the gas to it), the step's last solve (the gas the step ends with), and
+     * the last solve's start and end (the next solve's first iterate: cylinder.RealGasCylinder._guess) */
+    GasTable gas_table;
+    Valve valves[2];                      /* suction, discharge */
+    double step_time;
+    CylinderGas cylinder_end;
+    CylinderGas guess_start, guess_end;
+    int guess_valid;
 } Kernel;
 
 /* entry (r, col) of the system matrix of the `kernel` in scope */
@@ -169,6 +202,6 @@ static void fail_out(const Failure *f, double *out)
     memset(out, 0, FAIL_SIZE * sizeof(double));
     out[FAIL_KIND] = f->kind; out[FAIL_BEARING] = f->bearing; out[FAIL_EPS] = f->eps;
     out[FAIL_FILM_PARAMETER] = f->film_parameter; out[FAIL_PRESSURE] = f->pressure; out[FAIL_LIMIT] = f->limit;
-    out[FAIL_CHANGE] = f->change;
+    out[FAIL_CHANGE] = f->change; out[FAIL_GAS_DENSITY] = f->gas_density; out[FAIL_GAS_ENERGY] = f->gas_energy;
 }
 #endif

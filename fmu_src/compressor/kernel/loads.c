@@ -24,34 +24,46 @@ static double cylinder_volume(const Kernel *kernel, double xb)
     return cfg->clearance_volume + cfg->piston_area * (cfg->crank_radius + cfg->rod_length - xb);
 }
 
-/* a polytrope's pressure (Pa) with the valves: held at p_s or p_d while one is open (loads.GasCycle.valves) */
+/* a polytrope's pressure (Pa) with the valves: held at the inputs' p_s or p_d while one is open
+ * (loads.GasCycle.valves) */
 static double valves(const Kernel *kernel, double p)
 {
-    if (p < kernel->cfg.suction_pressure) p = kernel->cfg.suction_pressure;
-    if (p > kernel->cfg.discharge_pressure) p = kernel->cfg.discharge_pressure;
+    if (p < kernel->inputs[IN_SUCTION_PRESSURE]) p = kernel->inputs[IN_SUCTION_PRESSURE];
+    if (p > kernel->inputs[IN_DISCHARGE_PRESSURE]) p = kernel->inputs[IN_DISCHARGE_PRESSURE];
     return p;
 }
 
-/* cylinder pressure (Pa) at piston position xb (m): the input, or the gas on its polytrope from the
- * last accepted step, inputs[IN_CYLINDER_GAS] = (pressure, volume) (system.CompressorSystem.cylinder_pressure) */
+/* cylinder pressure (Pa) at piston position xb (m) with the last accepted step's gas: the input, the
+ * gas on its polytrope from there, inputs[IN_CYLINDER_GAS] = (pressure, volume), or the real gas's
+ * (inputs[IN_CYLINDER]) (system.CompressorSystem.cylinder_pressure) */
 static double cylinder_pressure(const Kernel *kernel, double xb)
 {
     if (kernel->inputs[IN_USE_PRESSURE_INPUT] != 0.0) return kernel->inputs[IN_GAS_PRESSURE];
+    if (kernel->cfg.real_gas) return kernel->inputs[IN_CYLINDER + CYL_PRESSURE];
     const double *gas = kernel->inputs + IN_CYLINDER_GAS;
     return valves(kernel, gas[0] * pow(gas[1] / cylinder_volume(kernel, xb), kernel->cfg.polytropic_exponent));
 }
 
-/* the net gas force on the piston along X (N) at cylinder pressure p (Pa) (loads.GasCycle.force) */
-static double gas_force(const Kernel *kernel, double p)
+/* the pressure behind the piston (Pa): gas.shell_pressure, or with the real gas the suction line's
+ * (system.CompressorSystem.shell_pressure) */
+static double shell_pressure(const Kernel *kernel)
 {
-    return -(p - kernel->cfg.shell_pressure) * kernel->cfg.piston_area;
+    return kernel->cfg.real_gas ? kernel->inputs[IN_SUCTION_PRESSURE] : kernel->cfg.shell_pressure;
 }
 
-/* the in-step law's gas (inputs[IN_CYLINDER_GAS]: pressure, volume) from the state buffer s */
+/* the net gas force on the piston along X (N) at cylinder pressure p (Pa) (system.CompressorSystem.gas_force) */
+static double gas_force(const Kernel *kernel, double p)
+{
+    return -(p - shell_pressure(kernel)) * kernel->cfg.piston_area;
+}
+
+/* the in-step law's gas (inputs[IN_CYLINDER_GAS]: pressure, volume; inputs[IN_CYLINDER]: the real gas)
+ * from the state buffer s */
 static void gas_inputs_from(Kernel *kernel, const double *s)
 {
     kernel->inputs[IN_CYLINDER_GAS] = s[ST_CYLINDER_GAS];
     kernel->inputs[IN_CYLINDER_GAS + 1] = s[ST_CYLINDER_GAS + 1];
+    memcpy(kernel->inputs + IN_CYLINDER, s + ST_CYLINDER, sizeof(double) * CYL_SIZE);
 }
 
 /* the gas state gas = (pressure, volume, volume rate) after a step of h (s) to volume (m^3) and
@@ -60,7 +72,8 @@ static void gas_inputs_from(Kernel *kernel, const double *s)
 static void gas_after_step(const Kernel *kernel, double *gas, double volume, double rate, double h)
 {
     const Config *cfg = &kernel->cfg;
-    double ps = cfg->suction_pressure, pd = cfg->discharge_pressure, n = cfg->polytropic_exponent;
+    double ps = kernel->inputs[IN_SUCTION_PRESSURE], pd = kernel->inputs[IN_DISCHARGE_PRESSURE];
+    double n = cfg->polytropic_exponent;
     double start = gas[1];
     if ((gas[0] == ps || gas[0] == pd) && gas[2] * rate < 0.0) {   /* loads.GasCycle.turning_volume */
         double turn = gas[1] + 0.5 * gas[2] * h * gas[2] / (gas[2] - rate);

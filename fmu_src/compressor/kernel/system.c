@@ -52,13 +52,33 @@ static void find_structure(Kernel *kernel)
     }
 }
 
-/* global matrix kernel->a and right-hand side kernel->rhs at X = x, V = v (paper eq. 13) */
+/* the cylinder pressure (Pa) at the end of the step being tried (kernel->step_time) with the mechanism
+ * at k and crank speed omega: the real gas solved over the step and kept as the step's last solve
+ * (system.CompressorSystem._step_pressure); 0 where the gas fails */
+static int step_pressure(Kernel *kernel, const Kinematics *k, double omega, double *p)
+{
+    if (kernel->cfg.real_gas) {
+        CylinderGas start;
+        cylinder_gas_from(kernel->inputs + IN_CYLINDER, &start);
+        if (!cylinder_advance(kernel, &start, cylinder_volume(kernel, k->xb), omega, kernel->step_time,
+                              &kernel->cylinder_end))
+            return 0;
+        if (kernel->inputs[IN_USE_PRESSURE_INPUT] == 0.0) { *p = kernel->cylinder_end.pressure; return 1; }
+    }
+    *p = cylinder_pressure(kernel, k->xb);
+    return 1;
+}
+
+/* global matrix kernel->a and right-hand side kernel->rhs at X = x, V = v (paper eq. 13) at the end
+ * of the step being tried (kernel->step_time) */
 static int equations(Kernel *kernel, const double *x, const double *v)
 {
     Crank s = crank_of(kernel, x, v);
     Kinematics k;
     if (!kinematics(kernel, &s, &k, &kernel->fail)) return 0;
-    double force = gas_force(kernel, cylinder_pressure(kernel, k.xb));
+    double pressure;
+    if (!step_pressure(kernel, &k, s.dtheta, &pressure)) return 0;
+    double force = gas_force(kernel, pressure);
     int nz = kernel->nz;
     if (kernel->factored) {   /* the last LU left row i nonzero in [i, row_end[i]) only: copy the base over
                                * that and the assembly's columns, not the whole matrix (20 % of the kernel's instructions) */
@@ -341,6 +361,14 @@ static int outputs(Kernel *kernel, const double *x, const double *v, double *out
     out[OUTPUT_GAS_FORCE] = gas_force(kernel, p);
     out[OUTPUT_CYLINDER_PRESSURE] = p;
     out[OUTPUT_APPLIED_TORQUE] = shaft_torque(kernel, s.dtheta);
+    const double *gas = kernel->inputs + IN_CYLINDER;   /* the real gas's, 0 with the polytropic cylinder */
+    int real = kernel->cfg.real_gas;
+    out[OUTPUT_SUCTION_MASS_FLOW] = real ? gas[CYL_SUCTION_FLOW] : 0.0;
+    out[OUTPUT_DISCHARGE_MASS_FLOW] = real ? gas[CYL_DISCHARGE_FLOW] : 0.0;
+    out[OUTPUT_LEAK_MASS_FLOW] = real ? gas[CYL_LEAK_FLOW] : 0.0;
+    out[OUTPUT_CYLINDER_TEMPERATURE] = real ? gas[CYL_TEMPERATURE] : 0.0;
+    out[OUTPUT_SUCTION_VALVE_LIFT] = real ? gas[CYL_SUCTION_LIFT] : 0.0;
+    out[OUTPUT_DISCHARGE_VALVE_LIFT] = real ? gas[CYL_DISCHARGE_LIFT] : 0.0;
     for (int b = 0; b < 2; b++) {
         int i = 1 + JOURNAL_DOF(kernel, b, 0), j = 1 + JOURNAL_DOF(kernel, b, 1);
         FilmValues f;

@@ -89,8 +89,10 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             raise ParameterError([_fmu_name(p, self._parameters) for p in exc.problems], source=exc.source) from exc
         model = CompressorModel(params, t0=self._start_time, keep_revolutions=1)   # memory flat over a long run
         self._set_inputs = dict(vars(model.inputs))   # the chosen set's own input values
+        gas = (f"gas 'real' ({params.gas.refrigerant}, {params.valves.model} valves)" if params.gas.model == "real"
+               else "gas 'polytropic'")
         self.log(f"parameter set {params.name!r} ({self._values['parameter_set']}), film theory "
-                 f"{params.bearings.model!r}, cavitation region {params.bearings.region!r}, {model.engine} engine",
+                 f"{params.bearings.model!r}, cavitation region {params.bearings.region!r}, {gas}, {model.engine} engine",
                  Fmi2Status.ok, "logSetup")
         return model
 

@@ -30,5 +30,5 @@ class motor(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's model
         if not math.isfinite(speed):
             raise InputError(f"input shaft_speed is not finite ({speed!r})")
 
-    def evaluate(self, curve: InductionMotor) -> float:
-        return curve.torque(self._values["shaft_speed"])
+    def evaluate(self, curve: InductionMotor) -> dict[str, float]:
+        return {"torque": curve.torque(self._values["shaft_speed"])}
