@@ -60,22 +60,27 @@ def test_a_free_reed_swings_at_its_natural_frequency(name):
 
 
 def test_a_reed_rebounds_from_its_seat_with_the_restitution_and_rests_where_it_is_held():
+    """The rebound is e times the velocity the reed meets its seat with, v0^2 + 2 a (0 - x0) at the
+    step's mean acceleration: a reed a hair above its seat under the closing force of 14 bar
+    (33 N) rebounds at ~1 cm/s, not at the 20 m/s of the step end's velocity h F / m (which put
+    spurious lifts into the suction stroke and made the mass flow depend on the step by 4 %)."""
     reed = ReedValve.from_parameters(PARAMS, "discharge")
-    h = 2e-5
+    h = 5e-5
     closing = ValveMotion(1e-6, -2.0, 0.0)            # arriving fast: crosses the seat within the step
-    free = ReedValve.step(reed, closing, -1.0, h)
-    assert free.lift == 0.0
-    # the rate the unbounded step reaches, reversed and scaled by e
-    beta, gamma = reed.BETA, reed.GAMMA
+    bounced = reed.step(closing, -1.0, h)
+    assert bounced.lift == 0.0
+    beta, gamma = reed.BETA, reed.GAMMA                # the unbounded step's acceleration
     xp, vp = closing.lift + h * closing.rate, closing.rate
     a = (-1.0 - reed.stiffness * xp - reed.damping * vp) / (reed.mass + gamma * h * reed.damping
                                                             + beta * h * h * reed.stiffness)
-    assert free.rate == pytest.approx(-reed.restitution * (vp + gamma * h * a), rel=1e-12) and free.rate > 0.0
+    impact = math.sqrt(closing.rate ** 2 + 2.0 * (0.5 * a) * (0.0 - closing.lift))
+    assert bounced.rate == pytest.approx(reed.restitution * impact, rel=1e-12) and bounced.rate > 0.0
+    hair = reed.step(ValveMotion(1e-9, 0.0, 0.0), -33.0, h)
+    assert hair.lift == 0.0 and 0.0 < hair.rate < 2e-2
     # on its seat and pushed into it: it stays at rest
     assert reed.step(ValveMotion(0.0, 0.0, 0.0), -1.0, h) == (0.0, 0.0, 0.0)
     # against its stopper the same, mirrored
-    opening = ValveMotion(reed.max_lift - 1e-6, 2.0, 0.0)
-    hit = reed.step(opening, 1.0, h)
+    hit = reed.step(ValveMotion(reed.max_lift - 1e-6, 2.0, 0.0), 1.0, h)
     assert hit.lift == reed.max_lift and hit.rate < 0.0
     assert reed.step(ValveMotion(reed.max_lift, 0.0, 0.0), 10.0, h) == (reed.max_lift, 0.0, 0.0)
 

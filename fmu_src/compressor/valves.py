@@ -13,9 +13,10 @@ w1 = 1.8751^2 sqrt(E I / (rho w t L^4)) (a clamped-free beam: m = 0.2427 of the 
 c = 2 zeta sqrt(k m) of the damping ratio zeta.
 
 The lift lies between the seat (x = 0) and the stopper (the lift limit x_max). The impact law: a
-reed that reaches the seat or the stopper within a step rebounds from it with -e times its
-velocity (e the coefficient of restitution); a reed that rests on it at the step's start and is
-pushed against it stays at rest.
+reed that reaches the seat or the stopper within a step rebounds from it with -e times the velocity
+it meets it with (e the coefficient of restitution; that velocity from v_0^2 + 2 a (x_b - x_0) at the
+step's mean acceleration a) and ends the step there; a reed that rests on it at the step's start and
+is pushed against it stays at rest.
 
 The gas flows through the effective area C_d min(pi d^2 / 4, pi d x) (the port, or the curtain
 between reed and seat) as isentropic nozzle flow of an ideal gas of the upstream state's
@@ -139,5 +140,8 @@ class ReedValve:
             return ValveMotion(x, v, a)
         if not arriving:   # at rest on it, pushed against it
             return ValveMotion(bound, 0.0, 0.0)
-        v = -self.restitution * v
+        # the velocity it meets the bound with, at the step's mean acceleration (not the step end's: a
+        # reed a hair above its seat under a large closing force would rebound at h F / m)
+        impact = math.sqrt(max(v0 * v0 + (a0 + a) * (bound - x0), 0.0))
+        v = self.restitution * impact * (1.0 if bound == 0.0 else -1.0)
         return ValveMotion(bound, v, (force - self.stiffness * bound - self.damping * v) / self.mass)

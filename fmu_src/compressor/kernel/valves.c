@@ -57,6 +57,8 @@ static void valve_step(const Config *cfg, const Valve *valve, const double *m0, 
     else if (x >= valve->max_lift) { bound = valve->max_lift; arriving = x0 < valve->max_lift; }
     else { m[0] = x; m[1] = v; m[2] = a; return; }
     if (!arriving) { m[0] = bound; m[1] = 0.0; m[2] = 0.0; return; }
-    v = -valve->restitution * v;
+    double squared = v0 * v0 + (a0 + a) * (bound - x0);   /* the velocity it meets the bound with */
+    double impact = sqrt(squared > 0.0 ? squared : 0.0);
+    v = valve->restitution * impact * (bound == 0.0 ? 1.0 : -1.0);
     m[0] = bound; m[1] = v; m[2] = (force - k * bound - c * v) / valve->mass;
 }
