@@ -234,6 +234,17 @@ BAD_STEPS = [   # refused by doStep with fmi2Discard: the instance keeps its las
       "inputs": {"gas_pressure": 6e8}}, "logContact", "upper: seizure at film parameter h_min/sigma"),
     ({"start": {"use_torque_input": True}, "inputs": {"crank_torque": 1e5}, "steps": 40},
      "logConvergence", "step rejected down to"),
+    # the lines of a refrigeration cycle: pressures that do not pump, a suction gas that is not vapour
+    ({"inputs": {"suction_pressure": 20e5}}, "logInput",
+     "input suction_pressure (2e+06 Pa) is above discharge_pressure (1.5e+06 Pa)"),
+    ({"inputs": {"discharge_pressure": -1.0}}, "logInput", "input discharge_pressure must be > 0 Pa (absolute), got -1.0"),
+    ({"inputs": {"suction_pressure": float("nan")}}, "logInput", "input suction_pressure is not finite"),
+    ({"start": {"parameter_set": "lbp_r134a"}, "inputs": {"suction_temperature": 240.0}}, "logInput",
+     "suction_temperature = 240 K, discharge_pressure = 1.4698e+06 Pa: R134a: p = 114840 Pa, T = 240 K is below its "
+     "dew point"),
+    # its gas passes the table's T_MAX in the cylinder (suction at 107 C, adiabatic): the table's own error
+    ({"start": {"parameter_set": str(Path(__file__).parent / "data" / "hot_suction.toml")}, "steps": 40},
+     "logInput", "R134a: the state rho = "),
 ]
 
 
@@ -254,6 +265,40 @@ def test_a_step_that_cannot_proceed_is_a_discard_and_the_host_survives(fmu_path,
     errors = [entry for entry in report["log"] if entry[0] == 3]
     assert any(cat == category and text in msg for _, cat, msg in errors), report["log"]
     assert all(math.isfinite(v) for v in report["outputs"].values())   # last valid outputs kept
+
+
+def test_a_refused_cycle_input_leaves_a_real_gas_run_that_rolls_back_exactly(fmu_path):
+    """lbp_r134a: after 5 steps the host saves the state, sets a suction temperature below the dew point
+    (the step is a Discard), restores the state and the good input, and steps on: every output equals
+    that of a run that never saw the bad input, bit for bit."""
+    from fmpy.fmi1 import FMICallException
+    names = ("cylinder_pressure", "discharge_mass_flow", "discharge_valve_lift", "cylinder_temperature", "upper_x")
+    runs = []
+    for interrupted in (False, True):
+        fmu, vrs = instance(fmu_path, f"run{interrupted}")
+        fmu.setString([vrs["parameter_set"]], ["lbp_r134a"])
+        start(fmu, vrs)
+        t = 0.0
+        for _ in range(5):
+            fmu.doStep(currentCommunicationPoint=t, communicationStepSize=1e-3)
+            t += 1e-3
+        if interrupted:
+            state = fmu.getFMUstate()
+            fmu.setReal([vrs["suction_temperature"]], [240.0])
+            with pytest.raises(FMICallException, match="discard"):
+                fmu.doStep(currentCommunicationPoint=t, communicationStepSize=1e-3)
+            fmu.setFMUstate(state)
+            fmu.setReal([vrs["suction_temperature"]], [305.35])
+        rows = []
+        for _ in range(5):
+            fmu.doStep(currentCommunicationPoint=t, communicationStepSize=1e-3)
+            t += 1e-3
+            rows.append(fmu.getReal([vrs[n] for n in names]))
+        fmu.terminate()
+        fmu.freeInstance()
+        runs.append(rows)
+    assert runs[0] == runs[1]
+    assert max(row[1] for row in runs[0]) > 0.0   # it pumps
 
 
 def test_an_unused_input_may_be_nan(fmu_path):
