@@ -35,23 +35,24 @@ def run(name, changes, t_end, interval=1e-3, engine="native"):
 
 def test_ideal_valves_and_an_ideal_gas_of_the_polytropes_exponent_reproduce_the_polytrope():
     """Over two revolutions the cylinder pressure is the polytropic model's within 2e-3 of p_d (measured
-    9.2e-4, at the discharge valve's closing near top dead centre, where the two find the closing a step
-    apart) and 5e-4 rms (measured 2.0e-4); the second revolution's indicated work within 1e-3 (measured
-    3e-4). Catches a wrong sign or factor in the energy equation, a kappa that is not the exponent, a
+    4.2e-4, at the discharge valve's closing near top dead centre, where the two find the closing a step
+    apart) and 5e-4 rms (measured 8e-5); the last revolution's indicated work within 2e-3 (measured
+    8.3e-4: the polytrope's leak is taken at the step's end, the control volume's by the trapezoidal
+    rule). Catches a wrong sign or factor in the energy equation, a kappa that is not the exponent, a
     leak that is not the polytrope's, a valve that opens or closes elsewhere."""
     poly, real = (run("table1", changes, 0.04, 1e-4)[1] for changes in (POLYTROPE, IDEAL_GAS))
     a = np.array([s["cylinder_pressure"] for s in poly])
     b = np.array([s["cylinder_pressure"] for s in real])
     assert np.max(np.abs(a - b)) < 2e-3 * 15e5
     assert np.sqrt(np.mean((a - b) ** 2)) < 5e-4 * 15e5
-    assert real[-1]["indicated_power"] == pytest.approx(poly[-1]["indicated_power"], rel=1e-3)
+    assert real[-1]["indicated_power"] == pytest.approx(poly[-1]["indicated_power"], rel=2e-3)
 
 
 @pytest.mark.parametrize("refrigerant", ["ideal", "R134a"])
 def test_an_adiabatic_cylinder_without_leak_at_ideal_valves_is_isentropic(refrigerant):
     """No heat, no leak, ideal valves: compression and re-expansion are isentropic, the valves take and
     deliver at the lines' pressures, so W_ind = M_d (h(p_d, s_s) - h_s) (the clearance's re-expansion
-    gives its work back): isentropic efficiency 1 within 1e-3 (measured 2e-4 and 3e-4) in the fourth
+    gives its work back): isentropic efficiency 1 within 1e-3 (measured 1.1e-4 for both) in the fourth
     revolution. For R134a this holds only if the table's entropy, enthalpy and the cylinder's energy
     balance agree: a table whose s is off, or a work term on another volume, fails it."""
     changes = {**IDEAL_GAS, "gas.refrigerant": refrigerant, "gas.piston_clearance": 0.0}
@@ -69,7 +70,7 @@ def test_the_volumetric_efficiency_of_ideal_valves_is_the_clearance_formula():
     (V_BDC - V_TDC (p_d / p_s)^(1 / kappa)) / V_s = 1 - c ((p_d / p_s)^(1 / kappa) - 1) at nominal
     extremes. The crank centre is not still: the gas force at top dead centre pushes the journals 12 um
     into their clearance, so the run's extreme volumes (from its piston positions) are used, which put
-    the effective clearance ratio at 0.031 against the set's 0.030 (measured within 1e-3 of the formula)."""
+    the effective clearance ratio at 0.031 against the set's 0.030 (measured within 4e-6 of the formula)."""
     changes = {**IDEAL_GAS, "gas.piston_clearance": 0.0}
     params = load_parameters("table1", overrides=changes)
     model, _ = run("table1", changes, 0.08, 0.02)
@@ -82,7 +83,7 @@ def test_the_volumetric_efficiency_of_ideal_valves_is_the_clearance_formula():
     kappa = params.gas.polytropic_exponent
     formula = (v_bdc - v_tdc * (15e5 / 1.1e5) ** (1.0 / kappa)) / gas.swept
     assert v_tdc / gas.swept == pytest.approx(0.031, abs=5e-4)
-    assert model.outputs()["volumetric_efficiency"] == pytest.approx(formula, rel=1e-3)
+    assert model.outputs()["volumetric_efficiency"] == pytest.approx(formula, rel=1e-4)
 
 
 @pytest.fixture(scope="module")

@@ -176,3 +176,19 @@ def test_run_cycle_pulls_the_loop_down_from_equalized_pressures(tmp_path):
     assert np.all(data["mass_flow"][data["time"] > 0.05] > 0.0) and data["capillary_mass_flow"][-1] > 0.0
     assert np.all(data["suction_temperature"] >= 305.35 - 1e-9)
     assert min(Image.open(out / "cycle_lbp_r134a.png").info["dpi"]) >= 149.9
+
+
+def test_real_gas_cylinder_draws_the_cycles_and_tabulates_the_loads(tmp_path):
+    """A short settle: the figure and the table are written, with the three cylinders; the polytrope's
+    and the ideal valves' peak pressure is the discharge line's, the reeds' overshoots it by over 5 %."""
+    out = tmp_path / "rgc"
+    proc = run_script("real_gas_cylinder.py", ["--out", out, "--settle", 0.06], tmp_path)
+    assert "wrote" in proc.stdout and (out / "cylinder_pv.png").is_file()
+    table = (out / "bearing_loads.md").read_text().splitlines()
+    assert [line.split("|")[1].strip() for line in table[2:]] == ["polytrope", "real gas, ideal valves",
+                                                                  "real gas, reed valves"]
+    peaks = [float(line.split("|")[2]) for line in table[2:]]
+    discharge = load_parameters("lbp_r134a").gas.discharge_pressure / 1e5
+    assert peaks[0] == pytest.approx(discharge, abs=0.005) and peaks[1] < discharge * 1.001
+    assert peaks[2] > 1.05 * discharge   # the discharge reed opens late and overshoots
+    assert min(Image.open(out / "cylinder_pv.png").info["dpi"]) >= 149.9
