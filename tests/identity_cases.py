@@ -1,9 +1,9 @@
 """The cases whose outputs a restructuring must leave bit-identical (tests/test_identity.py).
 
 Each case runs the model through a public entry point: the library's `simulate` with each engine
-and each film theory, and in the contact regime (a start from rest, a stall, a thin oil),
-compressor.fmu through fmpy for each film theory and from rest, and the three FMUs coupled by the
-Gauss-Seidel master. `run_all` returns {case: {column: float64 array}}; the store,
+and each film theory, in the contact regime (a start from rest, a stall, a thin oil) and with the
+real-gas cylinder (reeds, ideal valves), compressor.fmu through fmpy for each film theory, from rest
+and with the real gas, and the three FMUs coupled by the Gauss-Seidel master. `run_all` returns {case: {column: float64 array}}; the store,
 tests/data/identity.npz, holds each case's columns under "case/column" and is written by
 `python tests/regenerate_identity.py --confirm`, on purpose only. A column the store does not
 hold (a new output) is not compared; every stored one is.
@@ -26,6 +26,8 @@ FMU_END, SYSTEM_END = 0.1, 0.02                  # s
 # the contact regime (parameter set, changes): from rest with equalized pressures, a stall against
 # the full pressure difference, and a thin oil on which the journals ride their asperities at speed
 CONTACT = {"startup": ("startup", {}), "stall": ("stall", {}), "thin_oil": ("table1", {"bearings.viscosity": 5e-5})}
+# the real-gas cylinder (parameter set, changes): R134a with its reeds, R600a with ideal valves
+REAL_GAS = {"lbp_r134a": ("lbp_r134a", {}), "lbp_r600a_ideal_valves": ("lbp_r600a", {"valves.model": "ideal"})}
 
 Columns = dict[str, np.ndarray]
 
@@ -65,8 +67,11 @@ def run_all(fmu_dir: str | Path) -> dict[str, Columns]:
              for engine in LIBRARY_END for theory in THEORIES}
     cases.update({f"library_native_{case}": _library("native", *setting) for case, setting in CONTACT.items()})
     cases["library_python_startup"] = _library("python", *CONTACT["startup"])
+    cases.update({f"library_native_{case}": _library("native", *setting) for case, setting in REAL_GAS.items()})
+    cases["library_python_lbp_r134a"] = _library("python", *REAL_GAS["lbp_r134a"])
     cases.update({f"fmu_{theory}": _fmu(fmu_dir, bearing_model=choice("bearing_model", theory)) for theory in THEORIES})
     cases["fmu_startup"] = _fmu(fmu_dir, parameter_set="startup")
+    cases["fmu_lbp_r134a"] = _fmu(fmu_dir, parameter_set="lbp_r134a")
     cases["system"] = _system(fmu_dir)
     return cases
 

@@ -27,13 +27,17 @@ def test_outputs_are_bit_identical_to_the_stored_ones(computed, case):
                                   f"{differ[0]}: {got.flat[differ[0]]!r} vs stored {stored.flat[differ[0]]!r}")
 
 
-def test_the_store_holds_every_case_of_every_bundled_theory_and_the_contact_regime():
+def test_the_store_holds_every_case_of_every_bundled_theory_the_contact_regime_and_the_real_gas():
     # a theory added to the films registry has no stored outputs until they are regenerated on purpose
     theories = identity_cases.THEORIES
     expected = {f"library_{engine}_{theory}" for engine in identity_cases.LIBRARY_END for theory in theories}
     expected |= {f"library_native_{case}" for case in identity_cases.CONTACT} | {"library_python_startup"}
-    expected |= {f"fmu_{theory}" for theory in theories} | {"fmu_startup", "system"}
+    expected |= {f"library_native_{case}" for case in identity_cases.REAL_GAS} | {"library_python_lbp_r134a"}
+    expected |= {f"fmu_{theory}" for theory in theories} | {"fmu_startup", "fmu_lbp_r134a", "system"}
     assert set(STORED) == expected
     # the contact regime is covered: the journals of the stored start-up ride their asperities
     assert np.min(STORED["library_native_startup"]["upper_film_parameter"]) < 1.0
     assert np.max(STORED["library_native_thin_oil"]["upper_contact_force"]) > 1.0
+    # the real gas is: its reeds open and it pumps
+    assert np.max(STORED["library_native_lbp_r134a"]["discharge_valve_lift"]) > 0.0
+    assert np.max(STORED["fmu_lbp_r134a"]["mass_flow"]) > 0.0
