@@ -137,12 +137,14 @@ ENGINE_CASES = {
 
 @pytest.mark.parametrize("case", ENGINE_CASES)
 def test_both_engines_take_the_same_steps_and_agree(case):
-    """The C kernel and the Python reference over a revolution: the same steps and rejections, and every
-    output within 1e-8 of its largest magnitude over the run (measured ~1e-10: the cylinder's Newton stops
-    at a residual of 1e-12, at an iterate each engine reaches by its own rounding)."""
+    """The C kernel and the Python reference over two revolutions: the same steps and rejections, and
+    every output within 1e-8 of its largest magnitude over the run (the issue's bound; measured 1e-11,
+    the ideal valves' flows 1e-9: the cylinder's Newton stops at a residual of 1e-12, at an iterate each
+    engine reaches by its own rounding), the first revolution's figures (the totals, their interpolation
+    at the crossing) among them."""
     name, changes = ENGINE_CASES[case]
-    native_model, native = run(name, changes, 0.02, 1e-3, "native")
-    python_model, python = run(name, changes, 0.02, 1e-3, "python")
+    native_model, native = run(name, changes, 0.045, 1e-3, "native")
+    python_model, python = run(name, changes, 0.045, 1e-3, "python")
     assert native_model.engine == "native"
     assert (native_model.state.steps, native_model.state.rejected) == (python_model.state.steps,
                                                                         python_model.state.rejected)
@@ -150,7 +152,9 @@ def test_both_engines_take_the_same_steps_and_agree(case):
         a, b = np.array([s[key] for s in native]), np.array([s[key] for s in python])
         scale = np.max(np.abs(b))
         assert np.max(np.abs(a - b)) <= 1e-8 * scale, key
-    assert python[-1]["discharge_valve_lift"] >= 0.0 and max(s["suction_mass_flow"] for s in python) > 0.0
+    assert python_model.tracker.rows and python[-1]["mass_flow"] > 0.0 and python[-1]["shaft_power"] > 0.0
+    for a, b in zip(native_model.tracker.rows[-1], python_model.tracker.rows[-1]):
+        assert a == pytest.approx(b, rel=1e-8, abs=1e-15)
 
 
 @pytest.mark.parametrize("engine", ["native", "python"])
@@ -200,3 +204,40 @@ def test_the_bundled_rating_pressures_are_the_refrigerants_dew_pressures():
         assert g.discharge_pressure == pytest.approx(CP.PropsSI("P", "T", 327.55, "Q", 1, fluid), rel=1e-4)
         assert g.suction_temperature == pytest.approx(305.35, abs=1e-12)
         assert math.isclose(g.suction_temperature - 273.15, 32.2, rel_tol=1e-12)
+
+
+@pytest.mark.parametrize("engine", ["native", "python"])
+def test_a_restored_real_gas_run_replays_bit_for_bit(engine):
+    """Snapshot, advance, restore and advance again to the same time: every output the same bits (the
+    Newton's first iterate comes from the step's own state, never from a solve of the run undone)."""
+    model = CompressorModel(load_parameters("lbp_r134a", overrides={"integrator.engine": engine}))
+    model.advance_to(0.004)
+    saved = model.snapshot()
+    model.advance_to(0.0047)
+    first = model.outputs()
+    model.restore(saved)
+    model.advance_to(0.0047)
+    assert model.outputs() == first
+
+
+def test_a_saved_real_gas_state_restores_after_the_lines_moved():
+    """get_state after the host moved the suction pressure is set_state's too: the real gas's record is
+    what is checked, not the polytropic slot it does not use."""
+    model = CompressorModel(load_parameters("lbp_r134a"))
+    model.advance_to(0.004)
+    model.inputs.suction_pressure = 1.3e5
+    state = model.get_state()
+    other = CompressorModel(load_parameters("lbp_r134a"))
+    other.set_state(state)
+    assert other.inputs.suction_pressure == 1.3e5 and other.outputs() == model.outputs()
+
+
+def test_the_revolution_figures_are_the_revolutions_own_not_the_inputs_after_it():
+    """Lines moved at a communication point without a new revolution leave the last revolution's mass
+    flow, efficiencies and discharge temperature as they were (they come from its totals alone)."""
+    model = CompressorModel(load_parameters("lbp_r134a"))
+    model.advance_to(0.05)
+    names = ("mass_flow", "volumetric_efficiency", "isentropic_efficiency", "discharge_temperature")
+    before = {n: model.outputs()[n] for n in names}
+    model.inputs.suction_pressure, model.inputs.discharge_pressure = 1.6e5, 10e5
+    assert {n: model.outputs()[n] for n in names} == before

@@ -159,14 +159,14 @@ def test_stribeck_curve_writes_its_figure_and_curve(tmp_path):
     assert re.search(r"^minimum: Hersey [0-9.e+-]+ .*f = 0\.00", proc.stdout, re.M)
 
 
-def test_run_cycle_pulls_the_loop_down_from_equalized_pressures(tmp_path):
+def test_run_cycle_pulls_the_loop_down_from_equalized_pressures(tmp_path, fmu_path):
     """One second of the loop: it starts at R134a's saturation pressure at 32 C on both sides (CoolProp,
     within 1e-9), the compressor then drives the condenser up and the evaporator down, draws a positive
     mass flow from its first revolution on and the capillary returns liquid; the CSV holds the figure's
     columns and the figure its 150 dpi."""
     CP = pytest.importorskip("CoolProp.CoolProp")
     out = tmp_path / "cycle"
-    proc = run_script("run_cycle.py", ["--out", out, "--stop-time", 1.0], tmp_path)
+    proc = run_script("run_cycle.py", ["--fmu", fmu_path, "--out", out, "--stop-time", 1.0], tmp_path)
     assert "wrote" in proc.stdout
     data, rows = read_csv(out / "cycle_lbp_r134a.csv")
     equalized = CP.PropsSI("P", "T", 305.15, "Q", 0, "R134a")

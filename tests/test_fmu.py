@@ -501,3 +501,21 @@ def test_a_step_whose_state_cannot_be_restored_is_an_error_and_the_instance_refu
     assert slave.do_step(0.0, 1e-3) == Fmi2Status.error
     assert "doStep refused: the instance is unusable (could not restore the state after a failed step" in \
         slave.log_queue[-1].msg
+
+
+def test_a_line_set_after_initialization_is_taken_even_at_table1s_start_value(fmu_path):
+    """lbp_r134a's own suction line is 1.1484 bar; a cycle that sets 1.1 bar (table1's start value) after
+    initialization runs at 1.1 bar, as the library with that input does (before initialization an echoed
+    start value leaves the set's own, test_a_parameter_sets_own_preload_holds_until_the_host_sets_the_input)."""
+    from compressor.model import CompressorModel
+    assert load_parameters("lbp_r134a").gas.suction_pressure != 1.1e5 == PARAMS.gas.suction_pressure
+    report = probe(fmu_path, {"start": {"parameter_set": "lbp_r134a"}, "inputs": {"suction_pressure": 1.1e5},
+                              "steps": 5, "outputs": ["cylinder_pressure", "upper_x", "crank_speed"]})
+    assert report["step_status"] == 0 and report["steps_done"] == 5
+    model = CompressorModel(load_parameters("lbp_r134a"), keep_revolutions=1)
+    model.inputs.suction_pressure = 1.1e5
+    for k in range(1, 6):
+        model.advance_to(k * 1e-3)
+    out = model.outputs()
+    for name, value in report["outputs"].items():
+        assert value == pytest.approx(out[name], rel=1e-12), name

@@ -15,10 +15,10 @@ def test_the_loaded_kernel_reports_exactly_the_python_contract():
     sizes = {(g, n): o for g, n, o, s in kernel_contract.expected() if n == "SIZE"}
     # the records of the model's fields have the sizes of their declarations
     totals, cylinder = len(declarations.TOTAL_FIELDS), len(declarations.CYLINDER_FIELDS)
-    assert sizes[("row", "SIZE")] == len(declarations.SUMMARY_FIELDS) == 16 + totals == 25
+    assert sizes[("row", "SIZE")] == len(declarations.SUMMARY_FIELDS) == 16 + totals == 28
     assert sizes[("film", "SIZE")] == len(declarations.FilmValues._fields) == 10
     assert sizes[("output", "SIZE")] == len(declarations.EVALUATION_FIELDS) + 2 * 10
-    assert sizes[("cylinder", "SIZE")] == cylinder == 25 and sizes[("totals", "SIZE")] == totals == 9
+    assert sizes[("cylinder", "SIZE")] == cylinder == 25 and sizes[("totals", "SIZE")] == totals == 12
     # the inputs, the polytropic gas (2), the real gas (its record), the lines (3 each)
     assert sizes[("input", "SIZE")] == len(declarations.INPUTS) + 2 + cylinder + 2 * 3
     assert sizes[("fail", "SIZE")] == 12 and sizes[("tangent", "SIZE")] == 22

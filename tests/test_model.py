@@ -188,12 +188,13 @@ def test_a_valve_opened_by_the_leak_lets_the_next_polytrope_start_where_the_pist
 
 
 def test_a_saved_state_whose_cylinder_gas_does_not_fit_is_refused():
-    """set_state checks the gas: three values, a pressure the valves allow and a volume > 0."""
+    """set_state checks the gas: three values, a pressure and a volume > 0 (a pressure outside the lines'
+    is one the valves hold at the next step: the inputs may have moved since the state was saved)."""
     from compressor.errors import InputError
     from compressor.model import CompressorModel
     model = CompressorModel(PARAMS)
     good = model.get_state()
-    for gas, message in (([2e5], "cylinder_gas has 1 values"), ([2e6, 1e-6, 0.0], "outside the valves"),
+    for gas, message in (([2e5], "cylinder_gas has 1 values"), ([-2e6, 1e-6, 0.0], "no pressure"),
                          ([2e5, -1e-6, 0.0], "no volume")):
         with pytest.raises(InputError, match=message):
             model.set_state({**good, "cylinder_gas": gas})

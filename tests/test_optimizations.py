@@ -28,7 +28,7 @@ def test_prebuilt_matrix_blocks_give_the_assembled_system():
     a, _ = sysm.equations(model.time, st.x, st.v)
     cs = sysm.crank_state(st.x, st.v)
     kin = sysm.mechanism.kinematics(cs)
-    a_mm, a_mc, _, c_cm, _ = sysm.mechanism.rows(cs, kin, sysm.gas.force(sysm.cylinder_pressure(kin)),
+    a_mm, a_mc, _, c_cm, _ = sysm.mechanism.rows(cs, kin, sysm.gas_force(sysm.cylinder_pressure(kin)),
                                                  sysm.torque(cs.dtheta), sysm.polar_inertia)
     expected = np.zeros_like(a)
     expected[:12, :12] = a_mm

@@ -27,7 +27,7 @@ PROPERTIES = ("p", "T", "h", "s", "c", "mu", "conductivity")
 # R134a  1.3e-5  1.7e-6  6.0e-7  1.9e-6  2.3e-5  2.3e-5  1.6e-4
 # R600a  1.4e-5  3.3e-6  8.9e-7  3.1e-6  2.8e-5  1.5e-5  3.6e-5
 # R290   2.3e-5  3.8e-6  1.7e-6  4.9e-6  2.8e-5  1.9e-5  7.2e-5
-TOLERANCE = {"p": 1e-4, "T": 1e-4, "h": 1e-4, "s": 1e-4, "c": 1e-4, "mu": 1e-3, "conductivity": 1e-3}
+TOLERANCE = {"p": 1e-4, "T": 2e-5, "h": 1e-5, "s": 2e-5, "c": 1e-4, "mu": 1e-4, "conductivity": 1e-3}
 
 
 @pytest.fixture(scope="module", params=NAMES)

@@ -54,7 +54,7 @@ register_choices("gas.refrigerant", lambda: ("ideal", *refrigerants.bundled()))
 
 @register_check
 def _parameter_problems(v: dict[str, Any]) -> list[str]:
-    """A reed's lift limit it can reach and a port its reed covers."""
+    """A port its reed covers, and an ideal gas the control volume can take."""
     problems = []
     if v["valves.model"] == "reed":
         for name in ("suction", "discharge"):
@@ -69,13 +69,12 @@ def _parameter_problems(v: dict[str, Any]) -> list[str]:
 
 class Line(NamedTuple):
     """A line's gas: pressure (Pa), density (kg/m^3), specific enthalpy (J/kg), isentropic exponent
-    rho c^2 / p (1), temperature (K), specific entropy (J/(kg K))."""
+    rho c^2 / p (1), specific entropy (J/(kg K))."""
 
     pressure: float
     density: float
     enthalpy: float
     kappa: float
-    temperature: float
     entropy: float
 
 
@@ -96,10 +95,10 @@ def gas_of(params: Parameters) -> refrigerants.RefrigerantTable | IdealGas:
 
 
 class RealGasCylinder:
-    """The control volume: its gas (a table or IdealGas), bore (m), crank radius (m), clearance and
-    swept volume (m^3), the leak's conductance G (m^3/(Pa s)), the reed valves (suction, discharge;
-    None: ideal valves), heat transfer ("annand" or "adiabatic"), wall temperature (K) and Annand's
-    a and b (1)."""
+    """The control volume: its gas (a table or IdealGas), bore (m), crank radius (m), the leak's
+    conductance G (m^3/(Pa s)), the reed valves (suction, discharge; None: ideal valves), heat transfer
+    ("annand" or "adiabatic"), wall temperature (K) and Annand's a and b (1). Its volume is the
+    mechanism's (loads.GasCycle.volume_at)."""
 
     # Newton's method on (m_1, U_1): converged where each scaled residual is below TOLERANCE (m_1 in
     # units of m_0, U_1 of |U_0| + p_0 V_0); a forward-difference step of DIFFERENCE_STEP in those
@@ -111,14 +110,12 @@ class RealGasCylinder:
     CONTRACTION: ClassVar[float] = 0.1
     ITERATIONS: ClassVar[int] = 20
 
-    def __init__(self, gas: Any, bore: float, crank_radius: float, clearance_volume: float, swept_volume: float,
-                 leak_conductance: float, valves: tuple[ReedValve, ReedValve] | None, heat_transfer: str,
-                 wall_temperature: float, annand_a: float, annand_b: float) -> None:
+    def __init__(self, gas: Any, bore: float, crank_radius: float, leak_conductance: float,
+                 valves: tuple[ReedValve, ReedValve] | None, heat_transfer: str, wall_temperature: float,
+                 annand_a: float, annand_b: float) -> None:
         self.gas = gas
         self.bore = bore
         self.crank_radius = crank_radius
-        self.clearance_volume = clearance_volume
-        self.swept_volume = swept_volume
         self.leak_conductance = leak_conductance
         self.valves = valves
         self.reeds = valves is not None
@@ -133,16 +130,19 @@ class RealGasCylinder:
     @classmethod
     def from_parameters(cls, params: Parameters, leak_conductance: float) -> RealGasCylinder:
         m, g = params.mechanism, params.gas
-        swept = 2.0 * m.crank_radius * math.pi * m.piston_diameter ** 2 / 4.0
         valves = (None if params.valves.model == "ideal" else
                   tuple(ReedValve.from_parameters(params, name) for name in ("suction", "discharge")))
-        return cls(gas_of(params), m.piston_diameter, m.crank_radius, g.clearance_volume_ratio * swept, swept,
-                   leak_conductance, valves, g.heat_transfer, g.wall_temperature, g.annand_a, g.annand_b)
+        return cls(gas_of(params), m.piston_diameter, m.crank_radius, leak_conductance, valves, g.heat_transfer,
+                   g.wall_temperature, g.annand_a, g.annand_b)
+
+    def forget_guess(self) -> None:
+        """The next solve starts from the explicit Euler step (its first iterate is not the last solve's)."""
+        self._guess = (None, 0.0, None)
 
     # ------------------------------------------------------------------ the lines
     def line(self, pressure: float, rho: float, u: float) -> Line:
         gas = self.gas.state(rho, u)
-        return Line(pressure, rho, gas.h, rho * gas.c * gas.c / gas.p, gas.T, gas.s)
+        return Line(pressure, rho, gas.h, rho * gas.c * gas.c / gas.p, gas.s)
 
     def lines(self, suction_pressure: float, suction_temperature: float, discharge_pressure: float) -> Lines:
         """The lines' gas at the inputs (Pa, K, Pa); PropertyRangeError (an InputError) where the suction
@@ -313,6 +313,8 @@ class RealGasCylinder:
                 jacobian = self._jacobian(evaluate, y, r, n)
             previous = size
             step = _solve_small(jacobian, r)
+            if step is None:   # a singular Newton matrix: not converged, as the kernel says it
+                break
             y = [y[k] - step[k] if k < n else y[k] for k in range(3)]
             end, r = evaluate(y)
         raise ValueError(f"the cylinder's gas did not converge in {self.ITERATIONS} Newton iterations "
@@ -329,15 +331,15 @@ class RealGasCylinder:
         return [[columns[k][i] for k in range(n)] for i in range(n)]
 
 
-def _solve_small(a: list[list[float]], b: list[float]) -> list[float]:
-    """x of a x = b for a 2 x 2 or 3 x 3 matrix by Gaussian elimination with partial pivoting
-    (ValueError where it is singular)."""
+def _solve_small(a: list[list[float]], b: list[float]) -> list[float] | None:
+    """x of a x = b for a 2 x 2 or 3 x 3 matrix by Gaussian elimination with partial pivoting (None
+    where it is singular)."""
     n = len(a)
     m = [list(a[i]) + [b[i]] for i in range(n)]
     for k in range(n):
         p = max(range(k, n), key=lambda i: abs(m[i][k]))
         if m[p][k] == 0.0 or not math.isfinite(m[p][k]):
-            raise ValueError("the cylinder's Newton matrix is singular")
+            return None
         m[k], m[p] = m[p], m[k]
         for i in range(k + 1, n):
             f = m[i][k] / m[k][k]

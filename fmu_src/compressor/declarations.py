@@ -446,8 +446,11 @@ TOTAL_FIELDS = (
     Field("heat", "J", "heat from the wall into the gas"),
     Field("indicated_work", "J", "work of the piston on the gas, -integral of p dV"),
     Field("shaft_work", "J", "work of the shaft torque in effect (motor or input), integral of T omega dt"),
+    # the lines the figures of a revolution are of (the inputs may move within it): their integrals over time
+    Field("isentropic_work", "J", "the discharged mass times its isentropic enthalpy rise h(p_d, s_s) - h_s at the lines"),
+    Field("suction_density_time", "kg.s/m^3", "integral of the suction gas's density over time"),
+    Field("discharge_pressure_time", "Pa.s", "integral of the discharge pressure over time"),
 )
-Totals = _record("Totals", TOTAL_FIELDS, "What the cylinder and the shaft exchange over an interval (SI).")
 
 # a completed revolution's performance (performance.py): the outputs of kind "revolution"
 REVOLUTION_FIELDS = (
@@ -496,8 +499,9 @@ def per_bearing(*outputs: Output) -> tuple[Output, ...]:
     return outputs
 
 
-_ALL_INPUTS = ("crank_torque", "gas_pressure", "preload_x", "preload_y")
-_GAS_INPUTS = ("suction_pressure", "suction_temperature")   # the start's gas is suction gas
+_LINES = ("suction_pressure", "discharge_pressure", "suction_temperature")   # the start's gas and the shell
+_ALL_INPUTS = ("crank_torque", "gas_pressure", "preload_x", "preload_y", *_LINES)
+_GAS_INPUTS = _LINES
 OUTPUT_GROUPS = (   # public: the FMU's output order; a new output goes at the end
     Output("crank_angle", "rad", "Crank angle in [0, 2 pi), 0 at top dead centre, turning from X to Y", "state",
            initial_depends_on=()),
@@ -524,7 +528,7 @@ OUTPUT_GROUPS = (   # public: the FMU's output order; a new output goes at the e
                "step_p_max"),
     ),
     Output("gas_force", "N", "Net gas force on the piston along X (negative: toward the crank)", "engine",
-           initial_depends_on=("gas_pressure",)),
+           initial_depends_on=("gas_pressure", *_LINES)),
     Output("piston_side_force", "N", "Cylinder-wall force on the piston along Y", "state", initial_depends_on=_ALL_INPUTS),
     Output("crank_pin_force_x", "N", "Force of the connecting rod on the crank pin along X", "state",
            initial_depends_on=_ALL_INPUTS),
@@ -533,7 +537,7 @@ OUTPUT_GROUPS = (   # public: the FMU's output order; a new output goes at the e
     Output("applied_torque", "N.m", "Shaft torque in effect (input or motor curve)", "engine",
            initial_depends_on=("crank_torque",)),
     Output("cylinder_pressure", "Pa", "Cylinder pressure in effect (input or gas cycle)", "engine",
-           initial_depends_on=("gas_pressure",)),
+           initial_depends_on=("gas_pressure", *_LINES)),
     per_bearing(
         Output("{b}_friction_torque", "N.m",
                "Friction torque of the {b} film and asperities on the journal, against the rotation", "film",

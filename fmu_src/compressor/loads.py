@@ -17,7 +17,10 @@ constant pressure until the piston turns. Each polytrope starts where the piston
 both valves closed the trapped gas leaks past the piston into the shell. On the nominal slider-crank
 kinematics without leak this is the ideal cycle p(theta) (theta = 0 at top dead centre), from p_s at
 bottom dead centre and from p_d at top dead centre. The net gas force on the piston is
--(p - p_shell) A_p along X (toward the crank).
+-(p - p_shell) A_p along X (toward the crank): system.CompressorSystem.gas_force, whose shell is
+`shell_pressure` here and the suction line's with the real gas. The line pressures `suction_pressure`
+and `discharge_pressure` are those in effect: the model's inputs put them here (system.apply_inputs),
+cylinder.fmu's too.
 """
 from __future__ import annotations
 
@@ -194,10 +197,6 @@ class GasCycle:
         """Cylinder pressure (Pa) at crank angle theta (rad); theta in [pi, 2 pi) is the compression stroke."""
         phase = theta % (2.0 * math.pi)
         return self.valves(self.polytrope(self.volume(phase), phase >= math.pi))
-
-    def force(self, pressure: float) -> float:
-        """Net gas force on the piston along X (N) for cylinder pressure `pressure` (Pa)."""
-        return -(pressure - self.shell_pressure) * self.piston_area
 
     def indicated_work(self, samples: int = 3600) -> float:
         """Work done on the gas per revolution (J), the closed integral of p dV by the trapezoidal

@@ -139,7 +139,7 @@ class CompressorModel:
             raise RuntimeError(f"model.py keeps the per-step values {list(self.per_step)}, declarations.SLOTS "
                                f"{[slot.name for slot in PER_STEP]}")
         self._slot_lists = list(self.per_step.values())
-        self._figures = (None, None, RevolutionFigures(*[0.0] * len(RevolutionFigures._fields)))
+        self._figures = (None, RevolutionFigures(*[0.0] * len(RevolutionFigures._fields)))
 
     def evaluation_values(self, state: NewmarkState) -> list[float]:
         """The engine's evaluation at `state` with the current inputs, as one list: the
@@ -193,6 +193,7 @@ class CompressorModel:
         """Integrate to t_end (s) with the current inputs held constant."""
         self.inputs.check()
         self.system.apply_inputs()
+        self.system.forget_guess()   # each advance from its state alone: a replay after a restore is bit for bit
         self._start_step_extremes()
         if self.kernel is not None:
             self.state = self.kernel.advance(self.state, t_end, self.tracker, self.per_step)
@@ -214,17 +215,15 @@ class CompressorModel:
         return [theta % TWO_PI, theta, v[0], xc, yc, beta, gamma, ux, uy, lx, ly, z[I_N], -z[I_FA], -z[I_FA + 1]]
 
     def revolution_figures(self) -> RevolutionFigures:
-        """The last completed revolution's performance (performance.py) at the current inputs' lines;
-        zeros before the first."""
+        """The last completed revolution's performance (performance.py); zeros before the first."""
         rows, sysm = self.tracker.rows, self.system
         if not rows:
             return RevolutionFigures(*[0.0] * len(RevolutionFigures._fields))
-        sysm.apply_inputs()
-        row, lines, figures = self._figures
-        if row is not rows[-1] or lines is not sysm.lines:   # computed once per row and lines
+        row, figures = self._figures
+        if row is not rows[-1]:   # computed once per row
             gas = sysm.cylinder_model.gas if sysm.real_gas else None
-            figures = revolution_figures(dict(zip(SUMMARY_NAMES, rows[-1])), sysm.lines, gas, sysm.gas.swept)
-            self._figures = (rows[-1], sysm.lines, figures)
+            figures = revolution_figures(dict(zip(SUMMARY_NAMES, rows[-1])), gas, sysm.gas.swept)
+            self._figures = (rows[-1], figures)
         return figures
 
     def output_values(self) -> list[float]:
@@ -296,15 +295,17 @@ class CompressorModel:
         inputs, t0 = dict(d["inputs"]), float(d["t0"])
         if set(inputs) != set(vars(self.inputs)):
             raise InputError(f"the saved state's inputs {sorted(inputs)} are not this model's")
-        pressure, volume = per_step["cylinder_gas"][:2]
-        low, high = inputs["suction_pressure"], inputs["discharge_pressure"]
-        if not (low <= pressure <= high and volume > 0.0):
-            raise InputError(f"the saved state's cylinder gas ({pressure!r} Pa, {volume!r} m^3) lies outside "
-                             f"the valves' [{low}, {high}] Pa or has no volume")
-        gas = CylinderGas(*per_step["cylinder"])
-        if self.system.real_gas and not (gas.mass > 0.0 and gas.volume > 0.0 and gas.time == state.t):
-            raise InputError(f"the saved state's real-gas cylinder (mass {gas.mass!r} kg, volume {gas.volume!r} m^3 at "
-                             f"{gas.time!r} s) is not a gas at the state's time {state.t!r} s")
+        if self.system.real_gas:   # the real gas's record; the polytropic slot is not in use then
+            gas = CylinderGas(*per_step["cylinder"])
+            if not (gas.mass > 0.0 and gas.volume > 0.0 and gas.time == state.t and gas.valve_mode in (0, 1, 2)):
+                raise InputError(f"the saved state's real-gas cylinder (mass {gas.mass!r} kg, volume {gas.volume!r} m^3 "
+                                 f"at {gas.time!r} s, valves {gas.valve_mode!r}) is not a gas at the state's time "
+                                 f"{state.t!r} s")
+        else:   # a pressure the valves hold at the lines at the next step
+            pressure, volume = per_step["cylinder_gas"][:2]
+            if not (pressure > 0.0 and volume > 0.0):
+                raise InputError(f"the saved state's cylinder gas ({pressure!r} Pa, {volume!r} m^3) has no pressure "
+                                 "or no volume")
         _check_finite({"integrator.t": state.t, "integrator.h": state.h, "integrator.x": state.x,
                        "integrator.v": state.v, "integrator.a": state.a, "integrator.z": state.z, "t0": t0,
                        **{f"tracker.{slot.name}": getattr(tracker, slot.name) for slot in TRACKED}, **per_step},

@@ -24,8 +24,9 @@ below 1e-12), dew_temperature(p) by Newton along the table's dew line (x = 0): t
 Tables are found beside this module (refrigerant_tables/, where a build puts them), else in the user
 cache (compressor.cache), else built now by CoolProp and written to the first of the two that is
 writable; a file's name carries a hash of this module's source and CoolProp's version, so a stale
-table is never read (without CoolProp, as in an FMU, one made from this source by any CoolProp is),
-and a damaged one is built again and replaced.
+table is never read (beside this module, where an FMU carries its build's tables, and anywhere
+without CoolProp, one made from this source by any CoolProp is), and a damaged one is built again
+and replaced.
 
 Units SI: Pa, K, kg/m^3, J/kg, J/(kg K), m/s, Pa s, W/(m K).
 """
@@ -559,6 +560,7 @@ def save(table: RefrigerantTable, folder: Path) -> Path:
         with os.fdopen(fd, "wb") as fh:
             np.savez(fh, values=table.values, u_g=table.u_g, u_top=table.u_top, rho_min=table.rho_min,
                      dxi=table.dxi, gas_constant=table.gas_constant, coolprop_version=table.coolprop_version)
+        os.chmod(tmp, 0o644)   # readable by every user of a shared install (mkstemp's file is 0600)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):   # a write that failed midway
@@ -572,8 +574,10 @@ _LOADED: dict[str, RefrigerantTable] = {}
 def table(name: str) -> RefrigerantTable:
     """The table of refrigerant `name` (a key of FLUIDS): from memory, else from a file beside this
     module or in the user cache, else built by CoolProp now and written to the first of the two
-    that is writable (an unwritable cache only costs the build next time). With CoolProp installed,
-    only a table of its version is read; without it, a table of any version made from this source."""
+    that is writable (an unwritable cache only costs the build next time). Beside this module (where
+    a build puts the tables an FMU carries), a table of any CoolProp version made from this source is
+    read, this CoolProp's first; in the user cache, with CoolProp installed, only one of its version,
+    and without it, one of any version made from this source."""
     if name in _LOADED:
         return _LOADED[name]
     if name not in FLUIDS:
@@ -582,10 +586,14 @@ def table(name: str) -> RefrigerantTable:
     n_rho, n_x = GRIDS[name]
     found = None
     for folder in (PACKAGE_TABLES, cache_dir()):
-        if version is not None:
+        # beside this module (an FMU's, carried from its build), a table of this source by any CoolProp:
+        # the host's CoolProp, if it has one, neither rebuilds nor replaces it
+        if version is not None and folder != PACKAGE_TABLES:
             candidates = [folder / file_name(name, version)]
         else:
             candidates = sorted(folder.glob(f"{name}-{n_rho}x{n_x}-*.npz")) if folder.is_dir() else []
+            if version is not None:   # this CoolProp's own first, where it is there
+                candidates.sort(key=lambda path: path.name != file_name(name, version))
         for path in candidates:
             found = _read_cached(path, name) if path.is_file() else None
             if found is not None:

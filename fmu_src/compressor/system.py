@@ -38,7 +38,7 @@ if TYPE_CHECKING:
 BEARING_NAMES = BEARINGS
 CYLINDER_PRESSURE = CylinderGas._fields.index("pressure")
 _NO_GAS = CylinderGas(*[0.0] * len(CYLINDER_FIELDS))   # the real gas's evaluation fields of the polytropic cylinder
-_INDICATED, _SHAFT = (TOTAL_FIELDS.index(f) for f in TOTAL_FIELDS if f.name in ("indicated_work", "shaft_work"))
+_TOTAL = {f.name: k for k, f in enumerate(TOTAL_FIELDS)}   # a total's place in the model's cylinder_totals
 
 
 @dataclass
@@ -241,23 +241,35 @@ class CompressorSystem:
             start, end = CylinderGas(*self.cylinder), self._cylinder_end
             if end is None or end.time != t:   # not solved at this step's end
                 end = self.cylinder_model.advance(start, self._volume_and_rate(x, v)[0], float(v[0]), t, self.lines)
-            totals[0] += end.suction_step_mass   # the valves' transfers over the step, as the balance took them
-            totals[1] += end.discharge_step_mass
-            totals[2] += 0.5 * h * (start.leak_flow + end.leak_flow)
-            totals[3] += end.suction_step_energy
-            totals[4] += end.discharge_step_energy
-            totals[5] += 0.5 * h * (start.leak_enthalpy_flow + end.leak_enthalpy_flow)
-            totals[6] += 0.5 * h * (start.heat_flow + end.heat_flow)
+            suction, discharge = self.lines
+            t_ = _TOTAL   # the valves' transfers over the step, as the balance took them
+            totals[t_["suction_mass"]] += end.suction_step_mass
+            totals[t_["discharge_mass"]] += end.discharge_step_mass
+            totals[t_["leak_mass"]] += 0.5 * h * (start.leak_flow + end.leak_flow)
+            totals[t_["suction_energy"]] += end.suction_step_energy
+            totals[t_["discharge_energy"]] += end.discharge_step_energy
+            totals[t_["leak_energy"]] += 0.5 * h * (start.leak_enthalpy_flow + end.leak_enthalpy_flow)
+            totals[t_["heat"]] += 0.5 * h * (start.heat_flow + end.heat_flow)
+            totals[t_["isentropic_work"]] += end.discharge_step_mass * (discharge.enthalpy - suction.enthalpy)
+            totals[t_["suction_density_time"]] += h * suction.density
+            totals[t_["discharge_pressure_time"]] += h * discharge.pressure
             p0, v0, p1, v1 = start.pressure, start.volume, end.pressure, end.volume
             self.cylinder[:] = end
+            self.forget_guess()
         else:
             p0, v0 = self.cylinder_gas[0], self.cylinder_gas[1]
             self.cylinder_gas[:] = self.gas.after_step(self.cylinder_gas, *self._volume_and_rate(x, v), h)
             p1, v1 = self.cylinder_gas[0], self.cylinder_gas[1]
-        totals[_INDICATED] -= 0.5 * (p0 + p1) * (v1 - v0)
+        totals[_TOTAL["indicated_work"]] -= 0.5 * (p0 + p1) * (v1 - v0)
         power = self.torque(float(v[0])) * float(v[0])
-        totals[_SHAFT] += 0.5 * h * (self.shaft_power[0] + power)
+        totals[_TOTAL["shaft_work"]] += 0.5 * h * (self.shaft_power[0] + power)
         self.shaft_power[0] = power
+
+    def forget_guess(self) -> None:
+        """The real gas's Newton starts afresh (the explicit Euler step): at each accepted step and each
+        advance, so that a step's result depends on its state alone."""
+        if self.real_gas:
+            self.cylinder_model.forget_guess()
 
     def start_gas(self, t: float, x: np.ndarray, v: np.ndarray) -> None:
         """The gas at the initial state (x, v) at time t (s): the ideal cycle's on the piston's stroke,

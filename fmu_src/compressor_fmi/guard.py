@@ -55,6 +55,8 @@ class GuardedSlave(Fmi2Slave):
         super().__init__(**kwargs)
         self._values = {}
         self._starts = {}
+        self._initialized = False   # whether initialization has ended (the slave sets it)
+        self._host_set = set()      # the variables the host has set since: deliberate values, not echoed starts
         # this FMU's own models/: the library package may have been imported from another FMU
         # (Python caches modules per process) whose folder the host has since deleted
         self.models = Path(self.resources) / "models" if self.resources else None
@@ -66,6 +68,8 @@ class GuardedSlave(Fmi2Slave):
 
         def setter(value, name=var.name):
             self._values[name] = value
+            if self._initialized:
+                self._host_set.add(name)
 
         causality = Fmi2Causality.input if var.kind == "input" else Fmi2Causality.parameter
         variability = Fmi2Variability.continuous if var.kind == "input" else Fmi2Variability.fixed
@@ -150,8 +154,8 @@ class FeedthroughSlave(GuardedSlave):
                 self.check(self._object)
                 self._last = self.evaluate(self._object)
                 self._evaluated_at = at
-            except InputError:
-                pass
+            except (InputError, ValueError, ArithmeticError):   # unusable inputs, a solve that failed: the
+                pass                                            # last values; doStep reports it
         return self._last[name]
 
     def _set_fmu_state(self, state):

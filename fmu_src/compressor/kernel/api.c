@@ -174,6 +174,7 @@ int cf_advance(Kernel *kernel, const double *inputs, double *s, double t_end, do
 {
     set_inputs(kernel, inputs);
     gas_inputs_from(kernel, s);   /* the state's, updated at each accepted step */
+    kernel->guess_valid = 0;      /* the advance from its state alone (model.advance_to: forget_guess) */
     return advance(kernel, s, t_end, rows, max_rows, n_rows, fail);
 }
 

@@ -215,6 +215,8 @@ static int cylinder_solve(Kernel *kernel, const CylinderGas *start, double volum
             return 0;
         cylinder_residual(kernel, start, end, h, mode, scales, r);
     }
+    size = 0.0;   /* the last iterate's residual, as Python reports it */
+    for (int i = 0; i < n; i++) if (fabs(r[i]) > size) size = fabs(r[i]);
     kernel->fail.kind = FAILURE_GAS_NOT_CONVERGED;
     kernel->fail.change = size;
     return 0;

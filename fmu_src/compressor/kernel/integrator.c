@@ -133,8 +133,13 @@ static int on_step(Kernel *kernel, double *s, double *rows, int *n_rows)
         totals[TOTAL_DISCHARGE_ENERGY] += end.discharge_step_energy;
         totals[TOTAL_LEAK_ENERGY] += 0.5 * h * (start.leak_enthalpy_flow + end.leak_enthalpy_flow);
         totals[TOTAL_HEAT] += 0.5 * h * (start.heat_flow + end.heat_flow);
+        const double *sl = kernel->inputs + IN_SUCTION_LINE, *dl = kernel->inputs + IN_DISCHARGE_LINE;
+        totals[TOTAL_ISENTROPIC_WORK] += end.discharge_step_mass * (dl[LINE_ENTHALPY] - sl[LINE_ENTHALPY]);
+        totals[TOTAL_SUCTION_DENSITY_TIME] += h * sl[LINE_DENSITY];
+        totals[TOTAL_DISCHARGE_PRESSURE_TIME] += h * kernel->inputs[IN_DISCHARGE_PRESSURE];
         p0 = start.pressure; v0 = start.volume; p1 = end.pressure; v1 = end.volume;
         cylinder_gas_to(&end, s + ST_CYLINDER);
+        kernel->guess_valid = 0;   /* each step's Newton from its own start (system.forget_guess) */
     } else {
         p0 = s[ST_CYLINDER_GAS]; v0 = s[ST_CYLINDER_GAS + 1];
         gas_after_step(kernel, s + ST_CYLINDER_GAS, cylinder_volume(kernel, kin.xb), -kernel->cfg.piston_area * kin.dxb, h);

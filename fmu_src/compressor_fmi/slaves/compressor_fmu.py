@@ -97,13 +97,16 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
         return model
 
     def _apply_inputs(self):
-        """FMU inputs (and the two use_*_input parameters, same names) onto the model; one still at
-        its start value (table1's) takes the chosen parameter set's own value, as an unchanged FMU
-        parameter does: a set's preload is not replaced by table1's."""
-        inp, values, starts, own = self._model.inputs, self._values, self._starts, self._set_inputs
+        """FMU inputs (and the two use_*_input parameters, same names) onto the model. One still at its
+        start value (table1's) that the host has not set since initialization takes the chosen parameter
+        set's own value, as an unchanged FMU parameter does: a set's preload and line pressures are not
+        replaced by table1's start values that a host echoes before initialization; a value the host sets
+        later (a cycle moving the pressures) is taken even where it equals them."""
+        inp, values, starts, own, host_set = (self._model.inputs, self._values, self._starts, self._set_inputs,
+                                              self._host_set)
         for name in self._input_names:
             value = values[name]
-            setattr(inp, name, own[name] if value == starts[name] else value)
+            setattr(inp, name, value if value != starts[name] or name in host_set else own[name])
 
     def setup_experiment(self, start_time: float | None, stop_time: float | None, tolerance: float | None) -> None:
         # the host's tolerance, when it gives one, sets the corrector tolerance (fmpy passes the
@@ -121,6 +124,7 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             self._model.reset()
             self._out = self._model.outputs()
             self._failure = None
+            self._initialized = True
         except Exception as exc:   # reported, never raised: fmi2Error with the reason logged
             self._failure = str(exc)
             self.report(exc, "initialization")
@@ -163,7 +167,8 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
 
     # ------------------------------------------------------------------ whole-state save/restore
     def _get_fmu_state(self):
-        return {"values": dict(self._values), "out": dict(self._out), "failure": self._failure,
+        return {"values": dict(self._values), "host_set": sorted(self._host_set), "out": dict(self._out),
+                "failure": self._failure,
                 "model": self._model.get_state(with_history=False) if self._model is not None else None,
                 "start_time": self._start_time, "tolerance": self._tolerance}
 
@@ -174,8 +179,11 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
             values, out = dict(state["values"]), dict(state["out"])
             if set(values) != set(self._values) or set(out) != set(self._out):
                 raise InputError("the state's variables are not this FMU's")
-            kept = (self._values, self._start_time, self._tolerance)
-            self._values = values
+            host_set = set(state.get("host_set", ()))
+            if not host_set <= set(values):
+                raise InputError("the state's variables are not this FMU's")
+            kept = (self._values, self._start_time, self._tolerance, self._host_set)
+            self._values, self._host_set = values, host_set
             self._start_time, self._tolerance = state["start_time"], state["tolerance"]
             try:
                 # the model depends on the parameters and the tolerance, not on the (continuous) inputs
@@ -186,7 +194,7 @@ class compressor(GuardedSlave):  # noqa: N801 - the class name is the FMU's mode
                         model = self._build_model()
                     model.set_state(state["model"])
             except Exception:
-                self._values, self._start_time, self._tolerance = kept
+                self._values, self._start_time, self._tolerance, self._host_set = kept
                 raise
             self._model, self._out, self._failure = model, out, state["failure"]
             return True

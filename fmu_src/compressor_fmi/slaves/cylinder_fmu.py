@@ -30,7 +30,7 @@ from pythonfmu.default_experiment import DefaultExperiment
 from compressor import __version__
 from compressor.cylinder import Lines, RealGasCylinder
 from compressor.declarations import CylinderGas
-from compressor.errors import InputError
+from compressor.errors import ConvergenceError, InputError
 from compressor.interface import CYLINDER_INPUTS, cylinder_variables
 from compressor.loads import GasCycle
 from compressor.parameters import Parameters
@@ -85,13 +85,14 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
 
     def _lines_of(self, obj: Cylinder) -> Lines:
         """The lines' gas at the current inputs (InputError for a suction gas outside the table)."""
-        key = tuple(self._values[n] for n in ("suction_pressure", "suction_temperature", "discharge_pressure"))
+        inputs = tuple(self._values[n] for n in ("suction_pressure", "suction_temperature", "discharge_pressure"))
+        key = (id(obj), inputs)   # of this library object: a restored state may bring another refrigerant
         if self._lines[0] != key:
             try:
-                self._lines = (key, obj.real.lines(*key))
+                self._lines = (key, obj.real.lines(*inputs))
             except InputError as exc:
-                raise InputError(f"inputs suction_pressure = {key[0]:g} Pa, suction_temperature = {key[1]:g} K, "
-                                 f"discharge_pressure = {key[2]:g} Pa: {exc}") from exc
+                raise InputError(f"inputs suction_pressure = {inputs[0]:g} Pa, suction_temperature = {inputs[1]:g} K, "
+                                 f"discharge_pressure = {inputs[2]:g} Pa: {exc}") from exc
         return self._lines[1]
 
     def _volume_and_rate(self, cycle: GasCycle) -> tuple[float, float]:
@@ -155,8 +156,11 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
                 volume, rate = self._volume_and_rate(cycle)
                 gas = (cycle.start(volume, rate) if self._gas is None
                        else cycle.after_step(self._gas, volume, rate, current_time - self._gas_time))
-        except (InputError, ValueError) as exc:   # a gas state outside its table, a solve that fails
+        except InputError as exc:   # a gas state outside its table
             self.report(exc, f"doStep from t = {current_time:.9g} s")
+            return False
+        except (ValueError, ArithmeticError) as exc:   # the gas's solve failed over the communication step
+            self.report(ConvergenceError(f"the cylinder's gas: {exc}"), f"doStep from t = {current_time:.9g} s")
             return False
         self._gas, self._gas_time, self._step = gas, current_time, step_size
         self._revision += 1
