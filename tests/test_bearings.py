@@ -139,7 +139,7 @@ def test_fixed_half_errs_under_strong_squeeze(model):
 
 
 @pytest.mark.parametrize("model", ["short", "long"])
-def test_velocity_jacobian_is_exact_and_position_jacobian_consistent(model):
+def test_velocity_jacobian_is_exact(model):
     b = bearing(model)
     state = (6e-6, 4e-6, 2e-3, -1e-3, W)
     k, c = b.jacobian(*state)
@@ -152,16 +152,34 @@ def test_velocity_jacobian_is_exact_and_position_jacobian_consistent(model):
         fp, fm = b.force(*sp), b.force(*sm)
         for i in range(2):
             assert -(fp[i] - fm[i]) / (2 * dv) == pytest.approx(c[i, j], rel=1e-6)
-    # the position Jacobian (forward differences in the code) against central differences
-    dx = 1e-9
-    for j in range(2):
-        sp = list(state)
-        sm = list(state)
-        sp[j] += dx
-        sm[j] -= dx
-        fp, fm = b.force(*sp), b.force(*sm)
-        for i in range(2):
-            assert -(fp[i] - fm[i]) / (2 * dx) == pytest.approx(k[i, j], rel=1e-3, abs=1e-3 * np.abs(k).max())
+
+
+@pytest.mark.parametrize("model, region", [("short", "dynamic"), ("short", "fixed"),
+                                           ("long", "dynamic"), ("long", "fixed")])
+def test_position_jacobian_is_the_closed_form_tangent(model, region):
+    """The stiffness from dB/deps and the attitude's turn (JournalBearing.jacobian) against
+    fourth-order central differences of the force over 400 states (eps 0.001..0.95, squeeze up to
+    ~1 cm/s, omega 0 / 50 / 313 rad/s), the step 1e-3 of the distance to the centre or the wall.
+    Measured worst: 1.7e-9 short dynamic, 6e-8 long dynamic (a short positive arc whose end is a
+    root: the differences' noise), 5e-11 on the fixed half; a term lost or of the wrong sign is O(1)."""
+    b = bearing(model, region)
+    assert b.theory.force_matrix_slope(b, 0.5, 1e-3, 0.0) is not None
+    rng = np.random.default_rng(7)
+    worst = 0.0
+    for _ in range(400):
+        e, angle = rng.uniform(0.001, 0.95) * C, rng.uniform(0.0, 2.0 * math.pi)
+        state = [e * math.cos(angle), e * math.sin(angle), *rng.normal(0.0, 3e-3, 2), rng.choice([0.0, 50.0, W])]
+        k, _ = b.jacobian(*state)
+        h = 1e-3 * min(e, C - e)
+        numerical = np.empty((2, 2))
+        for j in range(2):
+            def force(d):
+                shifted = list(state)
+                shifted[j] += d
+                return np.array(b.force(*shifted))
+            numerical[:, j] = -(8.0 * (force(h) - force(-h)) - (force(2 * h) - force(-2 * h))) / (12.0 * h)
+        worst = max(worst, np.max(np.abs(numerical - k)) / np.max(np.abs(k)))
+    assert worst < 1e-6
 
 
 @pytest.mark.parametrize("model", ["short", "long"])

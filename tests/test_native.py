@@ -2,8 +2,8 @@
 
 Same algorithm, same inputs: the two may differ only by rounding (operation order in sums and in
 the LU), so piece-wise results agree to ~1e-12 and whole runs take the same steps. Tolerances say
-how far rounding can carry: finite-difference film stiffness divides a force difference by a
-1e-6 clearance step (1e-16 / 1e-6 -> ~1e-9 relative).
+how far rounding can carry: the finite film's finite-difference stiffness divides a force
+difference by a 1e-6 clearance step (1e-16 / 1e-6 -> ~1e-9 relative).
 """
 import math
 import warnings
@@ -88,11 +88,17 @@ def test_film_force_tangents_and_extremes_equal_the_python_bearing(model, region
         force_tolerance = (1e-9 if loose else 1e-10) * scale_f
         assert math.hypot(film.force_x - ref.force_x, film.force_y - ref.force_y) <= force_tolerance
         assert np.max(np.abs(c - ref_c)) <= (1e-9 if loose else 1e-12) * np.max(np.abs(ref_c))
-        # forward differences over 1e-6 c: the two forces' difference over the step, so 1e-4 at the
-        # wall (measured 4e-6, long dynamic), and at most twice the force's tolerance over the step
-        step = brg.STIFFNESS_STEP * brg.clearance
-        assert np.max(np.abs(k - ref_k)) <= max((1e-4 if wall else 1e-6) * max(np.max(np.abs(ref_k)), 1.0),
-                                                2.0 * force_tolerance / step)
+        if brg.theory.force_matrix_slope(brg, 0.5, 1e-3, 0.0) is not None:
+            # the same closed form in both engines: rounding (measured 1e-15), and long dynamic's arc
+            # end near its double root (measured 2.5e-8 of the stiffness at one state)
+            assert np.max(np.abs(k - ref_k)) <= (1e-7 if (model, region) == ("long", "dynamic") else 1e-12) \
+                * np.max(np.abs(ref_k))
+        else:
+            # forward differences over 1e-6 c: the two forces' difference over the step, so 1e-4 at
+            # the wall (measured 4e-6), and at most twice the force's tolerance over the step
+            step = brg.STIFFNESS_STEP * brg.clearance
+            assert np.max(np.abs(k - ref_k)) <= max((1e-4 if wall else 1e-6) * max(np.max(np.abs(ref_k)), 1.0),
+                                                    2.0 * force_tolerance / step)
         assert film.eccentricity == pytest.approx(ref.eccentricity, rel=1e-15)
         assert film.h_min == pytest.approx(ref.h_min, rel=1e-13)
         assert film.p_max == pytest.approx(ref.p_max, rel=1e-11, abs=1e-6)

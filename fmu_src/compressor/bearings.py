@@ -287,27 +287,37 @@ class JournalBearing:
     def jacobian(self, x: float, y: float, vx: float, vy: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
         """Stiffness K = -dF/dr and damping C = -dF/dv of film and contact (N/m, N s/m), 2x2 arrays.
 
-        Film: F = F(eps, W) with W = v - (omega/2) z x r, so dF/dv = B exactly (the region boundary
-        carries zero pressure, or is fixed); dF/dr by forward differences of F (a chord tangent for
-        the integrator: its accuracy sets the convergence rate, not the result). Contact: the
-        radial force -W(e) e_r, K = W' e_r e_r^T + (W / e) e_t e_t^T with W' = dW/de exact.
+        Film: F = R(att) F_p(eps, W_p), W_p = R^T W, W = v - (omega/2) z x r, with dF_p/dW_p = B
+        exactly (the region's ends carry zero pressure, or are fixed), so C = -R B R^T. K in
+        closed form where the theory gives dB/deps (`FilmTheory.force_matrix_slope`):
+        dF/datt = R (J F_p - B J W_p) (J the quarter turn), dF/deps = R (dB/deps) W_p, and W's own
+        dependence on r, -(omega/2) z x r; else, and at the centre (att undefined), by forward
+        differences of F. Contact: the radial force -W(e) e_r, K = W' e_r e_r^T + (W / e) e_t e_t^T
+        with W' = dW/de exact.
         """
         eps, eps_f, _, cr, sr, wr, wt = self._polar(x, y, vx, vy, omega)
         matrix = self._force_matrix(eps_f, wr, wt)
         brr, brt, btr, btt = matrix
-        # damping = -R B R^T with R the rotation by the attitude
-        b00 = cr * cr * brr - cr * sr * (brt + btr) + sr * sr * btt
-        b01 = cr * sr * (brr - btt) + cr * cr * brt - sr * sr * btr
-        b10 = cr * sr * (brr - btt) + cr * cr * btr - sr * sr * brt
-        b11 = sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt
-        damping = np.array([[-b00, -b01], [-b10, -b11]])
-        f0 = _rotate(self._polar_force(eps_f, matrix, wr, wt), cr, sr)
-        stiffness = np.empty((2, 2))
-        step = self.STIFFNESS_STEP * self.clearance
-        for j in range(2):
-            fp = self._film_force(x + (step if j == 0 else 0.0), y + (step if j == 1 else 0.0), vx, vy, omega)
-            stiffness[0, j] = -(fp[0] - f0[0]) / step
-            stiffness[1, j] = -(fp[1] - f0[1]) / step
+        # G = R B R^T with R the rotation by the attitude: dF/dv, the damping's negative
+        g00 = cr * cr * brr - cr * sr * (brt + btr) + sr * sr * btt
+        g01 = cr * sr * (brr - btt) + cr * cr * brt - sr * sr * btr
+        g10 = cr * sr * (brr - btt) + cr * cr * btr - sr * sr * brt
+        g11 = sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt
+        damping = np.array([[-g00, -g01], [-g10, -g11]])
+        fr, ft = self._polar_force(eps_f, matrix, wr, wt)
+        slope = self.theory.force_matrix_slope(self, eps_f, wr, wt) if eps > 0.0 else None
+        if slope is None:
+            stiffness = self._film_stiffness_numerical(x, y, vx, vy, omega, _rotate((fr, ft), cr, sr))
+        else:
+            turn = _rotate((-ft + brr * wt - brt * wr, fr + btr * wt - btt * wr), cr, sr)
+            srr, srt, str_, stt = slope if eps_f == eps else (0.0, 0.0, 0.0, 0.0)
+            radial = _rotate((srr * wr + srt * wt, str_ * wr + stt * wt), cr, sr)
+            r, half = eps * self.clearance, 0.5 * omega
+            stiffness = -np.array([
+                [-turn[0] * sr / r + radial[0] * cr / self.clearance - half * g01,
+                 turn[0] * cr / r + radial[0] * sr / self.clearance + half * g00],
+                [-turn[1] * sr / r + radial[1] * cr / self.clearance - half * g11,
+                 turn[1] * cr / r + radial[1] * sr / self.clearance + half * g10]])
         contact = self.contact_state(eps)
         if contact.force:
             radial, tangential = contact.stiffness, contact.force / (eps * self.clearance)
@@ -316,6 +326,16 @@ class JournalBearing:
             stiffness[1, 0] += (radial - tangential) * cr * sr
             stiffness[1, 1] += radial * sr * sr + tangential * cr * cr
         return stiffness, damping
+
+    def _film_stiffness_numerical(self, x, y, vx, vy, omega, f0):
+        """-dF/dr of the film alone by forward differences from its force f0 at (x, y) (N/m)."""
+        stiffness = np.empty((2, 2))
+        step = self.STIFFNESS_STEP * self.clearance
+        for j in range(2):
+            fp = self._film_force(x + (step if j == 0 else 0.0), y + (step if j == 1 else 0.0), vx, vy, omega)
+            stiffness[0, j] = -(fp[0] - f0[0]) / step
+            stiffness[1, j] = -(fp[1] - f0[1]) / step
+        return stiffness
 
     def friction_slopes(self, x: float, y: float, omega: float) -> tuple[float, float, float]:
         """Slopes of the asperity friction torque in omega (N m s) and in the journal position x, y

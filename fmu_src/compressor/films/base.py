@@ -5,7 +5,7 @@ eccentricity ratio eps = e / c, the film angle phi from the maximum film in the 
 rotation, and the effective squeeze velocity W = v - (omega / 2) z x r by its components W_r
 along and W_t across the line of centres (m/s). The bearing (bearings.py) does everything that
 does not depend on the theory: the polar decomposition of the journal state, the rotation of the
-force into the bearing frame, the finite-difference stiffness, the contact checks and the static
+force into the bearing frame, the stiffness, the contact checks and the static
 equilibrium.
 
 The theory gets the bearing as its first argument: its geometry (``radius``, ``length``,
@@ -62,6 +62,13 @@ class FilmTheory:
         """B = dF/dW (N s/m) of the film at eccentricity eps for the squeeze velocity (W_r, W_t):
         the film's damping, and with `polar_force` its force."""
         raise NotImplementedError
+
+    def force_matrix_slope(self, bearing: JournalBearing, eps: float, wr: float,
+                           wt: float) -> ForceMatrix | None:
+        """dB/d(eps) (N s/m) at fixed W, for a theory whose region's ends carry zero pressure or do
+        not move (then dF/dW = B and the bearing's stiffness is exact, `JournalBearing.jacobian`);
+        None: the bearing differentiates the force numerically."""
+        return None
 
     def polar_force(self, bearing: JournalBearing, eps: float, matrix: ForceMatrix,
                     wr: float, wt: float) -> tuple[float, float]:

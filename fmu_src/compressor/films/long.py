@@ -17,7 +17,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .base import FilmTheory, ForceMatrix
-from .sommerfeld import FIXED_ARC, TWO_PI, film_integrals, integrals_from_zero, on_region
+from .sommerfeld import (FIXED_ARC, TWO_PI, film_integrals, integral_slopes, integrals_from_zero, on_region,
+                         slopes_from_zero)
 
 if TYPE_CHECKING:
     from ..bearings import JournalBearing
@@ -129,6 +130,33 @@ class LongFilm(FilmTheory):
         brt = rl * ((pb_t * sb - pa_t * sa) - kk * (-sincos - kappa * sin1))
         btr = rl * (-(pb_r * cb - pa_r * ca) + kk * sincos)
         btt = rl * (-(pb_t * cb - pa_t * ca) + kk * (-cos2 - kappa * cos1))
+        return (brr, brt, btr, btt)
+
+    def force_matrix_slope(self, bearing: JournalBearing, eps: float, wr: float, wt: float) -> ForceMatrix:
+        """dB/d(eps) of `force_matrix` at fixed region ends: those carry zero pressure ("dynamic":
+        0, 2 pi and the root) or are fixed, so their motion adds nothing."""
+        a, b = self.region(bearing, eps, wr, wt)
+        _, cos1, cos2, sin1, sincos, _ = film_integrals(eps, a, b)
+        _, d_cos1, d_cos2, d_sin1, d_sincos, d_sin2 = integral_slopes(eps, a, b)
+        kk = self.constant(bearing)
+        kappa = 3.0 * eps / (2.0 + eps * eps)
+        d_kappa = (6.0 - 3.0 * eps * eps) / (2.0 + eps * eps) ** 2
+        rl = bearing.radius * bearing.length
+
+        def boundary_slope(phi):
+            if phi == 0.0:
+                return 0.0, 0.0
+            o, _, _, _, _, _ = integrals_from_zero(eps, phi)
+            do, dc1, _, ds1, _, _ = slopes_from_zero(eps, phi)
+            return kk * ds1, -kk * (dc1 + d_kappa * o + kappa * do)
+
+        pa_r, pa_t = boundary_slope(a)
+        pb_r, pb_t = boundary_slope(b)
+        sa, ca, sb, cb = math.sin(a), math.cos(a), math.sin(b), math.cos(b)
+        brr = rl * ((pb_r * sb - pa_r * sa) - kk * d_sin2)
+        brt = rl * ((pb_t * sb - pa_t * sa) - kk * (-d_sincos - d_kappa * sin1 - kappa * d_sin1))
+        btr = rl * (-(pb_r * cb - pa_r * ca) + kk * d_sincos)
+        btt = rl * (-(pb_t * cb - pa_t * ca) + kk * (-d_cos2 - d_kappa * cos1 - kappa * d_cos1))
         return (brr, brt, btr, btt)
 
     def p_max(self, bearing: JournalBearing, eps: float, wr: float, wt: float) -> tuple[float, float]:

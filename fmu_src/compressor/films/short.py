@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .base import FilmTheory, ForceMatrix
-from .sommerfeld import FIXED_ARC, TWO_PI, film_integrals, on_region
+from .sommerfeld import FIXED_ARC, TWO_PI, film_integrals, integral_slopes, on_region
 
 if TYPE_CHECKING:
     from ..bearings import JournalBearing
@@ -37,6 +37,13 @@ class ShortFilm(FilmTheory):
     def force_matrix(self, bearing: JournalBearing, eps: float, wr: float, wt: float) -> ForceMatrix:
         a, b = self.region(bearing, eps, wr, wt)
         one, cos1, cos2, sin1, sincos, sin2 = film_integrals(eps, a, b)
+        k = -bearing.viscosity * bearing.radius * bearing.length ** 3 / bearing.clearance ** 3
+        return (k * cos2, k * sincos, k * sincos, k * sin2)
+
+    def force_matrix_slope(self, bearing: JournalBearing, eps: float, wr: float, wt: float) -> ForceMatrix:
+        """dB/d(eps): the region's ends carry zero pressure ("dynamic") or are fixed."""
+        a, b = self.region(bearing, eps, wr, wt)
+        one, cos1, cos2, sin1, sincos, sin2 = integral_slopes(eps, a, b)
         k = -bearing.viscosity * bearing.radius * bearing.length ** 3 / bearing.clearance ** 3
         return (k * cos2, k * sincos, k * sincos, k * sin2)
 

@@ -43,6 +43,34 @@ def _antiderivatives(eps: float, phi: float) -> tuple[float, float, float, float
     return one, cos1, cos2, sin1, sincos
 
 
+def _antiderivative_slopes(eps: float, phi: float) -> tuple[float, float, float, float, float]:
+    """d/d(eps) at fixed phi of `_antiderivatives`: the antiderivatives of the eps-derivatives
+    -3 f cos / (1 + eps cos)^4 of the integrands, from dgamma/deps = -sin / (s D), s = sqrt(1 - eps^2)."""
+    s2 = 1.0 - eps * eps
+    s = math.sqrt(s2)
+    c, sn = math.cos(phi), math.sin(phi)
+    d = 1.0 + eps * c
+    g = _sommerfeld_angle(eps, phi)
+    sg, cg = s * sn / d, (eps + c) / d
+    s2g = 2.0 * sg * cg
+    dg = -sn / (s * d)
+    dsg = -sn * (eps + c) / (s * d * d)
+    dcg = sn * sn / (d * d)
+    ds2g = 2.0 * (dsg * cg + sg * dcg)
+    inv_s5 = 1.0 / (s2 * s2 * s)
+    dinv_s5 = 5.0 * eps * inv_s5 / s2
+    half, dhalf = 0.5 * g + 0.25 * s2g, 0.5 * dg + 0.25 * ds2g
+    one = g - 2.0 * eps * sg + eps * eps * half
+    cos1 = (1.0 + eps * eps) * sg - eps * half - eps * g
+    cos2 = half - 2.0 * eps * sg + eps * eps * g
+    d_one = dg - 2.0 * sg - 2.0 * eps * dsg + 2.0 * eps * half + eps * eps * dhalf
+    d_cos1 = 2.0 * eps * sg + (1.0 + eps * eps) * dsg - half - eps * dhalf - g - eps * dg
+    d_cos2 = dhalf - 2.0 * sg - 2.0 * eps * dsg + 2.0 * eps * g + eps * eps * dg
+    d3 = d * d * d
+    return (dinv_s5 * one + inv_s5 * d_one, dinv_s5 * cos1 + inv_s5 * d_cos1,
+            dinv_s5 * cos2 + inv_s5 * d_cos2, (1.5 * c * c + 0.5 * eps * c * c * c) / d3, c * c * c / d3)
+
+
 Integrals = tuple[float, float, float, float, float, float]   # f = 1, cos, cos^2, sin, sin cos, sin^2
 
 
@@ -61,6 +89,21 @@ def film_integrals(eps: float, a: float, b: float) -> Integrals:
     fb = _antiderivatives(eps, b)
     one, cos1, cos2, sin1, sincos = (vb - va for va, vb in zip(fa, fb))
     return one, cos1, cos2, sin1, sincos, one - cos2
+
+
+def integral_slopes(eps: float, a: float, b: float) -> Integrals:
+    """d/d(eps) of `film_integrals` (eps, a, b) at fixed a, b."""
+    fa = _antiderivative_slopes(eps, a)
+    fb = _antiderivative_slopes(eps, b)
+    one, cos1, cos2, sin1, sincos = (vb - va for va, vb in zip(fa, fb))
+    return one, cos1, cos2, sin1, sincos, one - cos2
+
+
+def slopes_from_zero(eps: float, phi: float) -> Integrals:
+    """d/d(eps) of `integrals_from_zero` (eps, phi) at fixed phi."""
+    one, cos1, cos2, sin1, sincos = _antiderivative_slopes(eps, phi)
+    d1 = (1.0 + eps) ** 3
+    return one, cos1, cos2, sin1 - (1.5 + 0.5 * eps) / d1, sincos - 1.0 / d1, one - cos2
 
 
 def on_region(p: np.ndarray, phi: np.ndarray, a: float, b: float, region: str) -> np.ndarray:

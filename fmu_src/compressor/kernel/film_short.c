@@ -20,6 +20,18 @@ static void short_force_matrix(const Bearing *b, double eps, double wr, double w
     m[0] = k * cos2; m[1] = k * sincos; m[2] = k * sincos; m[3] = k * sin2;
 }
 
+/* the force matrix into m and its d/d(eps) at fixed W into dm (films/short.py's force_matrix_slope) */
+static void short_force_tangent(const Bearing *b, double eps, double wr, double wt, double m[4], double dm[4])
+{
+    double a, bb, fa[5], fb[5], f[6], dfa[5], dfb[5], df[6];
+    short_arc(b, wr, wt, &a, &bb);
+    arc_integrals_and_slopes(eps, a, bb, fa, fb, f, dfa, dfb, df);
+    double k = -b->viscosity * b->radius * b->length * b->length * b->length
+               / (b->clearance * b->clearance * b->clearance);
+    m[0] = k * f[2]; m[1] = k * f[4]; m[2] = k * f[4]; m[3] = k * f[5];
+    dm[0] = k * df[2]; dm[1] = k * df[4]; dm[2] = k * df[4]; dm[3] = k * df[5];
+}
+
 /* the peak film pressure (Pa): the largest of 9 samples of the arc, refined by Newton */
 static double short_p_max(const Bearing *b, double eps, double wr, double wt)
 {

@@ -8,12 +8,15 @@ typedef struct {
     void (*force_matrix)(const Bearing *b, double eps, double wr, double wt, double m[4]);
     /* the peak film pressure, Pa (>= 0) */
     double (*p_max)(const Bearing *b, double eps, double wr, double wt);
+    /* B into m and dB/d(eps) at fixed W into dm (FilmTheory.force_matrix_slope); NULL: the stiffness
+     * by forward differences */
+    void (*force_tangent)(const Bearing *b, double eps, double wr, double wt, double m[4], double dm[4]);
 } FilmTheory;
 
 static const FilmTheory FILM_THEORIES[] = {
-    [THEORY_SHORT] = {short_force_matrix, short_p_max},
-    [THEORY_LONG] = {long_force_matrix, long_p_max},
-    [THEORY_FINITE] = {finite_force_matrix, finite_p_max},
+    [THEORY_SHORT] = {short_force_matrix, short_p_max, short_force_tangent},
+    [THEORY_LONG] = {long_force_matrix, long_p_max, long_force_tangent},
+    [THEORY_FINITE] = {finite_force_matrix, finite_p_max, NULL},
 };
 #define THEORY_COUNT ((int)(sizeof(FILM_THEORIES) / sizeof(FILM_THEORIES[0])))
 
@@ -97,29 +100,50 @@ static int film_force(const Bearing *b, double x, double y, double vx, double vy
     return 1;
 }
 
-/* stiffness K = -dF/dr (film: forward differences; contact: exact) and damping C = -dF/dv,
- * row-major 2x2 (bearings.JournalBearing.jacobian) */
+/* stiffness K = -dF/dr and damping C = -dF/dv, row-major 2x2 (bearings.JournalBearing.jacobian): the
+ * film's K in closed form where the theory has force_tangent and the journal is off the centre, else
+ * by forward differences; the contact's exact */
 static int bearing_jacobian(const Bearing *b, double x, double y, double vx, double vy, double omega,
                             double k[4], double c[4], Failure *fail)
 {
     Polar p;
     Contact ct;
-    double m[4], f0x, f0y;
+    double m[4], dm[4];
     if (!polar(b, x, y, vx, vy, omega, &p, fail)) return 0;
-    force_matrix(b, p.eps_film, p.wr, p.wt, m);
+    const FilmTheory *theory = &FILM_THEORIES[b->theory];
+    int exact = theory->force_tangent != NULL && p.eps > 0.0;
+    if (exact) theory->force_tangent(b, p.eps_film, p.wr, p.wt, m, dm);
+    else force_matrix(b, p.eps_film, p.wr, p.wt, m);
     double cr = p.cr, sr = p.sr, brr = m[0], brt = m[1], btr = m[2], btt = m[3];
-    c[0] = -(cr * cr * brr - cr * sr * (brt + btr) + sr * sr * btt);
-    c[1] = -(cr * sr * (brr - btt) + cr * cr * brt - sr * sr * btr);
-    c[2] = -(cr * sr * (brr - btt) + cr * cr * btr - sr * sr * brt);
-    c[3] = -(sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt);
-    force_xy(m, &p, 0.0, &f0x, &f0y);
-    double step = b->stiffness_step * b->clearance;
-    for (int j = 0; j < 2; j++) {
-        double fx, fy;
-        if (!film_force(b, x + (j == 0 ? step : 0.0), y + (j == 1 ? step : 0.0), vx, vy, omega,
-                        &fx, &fy, fail)) return 0;
-        k[j] = -(fx - f0x) / step;
-        k[2 + j] = -(fy - f0y) / step;
+    /* G = R B R^T = dF/dv */
+    double g00 = cr * cr * brr - cr * sr * (brt + btr) + sr * sr * btt;
+    double g01 = cr * sr * (brr - btt) + cr * cr * brt - sr * sr * btr;
+    double g10 = cr * sr * (brr - btt) + cr * cr * btr - sr * sr * brt;
+    double g11 = sr * sr * brr + cr * sr * (brt + btr) + cr * cr * btt;
+    c[0] = -g00; c[1] = -g01; c[2] = -g10; c[3] = -g11;
+    if (exact) {
+        /* dF/datt = R (J F_p - B J W_p), dF/deps = R (dB/deps) W_p, W's -(omega/2) z x r */
+        double fr = brr * p.wr + brt * p.wt, ft = btr * p.wr + btt * p.wt;
+        double tr = -ft + brr * p.wt - brt * p.wr, tt = fr + btr * p.wt - btt * p.wr;
+        double turn_x = tr * cr - tt * sr, turn_y = tr * sr + tt * cr;
+        double held = p.eps_film == p.eps ? 1.0 : 0.0;   /* beyond the limit B stays */
+        double rr = held * (dm[0] * p.wr + dm[1] * p.wt), rt = held * (dm[2] * p.wr + dm[3] * p.wt);
+        double radial_x = rr * cr - rt * sr, radial_y = rr * sr + rt * cr;
+        double r = p.eps * b->clearance, half = 0.5 * omega;
+        k[0] = -(-turn_x * sr / r + radial_x * cr / b->clearance - half * g01);
+        k[1] = -(turn_x * cr / r + radial_x * sr / b->clearance + half * g00);
+        k[2] = -(-turn_y * sr / r + radial_y * cr / b->clearance - half * g11);
+        k[3] = -(turn_y * cr / r + radial_y * sr / b->clearance + half * g10);
+    } else {
+        double f0x, f0y, step = b->stiffness_step * b->clearance;
+        force_xy(m, &p, 0.0, &f0x, &f0y);
+        for (int j = 0; j < 2; j++) {
+            double fx, fy;
+            if (!film_force(b, x + (j == 0 ? step : 0.0), y + (j == 1 ? step : 0.0), vx, vy, omega,
+                            &fx, &fy, fail)) return 0;
+            k[j] = -(fx - f0x) / step;
+            k[2 + j] = -(fy - f0y) / step;
+        }
     }
     if (!contact_state(b, p.eps, &ct, fail)) return 0;
     if (ct.force != 0.0) {
