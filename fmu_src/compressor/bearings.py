@@ -230,13 +230,13 @@ class JournalBearing:
         for label, value in (("x", x), ("y", y), ("vx", vx), ("vy", vy), ("omega", omega)):
             if not math.isfinite(value):
                 raise InputError(f"{self.name}: journal {label} is not finite ({value!r})")
-        e = math.hypot(x, y)
+        e = math.sqrt(x * x + y * y)   # as the kernel's (no overflow at these scales)
         eps = e / self.clearance
         if eps >= 1.0 and self.contact is None:
             raise MetalContactError(f"{self.name}: eccentricity ratio {eps:.6g} >= 1 with smooth surfaces "
                                     "(no asperity contact model): the film has vanished")
         att = math.atan2(y, x)
-        cr, sr = math.cos(att), math.sin(att)
+        cr, sr = (x / e, y / e) if e > 0.0 else (1.0, 0.0)
         wx = vx + 0.5 * omega * y
         wy = vy - 0.5 * omega * x
         return eps, min(eps, self.eccentricity_limit), att, cr, sr, wx * cr + wy * sr, -wx * sr + wy * cr

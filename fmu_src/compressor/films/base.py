@@ -81,7 +81,7 @@ class FilmTheory:
     def friction(self, bearing: JournalBearing, eps: float, omega: float, force_t: float) -> float:
         """Viscous friction torque on the journal (N m, against omega): the Couette shear over the whole
         film and the pressure part e F_t / 2 (bearings.py's module text); force_t is F_t (N)."""
-        couette = TWO_PI * bearing.viscosity * omega * bearing.radius ** 3 * bearing.length / (
+        couette = TWO_PI * bearing.viscosity * omega * (bearing.radius * bearing.radius * bearing.radius) * bearing.length / (
             bearing.clearance * math.sqrt(1.0 - eps * eps))
         return couette + 0.5 * eps * bearing.clearance * force_t
 

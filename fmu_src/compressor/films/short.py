@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .base import FilmTheory, ForceMatrix
-from .sommerfeld import FIXED_ARC, TWO_PI, film_integrals, integral_slopes, on_region
+from .sommerfeld import FIXED_ARC, TWO_PI, half_turn_integrals, half_turn_slopes, on_region
 
 if TYPE_CHECKING:
     from ..bearings import JournalBearing
@@ -34,16 +34,22 @@ class ShortFilm(FilmTheory):
         a = math.atan2(wt, wr) + 0.5 * math.pi
         return a, a + math.pi
 
+    def start(self, bearing: JournalBearing, wr: float, wt: float) -> tuple[float, float]:
+        """Cosine and sine of the region's start a (`region`), without its angle: the region is a
+        half turn, and for ``"dynamic"`` a = atan2(W_t, W_r) + pi/2, so (cos a, sin a) = (-W_t, W_r) / |W|."""
+        if bearing.region == "fixed":
+            return 1.0, 0.0
+        w = math.sqrt(wr * wr + wt * wt)
+        return (-wt / w, wr / w) if w > 0.0 else (0.0, 1.0)
+
     def force_matrix(self, bearing: JournalBearing, eps: float, wr: float, wt: float) -> ForceMatrix:
-        a, b = self.region(bearing, eps, wr, wt)
-        one, cos1, cos2, sin1, sincos, sin2 = film_integrals(eps, a, b)
+        one, cos1, cos2, sin1, sincos, sin2 = half_turn_integrals(eps, *self.start(bearing, wr, wt))
         k = -bearing.viscosity * bearing.radius * bearing.length ** 3 / bearing.clearance ** 3
         return (k * cos2, k * sincos, k * sincos, k * sin2)
 
     def force_matrix_slope(self, bearing: JournalBearing, eps: float, wr: float, wt: float) -> ForceMatrix:
         """dB/d(eps): the region's ends carry zero pressure ("dynamic") or are fixed."""
-        a, b = self.region(bearing, eps, wr, wt)
-        one, cos1, cos2, sin1, sincos, sin2 = integral_slopes(eps, a, b)
+        one, cos1, cos2, sin1, sincos, sin2 = half_turn_slopes(eps, *self.start(bearing, wr, wt))
         k = -bearing.viscosity * bearing.radius * bearing.length ** 3 / bearing.clearance ** 3
         return (k * cos2, k * sincos, k * sincos, k * sin2)
 

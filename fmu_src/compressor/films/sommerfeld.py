@@ -14,24 +14,33 @@ TWO_PI = 2.0 * math.pi
 FIXED_ARC = (0.0, math.pi)   # the region "fixed": the paper's converging half of the film
 
 
-def _sommerfeld_angle(eps: float, phi: float) -> float:
-    """Continuous Sommerfeld variable gamma(phi): tan(gamma/2) = sqrt((1-eps)/(1+eps)) tan(phi/2)."""
+def _angle(eps: float, phi: float) -> tuple[float, float, float]:
+    """cos phi, sin phi and the continuous Sommerfeld variable gamma(phi),
+    tan(gamma/2) = sqrt((1-eps)/(1+eps)) tan(phi/2), from one cosine and sine of phi/2."""
     k = math.sqrt((1.0 - eps) / (1.0 + eps))
     half = 0.5 * phi
-    return 2.0 * (math.atan2(k * math.sin(half), math.cos(half)) + TWO_PI * round(half / TWO_PI))
+    ch, sh = math.cos(half), math.sin(half)
+    g = 2.0 * (math.atan2(k * sh, ch) + TWO_PI * round(half / TWO_PI))
+    return (ch - sh) * (ch + sh), 2.0 * sh * ch, g
 
 
 def _antiderivatives(eps: float, phi: float) -> tuple[float, float, float, float, float]:
-    """Antiderivatives at phi of f(phi) / (1 + eps cos phi)^3 for f = 1, cos, cos^2, sin, sin cos.
+    """Antiderivatives at phi of f(phi) / (1 + eps cos phi)^3 for f = 1, cos, cos^2, sin, sin cos."""
+    return _terms(eps, *_angle(eps, phi))
 
-    Cosine terms use the Sommerfeld substitution, sine terms u = cos phi; none divides by eps,
-    so they hold down to eps = 0.
-    """
+
+def _antiderivative_slopes(eps: float, phi: float) -> tuple[float, float, float, float, float]:
+    """d/d(eps) at fixed phi of `_antiderivatives`."""
+    return _slope_terms(eps, *_angle(eps, phi))
+
+
+def _terms(eps: float, c: float, sn: float, g: float) -> tuple[float, float, float, float, float]:
+    """The antiderivatives of f / (1 + eps cos phi)^3 (f = 1, cos, cos^2, sin, sin cos) at the angle
+    of cosine c and sine sn whose Sommerfeld angle is g. Cosine terms use the Sommerfeld
+    substitution, sine terms u = cos phi; none divides by eps, so they hold down to eps = 0."""
     s2 = 1.0 - eps * eps
     s = math.sqrt(s2)
-    c, sn = math.cos(phi), math.sin(phi)
     d = 1.0 + eps * c
-    g = _sommerfeld_angle(eps, phi)
     sg, cg = s * sn / d, (eps + c) / d
     s2g = 2.0 * sg * cg
     inv_s5 = 1.0 / (s2 * s2 * s)
@@ -43,14 +52,12 @@ def _antiderivatives(eps: float, phi: float) -> tuple[float, float, float, float
     return one, cos1, cos2, sin1, sincos
 
 
-def _antiderivative_slopes(eps: float, phi: float) -> tuple[float, float, float, float, float]:
-    """d/d(eps) at fixed phi of `_antiderivatives`: the antiderivatives of the eps-derivatives
+def _slope_terms(eps: float, c: float, sn: float, g: float) -> tuple[float, float, float, float, float]:
+    """d/d(eps) at fixed angle of `_terms`: the antiderivatives of the eps-derivatives
     -3 f cos / (1 + eps cos)^4 of the integrands, from dgamma/deps = -sin / (s D), s = sqrt(1 - eps^2)."""
     s2 = 1.0 - eps * eps
     s = math.sqrt(s2)
-    c, sn = math.cos(phi), math.sin(phi)
     d = 1.0 + eps * c
-    g = _sommerfeld_angle(eps, phi)
     sg, cg = s * sn / d, (eps + c) / d
     s2g = 2.0 * sg * cg
     dg = -sn / (s * d)
@@ -89,6 +96,27 @@ def film_integrals(eps: float, a: float, b: float) -> Integrals:
     fb = _antiderivatives(eps, b)
     one, cos1, cos2, sin1, sincos = (vb - va for va, vb in zip(fa, fb))
     return one, cos1, cos2, sin1, sincos, one - cos2
+
+
+def _half_turn(eps: float, ca: float, sa: float, terms) -> Integrals:
+    """`terms` over the half turn [a, a + pi] from a's cosine ca and sine sa: the end's are -ca, -sa,
+    and the Sommerfeld angle gains 2 atan2(s, -eps sin a) over it (tan of half the gain
+    -s / (eps sin a), from the tangent's subtraction formula), so no angle is needed."""
+    gain = 2.0 * math.atan2(math.sqrt(1.0 - eps * eps), -eps * sa)
+    fa = terms(eps, ca, sa, 0.0)
+    fb = terms(eps, -ca, -sa, gain)
+    one, cos1, cos2, sin1, sincos = (vb - va for va, vb in zip(fa, fb))
+    return one, cos1, cos2, sin1, sincos, one - cos2
+
+
+def half_turn_integrals(eps: float, ca: float, sa: float) -> Integrals:
+    """`film_integrals` over [a, a + pi], a given by its cosine ca and sine sa."""
+    return _half_turn(eps, ca, sa, _terms)
+
+
+def half_turn_slopes(eps: float, ca: float, sa: float) -> Integrals:
+    """`integral_slopes` over [a, a + pi], a given by its cosine ca and sine sa."""
+    return _half_turn(eps, ca, sa, _slope_terms)
 
 
 def integral_slopes(eps: float, a: float, b: float) -> Integrals:

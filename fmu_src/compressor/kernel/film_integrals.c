@@ -2,20 +2,23 @@
  * bearing (films.sommerfeld.film_integrals, integrals_from_zero), which the short and the long theory share,
  * and the arc both take in region "fixed". Angles from the line of centres, in the journal's
  * direction of rotation. */
-static double sommerfeld_angle(double eps, double phi)
+/* cos phi, sin phi and the continuous Sommerfeld variable gamma(phi),
+ * tan(gamma/2) = sqrt((1-eps)/(1+eps)) tan(phi/2), from one cosine and sine of phi/2 (films.sommerfeld._angle) */
+static void sommerfeld_angle(double eps, double phi, double *c, double *sn, double *g)
 {
     double k = sqrt((1.0 - eps) / (1.0 + eps));
-    double half = 0.5 * phi;
-    return 2.0 * (atan2(k * sin(half), cos(half)) + TWO_PI * nearbyint(half / TWO_PI));
+    double half = 0.5 * phi, ch = cos(half), sh = sin(half);
+    *g = 2.0 * (atan2(k * sh, ch) + TWO_PI * nearbyint(half / TWO_PI));
+    *c = (ch - sh) * (ch + sh);
+    *sn = 2.0 * sh * ch;
 }
 
-/* the antiderivatives at phi of f / (1 + eps cos phi)^3, f = 1, cos, cos^2, sin, sin cos, into f;
- * unless df is NULL also their d/d(eps) at fixed phi (films.sommerfeld._antiderivative_slopes) */
-static void antiderivatives_and_slopes(double eps, double phi, double f[5], double df[5])
+/* the antiderivatives of f / (1 + eps cos phi)^3, f = 1, cos, cos^2, sin, sin cos, at the angle of
+ * cosine c and sine sn whose Sommerfeld angle is g, into f (films.sommerfeld._terms); unless df is
+ * NULL also their d/d(eps) at fixed angle (films.sommerfeld._slope_terms) */
+static void antiderivative_terms(double eps, double c, double sn, double g, double f[5], double df[5])
 {
-    double s2 = 1.0 - eps * eps, s = sqrt(s2);
-    double c = cos(phi), sn = sin(phi), d = 1.0 + eps * c;
-    double g = sommerfeld_angle(eps, phi);
+    double s2 = 1.0 - eps * eps, s = sqrt(s2), d = 1.0 + eps * c;
     double sg = s * sn / d, cg = (eps + c) / d, s2g = 2.0 * sg * cg;
     double inv_s5 = 1.0 / (s2 * s2 * s);
     double half = 0.5 * g + 0.25 * s2g;
@@ -42,9 +45,33 @@ static void antiderivatives_and_slopes(double eps, double phi, double f[5], doub
     df[4] = c * c * c / d3;
 }
 
+/* antiderivative_terms at the angle phi */
+static void antiderivatives_and_slopes(double eps, double phi, double f[5], double df[5])
+{
+    double c, sn, g;
+    sommerfeld_angle(eps, phi, &c, &sn, &g);
+    antiderivative_terms(eps, c, sn, g, f, df);
+}
+
 static void antiderivatives(double eps, double phi, double f[5])
 {
     antiderivatives_and_slopes(eps, phi, f, NULL);
+}
+
+/* the integrals over the half turn [a, a + pi] from a's cosine ca and sine sa, into f, and unless df
+ * is NULL their d/d(eps) (films.sommerfeld.half_turn_integrals, half_turn_slopes): the end's cosine
+ * and sine are -ca, -sa, and the Sommerfeld angle gains 2 atan2(s, -eps sin a) over the arc */
+static void half_turn_integrals(double eps, double ca, double sa, double f[6], double df[6])
+{
+    double gain = 2.0 * atan2(sqrt(1.0 - eps * eps), -eps * sa);
+    double fa[5], fb[5], dfa[5], dfb[5];
+    antiderivative_terms(eps, ca, sa, 0.0, fa, df ? dfa : NULL);
+    antiderivative_terms(eps, -ca, -sa, gain, fb, df ? dfb : NULL);
+    for (int i = 0; i < 5; i++) f[i] = fb[i] - fa[i];
+    f[5] = f[0] - f[2];
+    if (!df) return;
+    for (int i = 0; i < 5; i++) df[i] = dfb[i] - dfa[i];
+    df[5] = df[0] - df[2];
 }
 
 static void integrals_from_zero(double eps, double phi, double f[6])

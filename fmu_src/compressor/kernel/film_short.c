@@ -8,28 +8,36 @@ static void short_arc(const Bearing *b, double wr, double wt, double *a, double 
     *bb = *a + PI;
 }
 
-/* 2x2 matrix B (brr, brt, btr, btt) with (F_r, F_t) = B (W_r, W_t), N s/m */
-static void short_force_matrix(const Bearing *b, double eps, double wr, double wt, double m[4])
+/* the cosine and sine of the region's start a (films/short.py's start): a half turn, from
+ * a = atan2(W_t, W_r) + pi/2 in region "dynamic" */
+static void short_start(const Bearing *b, double wr, double wt, double *ca, double *sa)
 {
-    double a, bb, fa[5], fb[5], f[6];
-    short_arc(b, wr, wt, &a, &bb);
-    arc_integrals(eps, a, bb, fa, fb, f);
-    double cos2 = f[2], sincos = f[4], sin2 = f[5];
-    double k = -b->viscosity * b->radius * b->length * b->length * b->length
-               / (b->clearance * b->clearance * b->clearance);
-    m[0] = k * cos2; m[1] = k * sincos; m[2] = k * sincos; m[3] = k * sin2;
+    if (b->region == REGION_FIXED) { *ca = 1.0; *sa = 0.0; return; }
+    double w = sqrt(wr * wr + wt * wt);
+    if (w > 0.0) { *ca = -wt / w; *sa = wr / w; } else { *ca = 0.0; *sa = 1.0; }
 }
 
-/* the force matrix into m and its d/d(eps) at fixed W into dm (films/short.py's force_matrix_slope) */
-static void short_force_tangent(const Bearing *b, double eps, double wr, double wt, double m[4], double dm[4])
+/* B (brr, brt, btr, btt) with (F_r, F_t) = B (W_r, W_t), N s/m, into m, and unless dm is NULL its
+ * d/d(eps) at fixed W (films/short.py's force_matrix_slope) */
+static void short_matrices(const Bearing *b, double eps, double wr, double wt, double m[4], double *dm)
 {
-    double a, bb, fa[5], fb[5], f[6], dfa[5], dfb[5], df[6];
-    short_arc(b, wr, wt, &a, &bb);
-    arc_integrals_and_slopes(eps, a, bb, fa, fb, f, dfa, dfb, df);
+    double ca, sa, f[6], df[6];
+    short_start(b, wr, wt, &ca, &sa);
+    half_turn_integrals(eps, ca, sa, f, dm ? df : NULL);
     double k = -b->viscosity * b->radius * b->length * b->length * b->length
                / (b->clearance * b->clearance * b->clearance);
     m[0] = k * f[2]; m[1] = k * f[4]; m[2] = k * f[4]; m[3] = k * f[5];
-    dm[0] = k * df[2]; dm[1] = k * df[4]; dm[2] = k * df[4]; dm[3] = k * df[5];
+    if (dm) { dm[0] = k * df[2]; dm[1] = k * df[4]; dm[2] = k * df[4]; dm[3] = k * df[5]; }
+}
+
+static void short_force_matrix(const Bearing *b, double eps, double wr, double wt, double m[4])
+{
+    short_matrices(b, eps, wr, wt, m, NULL);
+}
+
+static void short_force_tangent(const Bearing *b, double eps, double wr, double wt, double m[4], double dm[4])
+{
+    short_matrices(b, eps, wr, wt, m, dm);
 }
 
 /* the peak film pressure (Pa): the largest of 9 samples of the arc, refined by Newton */

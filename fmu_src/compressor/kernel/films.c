@@ -37,15 +37,14 @@ static int polar(const Bearing *b, double x, double y, double vx, double vy, dou
         fail->kind = FAILURE_NONFINITE_JOURNAL;
         return 0;
     }
-    double e = hypot(x, y);
+    double e = sqrt(x * x + y * y);   /* not hypot: no overflow at these scales, and 3x cheaper */
     p->eps = e / b->clearance;
     if (p->eps >= 1.0 && b->surface_roughness == 0.0) {
         fail->kind = FAILURE_ECCENTRICITY; fail->eps = p->eps;
         return 0;
     }
     p->eps_film = p->eps < b->eccentricity_limit ? p->eps : b->eccentricity_limit;
-    p->att = atan2(y, x);
-    p->cr = cos(p->att); p->sr = sin(p->att);
+    p->cr = e > 0.0 ? x / e : 1.0; p->sr = e > 0.0 ? y / e : 0.0;   /* the attitude's cosine and sine */
     double wx = vx + 0.5 * omega * y, wy = vy - 0.5 * omega * x;
     p->wr = wx * p->cr + wy * p->sr;
     p->wt = -wx * p->sr + wy * p->cr;
@@ -66,7 +65,7 @@ static double friction_torque(const Bearing *b, const Polar *p, const double m[4
                               double omega, double *asperity)
 {
     double eps = p->eps_film;
-    double couette = TWO_PI * b->viscosity * omega * pow(b->radius, 3) * b->length
+    double couette = TWO_PI * b->viscosity * omega * (b->radius * b->radius * b->radius) * b->length
                      / (b->clearance * sqrt(1.0 - eps * eps));
     double film = couette + 0.5 * eps * b->clearance * (m[2] * p->wr + m[3] * p->wt);
     double contact = c->normal != 0.0 || c->area != 0.0 ? contact_friction(b, c, omega, NULL) : 0.0;

@@ -126,9 +126,9 @@ typedef struct {
 } Bearing;
 
 /* a journal state in the film's polar frame (bearings.py): eccentricity ratio, the film's (at most
- * eccentricity_limit), attitude angle (its cosine and sine) and the squeeze / whirl velocities W_r, W_t */
+ * eccentricity_limit), the attitude's cosine and sine and the squeeze / whirl velocities W_r, W_t */
 typedef struct {
-    double eps, eps_film, att, cr, sr, wr, wt;
+    double eps, eps_film, cr, sr, wr, wt;
 } Polar;
 
 /* what stopped a call: kind (FAILURE_*, 0 for none), the bearing (0 upper, 1 lower), its
