@@ -90,9 +90,8 @@ def test_the_volumetric_efficiency_of_ideal_valves_is_the_clearance_formula():
 def settled_lbp():
     """lbp_r134a (reed valves, Annand's heat, the leak) after 25 revolutions: the sums of the last ten
     revolutions' summary rows, the last row and the last outputs. The error-controlled steps fall
-    differently in each revolution and the reeds' impacts follow them, so that the cylinder's mass at
-    bottom dead centre, where the suction reed still bounces, varies by up to 7e-4 from one revolution to
-    the next (its energy by 4e-3): ten revolutions average that out."""
+    differently in each revolution and the reeds' impacts follow them, so that the discharged mass per
+    revolution spreads by 7e-4 over the last ten: ten revolutions average that out."""
     model, samples = run("lbp_r134a", {}, 0.5, 0.01)
     rows = [dict(zip(SUMMARY_NAMES, r)) for r in model.tracker.rows[-10:]]
     return {k: sum(r[k] for r in rows) for k in rows[0]}, rows, samples[-1]
@@ -100,7 +99,7 @@ def settled_lbp():
 
 def test_mass_is_conserved_over_periodic_revolutions(settled_lbp):
     """Suction inflow = discharge outflow + leak within 1e-4 of the flow over ten revolutions (measured
-    3.8e-5): the cylinder's mass repeats, and the totals integrate what its balance took."""
+    1.4e-6): the cylinder's mass repeats, and the totals integrate what its balance took."""
     total, rows, _ = settled_lbp
     assert rows[-1]["revolution"] >= 20
     assert abs(total["suction_mass"] - total["discharge_mass"] - total["leak_mass"]) < 1e-4 * total["suction_mass"]
@@ -109,7 +108,7 @@ def test_mass_is_conserved_over_periodic_revolutions(settled_lbp):
 
 def test_energy_is_conserved_over_periodic_revolutions(settled_lbp):
     """Indicated work + heat = enthalpy carried out - in, within 0.5 % over ten revolutions (measured
-    2.5e-4)."""
+    7.6e-6)."""
     total, _, _ = settled_lbp
     carried = total["discharge_energy"] + total["leak_energy"] - total["suction_energy"]
     assert total["indicated_work"] + total["heat"] == pytest.approx(carried, rel=5e-3)

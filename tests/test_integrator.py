@@ -23,6 +23,9 @@ class Oscillator:
     def on_asperities(self, x):
         return False
 
+    def inner_acceleration_change(self, t):
+        return 0.0
+
     def tangents(self, t, x, v):
         if not self.tangent:   # plain substitution, as the paper iterates the bearing forces
             return np.zeros((1, 1)), np.zeros((1, 1))

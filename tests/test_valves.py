@@ -40,7 +40,7 @@ def test_a_free_reed_swings_at_its_natural_frequency(name):
     reed = ReedValve(name, *(v[f"{name}_{k}"] for k in ("port_diameter", "reed_length", "reed_width",
                                                          "reed_thickness", "max_lift", "flow_coefficient",
                                                          "force_coefficient")), 0.0, 0.0,
-                     v["reed_youngs_modulus"], v["reed_density"])
+                     v["reed_youngs_modulus"], v["reed_density"], v["reed_error_scale"])
     w1 = reed.natural_frequency
     h = 0.035 / w1                                   # w h = 0.035: period error 1e-4
     # about the static lift of a constant opening force, so that it never reaches seat or stopper

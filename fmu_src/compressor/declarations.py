@@ -247,6 +247,9 @@ PARAMETERS = (
               needed_when=REEDS),
     Parameter("valves.reed_density", "density", ">0", (1000.0, 20000.0), "Density of the reeds' steel",
               needed_when=REEDS),
+    Parameter("valves.reed_error_scale", "1", ">0", (1e-3, 1.0),
+              "The lift, as a fraction of each reed's stopper lift, its motion's local error is measured in by "
+              "the error-controlled steps", needed_when=REEDS),
     # --- the operating point at the start
     Parameter("operation.initial_speed", "angular_speed", ">=0", (0.0, 2000.0),
               "Crank speed at the start time (0: at rest, the journals on their asperities)", fmu="initial_speed"),

@@ -187,8 +187,10 @@ def _parameter_problems(v: Mapping[str, Any]) -> list[str]:
 
 class NewmarkIntegrator:
     """Drives a problem with `equations(t, x, v) -> (A, rhs)`, `tangents(t, x, v) -> (Kt, Ct)`,
-    `on_asperities(x) -> bool`, index arrays `accel_index` (z -> a) and `equation_rows` (rows of
-    the X-DOF equations) and the per-DOF iterate scale `scale`."""
+    `on_asperities(x) -> bool`, `inner_acceleration_change(t) -> float` (the largest scaled
+    acceleration change, 1/s^2, of DOFs its equations step within themselves, for the step ending at
+    t: they join the error estimate; 0 for none), index arrays `accel_index` (z -> a) and
+    `equation_rows` (rows of the X-DOF equations) and the per-DOF iterate scale `scale`."""
 
     def __init__(self, problem: Any, control: StepControl) -> None:
         self.problem = problem
@@ -267,10 +269,12 @@ class NewmarkIntegrator:
     def error_ratio(self, s: NewmarkState, new: NewmarkState, h: float) -> float:
         """The step's local error over its bound: the Zienkiewicz-Xie estimate of Newmark's
         displacement error, |beta - 1/6| h^2 |a_{n+1} - a_n| (third order in h), per DOF over
-        error_tolerance x scale, the largest."""
+        error_tolerance x scale, the largest; the DOFs the problem steps within its equations (the
+        reeds, `inner_acceleration_change`) with theirs."""
         c = self.control
-        return abs(c.beta - 1.0 / 6.0) * h * h * np.max(np.abs(new.a - s.a) / self.problem.scale) \
-            / c.error_tolerance
+        largest = max(float(np.max(np.abs(new.a - s.a) / self.problem.scale)),
+                      self.problem.inner_acceleration_change(new.t))
+        return abs(c.beta - 1.0 / 6.0) * h * h * largest / c.error_tolerance
 
     def step_factor(self, ratio: float) -> float:
         """The factor on h for a local error `ratio` (error_ratio): SAFETY ratio^(-1/3) between

@@ -98,7 +98,9 @@ VALVE = Record("valve", "VALVE", tuple(KernelField(name, source=f"valve.{name}",
     ("port_diameter", "m", "the port's diameter"), ("max_lift", "m", "the stopper's lift"),
     ("flow_coefficient", "1", "C_d of the effective flow area"),
     ("force_coefficient", "1", "C_f: the force area over the port's area"),
-    ("restitution", "1", "coefficient of restitution at the seat and the stopper"))), struct="Valve")
+    ("restitution", "1", "coefficient of restitution at the seat and the stopper"),
+    ("error_scale", "m", "the lift its motion's local error is measured in by the error-controlled steps"))),
+    struct="Valve")
 
 CONFIG = Record("config", "CFG", (
     KernelField("ndof", ctype="int", source="system.ndof", description="shaft coordinates"),

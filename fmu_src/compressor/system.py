@@ -265,6 +265,18 @@ class CompressorSystem:
         totals[_TOTAL["shaft_work"]] += 0.5 * h * (self.shaft_power[0] + power)
         self.shaft_power[0] = power
 
+    def inner_acceleration_change(self, t: float) -> float:
+        """The largest |a_{n+1} - a_n| / scale over the Newmark DOFs the equations step within
+        themselves, for the step ending at t (s): the reeds' lift accelerations over their
+        `ReedValve.error_scale` (1/s^2), from the step's last solve; 0 without reeds."""
+        end = self._cylinder_end
+        if not (self.real_gas and self.cylinder_model.reeds) or end is None or end.time != t:
+            return 0.0
+        start = CylinderGas(*self.cylinder)
+        suction, discharge = self.cylinder_model.valves
+        return max(abs(end.suction_lift_acceleration - start.suction_lift_acceleration) / suction.error_scale,
+                   abs(end.discharge_lift_acceleration - start.discharge_lift_acceleration) / discharge.error_scale)
+
     def forget_guess(self) -> None:
         """The real gas's Newton starts afresh (the explicit Euler step): at each accepted step and each
         advance, so that a step's result depends on its state alone."""

@@ -82,7 +82,8 @@ def nozzle_flow(area: float, p_up: float, rho_up: float, kappa: float, p_down: f
 class ReedValve:
     """One reed valve: port diameter d, reed free length L, width w, thickness t, lift limit x_max (m);
     flow coefficient C_d, force coefficient C_f, damping ratio zeta, restitution e (1); the reed
-    steel's Young's modulus E (Pa) and density rho (kg/m^3)."""
+    steel's Young's modulus E (Pa) and density rho (kg/m^3); the fraction of x_max its motion's local
+    error is measured in by the error-controlled steps (`error_scale`, m)."""
 
     # Newmark's gamma and beta of the reed's motion: the average-acceleration rule, unconditionally
     # stable and without numerical damping (its period error (w h)^2 / 12 is 0.4 % at w h = 0.2)
@@ -91,8 +92,10 @@ class ReedValve:
 
     def __init__(self, name: str, port_diameter: float, reed_length: float, reed_width: float,
                  reed_thickness: float, max_lift: float, flow_coefficient: float, force_coefficient: float,
-                 damping_ratio: float, restitution: float, youngs_modulus: float, density: float) -> None:
+                 damping_ratio: float, restitution: float, youngs_modulus: float, density: float,
+                 error_scale: float) -> None:
         self.name = name
+        self.error_scale = error_scale * max_lift
         self.port_diameter = port_diameter
         self.max_lift = max_lift
         self.flow_coefficient = flow_coefficient
@@ -112,7 +115,8 @@ class ReedValve:
         v = vars(params.valves)
         keys = ("port_diameter", "reed_length", "reed_width", "reed_thickness", "max_lift", "flow_coefficient",
                 "force_coefficient", "damping_ratio", "restitution")
-        return cls(name, *(v[f"{name}_{key}"] for key in keys), v["reed_youngs_modulus"], v["reed_density"])
+        return cls(name, *(v[f"{name}_{key}"] for key in keys), v["reed_youngs_modulus"], v["reed_density"],
+                   v["reed_error_scale"])
 
     def flow_area(self, lift: float) -> float:
         """Effective flow area (m^2) at `lift` (m): C_d min(port area, curtain area pi d x)."""

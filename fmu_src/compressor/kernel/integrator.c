@@ -84,7 +84,8 @@ static int try_step(Kernel *kernel, const double *s, double h, double *out)
 }
 
 /* the step's local error over its bound (integrator.NewmarkIntegrator.error_ratio): the
- * Zienkiewicz-Xie estimate |beta - 1/6| h^2 |a_{n+1} - a_n| per DOF over error_tolerance x scale */
+ * Zienkiewicz-Xie estimate |beta - 1/6| h^2 |a_{n+1} - a_n| per DOF over error_tolerance x scale,
+ * the reeds' with their error_scale, from the step's last solve (system.inner_acceleration_change) */
 static double error_ratio(const Kernel *kernel, const double *s, const double *next, double h)
 {
     const double *a0 = ST_A(s), *a1 = ST_A(next);
@@ -92,6 +93,15 @@ static double error_ratio(const Kernel *kernel, const double *s, const double *n
     for (int i = 0; i < kernel->n; i++) {
         double d = fabs(a1[i] - a0[i]) / kernel->scale[i];
         if (d > largest) largest = d;
+    }
+    if (kernel->cfg.real_gas && kernel->cfg.reeds && kernel->cylinder_end.time == next[ST_T]) {
+        CylinderGas start;
+        cylinder_gas_from(s + ST_CYLINDER, &start);
+        const CylinderGas *end = &kernel->cylinder_end;
+        double ds = fabs(end->suction_lift_acceleration - start.suction_lift_acceleration) / kernel->valves[0].error_scale;
+        double dd = fabs(end->discharge_lift_acceleration - start.discharge_lift_acceleration) / kernel->valves[1].error_scale;
+        if (ds > largest) largest = ds;
+        if (dd > largest) largest = dd;
     }
     return fabs(kernel->cfg.newmark_beta - 1.0 / 6.0) * h * h * largest / kernel->cfg.error_tolerance;
 }
