@@ -33,7 +33,7 @@ fmu.instantiate()
 for name, value in starts.items():
     v = variables[name]
     if v.type == "Enumeration":
-        fmu.setInteger([v.valueReference], [[i.name for i in v.declaredType.items].index(value) + 1])
+        fmu.setInteger([v.valueReference], [next(int(i.value) for i in v.declaredType.items if i.name == value)])
     else:
         fmu.setString([v.valueReference], [value])
 fmu.setupExperiment(startTime=0.0)

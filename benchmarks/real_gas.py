@@ -14,14 +14,16 @@ import subprocess
 import sys
 import time
 
+from compressor.interface import choice
+
 ROOT = Path(__file__).resolve().parents[1]
 FMU = ROOT / "compressor.fmu"
 
-# name -> (parameter set, FMU start values besides it)
+# name -> (parameter set, FMU start values besides it: an Enumeration's by its item's name)
 CASES = {
     "polytropic (table1)": ("table1", {}),
     "R134a, reed valves (lbp_r134a)": ("lbp_r134a", {}),
-    "R134a, ideal valves": ("lbp_r134a", {"valves": 1}),
+    "R134a, ideal valves": ("lbp_r134a", {"valves": "ideal"}),
     "R600a, reed valves (lbp_r600a)": ("lbp_r600a", {}),
 }
 
@@ -29,14 +31,15 @@ CASES = {
 def fmu_wall(parameter_set: str, starts: dict, t_end: float) -> float:
     from fmpy import simulate_fmu
     start = time.perf_counter()
-    simulate_fmu(str(FMU), stop_time=t_end, output_interval=1e-3, start_values={"parameter_set": parameter_set, **starts})
+    values = {name: choice(name, item) for name, item in starts.items()}
+    simulate_fmu(str(FMU), stop_time=t_end, output_interval=1e-3, start_values={"parameter_set": parameter_set, **values})
     return time.perf_counter() - start
 
 
 def library_figures(parameter_set: str, starts: dict, t_end: float) -> tuple[float, int, int]:
     """(wall s, steps, rejected) of the library's native run, 1 ms advances with the outputs read, in a
     process of its own (this one runs the FMU's copy of the library)."""
-    changes = {"valves.model": "ideal"} if starts.get("valves") == 1 else {}
+    changes = {"valves.model": starts["valves"]} if "valves" in starts else {}
     code = ("import time, json; from compressor.model import CompressorModel; "
             "from compressor.parameters import load_parameters; "
             f"m = CompressorModel(load_parameters({parameter_set!r}, overrides={changes!r})); t = time.perf_counter()\n"

@@ -212,7 +212,7 @@ def test_fmpy_simulate_with_a_bad_bearing_model_exits_non_zero_with_the_reason(f
                            "bearing_model", "7", "--output-file", str(tmp_path / "g.csv")],
                           capture_output=True, text=True, timeout=300)
     assert done.returncode != 0
-    assert ("[ERROR] initialization: table1: bearing_model (bearings.model: 7 is not one of 1 (short), 2 (long), "
+    assert ("[ERROR] initialization: table1: bearing_model (bearings.model: 7 is not one of 0 (from_set), 1 (short), 2 (long), "
             "3 (finite))") in done.stdout
     assert not (tmp_path / "g.csv").exists()
 

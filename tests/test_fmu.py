@@ -220,7 +220,7 @@ BAD_PARAMETERS = [   # refused when the model is built: exitInitializationMode r
     ({"start": {"oil_viscosity": 1e300}}, "oil_viscosity (bearings.viscosity: 1e+300 Pa.s is outside the plausible range"),
     ({"start": {"crank_mass": 1e300}}, "crank_mass (mechanism.crank_mass: 1e+300 kg is outside the plausible range"),
     ({"start": {"unbalance": 1e300}}, "unbalance (motor_rotor.unbalance: 1e+300 kg.m is outside the plausible range"),
-    ({"start": {"bearing_model": 9}}, "bearing_model (bearings.model: 9 is not one of 1 (short), 2 (long), 3 (finite))"),
+    ({"start": {"bearing_model": 9}}, "bearing_model (bearings.model: 9 is not one of 0 (from_set), 1 (short), 2 (long), 3 (finite))"),
     ({"start": {"bearing_model": 3, "film_region": 2}},   # finite, fixed
      "film_region (bearings.region: 'fixed' does not apply to the finite model"),
 ]
@@ -417,9 +417,9 @@ def test_the_film_choices_are_enumerations_a_host_sets_as_integers_and_the_setup
     variables = {v.name: v for v in md.modelVariables}
     for name, items in (("bearing_model", ["short", "long", "finite"]), ("film_region", ["dynamic", "fixed", "reynolds"])):
         assert variables[name].type == "Enumeration" and variables[name].causality == "parameter"
-        assert [item.name for item in variables[name].declaredType.items] == items
-        assert [int(item.value) for item in variables[name].declaredType.items] == [1, 2, 3]
-    assert variables["bearing_model"].start == "1" and variables["film_region"].start == "1"   # short, dynamic
+        assert [item.name for item in variables[name].declaredType.items] == ["from_set", *items]
+        assert [int(item.value) for item in variables[name].declaredType.items] == [0, 1, 2, 3]
+    assert variables["bearing_model"].start == "0" and variables["film_region"].start == "0"   # the set's own
     report = probe(fmu_path, {"start": {"parameter_set": "startup", "bearing_model": 3}, "steps": 1,
                               "outputs": ["upper_p_max"]})
     setup = [msg for status, cat, msg in report["log"] if cat == "logSetup"]
@@ -519,3 +519,16 @@ def test_a_line_set_after_initialization_is_taken_even_at_table1s_start_value(fm
     out = model.outputs()
     for name, value in report["outputs"].items():
         assert value == pytest.approx(out[name], rel=1e-12), name
+
+
+def test_an_item_chosen_explicitly_is_taken_even_where_it_is_table1s(fmu_path):
+    """The Enumerations start at from_set (0), the parameter set's own choice: lbp_r134a keeps its reed
+    valves (the suction reed lifts) when the host leaves valves alone or echoes the start value, and
+    takes ideal valves (no lift) when the host sets item 1, "ideal", table1's own; before from_set a
+    set value equal to the start value was taken for an echo, and lbp_r134a could not run ideal valves."""
+    lifts = {}
+    for label, starts in (("left", {}), ("echoed", {"valves": 0}), ("ideal", {"valves": choice("valves", "ideal")})):
+        result = simulate_fmu(fmu_path, stop_time=0.03, output_interval=1e-3,
+                              start_values={"parameter_set": "lbp_r134a", **starts}, output=["suction_valve_lift"])
+        lifts[label] = float(np.max(result["suction_valve_lift"]))
+    assert lifts["left"] == lifts["echoed"] > 1e-4 and lifts["ideal"] == 0.0

@@ -33,9 +33,10 @@ class Variable:
     value of its item), for parameters the parameter-set key it stands for (and the keys it also
     sets), for outputs the inputs it depends on directly in step mode (feedthrough), and the inputs
     its value after initialisation depends on (besides every parameter); an Enumeration's type
-    name and items (name, description), valued 1, 2, ... in their order: it travels as an Integer,
-    which every host sets before instantiation (OMSimulator, for one, applies no String start
-    value then)."""
+    name and items (name, description), valued 1, 2, ... in their order, after the item FROM_SET
+    valued 0, its start value: the parameter set's own choice (so that a host choosing an item
+    explicitly is told from one echoing the start values). It travels as an Integer, which every host
+    sets before instantiation (OMSimulator, for one, applies no String start value then)."""
 
     name: str
     kind: str
@@ -50,17 +51,26 @@ class Variable:
     declared_type: str = ""
     items: tuple = ()
 
-    def item_name(self, value: int) -> str:
-        """The item an Enumeration's value stands for; ValueError naming the items otherwise."""
-        if isinstance(value, int) and not isinstance(value, bool) and 1 <= value <= len(self.items):
-            return self.items[value - 1][0]
+    def item_name(self, value: int) -> str | None:
+        """The item an Enumeration's value stands for, None for FROM_SET (the parameter set's own);
+        ValueError naming the items otherwise."""
+        if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= len(self.items):
+            return self.items[value - 1][0] if value else None
         raise ValueError(f"{value!r} is not one of " + ", ".join(f"{k} ({name})" for k, (name, _) in
-                                                                 enumerate(self.items, start=1)))
+                                                                 enumerate(self.typed_items())))
 
     def item_value(self, name: str) -> int:
         """An Enumeration's value of item `name` (what a host sets: `start_values={"bearing_model":
-        variable.item_value("finite")}`)."""
-        return [item for item, _ in self.items].index(name) + 1
+        variable.item_value("finite")}`); FROM_SET's is 0."""
+        return [item for item, _ in self.typed_items()].index(name)
+
+    def typed_items(self) -> tuple[tuple[str, str], ...]:
+        """An Enumeration's items as its type declares them, valued 0, 1, 2, ...: FROM_SET first."""
+        return (FROM_SET, *self.items)
+
+
+# the first item of every Enumeration parameter, valued 0 and its start value
+FROM_SET = ("from_set", "the parameter set's own choice")
 
 
 def inputs(base: Parameters) -> tuple[Variable, ...]:
@@ -91,7 +101,7 @@ def _choices(key: str) -> tuple[str, str, tuple[tuple[str, str], ...]]:
         names = declared.rule if declared.rule is not None else choices_of(key)
         items = tuple((name, CHOICE_TEXT[key][name]) for name in names)
         what = declared.description
-    listed = ", ".join(f"{k} {name} ({text})" for k, (name, text) in enumerate(items, start=1))
+    listed = ", ".join(f"{k} {name} ({text})" for k, (name, text) in enumerate((FROM_SET, *items)))
     return ENUMERATED[key], f"{what}: {listed}", items
 
 
@@ -102,7 +112,7 @@ def _fmu_parameters(declared: Parameter, base: Parameters) -> list[Variable]:
         type_name, text, items = _choices(declared.key)
         variable = Variable(declared.fmu, "parameter", "Enumeration", "", text, declared_type=type_name, items=items,
                             key=declared.key)
-        return [replace(variable, start=variable.item_value(base.values[declared.key]))]
+        return [replace(variable, start=variable.item_value(FROM_SET[0]))]
     vtype = "String" if declared.dimension == "text" else "Real"
     text = declared.description
     if SIDE in declared.fmu:

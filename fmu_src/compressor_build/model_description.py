@@ -35,7 +35,7 @@ def complete(xml_bytes: bytes, variables: Sequence[Variable]) -> bytes:
         if var.type == "Enumeration":   # pythonfmu's Integer, declared as the Enumeration it is
             typed.tag = "Enumeration"
             typed.set("declaredType", var.declared_type)
-            types[var.declared_type] = var.items
+            types[var.declared_type] = var.typed_items()
         if var.type == "Real":
             typed.set("unit", var.unit)
             used_units.add(var.unit)
@@ -56,7 +56,7 @@ def complete(xml_bytes: bytes, variables: Sequence[Variable]) -> bytes:
         type_defs = ET.Element("TypeDefinitions")
         for name, items in types.items():
             enumeration = ET.SubElement(ET.SubElement(type_defs, "SimpleType", name=name), "Enumeration")
-            for value, (item, text) in enumerate(items, start=1):
+            for value, (item, text) in enumerate(items):
                 ET.SubElement(enumeration, "Item", name=item, value=str(value), description=text)
         root.insert(list(root).index(unit_defs) + 1, type_defs)
     structure = root.find("ModelStructure")

@@ -182,9 +182,10 @@ class FeedthroughSlave(GuardedSlave):
 
     def _built(self):
         """The library object of the current parameter values (an Enumeration's value as its item's name)."""
+        values = {var.key: var.item_name(self._values[var.name]) if var.type == "Enumeration" else self._values[var.name]
+                  for var in self._table if var.key}
         return self.build(load_parameters("table1", models=self.models).with_values(
-            {var.key: var.item_name(self._values[var.name]) if var.type == "Enumeration" else self._values[var.name]
-             for var in self._table if var.key}))
+            {key: value for key, value in values.items() if value is not None}))   # None: table1's own choice
 
     def exit_initialization_mode(self) -> bool:
         try:
