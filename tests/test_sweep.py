@@ -21,7 +21,7 @@ import pytest
 from compressor.errors import ParameterError
 from compressor.parameters import load_parameters
 from compressor.simulation import simulate
-from compressor.sweep import case_summary, generate_cases, load_study, run_study
+from compressor.sweep import case_summary, generate_cases, load_study, run_case, run_study
 from compressor.sweep.cases import case_id, study_fingerprint
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -75,6 +75,42 @@ def test_a_valid_study_has_its_values_in_si():
                                                                       "count": 3, "scale": "log"}}})
     assert (study.duration, study.settle, study.output_interval) == (0.1, 0.04, 1e-4)
     assert study.axes[0].grid() == pytest.approx([1e-3, 1e-2, 1e-1], rel=1e-15)   # geometric steps
+
+
+def test_a_periodic_study_leaves_settle_out_and_keeps_other_studies_ids():
+    """until = "periodic": settle is refused (the summary is of the periodic revolution), a misspelt
+    until is named; a study that runs its duration has no until in its fingerprint, so its case ids
+    are what they were, and a periodic one's differ."""
+    with pytest.raises(ParameterError) as info:
+        load_study({**SMALL_GRID, "until": "periodic"})
+    assert [p for p in info.value.problems if p.startswith("settle: not used with until")], info.value.problems
+    with pytest.raises(ParameterError) as info:
+        load_study({**SMALL_GRID, "until": "steady"})
+    assert any(p.startswith("until: must be one of ['duration', 'periodic']") for p in info.value.problems)
+    periodic = load_study({k: v for k, v in {**SMALL_GRID, "until": "periodic"}.items() if k != "settle"})
+    assert periodic.settle is None and periodic.until == "periodic"
+    assert "until" not in study_fingerprint(load_study(SMALL_GRID))
+    assert not {c.case_id for c in generate_cases(periodic)} & {c.case_id for c in generate_cases(load_study(SMALL_GRID))}
+
+
+def test_a_periodic_case_is_summarised_by_its_periodic_revolution():
+    """A case of a periodic study (table1, 12 um): its summary is the operating point's last revolution
+    (h_min, p_max, mean speed as the row; shaft power over that revolution), periodic 1, and it ran
+    fewer revolutions than a 1 s case (measured 5 of ~50), with the fixed-duration case's figures
+    within the operating point's tolerances (its min / max over 30 revolutions)."""
+    spec = {"base": "table1", "duration": "1 s", "until": "periodic",
+            "vary": {"bearings.upper_clearance": ["12 um"]}}
+    study = load_study(spec)
+    record = run_case(study, generate_cases(study)[0])
+    assert record["status"] == "ok", record["message"]
+    summary = record["summary"]
+    assert summary["periodic"] == 1.0 and summary["revolutions"] == 1 and 3 <= summary["revolutions_run"] <= 12
+    fixed = load_study({**{k: v for k, v in spec.items() if k != "until"}, "settle": "0.4 s"})
+    reference = run_case(fixed, generate_cases(fixed)[0])["summary"]
+    assert reference["periodic"] is None and reference["revolutions_run"] > 40
+    for name, tolerance in (("upper_h_min", 1e-3), ("lower_h_min", 1e-3), ("upper_p_max", 1e-2),
+                            ("lower_p_max", 1e-2), ("mean_speed", 1e-5), ("mean_shaft_power", 1e-3)):
+        assert summary[name] == pytest.approx(reference[name], rel=tolerance), name
 
 
 # ---------------------------------------------------------------------------- cases

@@ -32,6 +32,12 @@ class SimulationResult:
     def __getitem__(self, name: str) -> np.ndarray:
         return self.time if name == "time" else self.series[name]
 
+    @classmethod
+    def from_samples(cls, times: list[float], rows: list[dict[str, float]], model: CompressorModel) -> SimulationResult:
+        """The result of a run of `model` sampled at `times` (s), `rows` its outputs there."""
+        series = {n: np.array([r[n] for r in rows]) for n in OUTPUT_NAMES} if rows else {}
+        return cls(np.array(times), series, model.revolutions(), model.state.steps, model.state.rejected)
+
 
 def _write_row(writer, t, out):
     writer.writerow([repr(t)] + [repr(float(out[n])) for n in OUTPUT_NAMES])
@@ -86,5 +92,4 @@ def simulate(params: Parameters | str | PathLike = "table1", t_end: float = 1.0,
             w.writerow(SUMMARY_NAMES)
             for r in revs:
                 w.writerow([r[k] for k in SUMMARY_NAMES])
-    series = {n: np.array([r[n] for r in rows]) for n in OUTPUT_NAMES} if keep_series else {}
-    return SimulationResult(np.array(times), series, revs, model.state.steps, model.state.rejected)
+    return SimulationResult.from_samples(times, rows, model)

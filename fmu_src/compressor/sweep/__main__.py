@@ -20,7 +20,7 @@ def _run(argv):
                                      description="Run a parameter study of the compressor model on Dask "
                                                  "(resumes: finished cases in DIR are not run again). "
                                                  "'python -m compressor.sweep plot DIR' draws its maps.")
-    parser.add_argument("study", help="study file (TOML): base, duration, settle, [vary], optional [sample]")
+    parser.add_argument("study", help="study file (TOML): base, duration, settle or until = \"periodic\", [vary], optional [sample]")
     parser.add_argument("--out", required=True, help="result folder (created; a re-run resumes there)")
     parser.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://host:8786 "
                                             "(default: a local cluster on this machine)")

@@ -6,6 +6,11 @@ the largest orbit radius (m), all three from every accepted integration step (th
 tracker); the largest film force magnitude (N) from the output samples; the mean speed (rad/s,
 revolutions counted over their exact crossing times) and the mean shaft power (W, applied torque
 times speed, trapezoidal over the samples, cut at the first and last crossing time).
+With the study's `until = "periodic"` a case runs until its revolutions repeat
+(compressor.operating_point, its default tolerances, at most the study's duration) and the summary is
+the periodic revolution's alone; `periodic` says whether it was reached (1) or the duration ran out
+first (0: the summary then covers the revolutions of the run's second half), and `revolutions_run`
+how many revolutions the case completed either way.
 A case the model refuses (metal contact, no convergence, a bad value) is a `failed` record with
 the model's message; any other exception is a bug and propagates.
 """
@@ -23,6 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import CompressorError
+from ..periodic import Periodicity, operating_point
 from ..results import SUMMARY_NAMES, window_mean
 from ..simulation import simulate
 from ..system import BEARING_NAMES
@@ -37,6 +43,7 @@ SUMMARY_COLUMNS = (
     "mean_speed", "mean_shaft_power", "revolutions",
     *[f"{b}_{k}" for b in BEARING_NAMES
       for k in ("max_contact_force", "min_film_parameter", "contact_work_per_revolution")],
+    "revolutions_run", "periodic",
 )
 
 
@@ -93,8 +100,17 @@ def run_case(study: Study, case: Case) -> dict[str, Any]:
     start, cpu_start = time.perf_counter(), time.thread_time()
     try:
         params = study.base.with_values(case.values)
-        result = simulate(params, t_end=study.duration, output_interval=study.output_interval)
-        record["summary"], record["revolutions"] = case_summary(result, study.settle)
+        if study.until == "periodic":
+            point = operating_point(params, Periodicity(max_time=study.duration), study.output_interval)
+            result, periodic = point.result, float(point.converged)
+            # not periodic within the duration (a journal on its asperities, revolutions that do not
+            # repeat): the revolutions of the run's second half, as a run of that duration gives them
+            settle = point.row["t_start"] if point.converged else 0.5 * (result.time[0] + result.time[-1])
+        else:
+            result = simulate(params, t_end=study.duration, output_interval=study.output_interval)
+            settle, periodic = study.settle, None
+        record["summary"], record["revolutions"] = case_summary(result, settle)
+        record["summary"].update(revolutions_run=len(result.revolutions), periodic=periodic)
     except CompressorError as exc:
         record.update(status="failed", message=f"{type(exc).__name__}: {exc}")
     record["elapsed"] = time.perf_counter() - start

@@ -29,9 +29,11 @@ class Case:
 
 
 def study_fingerprint(study: Study) -> dict[str, Any]:
-    """What every case of `study` shares, as plain JSON types (floats round-trip exactly)."""
-    return {"base": dict(sorted(study.base.values.items())), "duration": study.duration,
-            "settle": study.settle, "output_interval": study.output_interval}
+    """What every case of `study` shares, as plain JSON types (floats round-trip exactly); `until`
+    only where it is "periodic" (a study running its duration keeps its case ids)."""
+    shared = {"base": dict(sorted(study.base.values.items())), "duration": study.duration,
+              "settle": study.settle, "output_interval": study.output_interval}
+    return shared if study.until == "duration" else {**shared, "until": study.until}
 
 
 def case_id(fingerprint: Mapping[str, Any], values: Mapping[str, Any]) -> str:

@@ -224,8 +224,10 @@ def _summary_figure(results):
     reduced = f", worst case over {', '.join(results.reduced)}" if results.reduced else ""
     messages = sorted({r["message"].split(" (eccentricity")[0] for r in results.rows if r["status"] != "ok"})
     failures = ("\nfailures: " + "; ".join(messages))[:200] if messages else ""
-    fig.suptitle(f"study {s['name']}: {len(results.rows)} cases, {ok} ok, {failed} failed; each "
-                 f"{s['duration']:g} s, summary over the complete revolutions after {s['settle']:g} s"
+    span = (f"until periodic (at most {s['duration']:g} s), summary of the periodic revolution"
+            if s.get("until") == "periodic" else
+            f"{s['duration']:g} s, summary over the complete revolutions after {s['settle']:g} s")
+    fig.suptitle(f"study {s['name']}: {len(results.rows)} cases, {ok} ok, {failed} failed; each {span}"
                  f"{where}{reduced}{failures}", fontsize=8)
     path = results.out / "summary.png"
     fig.savefig(path, dpi=DPI)

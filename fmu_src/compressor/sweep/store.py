@@ -70,7 +70,8 @@ def study_description(study: Study) -> dict[str, Any]:
     return {"name": study.name, "keys": list(study.keys),
             "dimensions": {a.key: a.dimension for a in study.axes},
             "scales": {a.key: a.scale if a.values is None else "list" for a in study.axes},
-            "duration": study.duration, "settle": study.settle, "output_interval": study.output_interval,
+            "duration": study.duration, "settle": study.settle, "until": study.until,
+            "output_interval": study.output_interval,
             "sample_count": study.sample_count, "seed": study.seed, "fingerprint": study_fingerprint(study)}
 
 
@@ -132,7 +133,7 @@ class ResultStore:
         columns["message"] = [r["message"] for r in rows]
         for name in SUMMARY_COLUMNS:
             columns[name] = pa.array([r["summary"].get(name) for r in rows],
-                                     pa.int64() if name == "revolutions" else pa.float64())
+                                     pa.int64() if name in ("revolutions", "revolutions_run") else pa.float64())
         columns["elapsed"] = [r["elapsed"] for r in rows]
         columns["cpu_time"] = [r.get("cpu_time") for r in rows]
         columns["host"] = [r["host"] for r in rows]

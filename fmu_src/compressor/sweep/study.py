@@ -6,6 +6,9 @@ time its summary is taken, and what varies, with units as in models/table1.toml:
     base = "table1"                 # a bundled set, or a parameter file (relative: to the study file)
     duration = "1 s"                # simulated time of each case
     settle = "0.4 s"                # summary over the complete revolutions that start after it
+    until = "periodic"              # optional: each case runs until its revolutions repeat
+                                    #   (compressor.operating_point), at most `duration`; its summary
+                                    #   is the periodic revolution's, and `settle` is left out
     output_interval = "0.1 ms"      # optional (default 0.1 ms, simulate's): sampling of film force and power
     [vary]                          # parameter key -> a list of values, or a range
     "bearings.upper_clearance" = ["10 um", "12 um", "15 um"]
@@ -32,7 +35,8 @@ if TYPE_CHECKING:
     from os import PathLike
 
 DEFAULT_OUTPUT_INTERVAL = 1e-4   # s, simulate's default sampling
-TOP_KEYS = ("base", "duration", "settle", "output_interval", "vary", "sample", "meta")
+TOP_KEYS = ("base", "duration", "settle", "until", "output_interval", "vary", "sample", "meta")
+UNTIL = ("duration", "periodic")   # a case runs its duration, or until periodic (at most its duration)
 RANGE_KEYS = ("from", "to", "count", "scale")
 SCALES = ("linear", "log")
 
@@ -74,16 +78,18 @@ class Axis:
 
 @dataclass(frozen=True)
 class Study:
-    """A validated study: base parameters (SI), times (s), axes in file order, optional sampling."""
+    """A validated study: base parameters (SI), times (s; settle None until periodic), axes in file
+    order, optional sampling, and when a case stops (UNTIL)."""
 
     name: str
     base: Parameters
     duration: float
-    settle: float
+    settle: float | None
     output_interval: float
     axes: tuple
     sample_count: int = None   # None: full grid
     seed: int = None
+    until: str = "duration"
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -200,7 +206,16 @@ def parse_study(data: dict[str, Any], name: str = "study", folder: Path | None =
             problems.append(f"{key}: unknown key (a study has {', '.join(TOP_KEYS)})")
     base = _base_parameters(data.get("base"), folder, problems)
     duration = _time(data.get("duration"), "duration", problems)
-    settle = _time(data.get("settle"), "settle", problems)
+    until = data.get("until", "duration")
+    if until not in UNTIL:
+        problems.append(f"until: must be one of {list(UNTIL)}, got {until!r}")
+    if until == "periodic":
+        settle = None
+        if "settle" in data:
+            problems.append("settle: not used with until = \"periodic\" (the summary is of the periodic revolution): "
+                            "leave it out")
+    else:
+        settle = _time(data.get("settle"), "settle", problems)
     interval = _time(data.get("output_interval"), "output_interval", problems, DEFAULT_OUTPUT_INTERVAL)
     if duration is not None and duration <= 0.0:
         problems.append(f"duration: must be > 0, got {data['duration']!r}")
@@ -239,7 +254,7 @@ def parse_study(data: dict[str, Any], name: str = "study", folder: Path | None =
                 axes.append(axis)
     if problems:
         raise ParameterError(problems, source=name)
-    return Study(name, base, duration, settle, interval, tuple(axes), count, seed)
+    return Study(name, base, duration, settle, interval, tuple(axes), count, seed, until)
 
 
 def load_study(path_or_dict: Study | dict[str, Any] | str | PathLike[str]) -> Study:
