@@ -10,7 +10,9 @@ With the study's `until = "periodic"` a case runs until its revolutions repeat
 (compressor.operating_point, its default tolerances, at most the study's duration) and the summary is
 the periodic revolution's alone; `periodic` says whether it was reached (1) or the duration ran out
 first (0: the summary then covers the revolutions of the run's second half), and `revolutions_run`
-how many revolutions the case completed either way.
+how many revolutions the case completed either way; the summary adds the periodic (or last)
+revolution's performance (mass flow, discharge state, powers, efficiencies) and each bearing's
+friction power over it.
 A case the model refuses (metal contact, no convergence, a bad value) is a `failed` record with
 the model's message; any other exception is a bug and propagates.
 """
@@ -27,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..declarations import REVOLUTION_FIELDS
 from ..errors import CompressorError
 from ..periodic import Periodicity, operating_point
 from ..results import SUMMARY_NAMES, window_mean
@@ -34,16 +37,21 @@ from ..simulation import simulate
 from ..system import BEARING_NAMES
 
 if TYPE_CHECKING:
+    from ..periodic import OperatingPoint
     from ..simulation import SimulationResult
     from .cases import Case
     from .study import Study
 
+REVOLUTION_NAMES = tuple(f.name for f in REVOLUTION_FIELDS)
 SUMMARY_COLUMNS = (
     *[f"{b}_{k}" for b in BEARING_NAMES for k in ("h_min", "p_max", "max_orbit_radius", "max_film_force")],
     "mean_speed", "mean_shaft_power", "revolutions",
     *[f"{b}_{k}" for b in BEARING_NAMES
       for k in ("max_contact_force", "min_film_parameter", "contact_work_per_revolution")],
     "revolutions_run", "periodic",
+    # with until = "periodic": the periodic revolution's performance (declarations.REVOLUTION_FIELDS)
+    # and each bearing's friction power over it (film + asperities, W)
+    *REVOLUTION_NAMES, *[f"{b}_friction_power" for b in BEARING_NAMES],
 )
 
 
@@ -91,6 +99,14 @@ def case_summary(result: SimulationResult, settle: float) -> tuple[dict[str, flo
     return summary, [[r[k] for k in SUMMARY_NAMES] for r in revs]
 
 
+def periodic_friction(point: OperatingPoint) -> dict[str, float]:
+    """Each bearing's mean friction power (film + asperities, W) over an operating point's periodic
+    revolution, from its samples."""
+    r, t_a, t_b = point.result, point.row["t_start"], point.row["t_end"]
+    return {f"{b}_friction_power": window_mean(r.time, r[f"{b}_friction_torque"] * r["crank_speed"], t_a, t_b)
+            for b in BEARING_NAMES}
+
+
 def run_case(study: Study, case: Case) -> dict[str, Any]:
     """The record of one case (plain JSON types): id, values, status, message, summary (empty when
     failed), revolution rows, where, with which code and how long it ran."""
@@ -111,6 +127,8 @@ def run_case(study: Study, case: Case) -> dict[str, Any]:
             settle, periodic = study.settle, None
         record["summary"], record["revolutions"] = case_summary(result, settle)
         record["summary"].update(revolutions_run=len(result.revolutions), periodic=periodic)
+        if study.until == "periodic":
+            record["summary"].update(point.figures, **periodic_friction(point))
     except CompressorError as exc:
         record.update(status="failed", message=f"{type(exc).__name__}: {exc}")
     record["elapsed"] = time.perf_counter() - start
