@@ -37,13 +37,12 @@ from dataclasses import dataclass
 import json
 from pathlib import Path
 import sys
-import tomllib
 from typing import Any
 
 import numpy as np
 
 from .errors import ParameterError
-from .parameters import Parameters, convert_value, load_parameters
+from .parameters import Parameters, convert_value, load_parameters, read_toml
 
 MAP_KEYS = ("base", "evaporating", "condensing", "return_gas", "liquid", "subcooling", "duration",
             "output_interval", "meta")
@@ -153,13 +152,7 @@ def parse_map(data: dict[str, Any], name: str = "map", folder: Path | None = Non
 def load_map(path: str | Path) -> MapSpec:
     """A validated `MapSpec` from a map file's path."""
     path = Path(path)
-    if not path.is_file():
-        raise ParameterError([f"no map file {str(path)!r}"], source=str(path))
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ParameterError([f"not valid TOML: {exc}"], source=str(path)) from exc
-    return parse_map(data, name=path.stem, folder=path.parent)
+    return parse_map(read_toml(path, "map"), name=path.stem, folder=path.parent)
 
 
 def dew_pressure(refrigerant: str, temperature: float) -> float:

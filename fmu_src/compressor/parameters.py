@@ -230,13 +230,22 @@ def parse_parameters(data: dict[str, Any], name: str = "parameters") -> Paramete
     return Parameters(name, values)
 
 
+def read_toml(path: str | PathLike, kind: str) -> dict[str, Any]:
+    """The mapping of a TOML file (a parameter set, a study, a map: `kind` names it in the message);
+    ParameterError naming the file where there is none or it is not TOML."""
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError([f"no {kind} file {str(path)!r}"], source=str(path))
+    try:
+        return tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError([f"not valid TOML: {exc}"], source=str(path)) from exc
+
+
 def _read_set(path: Path, folder: Path, seen: tuple) -> dict[str, Any]:
     """The TOML mapping of a set; one whose [meta] names a `base` set of `folder` is that set's
     mapping with this file's sections laid over it, key by key."""
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ParameterError([f"not valid TOML: {exc}"], source=str(path)) from exc
+    data = read_toml(path, "parameter")
     base = data.get("meta", {}).get("base") if isinstance(data.get("meta"), dict) else None
     if base is None:
         return data

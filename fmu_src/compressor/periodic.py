@@ -21,8 +21,8 @@ from typing import TYPE_CHECKING, Any
 
 from .declarations import BEARINGS
 from .model import CompressorModel
-from .parameters import Parameters, load_parameters
-from .simulation import SimulationResult
+from .parameters import Parameters
+from .simulation import SimulationResult, model_at
 
 if TYPE_CHECKING:
     from os import PathLike
@@ -94,14 +94,7 @@ def operating_point(params: Parameters | str | PathLike, periodicity: Periodicit
     """The periodic state of the compressor of `params` (a `Parameters` set or a set's name or path)
     with its inputs held (`inputs`: {name: value} on the parameter set's own), from its initial
     conditions or from `start`'s end state (the same shaft; other parameters or inputs allowed)."""
-    if not isinstance(params, Parameters):
-        params = load_parameters(params)
-    model = CompressorModel(params)
-    for key, value in (inputs or {}).items():
-        if not hasattr(model.inputs, key):
-            raise KeyError(f"unknown input {key!r}")
-        setattr(model.inputs, key, value)
-    model.reset()
+    model = model_at(params, inputs)
     if start is not None:
         held = dict(vars(model.inputs))
         model.set_state(start.state)

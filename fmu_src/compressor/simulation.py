@@ -43,6 +43,20 @@ def _write_row(writer, t, out):
     writer.writerow([repr(t)] + [repr(float(out[n])) for n in OUTPUT_NAMES])
 
 
+def model_at(params: Parameters | str | PathLike, inputs: dict[str, Any] | None = None) -> CompressorModel:
+    """A `CompressorModel` of `params` (a set, or a set's name or path) at its initial conditions
+    with `inputs` ({name: value}) set on its own inputs; KeyError naming an unknown input."""
+    if not isinstance(params, Parameters):
+        params = load_parameters(params)
+    model = CompressorModel(params)
+    for key, value in (inputs or {}).items():
+        if not hasattr(model.inputs, key):
+            raise KeyError(f"unknown input {key!r}")
+        setattr(model.inputs, key, value)
+    model.reset()
+    return model
+
+
 def simulate(params: Parameters | str | PathLike = "table1", t_end: float = 1.0, output_interval: float = 1e-4,
              csv_path: str | PathLike | None = None, summary_csv_path: str | PathLike | None = None,
              inputs: dict[str, Any] | None = None, keep_series: bool = True) -> SimulationResult:
@@ -55,14 +69,7 @@ def simulate(params: Parameters | str | PathLike = "table1", t_end: float = 1.0,
     summary_csv_path : write the per-revolution summary (SUMMARY_NAMES) there.
     inputs : {name: value} set on `Inputs` before the run (e.g. use_pressure_input=True).
     """
-    if not isinstance(params, Parameters):
-        params = load_parameters(params)
-    model = CompressorModel(params)
-    for key, value in (inputs or {}).items():
-        if not hasattr(model.inputs, key):
-            raise KeyError(f"unknown input {key!r}")
-        setattr(model.inputs, key, value)
-    model.reset()
+    model = model_at(params, inputs)
     n_out = int(math.floor(t_end / output_interval + 1e-9))
     samples = [k * output_interval for k in range(1, n_out + 1)]
     if not samples or samples[-1] < t_end - 1e-12:

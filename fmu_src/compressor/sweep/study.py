@@ -25,11 +25,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 import math
-import tomllib
 from typing import TYPE_CHECKING, Any
 
 from ..errors import ParameterError
-from ..parameters import SCHEMA, Parameters, check_value, convert_value, load_parameters
+from ..parameters import SCHEMA, Parameters, check_value, convert_value, load_parameters, read_toml
 
 if TYPE_CHECKING:
     from os import PathLike
@@ -264,11 +263,5 @@ def load_study(path_or_dict: Study | dict[str, Any] | str | PathLike[str]) -> St
     if isinstance(path_or_dict, dict):
         return parse_study(path_or_dict)
     path = Path(path_or_dict)
-    if not path.is_file():
-        raise ParameterError([f"no study file {str(path)!r}"], source=str(path))
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise ParameterError([f"not valid TOML: {exc}"], source=str(path)) from exc
-    return parse_study(data, name=path.stem, folder=path.parent)
+    return parse_study(read_toml(path, "study"), name=path.stem, folder=path.parent)
 
