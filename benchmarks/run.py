@@ -294,7 +294,7 @@ def scipy_run(method, rtol, t_end, budget):
         count[0] += 1
         if time.perf_counter() - start > budget:
             raise OutOfTime
-        system.start_gas(y[:n], y[n:])
+        system.start_gas(t, y[:n], y[n:])
         return np.concatenate((y[n:], kernel.solve(y[:n], y[n:])[system.accel_index]))
 
     try:
