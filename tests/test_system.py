@@ -110,6 +110,30 @@ def test_cylinder_fmus_real_gas_is_the_librarys_stepped_within_each_communicatio
     cylinder.free()
 
 
+def test_cylinder_fmus_real_gas_is_solved_once_per_communication_step(system_dir, monkeypatch):
+    """A master that reads the outputs at the inputs it set (feedthrough), then steps: one solve of the
+    communication step (RealGasCylinder.advance_over, counted in this process, which the FMU's Python
+    shares), taken by the doStep too, and none again while the values and the state stay."""
+    from compressor.cylinder import RealGasCylinder
+    calls = []
+    solve = RealGasCylinder.advance_over
+    monkeypatch.setattr(RealGasCylinder, "advance_over", lambda self, *a, **k: calls.append(1) or solve(self, *a, **k))
+    items = {v.name: v for v in cylinder_variables()}
+    cylinder = Component(str(system_dir / "cylinder.fmu"), "cylinder",
+                         integers={name: items[name].item_value(item) for name, item in (("gas_model", "real"),
+                                                                                         ("valves", "reed"))})
+    h, counts = 1e-4, []
+    for k in range(5):
+        cylinder.set(piston_position=0.02 - 1e-4 * k, piston_velocity=-1.0, crank_speed=300.0)
+        before = len(calls)
+        cylinder.get("gas_pressure")
+        cylinder.get("discharge_mass_flow")
+        cylinder.fmu.doStep(currentCommunicationPoint=h * k, communicationStepSize=h)
+        counts.append(len(calls) - before)
+    cylinder.free()
+    assert counts == [0, 1, 1, 1, 1]   # the first doStep starts the gas (RealGasCylinder.start)
+
+
 def test_cylinder_fmu_refuses_a_step_at_another_time_or_of_no_length(system_dir):
     """The gas advances by the time between communication points: a doStep at another time than the
     FMU's, or with a step that is not finite and > 0, is refused (Discard), the gas unchanged."""

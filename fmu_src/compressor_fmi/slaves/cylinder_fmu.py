@@ -12,7 +12,8 @@ outputs are those at the end of the step from the last communication point to th
 steps of at most the set's integrator.max_step with the volume linear in time between the two points
 (RealGasCylinder.advance_over); each doStep takes that end as the gas.
 
-Either way the outputs are evaluated when read (direct feedthrough) and the gas is this FMU's state. It
+Either way the outputs are evaluated when read (direct feedthrough; the FMU's binary keeps no copy of
+them), the doStep takes the solve of the outputs read at its inputs, and the gas is this FMU's state. It
 starts at the first doStep, from the inputs the host has set by then (the polytrope: the ideal cycle's
 pressure on the piston's direction, GasCycle.start; the real gas: suction gas at rest valves); before,
 the outputs are that start's. A position outside the stroke (e.g. a master's zero initial value) is
@@ -70,6 +71,13 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
         # and the step (s) from there to the next communication point
         self._gas, self._gas_time, self._step = None, 0.0, 0.0
         self._lines = (None, None)   # (the inputs they are of, cylinder.Lines)
+        self._end = (None, None)     # (the values, state revision and object it is of, the real gas's end)
+
+    def cached_outputs(self) -> tuple[int, ...]:
+        """None: the outputs are evaluated when read. A cached copy would be evaluated at the end of
+        every doStep, at inputs a master mostly sets anew before it reads: for the real gas a solve
+        of the communication step thrown away."""
+        return ()
 
     def check(self, obj: Cylinder) -> None:
         names = ("piston_position", "piston_velocity", *CYLINDER_INPUTS, "crank_speed")
@@ -105,12 +113,20 @@ class cylinder(FeedthroughSlave):  # noqa: N801 - the class name is the FMU's mo
         cycle.discharge_pressure = self._values["discharge_pressure"]
 
     def _real_end(self, obj: Cylinder) -> CylinderGas:
-        """The real gas at the end of the step to the current inputs (or the start's before the first)."""
+        """The real gas at the end of the step to the current inputs (or the start's before the first):
+        solved once for the values and the state it is of, so that the doStep after the outputs were
+        read at its inputs (a master's feedthrough) takes that solve instead of repeating it."""
+        key = (tuple(self._values.values()), self._revision, id(obj))
+        if self._end[0] == key:
+            return self._end[1]
         volume, _ = self._volume_and_rate(obj.cycle)
         lines, omega = self._lines_of(obj), self._values["crank_speed"]
         if self._gas is None:
-            return obj.real.start(self._gas_time, volume, lines, omega)
-        return obj.real.advance_over(self._gas, volume, omega, self._gas_time + self._step, lines, obj.max_step)
+            end = obj.real.start(self._gas_time, volume, lines, omega)
+        else:
+            end = obj.real.advance_over(self._gas, volume, omega, self._gas_time + self._step, lines, obj.max_step)
+        self._end = (key, end)
+        return end
 
     def evaluate(self, obj: Cylinder) -> dict[str, float]:
         if obj.real is not None:
