@@ -13,6 +13,8 @@ import argparse
 from pathlib import Path
 import tomllib
 
+from compressor.declarations import BEARINGS
+from compressor.map import CONTACT_FILM_PARAMETER
 from compressor.periodic import Periodicity
 from compressor.sweep import generate_cases, load_study, run_case
 
@@ -22,8 +24,8 @@ FIGURES = {"upper_h_min": "h_min", "lower_h_min": "h_min", "upper_p_max": "p_max
 
 
 def _on_film(record: dict) -> bool:
-    """Whether both bearings' film parameter stayed >= 3 (no asperity contact to speak of) over the run."""
-    return min(record["summary"][f"{b}_min_film_parameter"] for b in ("upper", "lower")) >= 3.0
+    """Whether both bearings' film parameter stayed at least CONTACT_FILM_PARAMETER (full film) over the run."""
+    return min(record["summary"][f"{b}_min_film_parameter"] for b in BEARINGS) >= CONTACT_FILM_PARAMETER
 
 
 def _short(values: dict) -> str:

@@ -46,7 +46,6 @@ matplotlib.use("Agg")   # the scripts write files and open no window
 STEP = 5e-3                 # s: communication step, and the loop's Euler step
 WINDOW = 0.1                # s: the figure's smallest film over each window (5 revolutions)
 T_AMBIENT = 305.15          # K: 32 C, the rating's ambient
-T_RETURN = 305.35           # K: 32.2 C, the rating's return gas at the compressor
 RETURN_SUPERHEAT = 5.0      # K: the least superheat of the return gas over its dew point
 LOOP = {                    # the lumped loop (SI)
     "condenser_volume": 0.25e-3, "evaporator_volume": 0.6e-3, "charge": 0.080,
@@ -87,8 +86,9 @@ def saturated(gas: AbstractState, pressure: float, quality: float) -> tuple[floa
     return gas.hmass(), gas.rhomass(), gas.T()
 
 
-def run_loop(fmu_path, parameter_set: str, stop_time: float) -> dict[str, np.ndarray]:
-    """The loop with compressor.fmu of `parameter_set` over `stop_time` (s): COLUMNS against time."""
+def run_loop(fmu_path, parameter_set: str, stop_time: float, return_gas: float) -> dict[str, np.ndarray]:
+    """The loop with compressor.fmu of `parameter_set` over `stop_time` (s), the suction line warming the
+    vapour to `return_gas` (K, the set's suction temperature): COLUMNS against time."""
     gas = AbstractState("HEOS", "R134a")
     share = LOOP["condenser_volume"] / (LOOP["condenser_volume"] + LOOP["evaporator_volume"])
     condenser = equalized(gas, LOOP["condenser_volume"], LOOP["charge"] * share, T_AMBIENT)
@@ -106,7 +106,7 @@ def run_loop(fmu_path, parameter_set: str, stop_time: float) -> dict[str, np.nda
         p_c, t_c, h_c, q_c = condenser.state()
         p_e, t_e, h_e, q_e = evaporator.state()
         h_vapour, _, dew = saturated(gas, p_e, 1.0)
-        suction = max(T_RETURN, dew + RETURN_SUPERHEAT)
+        suction = max(return_gas, dew + RETURN_SUPERHEAT)
         fmu.setReal([vrs["suction_pressure"], vrs["discharge_pressure"], vrs["suction_temperature"]], [p_e, p_c, suction])
         if k == 0:
             fmu.setupExperiment(startTime=0.0)
@@ -172,7 +172,7 @@ def main(argv=None):
     if params.gas.model != "real" or params.gas.refrigerant != "R134a":
         raise SystemExit(f"parameter set {params.name}: the loop is of R134a, the set must have gas.model 'real' and "
                          "gas.refrigerant 'R134a'")
-    result = run_loop(fmu, parameter_set_value(args.parameter_set), args.stop_time)
+    result = run_loop(fmu, parameter_set_value(args.parameter_set), args.stop_time, params.gas.suction_temperature)
     csv_path = out / f"cycle_{params.name}.csv"
     with open(csv_path, "w", newline="") as fh:
         writer = csv.writer(fh)

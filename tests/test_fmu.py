@@ -524,8 +524,8 @@ def test_a_line_set_after_initialization_is_taken_even_at_table1s_start_value(fm
 def test_an_item_chosen_explicitly_is_taken_even_where_it_is_table1s(fmu_path):
     """The Enumerations start at from_set (0), the parameter set's own choice: lbp_r134a keeps its reed
     valves (the suction reed lifts) when the host leaves valves alone or echoes the start value, and
-    takes ideal valves (no lift) when the host sets item 1, "ideal", table1's own; before from_set a
-    set value equal to the start value was taken for an echo, and lbp_r134a could not run ideal valves."""
+    takes ideal valves (no lift) when the host sets item 1, "ideal", table1's own: a value equal to a
+    start value of table1's item would otherwise be taken for an echo."""
     lifts = {}
     for label, starts in (("left", {}), ("echoed", {"valves": 0}), ("ideal", {"valves": choice("valves", "ideal")})):
         result = simulate_fmu(fmu_path, stop_time=0.03, output_interval=1e-3,

@@ -79,7 +79,7 @@ def test_the_ahri_fit_reproduces_its_points_within_its_reported_residuals(small_
     stored = json.loads((out / "map.json").read_text())
     for quantity in ("mass_flow", "shaft_power"):
         fit = stored["ahri540"][quantity]
-        assert len(fit["coefficients"]) == 10 and fit["unit"] in ("kg/s", "W")
+        assert len(fit["coefficients"]) == 10 and fit["unit"] in ("kg/s", "W") and len(fit["residuals"]) == 12
         for residual in fit["residuals"]:
             value = evaluate_ahri(fit["coefficients"], residual["evaporating"], residual["condensing"])
             assert value == pytest.approx(residual["value"] * (1.0 + residual["relative"]), rel=1e-9)
@@ -93,6 +93,7 @@ def test_every_points_shaft_power_is_its_indicated_power_and_the_bearings_fricti
     the orbits (~0.35 % of the shaft power, test_periodic.py): the remainder after the friction is
     positive and below 1 % of the shaft power."""
     content, _ = small_map
+    assert len(content["points"]) == 12
     for point in content["points"]:
         rest = point["shaft_power"] - point["indicated_power"] - point["upper_friction_power"] - point["lower_friction_power"]
         assert 0.0 < rest < 1e-2 * point["shaft_power"], point

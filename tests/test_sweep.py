@@ -80,7 +80,7 @@ def test_a_valid_study_has_its_values_in_si():
 def test_a_periodic_study_leaves_settle_out_and_keeps_other_studies_ids():
     """until = "periodic": settle is refused (the summary is of the periodic revolution), a misspelt
     until is named; a study that runs its duration has no until in its fingerprint, so its case ids
-    are what they were, and a periodic one's differ."""
+    do not depend on `until`, and a periodic one's differ."""
     with pytest.raises(ParameterError) as info:
         load_study({**SMALL_GRID, "until": "periodic"})
     assert [p for p in info.value.problems if p.startswith("settle: not used with until")], info.value.problems

@@ -6,7 +6,7 @@ Everything else is made from these tables: the parameter files' schema and check
 values (parameters.py), the FMU's variables (interface.py), the model's output order and its
 getters (model.py), the kernel's records and its C header (kernel_contract.py: its configuration
 takes the parameters marked `kernel`), the saved state's entries and the reference page
-docs/variables.md (`python -m compressor.declarations`). A record's names are its Python
+docs/variables.md (`python -m compressor.variables_page`). A record's names are its Python
 attributes and its C members: one concept, one name.
 
 This module is the bottom layer: it imports nothing of the model.

@@ -41,6 +41,7 @@ from typing import Any
 
 import numpy as np
 
+from .declarations import BEARINGS
 from .errors import ParameterError
 from .parameters import Parameters, convert_value, load_parameters, read_toml
 
@@ -48,19 +49,23 @@ MAP_KEYS = ("base", "evaporating", "condensing", "return_gas", "liquid", "subcoo
             "output_interval", "meta")
 DEFAULT_DURATION = 2.0     # s: a point's cap on simulated time (~100 revolutions; periodic after ~6)
 MIN_POINTS = 10            # the AHRI 540 polynomial has ten coefficients
-CONTACT_FILM_PARAMETER = 3.0   # h_min / sigma below which the asperities carry load (Greenwood-Tripp)
-POINT_COLUMNS = ("evaporating", "condensing", "suction_pressure", "discharge_pressure", "status", "periodic",
-                 "mass_flow", "capacity", "cop", "shaft_power", "indicated_power", "volumetric_efficiency",
-                 "isentropic_efficiency", "discharge_temperature",
-                 *(f"{b}_{k}" for b in ("upper", "lower")
-                   for k in ("h_min", "p_max", "friction_power", "contact_work_per_revolution", "min_film_parameter")))
+# h_min / sigma below which the asperities carry a share of the load: the usual bound of full-film
+# lubrication, Lambda > 3 (Hamrock, Schmid & Jacobson, Fundamentals of Machine Elements)
+CONTACT_FILM_PARAMETER = 3.0
+# a map point's columns (map.csv, map.json) with their units ("": text)
 POINT_UNITS = {"evaporating": "degC", "condensing": "degC", "suction_pressure": "Pa", "discharge_pressure": "Pa",
-               "mass_flow": "kg/s", "capacity": "W", "cop": "1", "shaft_power": "W", "indicated_power": "W",
+               "status": "", "periodic": "1", "mass_flow": "kg/s", "capacity": "W", "cop": "1", "shaft_power": "W", "indicated_power": "W",
                "volumetric_efficiency": "1", "isentropic_efficiency": "1", "discharge_temperature": "degC",
-               **{f"{b}_{k}": u for b in ("upper", "lower") for k, u in (
+               **{f"{b}_{k}": u for b in BEARINGS for k, u in (
                    ("h_min", "m"), ("p_max", "Pa"), ("friction_power", "W"), ("contact_work_per_revolution", "J"),
                    ("min_film_parameter", "1"))}}
-FITTED = {"mass_flow": "kg/s", "shaft_power": "W"}
+POINT_COLUMNS = tuple(POINT_UNITS)
+# the columns a point takes as its case's summary has them (the others: its temperatures and
+# pressures, status, the cycle's capacity and COP, the discharge temperature in degC)
+FROM_SUMMARY = tuple(c for c in POINT_COLUMNS if c not in (
+    "evaporating", "condensing", "suction_pressure", "discharge_pressure", "status", "capacity", "cop",
+    "discharge_temperature"))
+FITTED = ("mass_flow", "shaft_power")   # the quantities the AHRI 540 polynomials are fitted to
 
 
 @dataclass(frozen=True)
@@ -161,39 +166,45 @@ def dew_pressure(refrigerant: str, temperature: float) -> float:
     return float(PropsSI("P", "T", temperature, "Q", 1.0, refrigerant))
 
 
-def study_of(spec: MapSpec) -> dict[str, Any]:
-    """The map as a periodic study: the dew pressures of the temperatures as the base's line pressures,
-    the return gas's temperature as its suction temperature."""
+def dew_pressures(spec: MapSpec) -> dict[float, float]:
+    """The dew pressure (Pa) of each of the map's evaporating and condensing temperatures (K)."""
+    return {t: dew_pressure(spec.refrigerant, t) for t in (*spec.evaporating, *spec.condensing)}
+
+
+def study_of(spec: MapSpec, pressures: dict[float, float]) -> dict[str, Any]:
+    """The map as a periodic study: the dew pressures of the temperatures (`dew_pressures`) as the
+    base's line pressures, the return gas's temperature as its suction temperature."""
     return {"base": spec.base_source,
             "duration": f"{spec.duration!r} s", "until": "periodic", "output_interval": f"{spec.output_interval!r} s",
-            "vary": {"gas.suction_pressure": [f"{dew_pressure(spec.refrigerant, t)!r} Pa" for t in spec.evaporating],
-                     "gas.discharge_pressure": [f"{dew_pressure(spec.refrigerant, t)!r} Pa" for t in spec.condensing],
+            "vary": {"gas.suction_pressure": [f"{pressures[t]!r} Pa" for t in spec.evaporating],
+                     "gas.discharge_pressure": [f"{pressures[t]!r} Pa" for t in spec.condensing],
                      "gas.suction_temperature": [f"{spec.return_gas!r} K"]}}
 
 
-def point_rows(spec: MapSpec, records: dict[tuple[float, float], dict[str, Any]]) -> list[dict[str, Any]]:
+def point_rows(spec: MapSpec, pressures: dict[float, float],
+               records: dict[tuple[float, float], dict[str, Any]]) -> list[dict[str, Any]]:
     """A row per map point (POINT_COLUMNS, SI but the temperatures in degC) from the case records by
-    (evaporating, condensing) temperature (K)."""
+    (evaporating, condensing) temperature (K); a point without a record (its case raised, see the
+    sweep's errors) has the status "not run"."""
     from CoolProp.CoolProp import PropsSI
     rows = []
     for t_e in spec.evaporating:
         for t_c in spec.condensing:
-            record = records[(t_e, t_c)]
-            values, summary = record["values"], record["summary"]
+            record = records.get((t_e, t_c))
             row = {"evaporating": round(t_e - 273.15, 9), "condensing": round(t_c - 273.15, 9),
-                   "suction_pressure": values["gas.suction_pressure"], "discharge_pressure": values["gas.discharge_pressure"],
-                   "status": record["status"] if record["status"] != "ok" else ("ok" if summary["periodic"] else "not periodic")}
+                   "suction_pressure": pressures[t_e], "discharge_pressure": pressures[t_c]}
+            if record is None:
+                rows.append({**row, "status": "not run"})
+                continue
+            summary = record["summary"]
+            row["status"] = record["status"] if record["status"] != "ok" else ("ok" if summary["periodic"] else "not periodic")
             if record["status"] == "ok":
                 h_in = PropsSI("H", "P", row["suction_pressure"], "T", spec.return_gas, spec.refrigerant)
                 h_liquid = PropsSI("H", "P", row["discharge_pressure"], "T", spec.liquid_temperature(t_c), spec.refrigerant)
                 capacity = summary["mass_flow"] * (h_in - h_liquid)
-                row.update(periodic=summary["periodic"], mass_flow=summary["mass_flow"], capacity=capacity,
-                           cop=capacity / summary["shaft_power"], discharge_temperature=summary["discharge_temperature"] - 273.15,
-                           **{k: summary[k] for k in ("shaft_power", "indicated_power", "volumetric_efficiency",
-                                                      "isentropic_efficiency")},
-                           **{f"{b}_{k}": summary[f"{b}_{k}"] for b in ("upper", "lower")
-                              for k in ("h_min", "p_max", "friction_power", "contact_work_per_revolution",
-                                        "min_film_parameter")})
+                row.update({c: summary[c] for c in FROM_SUMMARY}, capacity=capacity,
+                           cop=capacity / summary["shaft_power"],
+                           discharge_temperature=summary["discharge_temperature"] - 273.15)
             rows.append(row)
     return rows
 
@@ -216,7 +227,7 @@ def fit_ahri(rows: Sequence[dict[str, Any]], quantity: str) -> dict[str, Any]:
     scale = np.max(np.abs(terms), axis=0)   # columns scaled for the conditioning of the cubic terms
     coefficients = np.linalg.lstsq(terms / scale, y, rcond=None)[0] / scale
     fitted = terms @ coefficients
-    return {"unit": FITTED[quantity], "temperatures": "degC (evaporating S, condensing D: dew points)",
+    return {"unit": POINT_UNITS[quantity], "temperatures": "degC (evaporating S, condensing D: dew points)",
             "coefficients": coefficients.tolist(),
             "residuals": [{"evaporating": float(a), "condensing": float(b), "value": float(v), "fit": float(f),
                            "relative": float((f - v) / v)} for a, b, v, f in zip(s, d, y, fitted)],
@@ -241,7 +252,7 @@ def write_map(spec: MapSpec, rows: list[dict[str, Any]], out: Path) -> dict[str,
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "map.csv", "w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow([f"{c} ({POINT_UNITS[c]})" if c in POINT_UNITS else c for c in POINT_COLUMNS])
+        writer.writerow([f"{c} ({unit})" if unit else c for c, unit in POINT_UNITS.items()])
         for row in rows:
             writer.writerow([repr(row[c]) if isinstance(row.get(c), float) else row.get(c, "") for c in POINT_COLUMNS])
     content = {"name": spec.name, "base": spec.base.name, "refrigerant": spec.refrigerant,
@@ -293,18 +304,15 @@ def run_map(spec: MapSpec | str | Path, out: str | Path, scheduler: str | None =
     from .sweep.store import ResultStore
     spec = spec if isinstance(spec, MapSpec) else load_map(spec)
     out = Path(out)
-    study = load_study(study_of(spec))
+    pressures = dew_pressures(spec)
+    study = load_study(study_of(spec, pressures))
     run_study(study, out / "points", scheduler=scheduler, workers=workers, progress=progress)
     cases = generate_cases(study)
     store = ResultStore(out / "points", study, cases)
-    by_pressure = {}
-    for case in cases:
-        if case.case_id in store.records:
-            values = case.values
-            by_pressure[(values["gas.suction_pressure"], values["gas.discharge_pressure"])] = store.records[case.case_id]
-    records = {(t_e, t_c): by_pressure[(dew_pressure(spec.refrigerant, t_e), dew_pressure(spec.refrigerant, t_c))]
-               for t_e in spec.evaporating for t_c in spec.condensing}
-    content = write_map(spec, point_rows(spec, records), out)
+    temperature = {p: t for t, p in pressures.items()}
+    records = {(temperature[c.values["gas.suction_pressure"]], temperature[c.values["gas.discharge_pressure"]]):
+               store.records[c.case_id] for c in cases if c.case_id in store.records}
+    content = write_map(spec, point_rows(spec, pressures, records), out)
     try:
         plot_map(content["points"], out)
     except ImportError:   # matplotlib is the [plot] extra

@@ -3,7 +3,7 @@
 `operating_point` advances the model from its initial conditions (or from an earlier point's
 state: a warm start, as a sweep over neighbouring points can take) in steps of `output_interval`,
 its outputs sampled as `simulate` samples them. After each completed revolution it compares the
-revolution with the one before: the relative change of the mean speed, the mass flow (real gas),
+revolution with the preceding one: the relative change of the mean speed, the mass flow (real gas),
 the shaft power and each bearing's h_min and p_max. Once every change is below its `Periodicity`
 tolerance the point has converged, and its figures are that last revolution's.
 
@@ -12,7 +12,7 @@ error-controlled steps fall differently in each revolution. Measured revolution 
 once settled (table1 / lbp_r134a): mean speed 2e-7 / 2e-6, shaft power 1e-4 / 2e-4, mass flow - /
 7e-4, h_min 1e-4 / 2e-4, p_max 1.7e-3 / 6e-3. The defaults sit above that noise, at the
 integrator's own accuracy targets for the films (h_min 1e-3, p_max 1e-2, docs/model.md), and
-table1 converges in 6 revolutions of its start from the guessed orbit (a 1 s run has ~50).
+table1 converges in 5 revolutions of its start from the guessed orbit (a 1 s run has ~50).
 """
 from __future__ import annotations
 
@@ -20,12 +20,13 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from .declarations import BEARINGS
-from .model import CompressorModel
 from .parameters import Parameters
 from .simulation import SimulationResult, model_at
 
 if TYPE_CHECKING:
     from os import PathLike
+
+    from .model import CompressorModel
 
 
 @dataclass(frozen=True)

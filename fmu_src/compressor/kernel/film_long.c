@@ -81,9 +81,15 @@ static void long_boundary(double eps, double kk, double kappa, double phi, const
     out[1] = -kk * (f[1] + kappa * f[0]);
 }
 
-/* 2x2 matrix B (brr, brt, btr, btt) with (F_r, F_t) = B (W_r, W_t), N s/m, on the arc [a, bb] with
- * the antiderivatives fa, fb at its ends and the integrals f over it */
-static void long_matrix(const Bearing *b, double eps, double a, double bb, const double fa[5],
+/* the sines and cosines of the arc's ends a, bb: sc = (sin a, cos a, sin bb, cos bb) */
+static void arc_ends(double a, double bb, double sc[4])
+{
+    sc[0] = sin(a); sc[1] = cos(a); sc[2] = sin(bb); sc[3] = cos(bb);
+}
+
+/* 2x2 matrix B (brr, brt, btr, btt) with (F_r, F_t) = B (W_r, W_t), N s/m, on the arc [a, bb] (its ends'
+ * sines and cosines sc, arc_ends) with the antiderivatives fa, fb at its ends and the integrals f over it */
+static void long_matrix(const Bearing *b, double eps, double a, double bb, const double sc[4], const double fa[5],
                         const double fb[5], const double f[6], double m[4])
 {
     double cos1 = f[1], cos2 = f[2], sin1 = f[3], sincos = f[4], sin2 = f[5];
@@ -91,7 +97,7 @@ static void long_matrix(const Bearing *b, double eps, double a, double bb, const
     double pa[2], pb[2];
     long_boundary(eps, kk, kappa, a, fa, pa);
     long_boundary(eps, kk, kappa, bb, fb, pb);
-    double sa = sin(a), ca = cos(a), sb = sin(bb), cb = cos(bb);
+    double sa = sc[0], ca = sc[1], sb = sc[2], cb = sc[3];
     m[0] = rl * ((pb[0] * sb - pa[0] * sa) - kk * sin2);
     m[1] = rl * ((pb[1] * sb - pa[1] * sa) - kk * (-sincos - kappa * sin1));
     m[2] = rl * (-(pb[0] * cb - pa[0] * ca) + kk * sincos);
@@ -100,10 +106,11 @@ static void long_matrix(const Bearing *b, double eps, double a, double bb, const
 
 static void long_force_matrix(const Bearing *b, double eps, double wr, double wt, double m[4])
 {
-    double a, bb, fa[5], fb[5], f[6];
+    double a, bb, fa[5], fb[5], f[6], sc[4];
     long_arc(b, eps, wr, wt, &a, &bb);
     arc_integrals(eps, a, bb, fa, fb, f);
-    long_matrix(b, eps, a, bb, fa, fb, f, m);
+    arc_ends(a, bb, sc);
+    long_matrix(b, eps, a, bb, sc, fa, fb, f, m);
 }
 
 /* d/d(eps) of long_boundary at fixed phi, from the antiderivatives f and their slopes df there */
@@ -119,16 +126,17 @@ static void long_boundary_slope(double eps, double kk, double kappa, double d_ka
  * force_matrix_slope: the ends carry zero pressure or are fixed) */
 static void long_force_tangent(const Bearing *b, double eps, double wr, double wt, double m[4], double dm[4])
 {
-    double a, bb, fa[5], fb[5], f[6], dfa[5], dfb[5], df[6];
+    double a, bb, fa[5], fb[5], f[6], dfa[5], dfb[5], df[6], sc[4];
     long_arc(b, eps, wr, wt, &a, &bb);
     arc_integrals_and_slopes(eps, a, bb, fa, fb, f, dfa, dfb, df);
-    long_matrix(b, eps, a, bb, fa, fb, f, m);
+    arc_ends(a, bb, sc);
+    long_matrix(b, eps, a, bb, sc, fa, fb, f, m);
     double kk = long_constant(b), kappa = 3.0 * eps / (2.0 + eps * eps), rl = b->radius * b->length;
     double d_kappa = (6.0 - 3.0 * eps * eps) / pow(2.0 + eps * eps, 2.0);
     double pa[2], pb[2];
     long_boundary_slope(eps, kk, kappa, d_kappa, a, fa, dfa, pa);
     long_boundary_slope(eps, kk, kappa, d_kappa, bb, fb, dfb, pb);
-    double sa = sin(a), ca = cos(a), sb = sin(bb), cb = cos(bb);
+    double sa = sc[0], ca = sc[1], sb = sc[2], cb = sc[3];
     dm[0] = rl * ((pb[0] * sb - pa[0] * sa) - kk * df[5]);
     dm[1] = rl * ((pb[1] * sb - pa[1] * sa) - kk * (-df[4] - d_kappa * f[3] - kappa * df[3]));
     dm[2] = rl * (-(pb[0] * cb - pa[0] * ca) + kk * df[4]);
