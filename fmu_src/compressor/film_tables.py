@@ -23,17 +23,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 import hashlib
 import math
-import os
 from pathlib import Path
-import tempfile
 import zipfile
 import zlib
 
 import numpy as np
 
 from . import reynolds
-from .cache import user_cache
+from .cache import save_npz, user_cache
 from .errors import ParameterError
+from .interpolation import catmull_rom
 
 EPS_MAX = 0.995          # last table node: films down to 0.5 % of the clearance
 # nodes (in u = -ln(1 - eps) from 0 to -ln(1 - EPS_MAX), in alpha over 2 pi) per cavitation condition:
@@ -74,11 +73,9 @@ class FilmTable:
 
 
 def _weights(t):
-    """Catmull-Rom weights of the 4 nodes around t in [0, 1] and their derivatives in t."""
-    t2, t3 = t * t, t * t * t
-    w = (-0.5 * t3 + t2 - 0.5 * t, 1.5 * t3 - 2.5 * t2 + 1.0, -1.5 * t3 + 2.0 * t2 + 0.5 * t, 0.5 * t3 - 0.5 * t2)
-    dw = (-1.5 * t2 + 2.0 * t - 0.5, 4.5 * t2 - 5.0 * t, -4.5 * t2 + 4.0 * t + 0.5, 1.5 * t2 - t)
-    return np.array(w), np.array(dw)
+    """`catmull_rom`'s weights and their derivatives as two arrays."""
+    w = catmull_rom(t)
+    return np.array(w[:4]), np.array(w[4:])
 
 
 def evaluate(table: FilmTable, eps: float, alpha: float) -> tuple[np.ndarray, np.ndarray]:
@@ -213,18 +210,11 @@ def table_for(ratio: float, region: str) -> FilmTable:
     table = _read_cached(path, *key) if path.is_file() else None   # None: computed again and replaced below
     if table is None:
         table = build_table(*key)
-        tmp = None
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, values=table.values, du=table.du, dalpha=table.dalpha, n_circ=table.n_circ,
-                         n_axial=table.n_axial)
-            os.replace(tmp, path)
-        except OSError:
+            save_npz(path, values=table.values, du=table.du, dalpha=table.dalpha, n_circ=table.n_circ,
+                     n_axial=table.n_axial)
+        except OSError:   # a cache that is not writable: the table is computed again next time
             pass
-        finally:
-            if tmp is not None and os.path.exists(tmp):   # a write that failed midway
-                os.remove(tmp)
     _LOADED[key] = table
     return table

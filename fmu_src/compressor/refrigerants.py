@@ -35,17 +35,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 import hashlib
 import math
-import os
 from pathlib import Path
-import tempfile
 from typing import NamedTuple
 import zipfile
 import zlib
 
 import numpy as np
 
-from .cache import user_cache
+from .cache import save_npz, user_cache
 from .errors import CompressorError, InputError, ParameterError
+from .interpolation import catmull_rom
 
 FLUIDS = {"R134a": "R134a", "R600a": "IsoButane", "R290": "Propane"}   # name: CoolProp's fluid name
 T_MAX = 473.15   # K (200 C): the hottest discharge gas; the table's x = 1
@@ -101,15 +100,6 @@ class GasState(NamedTuple):
     dT_du: float          # (K kg/J)
     dh_drho: float        # (J m^3/kg^2)
     dh_du: float          # (1)
-
-
-def _catmull_rom(t: float) -> tuple[float, float, float, float, float, float, float, float]:
-    """Catmull-Rom weights of the 4 nodes around t in [0, 1] and their derivatives in t (as
-    film_tables._weights, in plain floats)."""
-    t2 = t * t
-    t3 = t2 * t
-    return (-0.5 * t3 + t2 - 0.5 * t, 1.5 * t3 - 2.5 * t2 + 1.0, -1.5 * t3 + 2.0 * t2 + 0.5 * t, 0.5 * t3 - 0.5 * t2,
-            -1.5 * t2 + 2.0 * t - 0.5, 4.5 * t2 - 5.0 * t, -4.5 * t2 + 4.0 * t + 0.5, 1.5 * t2 - t)
 
 
 def _pad(core: np.ndarray, axis: int) -> np.ndarray:
@@ -188,7 +178,7 @@ class RefrigerantTable:
                                      "the domain's highest pressure)")
         k = min(max(int(s), 0), self.n_rho - 2)
         t = s - k
-        w0, w1, w2, w3, d0, d1, d2, d3 = _catmull_rom(t)
+        w0, w1, w2, w3, d0, d1, d2, d3 = catmull_rom(t)
         _, ug, ut, _ = self._plain
         u_g = w0 * ug[k] + w1 * ug[k + 1] + w2 * ug[k + 2] + w3 * ug[k + 3]
         du_g = (d0 * ug[k] + d1 * ug[k + 1] + d2 * ug[k + 2] + d3 * ug[k + 3]) / self.dxi
@@ -236,10 +226,10 @@ class RefrigerantTable:
         dx_dxi = -(du_g + x * (du_top - du_g)) / span
         # (3) bicubic Catmull-Rom: rows a = 0..3 of the stencil (xi nodes k - 1 .. k + 2, padded k .. k + 3),
         # columns (x nodes j - 1 .. j + 2, padded j .. j + 3), along x first
-        w0, w1, w2, w3, d0, d1, d2, d3 = _catmull_rom(t)
+        w0, w1, w2, w3, d0, d1, d2, d3 = catmull_rom(t)
         sx = x * (self.n_x - 1)
         j = min(max(int(sx), 0), self.n_x - 2)
-        v0, v1, v2, v3, e0, e1, e2, e3 = _catmull_rom(sx - j)
+        v0, v1, v2, v3, e0, e1, e2, e3 = catmull_rom(sx - j)
         rows = self._plain[0]
         value = [0.0] * 6
         d_xi = [0.0] * 6
@@ -555,16 +545,8 @@ def save(table: RefrigerantTable, folder: Path) -> Path:
     """Write `table` into the existing `folder` under its `file_name` (written under a temporary name
     and renamed: parallel writers are safe) and return its path; OSError where it is not writable."""
     path = folder / file_name(table.name, table.coolprop_version)
-    fd, tmp = tempfile.mkstemp(suffix=".npz", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, values=table.values, u_g=table.u_g, u_top=table.u_top, rho_min=table.rho_min,
-                     dxi=table.dxi, gas_constant=table.gas_constant, coolprop_version=table.coolprop_version)
-        os.chmod(tmp, 0o644)   # readable by every user of a shared install (mkstemp's file is 0600)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):   # a write that failed midway
-            os.remove(tmp)
+    save_npz(path, values=table.values, u_g=table.u_g, u_top=table.u_top, rho_min=table.rho_min,
+             dxi=table.dxi, gas_constant=table.gas_constant, coolprop_version=table.coolprop_version)
     return path
 
 
